@@ -1,0 +1,37 @@
+//! The crate's error type.
+
+/// Everything that can go wrong in this crate. Bad input is reported, never panicked on.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum NnError {
+    /// A network configuration is not usable (zero sizes, wrong image shape, ...).
+    #[error("invalid network config: {0}")]
+    InvalidConfig(String),
+    /// A slice passed to a method has the wrong length.
+    #[error("length mismatch for `{what}`: expected {expected}, got {got}")]
+    Length {
+        /// The argument that has the wrong length.
+        what: &'static str,
+        /// The length that was expected.
+        expected: usize,
+        /// The length that was given.
+        got: usize,
+    },
+    /// An action index is not below the number of actions.
+    #[error("action {action} at batch row {row} is out of range (n_actions = {n_actions})")]
+    ActionOutOfRange {
+        /// Batch row of the bad action.
+        row: usize,
+        /// The action given.
+        action: usize,
+        /// The number of actions of the network.
+        n_actions: usize,
+    },
+    /// A serialized state could not be decoded.
+    #[error("bad serialized state at byte {offset}: {reason}")]
+    Decode {
+        /// Byte offset where decoding failed.
+        offset: usize,
+        /// What was wrong.
+        reason: String,
+    },
+}

@@ -1,0 +1,367 @@
+//! Layer kernels on plain row-major `f32` slices.
+//!
+//! Every function works on a batch of `batch` rows and writes into caller-provided buffers, so
+//! nothing here allocates. Layouts:
+//!
+//! * dense activations: `[batch × features]`, row-major;
+//! * images: NHWC, `[batch × height × width × channels]`;
+//! * [`linear_forward`] weights: `[out × in]` (PyTorch's `nn.Linear.weight`), bias `[out]`;
+//! * [`conv2d_forward`] weights: `[out_c × in_c × k × k]` (PyTorch's `nn.Conv2d.weight`), bias
+//!   `[out_c]`; stride 1, no padding, square kernel `k`.
+//!
+//! Backward functions *overwrite* (never accumulate into) the parameter gradients they are
+//! given, and overwrite the input gradient `dx` when one is requested.
+
+/// `C[m×n] = op(A)·op(B) + beta·C` on row-major contiguous buffers; `trans_a` means `A` is
+/// stored as `[k×m]`, `trans_b` that `B` is stored as `[n×k]`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn sgemm(
+    m: usize,
+    k: usize,
+    n: usize,
+    a: &[f32],
+    trans_a: bool,
+    b: &[f32],
+    trans_b: bool,
+    beta: f32,
+    c: &mut [f32],
+) {
+    assert!(a.len() >= m * k && b.len() >= k * n && c.len() >= m * n);
+    if m == 0 || n == 0 {
+        return;
+    }
+    let (rsa, csa) = if trans_a { (1, m) } else { (k, 1) };
+    let (rsb, csb) = if trans_b { (1, k) } else { (n, 1) };
+    // SAFETY: the assert above guarantees that every element addressed through these strides
+    // (row i < m, col p < k of A; row p < k, col j < n of B; row i < m, col j < n of C) lies in
+    // the slices, `c` is a unique borrow so it does not alias `a` or `b`, and all strides fit
+    // in isize because the slices exist. matrixmultiply's API is unsafe only because it takes
+    // raw pointers and strides.
+    unsafe {
+        matrixmultiply::sgemm(
+            m,
+            k,
+            n,
+            1.0,
+            a.as_ptr(),
+            rsa as isize,
+            csa as isize,
+            b.as_ptr(),
+            rsb as isize,
+            csb as isize,
+            beta,
+            c.as_mut_ptr(),
+            n as isize,
+            1,
+        );
+    }
+}
+
+/// Dot product with 16 independent accumulators (lets the compiler vectorise a float sum).
+#[inline]
+pub(crate) fn dot(a: &[f32], b: &[f32]) -> f32 {
+    debug_assert_eq!(a.len(), b.len());
+    let mut acc = [0.0f32; 16];
+    let ca = a.chunks_exact(16);
+    let cb = b.chunks_exact(16);
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for i in 0..16 {
+            acc[i] += x[i] * y[i];
+        }
+    }
+    let mut tail = 0.0f32;
+    for (x, y) in ra.iter().zip(rb) {
+        tail += x * y;
+    }
+    // Pairwise reduction of the lanes.
+    for w in [8, 4, 2, 1] {
+        for i in 0..w {
+            acc[i] += acc[i + w];
+        }
+    }
+    acc[0] + tail
+}
+
+/// Dense layer: `y[b, o] = bias[o] + Σ_i x[b, i]·w[o, i]`.
+///
+/// One row (`batch == 1`) uses plain dot-product loops, larger batches one GEMM.
+pub fn linear_forward(
+    batch: usize,
+    inp: usize,
+    out: usize,
+    x: &[f32],
+    w: &[f32],
+    bias: &[f32],
+    y: &mut [f32],
+) {
+    let (x, w, bias, y) = (
+        &x[..batch * inp],
+        &w[..out * inp],
+        &bias[..out],
+        &mut y[..batch * out],
+    );
+    if batch == 1 {
+        for (o, yo) in y.iter_mut().enumerate() {
+            *yo = bias[o] + dot(&w[o * inp..(o + 1) * inp], x);
+        }
+        return;
+    }
+    for row in y.chunks_exact_mut(out) {
+        row.copy_from_slice(bias);
+    }
+    sgemm(batch, inp, out, x, false, w, true, 1.0, y);
+}
+
+/// Gradients of [`linear_forward`]: `dw = dyᵀ·x`, `db = Σ_b dy`, and `dx = dy·w` when `dx` is
+/// given.
+#[allow(clippy::too_many_arguments)]
+pub fn linear_backward(
+    batch: usize,
+    inp: usize,
+    out: usize,
+    x: &[f32],
+    w: &[f32],
+    dy: &[f32],
+    dw: &mut [f32],
+    db: &mut [f32],
+    dx: Option<&mut [f32]>,
+) {
+    let dy = &dy[..batch * out];
+    sgemm(out, batch, inp, dy, true, x, false, 0.0, dw);
+    let db = &mut db[..out];
+    db.fill(0.0);
+    for row in dy.chunks_exact(out) {
+        for (d, g) in db.iter_mut().zip(row) {
+            *d += g;
+        }
+    }
+    if let Some(dx) = dx {
+        sgemm(batch, out, inp, dy, false, w, false, 0.0, dx);
+    }
+}
+
+/// ReLU in place.
+pub fn relu_forward(y: &mut [f32]) {
+    for v in y {
+        *v = v.max(0.0);
+    }
+}
+
+/// ReLU backward in place: `dy[i] = 0` where the ReLU *output* `y[i]` is not positive.
+pub fn relu_backward(y: &[f32], dy: &mut [f32]) {
+    for (g, &v) in dy.iter_mut().zip(y) {
+        if v <= 0.0 {
+            *g = 0.0;
+        }
+    }
+}
+
+/// Shape of a stride-1, unpadded, square-kernel 2-D convolution on NHWC images.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ConvShape {
+    /// Input height.
+    pub h: usize,
+    /// Input width.
+    pub w: usize,
+    /// Input channels.
+    pub cin: usize,
+    /// Output channels.
+    pub cout: usize,
+    /// Kernel size.
+    pub k: usize,
+}
+
+impl ConvShape {
+    /// Output height.
+    pub fn ho(&self) -> usize {
+        self.h + 1 - self.k
+    }
+    /// Output width.
+    pub fn wo(&self) -> usize {
+        self.w + 1 - self.k
+    }
+    /// Columns of the im2col matrix (`cin·k·k`, PyTorch's weight order).
+    pub fn kdim(&self) -> usize {
+        self.cin * self.k * self.k
+    }
+    /// Length of the im2col scratch buffer for `batch` images.
+    pub fn cols_len(&self, batch: usize) -> usize {
+        batch * self.ho() * self.wo() * self.kdim()
+    }
+    /// Values in one input image.
+    pub fn in_len(&self) -> usize {
+        self.h * self.w * self.cin
+    }
+    /// Values in one output image.
+    pub fn out_len(&self) -> usize {
+        self.ho() * self.wo() * self.cout
+    }
+}
+
+/// im2col: row `(b, y, x)`, column `(ci, dy, dx)`.
+fn im2col(s: &ConvShape, batch: usize, x: &[f32], cols: &mut [f32]) {
+    let (ho, wo, k, kd) = (s.ho(), s.wo(), s.k, s.kdim());
+    let mut r = 0;
+    for b in 0..batch {
+        let img = &x[b * s.in_len()..(b + 1) * s.in_len()];
+        for oy in 0..ho {
+            for ox in 0..wo {
+                let row = &mut cols[r * kd..(r + 1) * kd];
+                for dy in 0..k {
+                    for dx in 0..k {
+                        let base = ((oy + dy) * s.w + ox + dx) * s.cin;
+                        let px = &img[base..base + s.cin];
+                        for (ci, &v) in px.iter().enumerate() {
+                            row[(ci * k + dy) * k + dx] = v;
+                        }
+                    }
+                }
+                r += 1;
+            }
+        }
+    }
+}
+
+/// 2-D convolution (cross-correlation, as PyTorch), NHWC in and out. `cols` is scratch of
+/// [`ConvShape::cols_len`] values that [`conv2d_backward`] needs unchanged.
+pub fn conv2d_forward(
+    s: &ConvShape,
+    batch: usize,
+    x: &[f32],
+    w: &[f32],
+    bias: &[f32],
+    cols: &mut [f32],
+    y: &mut [f32],
+) {
+    im2col(s, batch, x, cols);
+    let m = batch * s.ho() * s.wo();
+    let y = &mut y[..m * s.cout];
+    for row in y.chunks_exact_mut(s.cout) {
+        row.copy_from_slice(&bias[..s.cout]);
+    }
+    sgemm(m, s.kdim(), s.cout, cols, false, w, true, 1.0, y);
+}
+
+/// Gradients of [`conv2d_forward`] given the same `cols`. When `dx` is given, `dcols` (scratch
+/// of [`ConvShape::cols_len`]) receives `dy·w` and `dx` the scattered input gradient.
+#[allow(clippy::too_many_arguments)]
+pub fn conv2d_backward(
+    s: &ConvShape,
+    batch: usize,
+    cols: &[f32],
+    w: &[f32],
+    dy: &[f32],
+    dw: &mut [f32],
+    db: &mut [f32],
+    dx: Option<(&mut [f32], &mut [f32])>,
+) {
+    let m = batch * s.ho() * s.wo();
+    let kd = s.kdim();
+    let dy = &dy[..m * s.cout];
+    sgemm(s.cout, m, kd, dy, true, cols, false, 0.0, dw);
+    let db = &mut db[..s.cout];
+    db.fill(0.0);
+    for row in dy.chunks_exact(s.cout) {
+        for (d, g) in db.iter_mut().zip(row) {
+            *d += g;
+        }
+    }
+    if let Some((dcols, dx)) = dx {
+        sgemm(m, s.cout, kd, dy, false, w, false, 0.0, dcols);
+        let dx = &mut dx[..batch * s.in_len()];
+        dx.fill(0.0);
+        let (ho, wo, k) = (s.ho(), s.wo(), s.k);
+        let mut r = 0;
+        for b in 0..batch {
+            let img = &mut dx[b * s.in_len()..(b + 1) * s.in_len()];
+            for oy in 0..ho {
+                for ox in 0..wo {
+                    let row = &dcols[r * kd..(r + 1) * kd];
+                    for dy_ in 0..k {
+                        for dx_ in 0..k {
+                            let base = ((oy + dy_) * s.w + ox + dx_) * s.cin;
+                            for ci in 0..s.cin {
+                                img[base + ci] += row[(ci * k + dy_) * k + dx_];
+                            }
+                        }
+                    }
+                    r += 1;
+                }
+            }
+        }
+    }
+}
+
+/// 2×2 max-pool with stride 2 (PyTorch `MaxPool2d(2)`: odd trailing rows/columns dropped) on
+/// NHWC `[batch × h × w × c]`. `argmax[i]` receives the input index (within the batch) of each
+/// output's maximum; ties keep the first in (dy, dx) scan order, as PyTorch.
+pub fn maxpool2_forward(
+    batch: usize,
+    h: usize,
+    w: usize,
+    c: usize,
+    x: &[f32],
+    y: &mut [f32],
+    argmax: &mut [u32],
+) {
+    let (ho, wo) = (h / 2, w / 2);
+    let mut o = 0;
+    for b in 0..batch {
+        let base_b = b * h * w * c;
+        for oy in 0..ho {
+            for ox in 0..wo {
+                for ch in 0..c {
+                    let mut best_i = base_b + ((2 * oy) * w + 2 * ox) * c + ch;
+                    let mut best = x[best_i];
+                    for (dy, dx) in [(0, 1), (1, 0), (1, 1)] {
+                        let i = base_b + ((2 * oy + dy) * w + 2 * ox + dx) * c + ch;
+                        if x[i] > best || x[i].is_nan() {
+                            best = x[i];
+                            best_i = i;
+                        }
+                    }
+                    y[o] = best;
+                    argmax[o] = best_i as u32;
+                    o += 1;
+                }
+            }
+        }
+    }
+}
+
+/// Backward of [`maxpool2_forward`]: `dx` (`[batch × h × w × c]`, overwritten) gets each `dy`
+/// at its `argmax`.
+pub fn maxpool2_backward(dy: &[f32], argmax: &[u32], dx: &mut [f32]) {
+    dx.fill(0.0);
+    for (g, &i) in dy.iter().zip(argmax) {
+        dx[i as usize] += g;
+    }
+}
+
+/// Dueling combination: `h` is `[batch × (1 + n)]` (column 0 the value `V`, columns 1.. the
+/// advantages `A`), `q[b, a] = V[b] + A[b, a] − mean_a A[b, ·]`.
+pub fn dueling_forward(batch: usize, n: usize, h: &[f32], q: &mut [f32]) {
+    for b in 0..batch {
+        let row = &h[b * (n + 1)..(b + 1) * (n + 1)];
+        let mean = row[1..].iter().sum::<f32>() / n as f32;
+        for a in 0..n {
+            q[b * n + a] = (row[0] + row[1 + a]) - mean;
+        }
+    }
+}
+
+/// Backward of [`dueling_forward`]: `dh[b, 0] = Σ_a dq[b, a]`,
+/// `dh[b, 1 + a] = dq[b, a] − mean_a dq[b, ·]`.
+pub fn dueling_backward(batch: usize, n: usize, dq: &[f32], dh: &mut [f32]) {
+    for b in 0..batch {
+        let g = &dq[b * n..(b + 1) * n];
+        let sum: f32 = g.iter().sum();
+        let mean = sum / n as f32;
+        let out = &mut dh[b * (n + 1)..(b + 1) * (n + 1)];
+        out[0] = sum;
+        for a in 0..n {
+            out[1 + a] = g[a] - mean;
+        }
+    }
+}

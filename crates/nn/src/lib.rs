@@ -1,0 +1,77 @@
+//! Native CPU Q-networks and a compact replay buffer for srdqn's DQN.
+//!
+//! **What it is for.** The numerical core of DQN, fast on one core and matching PyTorch /
+//! Stable-Baselines3: a [`QNetwork`] (an MLP on flat observations or the MiniGrid CNN on the
+//! 7×7×3 view, optionally with a dueling head) with batched forward, a single-observation
+//! acting path, backward, the Huber TD loss, gradient-norm clipping, [`Adam`] with PyTorch's
+//! arithmetic, hard and Polyak target updates, byte serialisation of parameters and optimizer
+//! state ([`encode`] / [`decode_into`]), and a [`ReplayBuffer`] that stores each `u8`
+//! observation once. A train step allocates nothing in steady state, and the same seed gives
+//! the same weights bit for bit.
+//!
+//! **What it is not for.** It knows nothing of environments, ASP, exploration schedules or the
+//! RL loop: those live in other crates and call this one. It is not a general tensor library
+//! (only the layers DQN needs), and it runs on one thread (parallelise over seeds instead).
+//!
+//! **Main types.**
+//! * [`NetConfig`] / [`Arch`]: what network to build; [`QNetwork`]: parameters, gradients and
+//!   buffers, with [`QNetwork::forward`], [`QNetwork::q_values_one`],
+//!   [`QNetwork::train_step`] and the lower-level [`QNetwork::backward`].
+//! * [`Adam`] / [`AdamConfig`]; [`clip_grad_norm`], [`polyak`].
+//! * [`td_huber_loss`], [`td_targets`], [`double_td_targets`].
+//! * [`ReplayBuffer`] / [`ReplayBatch`] (module [`replay`]).
+//! * [`flush_denormals`]: call once per training thread.
+//! * Layer kernels on plain row-major slices: module [`layers`].
+//!
+//! # Example
+//!
+//! ```
+//! use rand::SeedableRng;
+//! use srdqn_nn::{Adam, AdamConfig, NetConfig, QNetwork, ReplayBatch, ReplayBuffer, td_targets};
+//!
+//! srdqn_nn::flush_denormals();
+//! let cfg = NetConfig::mlp(147, 7); // SB3 MlpPolicy: 147 → 64 → 64 → 7
+//! let mut online = QNetwork::new(&cfg, 0).unwrap();
+//! let mut target = online.clone();
+//! let mut adam = Adam::new(online.num_params(), AdamConfig::default());
+//!
+//! let mut buffer = ReplayBuffer::new(147, 1000).unwrap();
+//! buffer.start_episode(&[0u8; 147]).unwrap();
+//! for t in 0..10u8 {
+//!     let action = online.act_greedy(&[t; 147]).unwrap();
+//!     buffer.push(action, 1.0, &[t + 1; 147], false, false).unwrap();
+//! }
+//!
+//! let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
+//! let mut batch = ReplayBatch::new(4, 147);
+//! let mut targets = vec![0.0; 4];
+//! buffer.sample(&mut rng, &mut batch).unwrap();
+//! let next_q = target.forward(&batch.next_obs).unwrap();
+//! td_targets(next_q, 7, &batch.rewards, &batch.terminated, 0.99, &mut targets).unwrap();
+//! let stats = online
+//!     .train_step(&mut adam, &batch.obs, &batch.actions, &targets, Some(10.0))
+//!     .unwrap();
+//! assert!(stats.loss.is_finite());
+//! target.polyak_update(&online, 1.0).unwrap(); // τ = 1: hard copy
+//! assert_eq!(target.params(), online.params());
+//! ```
+#![deny(missing_docs)]
+
+mod config;
+mod denormal;
+mod error;
+pub mod layers;
+mod loss;
+mod network;
+mod optim;
+pub mod replay;
+mod serialize;
+
+pub use config::{Arch, NetConfig};
+pub use denormal::{denormals_flushed, flush_denormals, set_flush_denormals};
+pub use error::NnError;
+pub use loss::{argmax, double_td_targets, huber, huber_grad, td_huber_loss, td_targets};
+pub use network::{ParamInfo, QNetwork, TrainStats};
+pub use optim::{Adam, AdamConfig, clip_grad_norm, grad_norm, polyak};
+pub use replay::{ReplayBatch, ReplayBuffer, ReplayError, Transition};
+pub use serialize::{decode_into, encode};

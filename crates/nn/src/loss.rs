@@ -1,0 +1,132 @@
+//! Huber loss, the DQN TD loss and TD targets.
+
+use crate::NnError;
+
+/// Huber loss with δ = 1 (PyTorch `smooth_l1_loss` with `beta = 1`) of one difference `d`.
+#[inline]
+pub fn huber(d: f32) -> f32 {
+    let a = d.abs();
+    if a < 1.0 { 0.5 * d * d } else { a - 0.5 }
+}
+
+/// Derivative of [`huber`] with respect to `d` (PyTorch's backward: `d` inside `[-1, 1]`, the
+/// sign outside).
+#[inline]
+pub fn huber_grad(d: f32) -> f32 {
+    d.clamp(-1.0, 1.0)
+}
+
+/// The DQN TD loss: mean over the batch of `huber(Q(s_b, a_b) − target_b)`, as
+/// `F.smooth_l1_loss(current_q, target_q)` in SB3's `DQN.train`.
+///
+/// `q` is `[batch × n_actions]`. Writes `∂loss/∂q` into `dq` (same shape; zero except at the
+/// gathered actions) and returns the loss.
+pub fn td_huber_loss(
+    q: &[f32],
+    n_actions: usize,
+    actions: &[usize],
+    targets: &[f32],
+    dq: &mut [f32],
+) -> Result<f32, NnError> {
+    let batch = actions.len();
+    check_len("targets", batch, targets.len())?;
+    check_len("q", batch * n_actions, q.len())?;
+    check_len("dq", batch * n_actions, dq.len())?;
+    if let Some((row, &action)) = actions.iter().enumerate().find(|(_, a)| **a >= n_actions) {
+        return Err(NnError::ActionOutOfRange {
+            row,
+            action,
+            n_actions,
+        });
+    }
+    dq.fill(0.0);
+    let inv = 1.0 / batch as f32;
+    let mut sum = 0.0f64;
+    for (b, (&a, &t)) in actions.iter().zip(targets).enumerate() {
+        let d = q[b * n_actions + a] - t;
+        sum += huber(d) as f64;
+        dq[b * n_actions + a] = huber_grad(d) * inv;
+    }
+    Ok((sum / batch.max(1) as f64) as f32)
+}
+
+/// SB3's DQN target `r + (1 − terminated)·γ·max_a Q_target(s′, a)`, written into `out`.
+///
+/// `next_q` is `[batch × n_actions]` from the target network on the next observations.
+pub fn td_targets(
+    next_q: &[f32],
+    n_actions: usize,
+    rewards: &[f32],
+    terminated: &[bool],
+    gamma: f32,
+    out: &mut [f32],
+) -> Result<(), NnError> {
+    let batch = rewards.len();
+    check_len("next_q", batch * n_actions, next_q.len())?;
+    check_len("terminated", batch, terminated.len())?;
+    check_len("out", batch, out.len())?;
+    for b in 0..batch {
+        let row = &next_q[b * n_actions..(b + 1) * n_actions];
+        let max = row.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        out[b] = target(rewards[b], terminated[b], gamma, max);
+    }
+    Ok(())
+}
+
+/// Double-DQN target `r + (1 − terminated)·γ·Q_target(s′, argmax_a Q_online(s′, a))`
+/// (ties: the first maximal action, as `torch.argmax`).
+pub fn double_td_targets(
+    next_q_target: &[f32],
+    next_q_online: &[f32],
+    n_actions: usize,
+    rewards: &[f32],
+    terminated: &[bool],
+    gamma: f32,
+    out: &mut [f32],
+) -> Result<(), NnError> {
+    let batch = rewards.len();
+    check_len("next_q_target", batch * n_actions, next_q_target.len())?;
+    check_len("next_q_online", batch * n_actions, next_q_online.len())?;
+    check_len("terminated", batch, terminated.len())?;
+    check_len("out", batch, out.len())?;
+    for b in 0..batch {
+        let a = argmax(&next_q_online[b * n_actions..(b + 1) * n_actions]);
+        out[b] = target(
+            rewards[b],
+            terminated[b],
+            gamma,
+            next_q_target[b * n_actions + a],
+        );
+    }
+    Ok(())
+}
+
+/// Index of the largest value; the first one on ties (0 for an empty slice).
+pub fn argmax(v: &[f32]) -> usize {
+    let mut best = 0;
+    for (i, &x) in v.iter().enumerate().skip(1) {
+        if x > v[best] {
+            best = i;
+        }
+    }
+    best
+}
+
+#[inline]
+fn target(r: f32, terminated: bool, gamma: f32, next: f32) -> f32 {
+    // SB3: rewards + (1 - dones) * gamma * next_q_values
+    let not_done = if terminated { 0.0 } else { 1.0 };
+    r + not_done * gamma * next
+}
+
+pub(crate) fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), NnError> {
+    if expected == got {
+        Ok(())
+    } else {
+        Err(NnError::Length {
+            what,
+            expected,
+            got,
+        })
+    }
+}

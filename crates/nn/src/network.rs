@@ -1,0 +1,630 @@
+//! The Q-network: parameters, buffers, forward, backward, train step.
+
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+
+use crate::NnError;
+use crate::config::{Arch, NetConfig};
+use crate::layers::{self, ConvShape};
+use crate::loss::{self, check_len};
+use crate::optim::{self, Adam};
+
+/// One layer of the compiled network. Offsets index the flat parameter vector.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Layer {
+    Linear {
+        inp: usize,
+        out: usize,
+        relu: bool,
+        w: usize,
+        b: usize,
+    },
+    Conv {
+        shape: ConvShape,
+        relu: bool,
+        w: usize,
+        b: usize,
+    },
+    MaxPool {
+        h: usize,
+        w: usize,
+        c: usize,
+    },
+    Dueling {
+        n: usize,
+    },
+}
+
+impl Layer {
+    fn out_len(&self) -> usize {
+        match self {
+            Layer::Linear { out, .. } => *out,
+            Layer::Conv { shape, .. } => shape.out_len(),
+            Layer::MaxPool { h, w, c } => (h / 2) * (w / 2) * c,
+            Layer::Dueling { n } => *n,
+        }
+    }
+}
+
+/// A parameter tensor of the network: its name, shape and place in the flat parameter vector.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ParamInfo {
+    /// PyTorch-like name, e.g. `"linear0.weight"`, `"conv1.bias"`, `"head.weight"`.
+    pub name: String,
+    /// Shape in PyTorch's layout (`[out, in]`, `[out_c, in_c, k, k]`, `[out]`).
+    pub shape: Vec<usize>,
+    /// Offset of the first value in [`QNetwork::params`].
+    pub offset: usize,
+    /// Number of values.
+    pub len: usize,
+}
+
+/// A Q-network with all its buffers: parameters, gradients and per-layer activations.
+///
+/// Parameters live in one flat `f32` vector, tensor after tensor in [`QNetwork::param_info`]
+/// order (weight then bias of every layer, PyTorch's layouts), so optimizers, clipping, target
+/// updates and serialisation are plain slice operations. Activation buffers grow to the
+/// largest batch seen and are then reused: in steady state nothing allocates.
+#[derive(Debug, Clone)]
+pub struct QNetwork {
+    config: NetConfig,
+    layers: Vec<Layer>,
+    info: Vec<ParamInfo>,
+    params: Vec<f32>,
+    grads: Vec<f32>,
+    /// acts[0] = input, acts[i + 1] = output of layer i (after its ReLU).
+    acts: Vec<Vec<f32>>,
+    /// dacts[i] = gradient with respect to acts[i] (dacts[0] unused).
+    dacts: Vec<Vec<f32>>,
+    /// im2col scratch per layer (empty for non-conv layers).
+    cols: Vec<Vec<f32>>,
+    dcols: Vec<Vec<f32>>,
+    argmax: Vec<Vec<u32>>,
+    /// Gradient of the loss with respect to the Q-values.
+    dq: Vec<f32>,
+    /// Rows the buffers currently hold.
+    cap: usize,
+    /// Rows of the last forward pass.
+    batch: usize,
+}
+
+impl QNetwork {
+    /// Builds the network for `config` and initialises it as PyTorch does by default, drawing
+    /// from a `Pcg64Mcg` seeded with `seed` (same seed → same weights, bit for bit).
+    ///
+    /// Every weight and bias of a layer with fan-in `f` (`in` for linear, `in_c·k·k` for conv)
+    /// is drawn from `U(−1/√f, 1/√f)` — `nn.Linear`/`nn.Conv2d`'s `kaiming_uniform_(a=√5)`
+    /// weights and their bias rule — tensor by tensor in [`QNetwork::param_info`] order.
+    pub fn new(config: &NetConfig, seed: u64) -> Result<Self, NnError> {
+        let mut net = Self::zeroed(config)?;
+        let mut rng = Pcg64Mcg::seed_from_u64(seed);
+        // Fan-in of every tensor: a bias uses its layer's weight fan-in.
+        let mut fan = 0usize;
+        for info in &net.info {
+            if info.shape.len() > 1 {
+                fan = info.shape[1..].iter().product();
+            }
+            let bound = 1.0 / (fan as f32).sqrt();
+            for p in &mut net.params[info.offset..info.offset + info.len] {
+                let u: f32 = rng.random();
+                *p = (2.0 * u - 1.0) * bound;
+            }
+        }
+        Ok(net)
+    }
+
+    /// Builds the network with all parameters zero (for loading weights).
+    pub fn zeroed(config: &NetConfig) -> Result<Self, NnError> {
+        config.validate()?;
+        let mut layers = Vec::new();
+        let mut info = Vec::new();
+        let mut n_params = 0usize;
+        let mut add = |name: String, shape: Vec<usize>| -> usize {
+            let len = shape.iter().product();
+            let offset = n_params;
+            info.push(ParamInfo {
+                name,
+                shape,
+                offset,
+                len,
+            });
+            n_params += len;
+            offset
+        };
+        let (mut width, hidden) = match &config.arch {
+            Arch::Mlp { hidden } => (config.obs_len, hidden),
+            Arch::MinigridCnn {
+                height,
+                width,
+                channels,
+                hidden,
+            } => {
+                let c1 = ConvShape {
+                    h: *height,
+                    w: *width,
+                    cin: *channels,
+                    cout: 16,
+                    k: 2,
+                };
+                let (h1, w1) = (c1.ho(), c1.wo());
+                let c2 = ConvShape {
+                    h: h1 / 2,
+                    w: w1 / 2,
+                    cin: 16,
+                    cout: 32,
+                    k: 2,
+                };
+                let c3 = ConvShape {
+                    h: c2.ho(),
+                    w: c2.wo(),
+                    cin: 32,
+                    cout: 64,
+                    k: 2,
+                };
+                for (i, s) in [c1, c2, c3].into_iter().enumerate() {
+                    let w = add(format!("conv{i}.weight"), vec![s.cout, s.cin, s.k, s.k]);
+                    let b = add(format!("conv{i}.bias"), vec![s.cout]);
+                    layers.push(Layer::Conv {
+                        shape: s,
+                        relu: true,
+                        w,
+                        b,
+                    });
+                    if i == 0 {
+                        layers.push(Layer::MaxPool {
+                            h: h1,
+                            w: w1,
+                            c: 16,
+                        });
+                    }
+                }
+                (c3.out_len(), hidden)
+            }
+        };
+        for (i, &h) in hidden.iter().enumerate() {
+            let w = add(format!("linear{i}.weight"), vec![h, width]);
+            let b = add(format!("linear{i}.bias"), vec![h]);
+            layers.push(Layer::Linear {
+                inp: width,
+                out: h,
+                relu: true,
+                w,
+                b,
+            });
+            width = h;
+        }
+        let head_out = config.n_actions + usize::from(config.dueling);
+        let w = add("head.weight".into(), vec![head_out, width]);
+        let b = add("head.bias".into(), vec![head_out]);
+        layers.push(Layer::Linear {
+            inp: width,
+            out: head_out,
+            relu: false,
+            w,
+            b,
+        });
+        if config.dueling {
+            layers.push(Layer::Dueling {
+                n: config.n_actions,
+            });
+        }
+        let n = layers.len();
+        let mut net = QNetwork {
+            config: config.clone(),
+            layers,
+            info,
+            params: vec![0.0; n_params],
+            grads: vec![0.0; n_params],
+            acts: vec![Vec::new(); n + 1],
+            dacts: vec![Vec::new(); n + 1],
+            cols: vec![Vec::new(); n],
+            dcols: vec![Vec::new(); n],
+            argmax: vec![Vec::new(); n],
+            dq: Vec::new(),
+            cap: 0,
+            batch: 0,
+        };
+        net.reserve(1);
+        Ok(net)
+    }
+
+    /// The configuration the network was built from.
+    pub fn config(&self) -> &NetConfig {
+        &self.config
+    }
+
+    /// Number of actions (Q-values per observation).
+    pub fn n_actions(&self) -> usize {
+        self.config.n_actions
+    }
+
+    /// Length of one observation.
+    pub fn obs_len(&self) -> usize {
+        self.config.obs_len
+    }
+
+    /// Total number of parameters.
+    pub fn num_params(&self) -> usize {
+        self.params.len()
+    }
+
+    /// The parameter tensors, in the order they are laid out in [`QNetwork::params`].
+    pub fn param_info(&self) -> &[ParamInfo] {
+        &self.info
+    }
+
+    /// All parameters, flat.
+    pub fn params(&self) -> &[f32] {
+        &self.params
+    }
+
+    /// All parameters, flat and mutable.
+    pub fn params_mut(&mut self) -> &mut [f32] {
+        &mut self.params
+    }
+
+    /// Gradients of the last [`QNetwork::backward`] (same layout as the parameters).
+    pub fn grads(&self) -> &[f32] {
+        &self.grads
+    }
+
+    /// Gradients, mutable (for clipping by hand).
+    pub fn grads_mut(&mut self) -> &mut [f32] {
+        &mut self.grads
+    }
+
+    /// Parameters and gradients at once (for an optimizer step).
+    pub fn params_and_grads(&mut self) -> (&mut [f32], &[f32]) {
+        (&mut self.params, &self.grads)
+    }
+
+    /// A fingerprint of the layer structure (FNV-1a over the layer shapes); two networks with
+    /// the same fingerprint have interchangeable parameter vectors.
+    pub fn fingerprint(&self) -> u64 {
+        let mut h = crate::serialize::Fnv::new();
+        for l in &self.layers {
+            let words: [u64; 6] = match l {
+                Layer::Linear { inp, out, relu, .. } => {
+                    [1, *inp as u64, *out as u64, *relu as u64, 0, 0]
+                }
+                Layer::Conv { shape, relu, .. } => [
+                    2,
+                    shape.h as u64,
+                    shape.w as u64,
+                    shape.cin as u64,
+                    shape.cout as u64,
+                    (shape.k as u64) << 1 | *relu as u64,
+                ],
+                Layer::MaxPool { h, w, c } => [3, *h as u64, *w as u64, *c as u64, 0, 0],
+                Layer::Dueling { n } => [4, *n as u64, 0, 0, 0, 0],
+            };
+            for w in words {
+                h.write(&w.to_le_bytes());
+            }
+        }
+        h.finish()
+    }
+
+    /// Makes the buffers hold at least `batch` rows now (they otherwise grow on first use).
+    pub fn reserve(&mut self, batch: usize) {
+        if batch <= self.cap {
+            return;
+        }
+        self.cap = batch;
+        self.acts[0].resize(batch * self.config.obs_len, 0.0);
+        self.dacts[0].clear();
+        for (i, l) in self.layers.iter().enumerate() {
+            let out = batch * l.out_len();
+            self.acts[i + 1].resize(out, 0.0);
+            self.dacts[i + 1].resize(out, 0.0);
+            // The first layer needs no input gradient.
+            if i > 0 {
+                let inp = self.acts[i].len();
+                self.dacts[i].resize(inp, 0.0);
+            }
+            match l {
+                Layer::Conv { shape, .. } => {
+                    self.cols[i].resize(shape.cols_len(batch), 0.0);
+                    if i > 0 {
+                        self.dcols[i].resize(shape.cols_len(batch), 0.0);
+                    }
+                }
+                Layer::MaxPool { .. } => self.argmax[i].resize(out, 0),
+                _ => {}
+            }
+        }
+        self.dq.resize(batch * self.config.n_actions, 0.0);
+    }
+
+    /// Q-values `[batch × n_actions]` for a batch of observations (`obs.len()` a multiple of
+    /// [`QNetwork::obs_len`], row-major). The result stays valid until the next call.
+    pub fn forward(&mut self, obs: &[u8]) -> Result<&[f32], NnError> {
+        let batch = self.batch_of(obs.len())?;
+        self.reserve(batch);
+        let scale = self.config.scale;
+        for (x, &o) in self.acts[0].iter_mut().zip(obs) {
+            *x = o as f32 * scale;
+        }
+        self.run_forward(batch);
+        Ok(self.q())
+    }
+
+    /// As [`QNetwork::forward`] on inputs that are already `f32` (the scale is not applied).
+    pub fn forward_f32(&mut self, x: &[f32]) -> Result<&[f32], NnError> {
+        let batch = self.batch_of(x.len())?;
+        self.reserve(batch);
+        self.acts[0][..x.len()].copy_from_slice(x);
+        self.run_forward(batch);
+        Ok(self.q())
+    }
+
+    /// Q-values of one observation (the acting fast path: dense layers use plain loops).
+    pub fn q_values_one(&mut self, obs: &[u8]) -> Result<&[f32], NnError> {
+        check_len("obs", self.config.obs_len, obs.len())?;
+        self.forward(obs)
+    }
+
+    /// The greedy action for one observation (first maximal Q-value on ties).
+    pub fn act_greedy(&mut self, obs: &[u8]) -> Result<usize, NnError> {
+        Ok(loss::argmax(self.q_values_one(obs)?))
+    }
+
+    /// Q-values of the last forward pass.
+    pub fn q(&self) -> &[f32] {
+        let n = self.layers.len();
+        &self.acts[n][..self.batch * self.config.n_actions]
+    }
+
+    fn batch_of(&self, len: usize) -> Result<usize, NnError> {
+        let ol = self.config.obs_len;
+        if len == 0 || len % ol != 0 {
+            return Err(NnError::Length {
+                what: "observations (a positive multiple of obs_len)",
+                expected: ol * (len / ol).max(1),
+                got: len,
+            });
+        }
+        Ok(len / ol)
+    }
+
+    fn run_forward(&mut self, batch: usize) {
+        self.batch = batch;
+        for (i, l) in self.layers.iter().enumerate() {
+            let (before, after) = self.acts.split_at_mut(i + 1);
+            let x = &before[i];
+            let y = &mut after[0];
+            match *l {
+                Layer::Linear {
+                    inp,
+                    out,
+                    relu,
+                    w,
+                    b,
+                } => {
+                    layers::linear_forward(
+                        batch,
+                        inp,
+                        out,
+                        x,
+                        &self.params[w..w + out * inp],
+                        &self.params[b..b + out],
+                        y,
+                    );
+                    if relu {
+                        layers::relu_forward(&mut y[..batch * out]);
+                    }
+                }
+                Layer::Conv {
+                    ref shape,
+                    relu,
+                    w,
+                    b,
+                } => {
+                    layers::conv2d_forward(
+                        shape,
+                        batch,
+                        x,
+                        &self.params[w..w + shape.cout * shape.kdim()],
+                        &self.params[b..b + shape.cout],
+                        &mut self.cols[i],
+                        y,
+                    );
+                    if relu {
+                        layers::relu_forward(&mut y[..batch * shape.out_len()]);
+                    }
+                }
+                Layer::MaxPool { h, w, c } => {
+                    layers::maxpool2_forward(batch, h, w, c, x, y, &mut self.argmax[i]);
+                }
+                Layer::Dueling { n } => layers::dueling_forward(batch, n, x, y),
+            }
+        }
+    }
+
+    /// Backpropagates `dq = ∂loss/∂Q` (`[batch × n_actions]` for the batch of the last
+    /// forward pass) and *overwrites* [`QNetwork::grads`].
+    pub fn backward(&mut self, dq: &[f32]) -> Result<(), NnError> {
+        let n = self.layers.len();
+        check_len("dq", self.batch * self.config.n_actions, dq.len())?;
+        self.dacts[n][..dq.len()].copy_from_slice(dq);
+        self.run_backward();
+        Ok(())
+    }
+
+    fn run_backward(&mut self) {
+        let batch = self.batch;
+        for i in (0..self.layers.len()).rev() {
+            let (dbefore, dafter) = self.dacts.split_at_mut(i + 1);
+            let dy = &mut dafter[0];
+            let dx = if i > 0 {
+                Some(&mut dbefore[i][..])
+            } else {
+                None
+            };
+            let x = &self.acts[i];
+            let y = &self.acts[i + 1];
+            match self.layers[i] {
+                Layer::Linear {
+                    inp,
+                    out,
+                    relu,
+                    w,
+                    b,
+                } => {
+                    if relu {
+                        layers::relu_backward(&y[..batch * out], &mut dy[..batch * out]);
+                    }
+                    let (gw, gb) = self.grads[w..].split_at_mut(b - w);
+                    layers::linear_backward(
+                        batch,
+                        inp,
+                        out,
+                        x,
+                        &self.params[w..w + out * inp],
+                        dy,
+                        gw,
+                        gb,
+                        dx,
+                    );
+                }
+                Layer::Conv {
+                    ref shape,
+                    relu,
+                    w,
+                    b,
+                } => {
+                    let ol = batch * shape.out_len();
+                    if relu {
+                        layers::relu_backward(&y[..ol], &mut dy[..ol]);
+                    }
+                    let (gw, gb) = self.grads[w..].split_at_mut(b - w);
+                    let dxc = dx.map(|dx| (&mut self.dcols[i][..], dx));
+                    layers::conv2d_backward(
+                        shape,
+                        batch,
+                        &self.cols[i],
+                        &self.params[w..w + shape.cout * shape.kdim()],
+                        dy,
+                        gw,
+                        gb,
+                        dxc,
+                    );
+                }
+                Layer::MaxPool { h, w, c } => {
+                    if let Some(dx) = dx {
+                        let ol = batch * (h / 2) * (w / 2) * c;
+                        layers::maxpool2_backward(
+                            &dy[..ol],
+                            &self.argmax[i][..ol],
+                            &mut dx[..batch * h * w * c],
+                        );
+                    }
+                }
+                Layer::Dueling { n } => {
+                    if let Some(dx) = dx {
+                        layers::dueling_backward(batch, n, dy, dx);
+                    }
+                }
+            }
+        }
+    }
+
+    /// One DQN gradient step, as SB3's `DQN.train` inner loop: forward on `obs`, Huber TD loss
+    /// of `Q(s, a)` against `targets`, backward, gradient clipping to `max_grad_norm` (if
+    /// given) and an Adam step. Allocates nothing once the buffers hold the batch.
+    pub fn train_step(
+        &mut self,
+        opt: &mut Adam,
+        obs: &[u8],
+        actions: &[usize],
+        targets: &[f32],
+        max_grad_norm: Option<f32>,
+    ) -> Result<TrainStats, NnError> {
+        let batch = self.batch_of(obs.len())?;
+        check_len("actions", batch, actions.len())?;
+        check_len("targets", batch, targets.len())?;
+        if opt.len() != self.params.len() {
+            return Err(NnError::Length {
+                what: "optimizer parameters",
+                expected: self.params.len(),
+                got: opt.len(),
+            });
+        }
+        self.forward(obs)?;
+        let stats = self.loss_backward(actions, targets)?;
+        if let Some(max) = max_grad_norm {
+            optim::clip_grad_norm(&mut self.grads, max);
+        }
+        opt.step(&mut self.params, &self.grads);
+        Ok(stats)
+    }
+
+    /// Huber TD loss on the last forward pass and its backward pass (gradients overwritten);
+    /// returns the loss and the gradient norm (nothing is clipped).
+    pub fn loss_backward(
+        &mut self,
+        actions: &[usize],
+        targets: &[f32],
+    ) -> Result<TrainStats, NnError> {
+        let n = self.layers.len();
+        let len = self.batch * self.config.n_actions;
+        let loss = loss::td_huber_loss(
+            &self.acts[n][..len],
+            self.config.n_actions,
+            actions,
+            targets,
+            &mut self.dq[..len],
+        )?;
+        self.dacts[n][..len].copy_from_slice(&self.dq[..len]);
+        self.run_backward();
+        Ok(TrainStats {
+            loss,
+            grad_norm: optim::grad_norm(&self.grads),
+        })
+    }
+
+    /// Gradient-norm clipping of the current gradients (`clip_grad_norm_`); returns the norm
+    /// before clipping.
+    pub fn clip_grad_norm(&mut self, max_norm: f32) -> f32 {
+        optim::clip_grad_norm(&mut self.grads, max_norm)
+    }
+
+    /// Hard target update: copies `source`'s parameters (same architecture).
+    pub fn copy_params_from(&mut self, source: &QNetwork) -> Result<(), NnError> {
+        self.check_same(source)?;
+        self.params.copy_from_slice(&source.params);
+        Ok(())
+    }
+
+    /// Polyak target update `θ ← (1 − τ)·θ + τ·θ_source` (SB3's `polyak_update`).
+    pub fn polyak_update(&mut self, source: &QNetwork, tau: f32) -> Result<(), NnError> {
+        self.check_same(source)?;
+        optim::polyak(&mut self.params, &source.params, tau);
+        Ok(())
+    }
+
+    /// Sets all parameters from a flat slice in [`QNetwork::param_info`] order.
+    pub fn set_params(&mut self, values: &[f32]) -> Result<(), NnError> {
+        check_len("params", self.params.len(), values.len())?;
+        self.params.copy_from_slice(values);
+        Ok(())
+    }
+
+    fn check_same(&self, other: &QNetwork) -> Result<(), NnError> {
+        if self.fingerprint() != other.fingerprint() {
+            return Err(NnError::InvalidConfig(
+                "networks have different architectures".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// What one gradient step reports.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrainStats {
+    /// The Huber TD loss (mean over the batch) before the step.
+    pub loss: f32,
+    /// Total gradient L2 norm before clipping.
+    pub grad_norm: f32,
+}

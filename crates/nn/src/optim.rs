@@ -1,0 +1,147 @@
+//! Adam (as `torch.optim.Adam`), gradient-norm clipping and target-network updates.
+
+/// Adam hyperparameters. Defaults are PyTorch's, with SB3 DQN's learning rate 1e-4.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdamConfig {
+    /// Learning rate.
+    pub lr: f64,
+    /// First-moment decay β₁.
+    pub beta1: f64,
+    /// Second-moment decay β₂.
+    pub beta2: f64,
+    /// Denominator ε (added after the bias-corrected square root, as PyTorch).
+    pub eps: f64,
+}
+
+impl Default for AdamConfig {
+    fn default() -> Self {
+        AdamConfig {
+            lr: 1e-4,
+            beta1: 0.9,
+            beta2: 0.999,
+            eps: 1e-8,
+        }
+    }
+}
+
+/// Adam with the arithmetic of PyTorch's single-tensor CPU path (`torch.optim.Adam` with
+/// `amsgrad=False`, `weight_decay=0`, `maximize=False`): moments in `f32`, bias corrections
+/// in `f64` then rounded to `f32` as PyTorch's scalar arguments are.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Adam {
+    /// Hyperparameters; `lr` may be changed between steps (schedules).
+    pub config: AdamConfig,
+    pub(crate) step: u64,
+    pub(crate) m: Vec<f32>,
+    pub(crate) v: Vec<f32>,
+}
+
+impl Adam {
+    /// An optimizer for `n_params` parameters, moments zero, step 0.
+    pub fn new(n_params: usize, config: AdamConfig) -> Self {
+        Adam {
+            config,
+            step: 0,
+            m: vec![0.0; n_params],
+            v: vec![0.0; n_params],
+        }
+    }
+
+    /// Steps taken so far.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+
+    /// First moments.
+    pub fn exp_avg(&self) -> &[f32] {
+        &self.m
+    }
+
+    /// Second moments.
+    pub fn exp_avg_sq(&self) -> &[f32] {
+        &self.v
+    }
+
+    /// Number of parameters this optimizer was made for.
+    pub fn len(&self) -> usize {
+        self.m.len()
+    }
+
+    /// True if made for zero parameters.
+    pub fn is_empty(&self) -> bool {
+        self.m.is_empty()
+    }
+
+    /// One Adam step on `params` with `grads`.
+    ///
+    /// # Panics
+    /// If `params` or `grads` do not have [`Adam::len`] values (a programming error: the
+    /// optimizer belongs to one network).
+    pub fn step(&mut self, params: &mut [f32], grads: &[f32]) {
+        assert_eq!(params.len(), self.m.len(), "Adam: params length");
+        assert_eq!(grads.len(), self.m.len(), "Adam: grads length");
+        self.step += 1;
+        let c = self.config;
+        let t = self.step as f64;
+        let bias_correction1 = 1.0 - c.beta1.powf(t);
+        let bias_correction2 = 1.0 - c.beta2.powf(t);
+        let step_size = (c.lr / bias_correction1) as f32;
+        let bc2_sqrt = bias_correction2.sqrt() as f32;
+        let w1 = (1.0 - c.beta1) as f32;
+        let b2 = c.beta2 as f32;
+        let w2 = (1.0 - c.beta2) as f32;
+        let eps = c.eps as f32;
+        let small = w1.abs() < 0.5;
+        for (((p, &g), m), v) in params
+            .iter_mut()
+            .zip(grads)
+            .zip(self.m.iter_mut())
+            .zip(self.v.iter_mut())
+        {
+            // exp_avg.lerp_(grad, 1 - beta1)
+            *m = if small {
+                *m + w1 * (g - *m)
+            } else {
+                g - (g - *m) * (1.0 - w1)
+            };
+            // exp_avg_sq.mul_(beta2).addcmul_(grad, grad, value=1 - beta2)
+            *v = *v * b2 + w2 * g * g;
+            // denom = (exp_avg_sq.sqrt() / bias_correction2_sqrt).add_(eps)
+            let denom = v.sqrt() / bc2_sqrt + eps;
+            // param.addcdiv_(exp_avg, denom, value=-step_size)
+            *p += -step_size * *m / denom;
+        }
+    }
+}
+
+/// L2 norm of all gradients (accumulated in `f64`).
+pub fn grad_norm(grads: &[f32]) -> f32 {
+    grads
+        .iter()
+        .map(|&g| (g as f64) * (g as f64))
+        .sum::<f64>()
+        .sqrt() as f32
+}
+
+/// `torch.nn.utils.clip_grad_norm_` over all gradients: if the total L2 norm exceeds
+/// `max_norm`, scales every gradient by `max_norm / (norm + 1e-6)`. Returns the norm before
+/// clipping.
+pub fn clip_grad_norm(grads: &mut [f32], max_norm: f32) -> f32 {
+    let norm = grad_norm(grads);
+    let coef = max_norm / (norm + 1e-6);
+    if coef < 1.0 {
+        for g in grads {
+            *g *= coef;
+        }
+    }
+    norm
+}
+
+/// SB3's `polyak_update`: `target = target·(1 − τ) + τ·source`, element-wise.
+pub fn polyak(target: &mut [f32], source: &[f32], tau: f32) {
+    assert_eq!(target.len(), source.len(), "polyak: length");
+    let keep = 1.0 - tau;
+    for (t, &s) in target.iter_mut().zip(source) {
+        *t = *t * keep + tau * s;
+    }
+}

@@ -1,0 +1,362 @@
+//! A uniform replay buffer that stores every `u8` observation once.
+//!
+//! # Layout
+//!
+//! Observations live in a ring of *frames* (one observation each); transitions live in a ring
+//! of `capacity` entries holding the frame of their observation, the action, the reward and the
+//! `terminated` flag. The next observation of a transition is always the *following* frame:
+//!
+//! * [`ReplayBuffer::start_episode`] writes the episode's first observation into a new frame;
+//! * [`ReplayBuffer::push`] writes the next observation into the frame after the current one
+//!   and records the transition. Within an episode that frame is then the current observation
+//!   of the next transition, so it is stored once;
+//! * when the episode ends (`terminated` or `truncated`), its final observation stays in its own
+//!   frame, which starts no transition, and the next episode starts in a fresh frame. Sampling
+//!   a truncated last step therefore returns the real final observation with
+//!   `terminated = false` (SB3's `handle_timeout_termination`), and a terminated one returns
+//!   the terminal observation with `terminated = true`.
+//!
+//! Every episode thus takes one frame more than it has transitions. The frame ring has
+//! `capacity + capacity / 16 + 2` frames by default ([`ReplayBuffer::with_frames`] chooses
+//! another count), so the buffer holds exactly the last `capacity` transitions whenever the
+//! episodes in it average at least 16 steps; with shorter episodes the oldest transitions are
+//! evicted earlier, when their frame is overwritten. Sampling is uniform over the transitions
+//! held ([`ReplayBuffer::len`]), which always form a contiguous range of the push sequence.
+//!
+//! A 1M-transition buffer of 147-byte DoorKey observations takes
+//! 1,062,502 × 147 + 1,000,000 × 11 bytes ≈ 167.2 MB ([`ReplayBuffer::footprint_bytes`]).
+
+use rand::{Rng, RngExt};
+
+use crate::loss::check_len;
+
+/// Errors of the replay buffer.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ReplayError {
+    /// Construction with an unusable size.
+    #[error("invalid replay buffer size: {0}")]
+    InvalidSize(String),
+    /// An observation or batch buffer has the wrong length.
+    #[error("length mismatch for `{what}`: expected {expected}, got {got}")]
+    Length {
+        /// Which slice.
+        what: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Given length.
+        got: usize,
+    },
+    /// `push` without a current observation (call `start_episode` first, and again after an
+    /// episode ended).
+    #[error("push without an open episode: call start_episode first")]
+    NoEpisode,
+    /// The action does not fit the stored `u16`.
+    #[error("action {0} does not fit in u16")]
+    ActionTooLarge(usize),
+    /// Sampling from a buffer that holds no transition.
+    #[error("cannot sample from an empty replay buffer")]
+    Empty,
+}
+
+impl From<crate::NnError> for ReplayError {
+    fn from(e: crate::NnError) -> Self {
+        match e {
+            crate::NnError::Length {
+                what,
+                expected,
+                got,
+            } => ReplayError::Length {
+                what,
+                expected,
+                got,
+            },
+            other => ReplayError::InvalidSize(other.to_string()),
+        }
+    }
+}
+
+/// The ring buffer. See the module documentation.
+#[derive(Debug, Clone)]
+pub struct ReplayBuffer {
+    obs_len: usize,
+    n_frames: usize,
+    capacity: usize,
+    frames: Vec<u8>,
+    /// Frame index of each transition, by `seq % capacity`.
+    tr_frame: Vec<u32>,
+    tr_reward: Vec<f32>,
+    tr_action: Vec<u16>,
+    tr_terminated: Vec<bool>,
+    /// Next frame to write.
+    write: usize,
+    /// Frames written so far (saturates at n_frames).
+    filled: usize,
+    /// Frame of the current observation of the open episode.
+    current: Option<usize>,
+    /// Sequence number of the next transition.
+    next_seq: u64,
+    /// Sequence number of the oldest transition still held.
+    lo: u64,
+}
+
+/// One stored transition, borrowed from the buffer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transition<'a> {
+    /// Observation.
+    pub obs: &'a [u8],
+    /// Action taken.
+    pub action: usize,
+    /// Reward received.
+    pub reward: f32,
+    /// Next observation (the final one if the episode ended here).
+    pub next_obs: &'a [u8],
+    /// True if the episode terminated here (false on truncation).
+    pub terminated: bool,
+}
+
+/// Preallocated buffers that [`ReplayBuffer::sample`] fills.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReplayBatch {
+    /// `[batch × obs_len]` observations.
+    pub obs: Vec<u8>,
+    /// `[batch × obs_len]` next observations.
+    pub next_obs: Vec<u8>,
+    /// Actions.
+    pub actions: Vec<usize>,
+    /// Rewards.
+    pub rewards: Vec<f32>,
+    /// True where the transition ended the episode by termination (not by truncation).
+    pub terminated: Vec<bool>,
+    /// Push sequence numbers of the sampled transitions (0 = the first transition ever pushed).
+    pub seq: Vec<u64>,
+}
+
+impl ReplayBatch {
+    /// Buffers for `batch` transitions of `obs_len`-byte observations.
+    pub fn new(batch: usize, obs_len: usize) -> Self {
+        ReplayBatch {
+            obs: vec![0; batch * obs_len],
+            next_obs: vec![0; batch * obs_len],
+            actions: vec![0; batch],
+            rewards: vec![0.0; batch],
+            terminated: vec![false; batch],
+            seq: vec![0; batch],
+        }
+    }
+
+    /// Number of transitions the batch holds.
+    pub fn len(&self) -> usize {
+        self.actions.len()
+    }
+
+    /// True for a zero-sized batch.
+    pub fn is_empty(&self) -> bool {
+        self.actions.is_empty()
+    }
+}
+
+/// Bytes stored per transition besides observations: frame `u32`, reward `f32`, action `u16`,
+/// terminated `bool`.
+const PER_TRANSITION: usize = 4 + 4 + 2 + 1;
+
+impl ReplayBuffer {
+    /// The default number of frames for `capacity` transitions.
+    pub fn default_frames(capacity: usize) -> usize {
+        capacity + capacity / 16 + 2
+    }
+
+    /// A buffer for the last `capacity` transitions of `obs_len`-byte observations with the
+    /// default frame count. Everything is allocated here.
+    pub fn new(obs_len: usize, capacity: usize) -> Result<Self, ReplayError> {
+        Self::with_frames(obs_len, capacity, Self::default_frames(capacity))
+    }
+
+    /// As [`ReplayBuffer::new`] with `n_frames` observation frames (at least 2).
+    pub fn with_frames(
+        obs_len: usize,
+        capacity: usize,
+        n_frames: usize,
+    ) -> Result<Self, ReplayError> {
+        if obs_len == 0 || capacity == 0 {
+            return Err(ReplayError::InvalidSize(format!(
+                "obs_len ({obs_len}) and capacity ({capacity}) must be positive"
+            )));
+        }
+        if n_frames < 2 || n_frames > u32::MAX as usize {
+            return Err(ReplayError::InvalidSize(format!(
+                "n_frames must be in 2..=2^32-1, got {n_frames}"
+            )));
+        }
+        let bytes = n_frames.checked_mul(obs_len).ok_or_else(|| {
+            ReplayError::InvalidSize(format!("{n_frames} frames × {obs_len} bytes overflows"))
+        })?;
+        Ok(ReplayBuffer {
+            obs_len,
+            n_frames,
+            capacity,
+            frames: vec![0; bytes],
+            tr_frame: vec![0; capacity],
+            tr_reward: vec![0.0; capacity],
+            tr_action: vec![0; capacity],
+            tr_terminated: vec![false; capacity],
+            write: 0,
+            filled: 0,
+            current: None,
+            next_seq: 0,
+            lo: 0,
+        })
+    }
+
+    /// Heap bytes a buffer of this shape allocates (default frame count).
+    pub fn footprint_bytes(obs_len: usize, capacity: usize) -> usize {
+        Self::default_frames(capacity) * obs_len + capacity * PER_TRANSITION
+    }
+
+    /// Heap bytes this buffer holds allocated (capacities of its vectors).
+    pub fn heap_bytes(&self) -> usize {
+        self.frames.capacity()
+            + self.tr_frame.capacity() * 4
+            + self.tr_reward.capacity() * 4
+            + self.tr_action.capacity() * 2
+            + self.tr_terminated.capacity()
+    }
+
+    /// Observation length in bytes.
+    pub fn obs_len(&self) -> usize {
+        self.obs_len
+    }
+
+    /// Maximum number of transitions held.
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+
+    /// Number of observation frames.
+    pub fn n_frames(&self) -> usize {
+        self.n_frames
+    }
+
+    /// Transitions currently held (and sampled from).
+    pub fn len(&self) -> usize {
+        (self.next_seq - self.lo) as usize
+    }
+
+    /// True if no transition is held.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Transitions pushed since creation.
+    pub fn total_pushed(&self) -> u64 {
+        self.next_seq
+    }
+
+    /// Whether an episode is open (`push` may be called).
+    pub fn episode_open(&self) -> bool {
+        self.current.is_some()
+    }
+
+    fn write_frame(&mut self, obs: &[u8]) -> usize {
+        let f = self.write;
+        // The frame's old content is lost: drop the oldest transition if it starts there.
+        if self.lo < self.next_seq
+            && self.tr_frame[(self.lo % self.capacity as u64) as usize] as usize == f
+        {
+            self.lo += 1;
+        }
+        self.frames[f * self.obs_len..(f + 1) * self.obs_len].copy_from_slice(obs);
+        self.write = (f + 1) % self.n_frames;
+        self.filled = (self.filled + 1).min(self.n_frames);
+        f
+    }
+
+    /// Starts an episode with its first observation. An episode still open is abandoned (its
+    /// last observation then starts no transition).
+    pub fn start_episode(&mut self, obs: &[u8]) -> Result<(), ReplayError> {
+        check_len("obs", self.obs_len, obs.len())?;
+        let f = self.write_frame(obs);
+        self.current = Some(f);
+        Ok(())
+    }
+
+    /// Records the transition from the current observation: `action` gave `reward` and
+    /// `next_obs`. When `terminated` or `truncated`, the episode ends and the next call must be
+    /// [`ReplayBuffer::start_episode`].
+    pub fn push(
+        &mut self,
+        action: usize,
+        reward: f32,
+        next_obs: &[u8],
+        terminated: bool,
+        truncated: bool,
+    ) -> Result<(), ReplayError> {
+        check_len("next_obs", self.obs_len, next_obs.len())?;
+        let action16 = u16::try_from(action).map_err(|_| ReplayError::ActionTooLarge(action))?;
+        let cur = self.current.ok_or(ReplayError::NoEpisode)?;
+        let next = self.write_frame(next_obs);
+        debug_assert_eq!(next, (cur + 1) % self.n_frames);
+        let slot = (self.next_seq % self.capacity as u64) as usize;
+        self.tr_frame[slot] = cur as u32;
+        self.tr_reward[slot] = reward;
+        self.tr_action[slot] = action16;
+        self.tr_terminated[slot] = terminated;
+        self.next_seq += 1;
+        if self.next_seq - self.lo > self.capacity as u64 {
+            self.lo = self.next_seq - self.capacity as u64;
+        }
+        self.current = if terminated || truncated {
+            None
+        } else {
+            Some(next)
+        };
+        Ok(())
+    }
+
+    /// The transition with push sequence number `seq`, if still held.
+    pub fn get(&self, seq: u64) -> Option<Transition<'_>> {
+        if seq < self.lo || seq >= self.next_seq {
+            return None;
+        }
+        let slot = (seq % self.capacity as u64) as usize;
+        let f = self.tr_frame[slot] as usize;
+        let nf = (f + 1) % self.n_frames;
+        Some(Transition {
+            obs: &self.frames[f * self.obs_len..(f + 1) * self.obs_len],
+            action: self.tr_action[slot] as usize,
+            reward: self.tr_reward[slot],
+            next_obs: &self.frames[nf * self.obs_len..(nf + 1) * self.obs_len],
+            terminated: self.tr_terminated[slot],
+        })
+    }
+
+    /// Fills `batch` with transitions drawn uniformly with replacement from those held
+    /// (SB3's `ReplayBuffer.sample`), using `rng`. Allocates nothing.
+    pub fn sample<R: Rng + ?Sized>(
+        &self,
+        rng: &mut R,
+        batch: &mut ReplayBatch,
+    ) -> Result<(), ReplayError> {
+        let n = batch.len();
+        check_len("batch.obs", n * self.obs_len, batch.obs.len())?;
+        check_len("batch.next_obs", n * self.obs_len, batch.next_obs.len())?;
+        check_len("batch.rewards", n, batch.rewards.len())?;
+        check_len("batch.terminated", n, batch.terminated.len())?;
+        check_len("batch.seq", n, batch.seq.len())?;
+        let len = self.len() as u64;
+        if len == 0 {
+            return Err(ReplayError::Empty);
+        }
+        let ol = self.obs_len;
+        for b in 0..n {
+            let seq = self.lo + rng.random_range(0..len);
+            let t = self.get(seq).expect("seq is in the held range");
+            batch.obs[b * ol..(b + 1) * ol].copy_from_slice(t.obs);
+            batch.next_obs[b * ol..(b + 1) * ol].copy_from_slice(t.next_obs);
+            batch.actions[b] = t.action;
+            batch.rewards[b] = t.reward;
+            batch.terminated[b] = t.terminated;
+            batch.seq[b] = seq;
+        }
+        Ok(())
+    }
+}
