@@ -1,0 +1,348 @@
+//! `srdqn env`: replay recorded MiniGrid traces through our DoorKey, and draw episodes.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, anyhow, bail};
+use clap::{Args, Subcommand, ValueEnum};
+use rand::{RngExt, SeedableRng};
+use serde_json::{Map, Value, json};
+use srdqn_env::doorkey::Layout;
+use srdqn_env::minigrid::{Action, Cell, KEY};
+use srdqn_env::officeworld::{MapSource, OfficeTask};
+use srdqn_env::{
+    ActionSet, DoorKey, DoorKeyConfig, Environment, OfficeWorld, OfficeWorldConfig, Step,
+};
+
+/// Environment subcommands.
+#[derive(Subcommand)]
+pub enum EnvCommand {
+    /// Replays MiniGrid trace lines (JSON, one per line) through our DoorKey and prints each
+    /// with the `image` and `steps` our DoorKey produces, in the same format.
+    Replay {
+        /// Trace file (JSON lines); standard input when absent.
+        file: Option<PathBuf>,
+    },
+    /// Draws an episode in the terminal, with random or given actions.
+    Show(ShowArgs),
+}
+
+/// Which environment `show` draws.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum EnvKind {
+    /// MiniGrid DoorKey.
+    Doorkey,
+    /// OfficeWorld.
+    Officeworld,
+}
+
+/// Arguments of `srdqn env show`.
+#[derive(Args)]
+pub struct ShowArgs {
+    /// The environment.
+    #[arg(long, value_enum, default_value = "doorkey")]
+    env: EnvKind,
+    /// DoorKey grid side.
+    #[arg(long, default_value_t = 8)]
+    size: usize,
+    /// DoorKey keys.
+    #[arg(long, default_value_t = 1)]
+    keys: usize,
+    /// DoorKey action set: minigrid (7 actions) or paper (5).
+    #[arg(long, default_value = "minigrid")]
+    action_set: String,
+    /// OfficeWorld task.
+    #[arg(long, default_value = "DeliverCoffee")]
+    task: String,
+    /// OfficeWorld map: `paper` or `random:SEED`.
+    #[arg(long, default_value = "paper")]
+    map: String,
+    /// Reset seed (and seed of the random actions).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Comma-separated action ids or names; random actions when absent.
+    #[arg(long)]
+    actions: Option<String>,
+    /// Most steps to draw.
+    #[arg(long, default_value_t = 20)]
+    steps: usize,
+}
+
+/// Runs an `env` subcommand.
+pub fn run(command: EnvCommand) -> anyhow::Result<ExitCode> {
+    match command {
+        EnvCommand::Replay { file } => replay(file),
+        EnvCommand::Show(args) => show(args),
+    }
+}
+
+fn replay(file: Option<PathBuf>) -> anyhow::Result<ExitCode> {
+    let (name, reader): (String, Box<dyn Read>) = match &file {
+        Some(path) => (
+            path.display().to_string(),
+            Box::new(
+                std::fs::File::open(path)
+                    .with_context(|| format!("cannot open {}", path.display()))?,
+            ),
+        ),
+        None => ("<stdin>".to_string(), Box::new(std::io::stdin())),
+    };
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    for (n, line) in BufReader::new(reader).lines().enumerate() {
+        let line = line.with_context(|| format!("{name}:{}: cannot read", n + 1))?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let replayed = replay_line(&line).with_context(|| format!("{name}:{}", n + 1))?;
+        writeln!(out, "{replayed}")?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Reads one trace object, runs its actions from its layout, and returns the object with
+/// `image` and `steps` replaced by ours.
+pub fn replay_line(line: &str) -> anyhow::Result<String> {
+    let mut trace: Map<String, Value> = serde_json::from_str(line).context("not a JSON object")?;
+    let layout = trace_layout(&trace)?;
+    let max_steps = match trace.get("max_steps") {
+        None => None,
+        Some(v) => Some(
+            v.as_u64()
+                .and_then(|m| u32::try_from(m).ok())
+                .ok_or_else(|| anyhow!("field `max_steps`: expected a positive integer"))?,
+        ),
+    };
+    let actions: Vec<Action> = field(&trace, "actions")?
+        .as_array()
+        .ok_or_else(|| anyhow!("field `actions`: expected an array"))?
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            a.as_u64()
+                .and_then(|a| u8::try_from(a).ok())
+                .and_then(Action::from_id)
+                .ok_or_else(|| {
+                    anyhow!("field `actions[{i}]`: {a} is not a MiniGrid action id 0..=6")
+                })
+        })
+        .collect::<anyhow::Result<_>>()?;
+    let config = DoorKeyConfig {
+        max_steps,
+        ..DoorKeyConfig::default()
+    };
+    let mut env = DoorKey::from_layout(config, layout).context("invalid layout")?;
+    let mut obs = vec![0u8; env.spec().obs_len()];
+    env.reset(None, &mut obs);
+    trace.insert("image".into(), json!(obs));
+    let mut steps = Vec::with_capacity(actions.len());
+    for action in actions {
+        let Step {
+            reward,
+            terminated,
+            truncated,
+        } = env.step_minigrid(action, &mut obs);
+        let (x, y) = env.agent_pos();
+        let carrying = env.carrying().map(|c| json!([c.object, c.color]));
+        steps.push(json!({
+            "image": obs,
+            "dir": env.agent_dir(),
+            "pos": [x, y],
+            "carrying": carrying,
+            "reward": reward,
+            "terminated": terminated,
+            "truncated": truncated,
+        }));
+    }
+    trace.insert("steps".into(), Value::Array(steps));
+    Ok(Value::Object(trace).to_string())
+}
+
+fn field<'a>(trace: &'a Map<String, Value>, name: &str) -> anyhow::Result<&'a Value> {
+    trace
+        .get(name)
+        .ok_or_else(|| anyhow!("missing field `{name}`"))
+}
+
+fn small_uints(value: &Value, name: &str) -> anyhow::Result<Vec<u64>> {
+    value
+        .as_array()
+        .ok_or_else(|| anyhow!("field `{name}`: expected an array"))?
+        .iter()
+        .map(|v| {
+            v.as_u64()
+                .ok_or_else(|| anyhow!("field `{name}`: {v} is not a non-negative integer"))
+        })
+        .collect()
+}
+
+fn byte(v: u64, name: &str) -> anyhow::Result<u8> {
+    u8::try_from(v).map_err(|_| anyhow!("field `{name}`: {v} does not fit a byte"))
+}
+
+/// The layout of a trace line: `width`, `height`, `grid`, `agent_pos`, `agent_dir`, `carrying`.
+fn trace_layout(trace: &Map<String, Value>) -> anyhow::Result<Layout> {
+    let dim = |name: &str| -> anyhow::Result<usize> {
+        field(trace, name)?
+            .as_u64()
+            .map(|v| v as usize)
+            .ok_or_else(|| anyhow!("field `{name}`: expected a positive integer"))
+    };
+    let (width, height) = (dim("width")?, dim("height")?);
+    let grid = field(trace, "grid")?
+        .as_array()
+        .ok_or_else(|| anyhow!("field `grid`: expected an array of [object, colour, state]"))?;
+    let mut cells = Vec::with_capacity(grid.len());
+    for (i, cell) in grid.iter().enumerate() {
+        let name = format!("grid[{i}]");
+        let codes = small_uints(cell, &name)?;
+        let [o, c, s] = codes[..] else {
+            bail!("field `{name}`: expected [object, colour, state]");
+        };
+        cells.push(Cell::new(byte(o, &name)?, byte(c, &name)?, byte(s, &name)?));
+    }
+    let pos = small_uints(field(trace, "agent_pos")?, "agent_pos")?;
+    let [x, y] = pos[..] else {
+        bail!("field `agent_pos`: expected [x, y]");
+    };
+    let dir = field(trace, "agent_dir")?
+        .as_u64()
+        .ok_or_else(|| anyhow!("field `agent_dir`: expected 0..=3"))?;
+    let carrying = match trace.get("carrying") {
+        None | Some(Value::Null) => None,
+        Some(v) => {
+            let codes = small_uints(v, "carrying")?;
+            let [o, c] = codes[..] else {
+                bail!("field `carrying`: expected null or [object, colour]");
+            };
+            if o != KEY as u64 {
+                bail!("field `carrying`: DoorKey can only carry a key (object 5), not {o}");
+            }
+            Some(Cell::key(byte(c, "carrying")?))
+        }
+    };
+    Ok(Layout {
+        width,
+        height,
+        cells,
+        agent_pos: (x as usize, y as usize),
+        agent_dir: byte(dir, "agent_dir")?,
+        carrying,
+    })
+}
+
+fn parse_actions(text: &str, names: &[&str]) -> anyhow::Result<Vec<usize>> {
+    text.split(',')
+        .map(str::trim)
+        .filter(|t| !t.is_empty())
+        .map(|t| {
+            t.parse::<usize>()
+                .ok()
+                .filter(|&a| a < names.len())
+                .or_else(|| names.iter().position(|n| n.eq_ignore_ascii_case(t)))
+                .ok_or_else(|| {
+                    anyhow!(
+                        "--actions: `{t}` is not an action id below {} or one of {names:?}",
+                        names.len()
+                    )
+                })
+        })
+        .collect()
+}
+
+fn show(args: ShowArgs) -> anyhow::Result<ExitCode> {
+    let mut env: Box<dyn ShowEnv> = match args.env {
+        EnvKind::Doorkey => {
+            let actions = match args.action_set.as_str() {
+                "minigrid" => ActionSet::Minigrid,
+                "paper" => ActionSet::Paper,
+                other => bail!("--action-set: `{other}` is not `minigrid` or `paper`"),
+            };
+            Box::new(DoorKey::new(DoorKeyConfig {
+                size: args.size,
+                n_keys: args.keys,
+                actions,
+                ..DoorKeyConfig::default()
+            })
+            .context("--size/--keys")?)
+        }
+        EnvKind::Officeworld => {
+            let task = OfficeTask::from_name(&args.task).ok_or_else(|| {
+                anyhow!("--task: `{}` is not one of {:?}", args.task, task_names())
+            })?;
+            let map = match args.map.as_str() {
+                "paper" => MapSource::Paper,
+                other => match other.strip_prefix("random:").map(str::parse::<u64>) {
+                    Some(Ok(seed)) => MapSource::Random(seed),
+                    _ => bail!("--map: `{other}` is not `paper` or `random:SEED`"),
+                },
+            };
+            Box::new(OfficeWorld::new(OfficeWorldConfig {
+                task,
+                map,
+                ..OfficeWorldConfig::default()
+            })?)
+        }
+    };
+    let names = env.spec().action_names.clone();
+    let given = args
+        .actions
+        .as_deref()
+        .map(|t| parse_actions(t, &names))
+        .transpose()?;
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(args.seed);
+    let mut obs = vec![0u8; env.spec().obs_len()];
+    env.reset(Some(args.seed), &mut obs);
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    writeln!(out, "{} (seed {})\n{}", env.spec().name, args.seed, env.draw())?;
+    let limit = given
+        .as_ref()
+        .map_or(args.steps, |g| g.len().min(args.steps));
+    let mut total = 0.0;
+    for t in 0..limit {
+        let action = match &given {
+            Some(g) => g[t],
+            None => rng.random_range(0..names.len()),
+        };
+        let step = env.step(action, &mut obs);
+        total += step.reward;
+        writeln!(
+            out,
+            "step {}: {}  reward {:.4}  terminated {}  truncated {}\n{}",
+            t + 1,
+            names[action],
+            step.reward,
+            step.terminated,
+            step.truncated,
+            env.draw()
+        )?;
+        if step.done() {
+            break;
+        }
+    }
+    writeln!(out, "return {total:.4}")?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn task_names() -> Vec<&'static str> {
+    OfficeTask::ALL.iter().map(|t| t.name()).collect()
+}
+
+/// An environment that can also draw itself.
+trait ShowEnv: Environment {
+    fn draw(&self) -> String;
+}
+
+impl ShowEnv for DoorKey {
+    fn draw(&self) -> String {
+        self.render()
+    }
+}
+
+impl ShowEnv for OfficeWorld {
+    fn draw(&self) -> String {
+        self.render()
+    }
+}

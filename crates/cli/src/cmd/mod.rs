@@ -1,0 +1,6 @@
+//! One module per subcommand.
+
+pub mod env;
+
+/// Exit code for bad input (files, arguments), as clingo and sysexits' `EX_DATAERR`.
+pub const EXIT_INPUT_ERROR: u8 = 65;

@@ -1,0 +1,48 @@
+//! `srdqn`: the command line of the srdqn toolkit.
+//!
+//! A thin binary: each subcommand lives in its own module under `cmd/`, parses its arguments
+//! with clap and calls the library crates. Errors are `anyhow` here and nowhere else; `main`
+//! maps them to exit codes.
+
+mod cmd;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Sample-efficient neurosymbolic deep reinforcement learning (SR-DQN).
+#[derive(Parser)]
+#[command(name = "srdqn", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Environments: replay recorded traces, draw episodes.
+    #[command(subcommand)]
+    Env(cmd::env::EnvCommand),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Env(c) => cmd::env::run(c),
+    };
+    match result {
+        Ok(code) => code,
+        // A closed pipe (`srdqn ... | head`) is the reader's choice, not an error.
+        Err(err) if is_broken_pipe(&err) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::from(cmd::EXIT_INPUT_ERROR)
+        }
+    }
+}
+
+fn is_broken_pipe(err: &anyhow::Error) -> bool {
+    err.chain().any(|e| {
+        e.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}

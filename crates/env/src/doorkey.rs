@@ -1,0 +1,867 @@
+//! MiniGrid's DoorKey (`minigrid/envs/doorkey.py` on `minigrid/minigrid_env.py`), extended to
+//! several keys.
+//!
+//! # Layout generation (MiniGrid's `_gen_grid`, in its order of random draws)
+//! 1. Border walls; the goal at `(W−2, H−2)`.
+//! 2. `split ∈ [2, W−3]` uniformly; a wall column at `x = split`.
+//! 3. The agent uniformly on an empty cell left of the wall, then a uniform heading.
+//! 4. `door_y ∈ [1, W−3]` uniformly; a locked door at `(split, door_y)` (MiniGrid uses the width
+//!    here; DoorKey is square).
+//! 5. The key uniformly on an empty left cell other than the agent's.
+//!
+//! With one key the door and key are yellow, as MiniGrid, and every layout is solvable, so the
+//! distribution is exactly MiniGrid's. With `n > 1` keys (the paper's multi-key DoorKey) the door
+//! colour is uniform over MiniGrid's six colours, the matching key is placed first and the other
+//! keys, of distinct other colours, after it the same way; a layout in which the matching key
+//! cannot be reached and picked up, or the cell in front of the door reached, without picking up
+//! another key is thrown away and generated again (all draws anew).
+//!
+//! # Observation
+//! [`Observation::Partial`] is MiniGrid's `image`: the 7×7 egocentric view, visibility
+//! propagated as `Grid.process_vis` (walls and closed doors hide what is behind them), encoded
+//! `(object, colour, state)` and flattened `(i·7 + j)·3 + c` with `i` the view column (0 = far
+//! left) and `j` the view row (0 = farthest, 6 = the agent's row); the agent's cell `(3, 6)` shows
+//! the carried object. [`Observation::Full`] is `FullyObsWrapper`: the whole grid, flat
+//! `(x·H + y)·3 + c`, the agent's cell replaced by `(agent, red, heading)`.
+
+use std::collections::VecDeque;
+use std::fmt;
+
+use rand::RngExt;
+use rand_pcg::Pcg64Mcg;
+
+use crate::minigrid::{
+    self, Action, CLOSED, COLOR_NAMES, Cell, DIR_TO_VEC, DOOR, EMPTY, GOAL, KEY, LOCKED, OPEN,
+    VIEW, VIEW_LEN, WALL, YELLOW, right_vec,
+};
+use crate::{EnvSpec, Environment, Step, seeded_rng};
+
+/// Cells of wall padding around the stored grid, so that the view (up to 6 cells ahead and 3 to
+/// each side) reads outside the map without bounds checks: outside cells are walls, as
+/// MiniGrid's `Grid.slice`.
+const PAD: usize = VIEW - 1;
+
+/// Which primitive actions the agent has.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ActionSet {
+    /// All seven MiniGrid actions, ids as MiniGrid.
+    #[default]
+    Minigrid,
+    /// The paper's five: left, right, forward, pickup, toggle (the paper's "open").
+    Paper,
+}
+
+impl ActionSet {
+    /// The MiniGrid action behind each of this set's action ids.
+    pub const fn actions(self) -> &'static [Action] {
+        match self {
+            ActionSet::Minigrid => &Action::ALL,
+            ActionSet::Paper => &[
+                Action::Left,
+                Action::Right,
+                Action::Forward,
+                Action::Pickup,
+                Action::Toggle,
+            ],
+        }
+    }
+
+    /// The set's name as written in configs: `minigrid` or `paper`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            ActionSet::Minigrid => "minigrid",
+            ActionSet::Paper => "paper",
+        }
+    }
+}
+
+/// What the agent observes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Observation {
+    /// MiniGrid's 7×7×3 egocentric `image` (147 bytes).
+    #[default]
+    Partial,
+    /// `FullyObsWrapper`: the whole W×H×3 grid with the agent drawn in.
+    Full,
+}
+
+/// How to build a [`DoorKey`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DoorKeyConfig {
+    /// Grid side, walls included (MiniGrid's `size`); at least 5. The paper uses 5, 8 and 16.
+    pub size: usize,
+    /// Number of keys of distinct colours; one opens the door. 1 is MiniGrid's DoorKey.
+    pub n_keys: usize,
+    /// The agent's actions.
+    pub actions: ActionSet,
+    /// The agent's observation.
+    pub observation: Observation,
+    /// Step limit; `None` is MiniGrid's `10·size²`.
+    pub max_steps: Option<u32>,
+}
+
+impl Default for DoorKeyConfig {
+    fn default() -> Self {
+        DoorKeyConfig {
+            size: 8,
+            n_keys: 1,
+            actions: ActionSet::Minigrid,
+            observation: Observation::Partial,
+            max_steps: None,
+        }
+    }
+}
+
+/// Why a DoorKey configuration or layout was rejected.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum DoorKeyError {
+    /// The grid is smaller than 5×5.
+    #[error("grid is {width}x{height}: DoorKey needs at least 5x5")]
+    TooSmall {
+        /// Width given.
+        width: usize,
+        /// Height given.
+        height: usize,
+    },
+    /// Zero keys asked for.
+    #[error("n_keys is 0: DoorKey needs at least the key that opens the door")]
+    NoKeys,
+    /// More keys than distinct colours or than the largest left room holds beside the agent.
+    #[error(
+        "{n_keys} keys do not fit DoorKey-{size}x{size}: at most {max} (keys have distinct colours, \
+         and the largest left room, {room} cells, must also hold the agent)"
+    )]
+    TooManyKeys {
+        /// Keys asked for.
+        n_keys: usize,
+        /// Grid side.
+        size: usize,
+        /// The most this size allows.
+        max: usize,
+        /// Cells of the largest left room.
+        room: usize,
+    },
+    /// The cell list does not have `width·height` entries.
+    #[error("layout has {got} cells, expected {expected} ({width}x{height})")]
+    CellCount {
+        /// Cells given.
+        got: usize,
+        /// `width·height`.
+        expected: usize,
+        /// Width given.
+        width: usize,
+        /// Height given.
+        height: usize,
+    },
+    /// A cell holds an object DoorKey does not have.
+    #[error(
+        "cell ({x},{y}): object code {code} is not a DoorKey object (empty 1, wall 2, door 4, key 5, goal 8)"
+    )]
+    UnknownObject {
+        /// Column.
+        x: usize,
+        /// Row.
+        y: usize,
+        /// Object code found.
+        code: u8,
+    },
+    /// A colour code outside MiniGrid's six.
+    #[error("cell ({x},{y}): colour code {code} is not a MiniGrid colour (0..=5: {COLOR_NAMES:?})")]
+    UnknownColor {
+        /// Column.
+        x: usize,
+        /// Row.
+        y: usize,
+        /// Colour code found.
+        code: u8,
+    },
+    /// A state code that the object cannot have.
+    #[error(
+        "cell ({x},{y}): state {state} is invalid for {object} (doors: 0 open, 1 closed, 2 locked; others 0)"
+    )]
+    BadState {
+        /// Column.
+        x: usize,
+        /// Row.
+        y: usize,
+        /// The object's name.
+        object: &'static str,
+        /// State code found.
+        state: u8,
+    },
+    /// No goal cell.
+    #[error("layout has no goal")]
+    NoGoal,
+    /// The agent is outside the map or on its outer ring.
+    #[error("agent at ({x},{y}) must be strictly inside the {width}x{height} map")]
+    AgentOutside {
+        /// Column.
+        x: usize,
+        /// Row.
+        y: usize,
+        /// Map width.
+        width: usize,
+        /// Map height.
+        height: usize,
+    },
+    /// The agent stands on a cell it could not enter.
+    #[error("agent at ({x},{y}) is inside a {what}")]
+    AgentBlocked {
+        /// Column.
+        x: usize,
+        /// Row.
+        y: usize,
+        /// What is there.
+        what: String,
+    },
+    /// A heading outside 0..=3.
+    #[error("agent direction {0} is not 0 (+x), 1 (+y), 2 (-x) or 3 (-y)")]
+    BadDirection(u8),
+    /// The agent carries something that is not a key.
+    #[error("agent can only carry a key, not object code {0}")]
+    BadCarrying(u8),
+}
+
+/// An explicit DoorKey world: the grid, the agent's pose and what it carries.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Layout {
+    /// Columns, walls included.
+    pub width: usize,
+    /// Rows, walls included.
+    pub height: usize,
+    /// Row-major cells, index `y·width + x`; the agent is not in them.
+    pub cells: Vec<Cell>,
+    /// Agent column and row (x right, y down).
+    pub agent_pos: (usize, usize),
+    /// Agent heading: 0 = +x, 1 = +y, 2 = −x, 3 = −y.
+    pub agent_dir: u8,
+    /// The carried key, if any.
+    pub carrying: Option<Cell>,
+}
+
+impl Layout {
+    /// Checks that this is a world DoorKey can run: size, codes, a goal, the agent's pose.
+    pub fn validate(&self) -> Result<(), DoorKeyError> {
+        let (width, height) = (self.width, self.height);
+        if width < 5 || height < 5 {
+            return Err(DoorKeyError::TooSmall { width, height });
+        }
+        if self.cells.len() != width * height {
+            return Err(DoorKeyError::CellCount {
+                got: self.cells.len(),
+                expected: width * height,
+                width,
+                height,
+            });
+        }
+        for (index, cell) in self.cells.iter().enumerate() {
+            let (x, y) = (index % width, index / width);
+            validate_cell(*cell, x, y)?;
+        }
+        if !self.cells.iter().any(|c| c.object == GOAL) {
+            return Err(DoorKeyError::NoGoal);
+        }
+        let (x, y) = self.agent_pos;
+        if x == 0 || y == 0 || x + 1 >= width || y + 1 >= height {
+            return Err(DoorKeyError::AgentOutside {
+                x,
+                y,
+                width,
+                height,
+            });
+        }
+        let under = self.cells[y * width + x];
+        if !under.can_overlap() {
+            return Err(DoorKeyError::AgentBlocked {
+                x,
+                y,
+                what: under.describe(),
+            });
+        }
+        if self.agent_dir > 3 {
+            return Err(DoorKeyError::BadDirection(self.agent_dir));
+        }
+        if let Some(carried) = self.carrying {
+            if carried.object != KEY {
+                return Err(DoorKeyError::BadCarrying(carried.object));
+            }
+            validate_cell(carried, x, y)?;
+        }
+        Ok(())
+    }
+}
+
+fn validate_cell(cell: Cell, x: usize, y: usize) -> Result<(), DoorKeyError> {
+    let object = match cell.object {
+        EMPTY => "empty",
+        WALL => "wall",
+        DOOR => "door",
+        KEY => "key",
+        GOAL => "goal",
+        code => return Err(DoorKeyError::UnknownObject { x, y, code }),
+    };
+    if cell.color as usize >= COLOR_NAMES.len() {
+        return Err(DoorKeyError::UnknownColor {
+            x,
+            y,
+            code: cell.color,
+        });
+    }
+    let max_state = if cell.object == DOOR { LOCKED } else { 0 };
+    if cell.state > max_state {
+        return Err(DoorKeyError::BadState {
+            x,
+            y,
+            object,
+            state: cell.state,
+        });
+    }
+    Ok(())
+}
+
+/// Cells of the largest left room of DoorKey-`size` (wall at `x = size − 3`).
+fn largest_room(size: usize) -> usize {
+    size.saturating_sub(4) * size.saturating_sub(2)
+}
+
+/// The most keys DoorKey-`size` can hold: keys have distinct colours (MiniGrid has six), and the
+/// largest left room must keep a cell for the agent. Layouts whose wall position leaves too
+/// small a room for the keys are drawn again.
+pub fn max_keys(size: usize) -> usize {
+    COLOR_NAMES.len().min(largest_room(size).saturating_sub(1))
+}
+
+/// MiniGrid's DoorKey environment (see the module documentation).
+#[derive(Clone, Debug)]
+pub struct DoorKey {
+    config: DoorKeyConfig,
+    spec: EnvSpec,
+    fixed: Option<Layout>,
+    rng: Pcg64Mcg,
+    width: usize,
+    height: usize,
+    stride: usize,
+    /// Padded grid, `(height + 2·PAD) × stride` cells; the padding is wall.
+    grid: Vec<Cell>,
+    agent: (usize, usize),
+    dir: u8,
+    carrying: Option<Cell>,
+    step_count: u32,
+    max_steps: u32,
+    /// For each heading, the padded-grid offset of every view cell `(i, j)` from the agent,
+    /// at index `i·7 + j`.
+    view_offsets: [[isize; VIEW * VIEW]; 4],
+    /// Scratch for the solvability check of multi-key layouts (kept to avoid allocating).
+    queue: VecDeque<usize>,
+    seen: Vec<bool>,
+}
+
+impl DoorKey {
+    /// A DoorKey that generates a new layout at every reset.
+    pub fn new(config: DoorKeyConfig) -> Result<DoorKey, DoorKeyError> {
+        let size = config.size;
+        if size < 5 {
+            return Err(DoorKeyError::TooSmall {
+                width: size,
+                height: size,
+            });
+        }
+        if config.n_keys == 0 {
+            return Err(DoorKeyError::NoKeys);
+        }
+        if config.n_keys > max_keys(size) {
+            return Err(DoorKeyError::TooManyKeys {
+                n_keys: config.n_keys,
+                size,
+                max: max_keys(size),
+                room: largest_room(size),
+            });
+        }
+        Ok(DoorKey::build(config, size, size, None))
+    }
+
+    /// A DoorKey that starts every episode from `layout` (for tests, replays and hand-made
+    /// maps). `config.size` and `config.n_keys` are ignored; the layout decides.
+    pub fn from_layout(config: DoorKeyConfig, layout: Layout) -> Result<DoorKey, DoorKeyError> {
+        layout.validate()?;
+        let (width, height) = (layout.width, layout.height);
+        let mut env = DoorKey::build(config, width, height, Some(layout));
+        env.load_fixed();
+        Ok(env)
+    }
+
+    fn build(config: DoorKeyConfig, width: usize, height: usize, fixed: Option<Layout>) -> Self {
+        let stride = width + 2 * PAD;
+        let mut view_offsets = [[0isize; VIEW * VIEW]; 4];
+        for (dir, offsets) in view_offsets.iter_mut().enumerate() {
+            let (fx, fy) = DIR_TO_VEC[dir];
+            let (rx, ry) = right_vec(dir as u8);
+            for i in 0..VIEW {
+                for j in 0..VIEW {
+                    let ahead = (VIEW - 1 - j) as i32;
+                    let side = i as i32 - (VIEW / 2) as i32;
+                    let dx = ahead * fx + side * rx;
+                    let dy = ahead * fy + side * ry;
+                    offsets[i * VIEW + j] = dy as isize * stride as isize + dx as isize;
+                }
+            }
+        }
+        let obs_shape = match config.observation {
+            Observation::Partial => vec![VIEW, VIEW, 3],
+            Observation::Full => vec![width, height, 3],
+        };
+        let keys = fixed.as_ref().map_or(config.n_keys, |l| {
+            l.cells.iter().filter(|c| c.object == KEY).count() + l.carrying.iter().count()
+        });
+        let mut name = format!("DoorKey-{width}x{height}");
+        if keys != 1 {
+            name.push_str(&format!("-{keys}keys"));
+        }
+        let spec = EnvSpec {
+            name,
+            obs_shape,
+            obs_high: 10,
+            action_names: config.actions.actions().iter().map(|a| a.name()).collect(),
+        };
+        let max_steps = config
+            .max_steps
+            .unwrap_or(10 * (width * height) as u32)
+            .max(1);
+        DoorKey {
+            spec,
+            fixed,
+            rng: seeded_rng(0),
+            width,
+            height,
+            stride,
+            grid: vec![Cell::WALL; stride * (height + 2 * PAD)],
+            agent: (1, 1),
+            dir: 0,
+            carrying: None,
+            step_count: 0,
+            max_steps,
+            view_offsets,
+            queue: VecDeque::with_capacity(width * height),
+            seen: vec![false; width * height],
+            config,
+        }
+    }
+
+    /// The configuration this environment was built from.
+    pub fn config(&self) -> &DoorKeyConfig {
+        &self.config
+    }
+
+    /// Grid width, walls included.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Grid height, walls included.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// The cell at `(x, y)`; outside the map, a wall.
+    pub fn cell(&self, x: i64, y: i64) -> Cell {
+        if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 {
+            return Cell::WALL;
+        }
+        self.grid[self.index(x as usize, y as usize)]
+    }
+
+    /// The agent's column and row.
+    pub fn agent_pos(&self) -> (usize, usize) {
+        self.agent
+    }
+
+    /// The agent's heading (0 = +x, 1 = +y, 2 = −x, 3 = −y).
+    pub fn agent_dir(&self) -> u8 {
+        self.dir
+    }
+
+    /// What the agent carries.
+    pub fn carrying(&self) -> Option<Cell> {
+        self.carrying
+    }
+
+    /// Steps taken in this episode.
+    pub fn step_count(&self) -> u32 {
+        self.step_count
+    }
+
+    /// The step limit.
+    pub fn max_steps(&self) -> u32 {
+        self.max_steps
+    }
+
+    /// The current world as an explicit layout.
+    pub fn layout(&self) -> Layout {
+        let mut cells = Vec::with_capacity(self.width * self.height);
+        for y in 0..self.height {
+            for x in 0..self.width {
+                cells.push(self.grid[self.index(x, y)]);
+            }
+        }
+        Layout {
+            width: self.width,
+            height: self.height,
+            cells,
+            agent_pos: self.agent,
+            agent_dir: self.dir,
+            carrying: self.carrying,
+        }
+    }
+
+    #[inline]
+    fn index(&self, x: usize, y: usize) -> usize {
+        (y + PAD) * self.stride + x + PAD
+    }
+
+    fn set(&mut self, x: usize, y: usize, cell: Cell) {
+        let i = self.index(x, y);
+        self.grid[i] = cell;
+    }
+
+    fn load_fixed(&mut self) {
+        let Some(layout) = self.fixed.take() else {
+            return;
+        };
+        for y in 0..self.height {
+            for x in 0..self.width {
+                self.set(x, y, layout.cells[y * self.width + x]);
+            }
+        }
+        self.agent = layout.agent_pos;
+        self.dir = layout.agent_dir;
+        self.carrying = layout.carrying;
+        self.fixed = Some(layout);
+    }
+
+    /// MiniGrid's `_rand_int(low, high)`: uniform in `[low, high)`.
+    fn rand_int(&mut self, low: usize, high: usize) -> usize {
+        self.rng.random_range(low..high)
+    }
+
+    /// MiniGrid's `place_obj` over the left room `x ∈ [0, split), y ∈ [0, H)`: uniform
+    /// rejection sampling of an empty cell that is not the agent's.
+    fn place_left(&mut self, split: usize, obj: Cell) -> (usize, usize) {
+        loop {
+            let x = self.rand_int(0, split);
+            let y = self.rand_int(0, self.height);
+            if self.grid[self.index(x, y)].is_empty() && (x, y) != self.agent {
+                self.set(x, y, obj);
+                return (x, y);
+            }
+        }
+    }
+
+    fn generate(&mut self) {
+        let (w, h) = (self.width, self.height);
+        loop {
+            for y in 0..h {
+                for x in 0..w {
+                    let border = x == 0 || y == 0 || x == w - 1 || y == h - 1;
+                    self.set(x, y, if border { Cell::WALL } else { Cell::EMPTY });
+                }
+            }
+            self.set(w - 2, h - 2, Cell::GOAL);
+            let split = self.rand_int(2, w - 2);
+            for y in 0..h {
+                self.set(split, y, Cell::WALL);
+            }
+            let n_keys = self.config.n_keys;
+            if (split - 1) * (h - 2) < n_keys + 1 {
+                continue; // this room cannot hold the agent and all keys
+            }
+            // place_agent: its reject test against the agent's own (unset) position never fires.
+            self.agent = (usize::MAX, usize::MAX);
+            self.agent = self.place_left(split, Cell::EMPTY);
+            self.dir = self.rand_int(0, 4) as u8;
+            let door_y = self.rand_int(1, w - 2);
+            let color = if n_keys == 1 {
+                YELLOW
+            } else {
+                self.rand_int(0, COLOR_NAMES.len()) as u8
+            };
+            self.set(split, door_y, Cell::door(color, LOCKED));
+            let key = self.place_left(split, Cell::key(color));
+            if n_keys == 1 {
+                break;
+            }
+            // The other keys' colours: a uniform ordered draw of distinct colours other than the
+            // door's (partial Fisher-Yates over the remaining five).
+            let mut others = [0u8; 5];
+            let mut n = 0;
+            for c in 0..COLOR_NAMES.len() as u8 {
+                if c != color {
+                    others[n] = c;
+                    n += 1;
+                }
+            }
+            for k in 0..n_keys - 1 {
+                let pick = self.rand_int(k, others.len());
+                others.swap(k, pick);
+                self.place_left(split, Cell::key(others[k]));
+            }
+            if self.solvable(key, (split - 1, door_y)) {
+                break;
+            }
+        }
+        self.carrying = None;
+    }
+
+    /// Whether, treating the other keys as obstacles, the agent can reach a cell beside `key`
+    /// (to pick it up) and then the cell `front` of the door.
+    fn solvable(&mut self, key: (usize, usize), front: (usize, usize)) -> bool {
+        let width = self.width;
+        let key_index = key.1 * width + key.0;
+        self.flood(key_index, false);
+        let adjacent = DIR_TO_VEC.iter().any(|&(dx, dy)| {
+            let (x, y) = (key.0 as i64 + dx as i64, key.1 as i64 + dy as i64);
+            x >= 0
+                && y >= 0
+                && (x as usize) < width
+                && (y as usize) < self.height
+                && self.seen[y as usize * width + x as usize]
+        });
+        if !adjacent {
+            return false;
+        }
+        self.flood(key_index, true);
+        self.seen[front.1 * width + front.0]
+    }
+
+    /// Marks in `seen` the cells reachable from the agent through enterable cells; the matching
+    /// key at `key_index` counts as free when `key_free` (after it has been picked up).
+    fn flood(&mut self, key_index: usize, key_free: bool) {
+        self.seen.fill(false);
+        self.queue.clear();
+        let start = self.agent.1 * self.width + self.agent.0;
+        self.seen[start] = true;
+        self.queue.push_back(start);
+        while let Some(at) = self.queue.pop_front() {
+            let (x, y) = (at % self.width, at / self.width);
+            for (dx, dy) in DIR_TO_VEC {
+                let (nx, ny) = (x as i64 + dx as i64, y as i64 + dy as i64);
+                if nx < 0 || ny < 0 || nx >= self.width as i64 || ny >= self.height as i64 {
+                    continue;
+                }
+                let next = ny as usize * self.width + nx as usize;
+                let cell = self.grid[self.index(nx as usize, ny as usize)];
+                let free = cell.can_overlap() || (key_free && next == key_index);
+                if free && !self.seen[next] {
+                    self.seen[next] = true;
+                    self.queue.push_back(next);
+                }
+            }
+        }
+    }
+
+    fn write_obs(&self, obs: &mut [u8]) {
+        match self.config.observation {
+            Observation::Partial => self.write_view(obs),
+            Observation::Full => self.write_full(obs),
+        }
+    }
+
+    /// MiniGrid's `gen_obs` image: gather the rotated 7×7 window, propagate visibility
+    /// (`Grid.process_vis`), encode, and show the carried object at the agent's cell.
+    fn write_view(&self, obs: &mut [u8]) {
+        assert_eq!(obs.len(), VIEW_LEN, "observation buffer length");
+        let base = self.index(self.agent.0, self.agent.1) as isize;
+        let offsets = &self.view_offsets[self.dir as usize];
+        let mut view = [Cell::WALL; VIEW * VIEW];
+        for (cell, &offset) in view.iter_mut().zip(offsets) {
+            *cell = self.grid[(base + offset) as usize];
+        }
+        let mut mask = [false; VIEW * VIEW];
+        let at = |i: usize, j: usize| i * VIEW + j;
+        mask[at(VIEW / 2, VIEW - 1)] = true;
+        for j in (0..VIEW).rev() {
+            for i in 0..VIEW - 1 {
+                if mask[at(i, j)] && view[at(i, j)].see_behind() {
+                    mask[at(i + 1, j)] = true;
+                    if j > 0 {
+                        mask[at(i + 1, j - 1)] = true;
+                        mask[at(i, j - 1)] = true;
+                    }
+                }
+            }
+            for i in (1..VIEW).rev() {
+                if mask[at(i, j)] && view[at(i, j)].see_behind() {
+                    mask[at(i - 1, j)] = true;
+                    if j > 0 {
+                        mask[at(i - 1, j - 1)] = true;
+                        mask[at(i, j - 1)] = true;
+                    }
+                }
+            }
+        }
+        for ((out, cell), visible) in obs.chunks_exact_mut(3).zip(&view).zip(&mask) {
+            let code = if *visible { cell.encode() } else { [0; 3] };
+            out.copy_from_slice(&code);
+        }
+        let me = at(VIEW / 2, VIEW - 1) * 3;
+        obs[me..me + 3].copy_from_slice(&self.carrying.unwrap_or(Cell::EMPTY).encode());
+    }
+
+    /// `FullyObsWrapper`: every cell, flat `(x·H + y)·3 + c`, the agent as `(agent, red, dir)`.
+    fn write_full(&self, obs: &mut [u8]) {
+        assert_eq!(
+            obs.len(),
+            self.width * self.height * 3,
+            "observation buffer length"
+        );
+        for x in 0..self.width {
+            for y in 0..self.height {
+                let at = (x * self.height + y) * 3;
+                let code = if (x, y) == self.agent {
+                    [minigrid::AGENT, minigrid::RED, self.dir]
+                } else {
+                    self.grid[self.index(x, y)].encode()
+                };
+                obs[at..at + 3].copy_from_slice(&code);
+            }
+        }
+    }
+
+    /// The cell in front of the agent: its grid index and content.
+    fn front(&self) -> (usize, usize, Cell) {
+        let (dx, dy) = DIR_TO_VEC[self.dir as usize];
+        let x = (self.agent.0 as i64 + dx as i64) as usize;
+        let y = (self.agent.1 as i64 + dy as i64) as usize;
+        (x, y, self.grid[self.index(x, y)])
+    }
+
+    /// Applies one MiniGrid action (`MiniGridEnv.step`), whatever the configured action set.
+    pub fn step_minigrid(&mut self, action: Action, obs: &mut [u8]) -> Step {
+        self.step_count += 1;
+        let mut reward = 0.0;
+        let mut terminated = false;
+        let (fx, fy, front) = self.front();
+        match action {
+            Action::Left => self.dir = (self.dir + 3) % 4,
+            Action::Right => self.dir = (self.dir + 1) % 4,
+            Action::Forward => {
+                if front.can_overlap() {
+                    self.agent = (fx, fy);
+                }
+                if front.object == GOAL {
+                    terminated = true;
+                    reward = 1.0 - 0.9 * (self.step_count as f64 / self.max_steps as f64);
+                }
+                if front.object == minigrid::LAVA {
+                    terminated = true;
+                }
+            }
+            Action::Pickup => {
+                if front.can_pickup() && self.carrying.is_none() {
+                    self.carrying = Some(front);
+                    self.set(fx, fy, Cell::EMPTY);
+                }
+            }
+            Action::Drop => {
+                if front.is_empty()
+                    && let Some(carried) = self.carrying.take()
+                {
+                    self.set(fx, fy, carried);
+                }
+            }
+            Action::Toggle => {
+                if front.object == DOOR {
+                    let opened = match front.state {
+                        LOCKED => {
+                            let fits = self
+                                .carrying
+                                .is_some_and(|c| c.object == KEY && c.color == front.color);
+                            fits.then_some(OPEN)
+                        }
+                        OPEN => Some(CLOSED),
+                        _ => Some(OPEN),
+                    };
+                    if let Some(state) = opened {
+                        self.set(fx, fy, Cell::door(front.color, state));
+                    }
+                }
+            }
+            Action::Done => {}
+        }
+        let truncated = self.step_count >= self.max_steps;
+        self.write_obs(obs);
+        Step {
+            reward,
+            terminated,
+            truncated,
+        }
+    }
+
+    /// Draws the world as text, one row per line: `##` wall, `G ` goal, `K`/`D` key/door
+    /// followed by the colour's initial (`D` locked, `d` closed, `_` open), the agent as an arrow.
+    pub fn render(&self) -> String {
+        let mut out = String::new();
+        for y in 0..self.height {
+            for x in 0..self.width {
+                if (x, y) == self.agent {
+                    out.push_str([">>", "vv", "<<", "^^"][self.dir as usize]);
+                    continue;
+                }
+                let cell = self.grid[self.index(x, y)];
+                let initial = COLOR_NAMES[cell.color as usize % 6]
+                    .chars()
+                    .next()
+                    .unwrap_or('?');
+                match cell.object {
+                    WALL => out.push_str("##"),
+                    GOAL => out.push_str("G "),
+                    KEY => {
+                        out.push('K');
+                        out.push(initial);
+                    }
+                    DOOR => {
+                        out.push(['_', 'd', 'D'][cell.state as usize % 3]);
+                        out.push(initial);
+                    }
+                    _ => out.push_str(". "),
+                }
+            }
+            out.push('\n');
+        }
+        match self.carrying {
+            Some(c) => out.push_str(&format!("carrying: {}\n", c.describe())),
+            None => out.push_str("carrying: nothing\n"),
+        }
+        out
+    }
+}
+
+impl Environment for DoorKey {
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+
+    fn reset(&mut self, seed: Option<u64>, obs: &mut [u8]) {
+        if let Some(seed) = seed {
+            self.rng = seeded_rng(seed);
+        }
+        if self.fixed.is_some() {
+            self.load_fixed();
+        } else {
+            self.generate();
+        }
+        self.step_count = 0;
+        self.write_obs(obs);
+    }
+
+    fn step(&mut self, action: usize, obs: &mut [u8]) -> Step {
+        let action = self.config.actions.actions()[action];
+        self.step_minigrid(action, obs)
+    }
+}
+
+impl fmt::Display for DoorKey {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.render())
+    }
+}

@@ -1,0 +1,118 @@
+//! The gridworld environments of SR-DQN, with Gymnasium's API and MiniGrid's exact behaviour.
+//!
+//! This crate provides the two domains of the paper:
+//!
+//! * [`DoorKey`]: MiniGrid's `DoorKeyEnv` reproduced cell for cell — grid generation, the seven
+//!   actions, `max_steps = 10·size²`, the reward `1 − 0.9·step_count/max_steps`, and the 7×7
+//!   egocentric view with MiniGrid's visibility propagation and `(object, colour, state)`
+//!   encoding — extended to several keys of distinct colours (the paper's "2 keys" and "4 keys").
+//! * [`OfficeWorld`]: the 12×9 office map of Toro Icarte et al. with the tasks of the paper
+//!   (which follows ISA's gym-subgoal-automata), on the paper's map or on random maps.
+//!
+//! It is **not** a learning library: it knows nothing of networks, replay, reasoning or rules.
+//! Feature maps for the symbolic advisor read an environment's public state; they live elsewhere.
+//!
+//! # Brief overview
+//!
+//! Every environment implements [`Environment`]: [`Environment::reset`] with an optional seed
+//! (Gymnasium: a seed reseeds, `None` continues the random stream) and [`Environment::step`]
+//! returning a [`Step`] (`reward`, `terminated`, `truncated`). Observations are `u8` and are
+//! written into a buffer the caller owns, of length [`EnvSpec::obs_len`]; neither call allocates,
+//! so the per-step path is allocation-free. Every environment can also be built from an explicit
+//! layout ([`doorkey::Layout`], [`officeworld::OfficeMap`]) for tests, replays and hand-made maps.
+//!
+//! Randomness comes from a PCG generator seeded from the `u64` seed, so an episode is a pure
+//! function of its seed and actions. MiniGrid's numpy stream is not reproduced; its
+//! *distribution* over layouts is.
+//!
+//! # Example
+//!
+//! ```
+//! use srdqn_env::{DoorKey, DoorKeyConfig, Environment};
+//!
+//! let mut env = DoorKey::new(DoorKeyConfig { size: 8, ..DoorKeyConfig::default() }).unwrap();
+//! let mut obs = vec![0u8; env.spec().obs_len()];
+//! env.reset(Some(42), &mut obs);
+//! // The agent's own cell, view cell (3, 6), shows what it carries: nothing, encoded "empty".
+//! assert_eq!(&obs[(3 * 7 + 6) * 3..][..3], &[1, 0, 0]);
+//! let step = env.step(2, &mut obs); // forward
+//! assert!(!step.truncated);
+//! ```
+#![deny(missing_docs)]
+
+pub mod doorkey;
+pub mod minigrid;
+pub mod officeworld;
+
+pub use doorkey::{ActionSet, DoorKey, DoorKeyConfig, Observation};
+pub use officeworld::{OfficeObservation, OfficeTask, OfficeWorld, OfficeWorldConfig};
+
+/// The result of one [`Environment::step`], as Gymnasium's `(reward, terminated, truncated)`.
+/// The observation is written into the caller's buffer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Step {
+    /// Reward for this transition.
+    pub reward: f64,
+    /// The episode ended in a terminal state of the task (goal reached, decoration hit).
+    pub terminated: bool,
+    /// The episode was cut by the step limit. Can hold together with `terminated`, as in MiniGrid.
+    pub truncated: bool,
+}
+
+impl Step {
+    /// `terminated || truncated`: the episode is over and the environment must be reset.
+    pub fn done(&self) -> bool {
+        self.terminated || self.truncated
+    }
+}
+
+/// What an environment's observations and actions look like (Gymnasium's spaces).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct EnvSpec {
+    /// A short name, e.g. `DoorKey-8x8-2keys`.
+    pub name: String,
+    /// Shape of one observation; the flat buffer is row-major over this shape.
+    pub obs_shape: Vec<usize>,
+    /// Largest value any observation entry can take (the `high` of a `Box` space; dtype `u8`).
+    pub obs_high: u8,
+    /// One name per action id, in id order.
+    pub action_names: Vec<&'static str>,
+}
+
+impl EnvSpec {
+    /// Number of `u8` entries of one observation.
+    pub fn obs_len(&self) -> usize {
+        self.obs_shape.iter().product()
+    }
+
+    /// Number of discrete actions.
+    pub fn num_actions(&self) -> usize {
+        self.action_names.len()
+    }
+}
+
+/// The Gymnasium-shaped interface every environment implements.
+pub trait Environment {
+    /// Observation and action spaces.
+    fn spec(&self) -> &EnvSpec;
+
+    /// Starts a new episode and writes its first observation into `obs`.
+    ///
+    /// `Some(seed)` reseeds the environment's generator first; `None` continues its stream, so
+    /// successive resets give new layouts. `obs.len()` must be [`EnvSpec::obs_len`].
+    fn reset(&mut self, seed: Option<u64>, obs: &mut [u8]);
+
+    /// Applies `action` (an id below [`EnvSpec::num_actions`]) and writes the next observation.
+    ///
+    /// # Panics
+    /// If `action` is out of range or `obs` has the wrong length: both are programming errors
+    /// of the caller, not bad input.
+    fn step(&mut self, action: usize, obs: &mut [u8]) -> Step;
+}
+
+/// Builds the environment's generator from a seed. One place, so that every environment draws
+/// from the same documented algorithm (PCG-64 MCG, stable across platforms and versions).
+pub(crate) fn seeded_rng(seed: u64) -> rand_pcg::Pcg64Mcg {
+    use rand::SeedableRng;
+    rand_pcg::Pcg64Mcg::seed_from_u64(seed)
+}

@@ -1,0 +1,8 @@
+//! Integration tests of srdqn-env, built as one binary.
+
+#[path = "suite/doorkey.rs"]
+mod doorkey;
+#[path = "suite/officeworld.rs"]
+mod officeworld;
+#[path = "suite/traces.rs"]
+mod traces;
