@@ -1,0 +1,69 @@
+//! Shared by the benchmark and the timing example: the DoorKey rules and fact sets as ids.
+
+use srdqn_asp::{PredId, Program, Reasoner, Sym};
+
+/// The per-step input predicates of the DoorKey rules.
+pub const INPUTS: &[(&str, usize)] = &[
+    ("door", 1),
+    ("key", 1),
+    ("goal", 1),
+    ("locked", 1),
+    ("unlocked", 0),
+    ("samecolor", 2),
+    ("carrying", 1),
+    ("notcarrying", 0),
+    ("front", 1),
+    ("on_left", 1),
+    ("on_right", 1),
+    ("straight", 1),
+    ("blocked", 0),
+];
+
+/// One query's facts, interned.
+pub struct FactSet {
+    pub facts: Vec<(PredId, Vec<Sym>)>,
+}
+
+/// The action predicate `do/1`.
+pub fn action(r: &Reasoner) -> PredId {
+    r.predicate("do", 1).expect("do/1")
+}
+
+/// Compiles the DoorKey rules and interns the fact sets of a fixture file.
+pub fn setup(fixture: &str) -> Result<(Reasoner, Vec<FactSet>), Box<dyn std::error::Error>> {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../rules/doorkey/");
+    let program =
+        Program::read_files(&[format!("{root}policy.lp"), format!("{root}action_map.lp")])?;
+    let mut r = Reasoner::new(&program, INPUTS)?;
+    let mut sets = Vec::new();
+    let mut lines = fixture.lines();
+    while let Some(l) = lines.next() {
+        if !l.starts_with("%%% case") {
+            continue;
+        }
+        let facts_text = lines.next().unwrap_or("");
+        let facts = Program::parse_str("facts.lp", facts_text)?;
+        let mut set = Vec::new();
+        for s in &facts.ast().statements {
+            if let srdqn_asp::ast::Statement::Rule(rule) = s
+                && let Some(h) = &rule.head
+            {
+                let pred = r.predicate(&h.name, h.args.len()).ok_or("unknown input")?;
+                let args = h.args.iter().map(|t| r.constant(&t.to_string())).collect();
+                set.push((pred, args));
+            }
+        }
+        sets.push(FactSet { facts: set });
+    }
+    Ok((r, sets))
+}
+
+/// One query: inputs replaced, solved, actions counted.
+pub fn query(r: &mut Reasoner, set: &FactSet) -> usize {
+    r.clear_inputs();
+    for (p, args) in &set.facts {
+        let _ = r.add_fact(*p, args);
+    }
+    r.solve();
+    r.atoms(action(r)).count()
+}

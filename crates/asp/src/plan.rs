@@ -1,0 +1,471 @@
+//! Join plans: how one rule is evaluated, as a sequence of steps over variable slots.
+//!
+//! A plan reads like the rule: each positive atom becomes a [`Step::Scan`] (or a membership
+//! test when all its arguments are known), each comparison a filter or a binding, each negated
+//! atom a test that nothing matches. Steps are ordered greedily: tests as soon as their variables
+//! are bound, then the atom with most known arguments. In a recursive rule one variant exists
+//! per recursive atom, that atom scanning only the recent tuples (the delta rule).
+
+use crate::ast::{BinOp, CmpOp, Literal, Rule, Term, UnOp};
+use crate::relation::Range;
+use crate::safety::{all_bound, has_anon};
+use crate::symbol::{Sym, Symbols};
+use std::collections::{HashMap, HashSet};
+use std::fmt::Write;
+
+/// An expression evaluated from bound variables.
+#[derive(Clone, Debug)]
+pub(crate) enum Expr {
+    Const(Sym),
+    Var(u16),
+    Func {
+        name: u32,
+        negative: bool,
+        args: Box<[Expr]>,
+    },
+    Un(UnOp, Box<Expr>),
+    Bin(BinOp, Box<Expr>, Box<Expr>),
+}
+
+/// A pattern matched against one ground value.
+#[derive(Clone, Debug)]
+pub(crate) enum Pat {
+    /// `_`: anything.
+    Skip,
+    /// First occurrence of a variable: bind the slot.
+    Bind(u16),
+    /// Must equal this bound slot.
+    Same(u16),
+    /// Must equal this symbol.
+    Const(Sym),
+    /// Must equal the value of this expression (evaluated before the scan).
+    Eval(Expr),
+    /// A function term with at least one non-ground argument.
+    Func {
+        name: u32,
+        negative: bool,
+        args: Box<[Pat]>,
+    },
+}
+
+/// One step of a plan.
+#[derive(Clone, Debug)]
+pub(crate) enum Step {
+    /// For each tuple of `pred` in `range` matching `args`, go on.
+    Scan {
+        pred: u32,
+        range: Range,
+        args: Box<[Pat]>,
+    },
+    /// Go on iff the ground tuple `args` is (or, when `negated`, is not) in `pred`.
+    Test {
+        pred: u32,
+        args: Box<[Expr]>,
+        negated: bool,
+    },
+    /// Go on iff no tuple of `pred` matches `args` (`not p(X, _)`).
+    NoneMatch { pred: u32, args: Box<[Pat]> },
+    /// Go on iff `lhs op rhs` under the order of terms.
+    Filter { lhs: Expr, op: CmpOp, rhs: Expr },
+    /// `pat = expr`: bind the pattern's variables from the value.
+    Match { pat: Pat, expr: Expr },
+}
+
+/// A compiled rule body plus its head.
+#[derive(Clone, Debug)]
+pub(crate) struct Plan {
+    pub steps: Vec<Step>,
+    /// Head predicate and arguments; `None` for an integrity constraint.
+    pub head: Option<(u32, Box<[Expr]>)>,
+    /// Some ground part of the rule is undefined (e.g. `1/0`): it never fires.
+    pub dead: bool,
+}
+
+/// Predicate lookup for the planner.
+pub(crate) trait Preds {
+    fn id(&self, name: &str, arity: usize) -> u32;
+}
+
+/// Compiles rules to plans: assigns variable slots and orders the steps.
+pub(crate) struct Planner<'a, P: Preds> {
+    pub symbols: &'a mut Symbols,
+    pub preds: &'a P,
+    /// Predicates of the stratum being evaluated (recursive atoms).
+    pub recursive: &'a HashSet<u32>,
+}
+
+struct Ctx<'r> {
+    slots: HashMap<&'r str, u16>,
+    bound: HashSet<&'r str>,
+    dead: bool,
+}
+
+impl<P: Preds> Planner<'_, P> {
+    /// Number of variable slots a rule needs.
+    pub fn slots(rule: &Rule) -> usize {
+        let mut names = HashSet::new();
+        let mut add = |t: &Term| {
+            t.for_each_var(&mut |v, _| {
+                names.insert(v.to_string());
+            })
+        };
+        if let Some(h) = &rule.head {
+            h.args.iter().for_each(&mut add);
+        }
+        for l in &rule.body {
+            match l {
+                Literal::Pos(a) | Literal::Neg(a) => a.args.iter().for_each(&mut add),
+                Literal::Cmp { lhs, rhs, .. } => {
+                    add(lhs);
+                    add(rhs);
+                }
+            }
+        }
+        names.len()
+    }
+
+    /// Positions (in `rule.body`) of the positive atoms over recursive predicates.
+    pub fn recursive_atoms(&self, rule: &Rule) -> Vec<usize> {
+        rule.body
+            .iter()
+            .enumerate()
+            .filter_map(|(i, l)| match l {
+                Literal::Pos(a)
+                    if self
+                        .recursive
+                        .contains(&self.preds.id(&a.name, a.args.len())) =>
+                {
+                    Some(i)
+                }
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// The plan of `rule` in which the recursive atom at body position `delta` (if any) reads
+    /// only recent tuples, recursive atoms before it only stable ones, the others everything.
+    pub fn plan(&mut self, rule: &Rule, delta: Option<usize>) -> Plan {
+        let mut cx = Ctx {
+            slots: HashMap::new(),
+            bound: HashSet::new(),
+            dead: false,
+        };
+        let rec = self.recursive_atoms(rule);
+        let range_of = |i: usize| match delta {
+            Some(d) if i == d => Range::Recent,
+            Some(d) if i < d && rec.contains(&i) => Range::Stable,
+            _ => Range::Full,
+        };
+        let mut pending: Vec<usize> = (0..rule.body.len()).collect();
+        let mut steps = Vec::new();
+        if let Some(d) = delta {
+            pending.retain(|&i| i != d);
+            let Literal::Pos(a) = &rule.body[d] else {
+                unreachable!("delta is a positive atom")
+            };
+            steps.push(self.scan(&mut cx, a, Range::Recent));
+        }
+        loop {
+            // Tests and bindings whose inputs are known.
+            let mut progress = true;
+            while progress {
+                progress = false;
+                let mut k = 0;
+                while k < pending.len() {
+                    let i = pending[k];
+                    if let Some(step) = self.ready(&mut cx, &rule.body[i], range_of(i)) {
+                        steps.push(step);
+                        pending.remove(k);
+                        progress = true;
+                    } else {
+                        k += 1;
+                    }
+                }
+            }
+            // The positive atom with the most known arguments.
+            let best = pending
+                .iter()
+                .enumerate()
+                .filter_map(|(k, &i)| match &rule.body[i] {
+                    Literal::Pos(a) => {
+                        let known = a.args.iter().filter(|t| all_bound(t, &cx.bound)).count();
+                        Some((known, std::cmp::Reverse(k), k, i))
+                    }
+                    _ => None,
+                })
+                .max();
+            let Some((_, _, k, i)) = best else { break };
+            pending.remove(k);
+            let Literal::Pos(a) = &rule.body[i] else {
+                unreachable!("only positive atoms are picked")
+            };
+            steps.push(self.scan(&mut cx, a, range_of(i)));
+        }
+        debug_assert!(
+            pending.is_empty(),
+            "safety guarantees every literal gets ready"
+        );
+        let head = rule.head.as_ref().map(|h| {
+            let args = h.args.iter().map(|t| self.expr(&mut cx, t)).collect();
+            (self.preds.id(&h.name, h.args.len()), args)
+        });
+        Plan {
+            steps,
+            head,
+            dead: cx.dead || !pending.is_empty(),
+        }
+    }
+
+    fn slot<'r>(cx: &mut Ctx<'r>, v: &'r str) -> u16 {
+        let n = cx.slots.len() as u16;
+        *cx.slots.entry(v).or_insert(n)
+    }
+
+    /// A literal that can run now without scanning a positive atom, as a step.
+    fn ready<'r>(&mut self, cx: &mut Ctx<'r>, l: &'r Literal, range: Range) -> Option<Step> {
+        match l {
+            Literal::Pos(a) => {
+                let pred = self.preds.id(&a.name, a.args.len());
+                if self.recursive.contains(&pred) || !a.args.iter().all(|t| all_bound(t, &cx.bound))
+                {
+                    return None;
+                }
+                let _ = range;
+                let args = a.args.iter().map(|t| self.expr(cx, t)).collect();
+                Some(Step::Test {
+                    pred,
+                    args,
+                    negated: false,
+                })
+            }
+            Literal::Neg(a) => {
+                let mut named_bound = true;
+                a.args
+                    .iter()
+                    .for_each(|t| t.for_each_var(&mut |v, _| named_bound &= cx.bound.contains(v)));
+                if !named_bound {
+                    return None;
+                }
+                let pred = self.preds.id(&a.name, a.args.len());
+                if a.args.iter().any(has_anon) {
+                    let args = a.args.iter().map(|t| self.pat(cx, t)).collect();
+                    Some(Step::NoneMatch { pred, args })
+                } else {
+                    let args = a.args.iter().map(|t| self.expr(cx, t)).collect();
+                    Some(Step::Test {
+                        pred,
+                        args,
+                        negated: true,
+                    })
+                }
+            }
+            Literal::Cmp { lhs, op, rhs, .. } => {
+                let (lb, rb) = (all_bound(lhs, &cx.bound), all_bound(rhs, &cx.bound));
+                if lb && rb {
+                    let (lhs, rhs) = (self.expr(cx, lhs), self.expr(cx, rhs));
+                    return Some(Step::Filter { lhs, op: *op, rhs });
+                }
+                if *op != CmpOp::Eq {
+                    return None;
+                }
+                let (known, pattern) = if lb {
+                    (lhs, rhs)
+                } else if rb {
+                    (rhs, lhs)
+                } else {
+                    return None;
+                };
+                if !crate::safety::matchable(pattern, &cx.bound) {
+                    return None;
+                }
+                let expr = self.expr(cx, known);
+                let pat = self.pat(cx, pattern);
+                Some(Step::Match { pat, expr })
+            }
+        }
+    }
+
+    fn scan<'r>(&mut self, cx: &mut Ctx<'r>, a: &'r crate::ast::Atom, range: Range) -> Step {
+        let pred = self.preds.id(&a.name, a.args.len());
+        let args = a.args.iter().map(|t| self.pat(cx, t)).collect();
+        Step::Scan { pred, range, args }
+    }
+
+    /// A pattern for `t`, binding its unbound variables.
+    fn pat<'r>(&mut self, cx: &mut Ctx<'r>, t: &'r Term) -> Pat {
+        match t {
+            Term::Anon(_) => Pat::Skip,
+            Term::Var(v, _) => {
+                if cx.bound.contains(v.as_str()) {
+                    Pat::Same(Self::slot(cx, v))
+                } else {
+                    cx.bound.insert(v.as_str());
+                    Pat::Bind(Self::slot(cx, v))
+                }
+            }
+            _ if t.is_ground() => match self.expr(cx, t) {
+                Expr::Const(s) => Pat::Const(s),
+                e => Pat::Eval(e),
+            },
+            Term::Func(name, args) if !name.is_empty() || !args.is_empty() => {
+                let args = args.iter().map(|x| self.pat(cx, x)).collect();
+                Pat::Func {
+                    name: self.symbols.name(name),
+                    negative: false,
+                    args,
+                }
+            }
+            Term::Tuple(args) => {
+                let args = args.iter().map(|x| self.pat(cx, x)).collect();
+                Pat::Func {
+                    name: self.symbols.name(""),
+                    negative: false,
+                    args,
+                }
+            }
+            _ => Pat::Eval(self.expr(cx, t)),
+        }
+    }
+
+    /// An expression for `t` (all its variables bound); ground parts are folded.
+    fn expr<'r>(&mut self, cx: &mut Ctx<'r>, t: &'r Term) -> Expr {
+        let e = match t {
+            Term::Int(i) => return Expr::Const(self.symbols.int(*i)),
+            Term::Str(s) => return Expr::Const(self.symbols.string(s)),
+            Term::Var(v, _) => return Expr::Var(Self::slot(cx, v)),
+            // Only reachable for `_` in a failed safety check; treat as never matching.
+            Term::Anon(_) | Term::Interval(..) => {
+                cx.dead = true;
+                return Expr::Const(Sym(0));
+            }
+            Term::Func(name, args) => {
+                let args = args.iter().map(|x| self.expr(cx, x)).collect();
+                Expr::Func {
+                    name: self.symbols.name(name),
+                    negative: false,
+                    args,
+                }
+            }
+            Term::Tuple(args) => {
+                let args = args.iter().map(|x| self.expr(cx, x)).collect();
+                Expr::Func {
+                    name: self.symbols.name(""),
+                    negative: false,
+                    args,
+                }
+            }
+            Term::Unary(op, x) => Expr::Un(*op, Box::new(self.expr(cx, x))),
+            Term::Binary(op, a, b) => {
+                Expr::Bin(*op, Box::new(self.expr(cx, a)), Box::new(self.expr(cx, b)))
+            }
+        };
+        if t.is_ground() {
+            match crate::eval::eval_ground(&e, self.symbols) {
+                Some(s) => Expr::Const(s),
+                None => {
+                    cx.dead = true;
+                    e
+                }
+            }
+        } else {
+            e
+        }
+    }
+}
+
+/// Writes a plan in a readable form, naming predicates with `pred_name`.
+pub(crate) fn explain(
+    plan: &Plan,
+    symbols: &Symbols,
+    pred_name: &dyn Fn(u32) -> String,
+    out: &mut String,
+) {
+    let expr = |e: &Expr| explain_expr(e, symbols);
+    for s in &plan.steps {
+        let line = match s {
+            Step::Scan { pred, range, args } => {
+                let r = match range {
+                    Range::Full => "all",
+                    Range::Stable => "stable",
+                    Range::Recent => "recent",
+                };
+                format!("scan {}[{r}] {}", pred_name(*pred), pats(args, symbols))
+            }
+            Step::Test {
+                pred,
+                args,
+                negated,
+            } => format!(
+                "{} {}({})",
+                if *negated { "test not" } else { "test" },
+                pred_name(*pred),
+                args.iter().map(expr).collect::<Vec<_>>().join(",")
+            ),
+            Step::NoneMatch { pred, args } => {
+                format!("none of {} {}", pred_name(*pred), pats(args, symbols))
+            }
+            Step::Filter { lhs, op, rhs } => format!("filter {}{op}{}", expr(lhs), expr(rhs)),
+            Step::Match { pat, expr: e } => {
+                format!("match {} = {}", pat_str(pat, symbols), expr(e))
+            }
+        };
+        let _ = writeln!(out, "    {line}");
+    }
+    match &plan.head {
+        Some((p, args)) => {
+            let _ = writeln!(
+                out,
+                "    derive {}({})",
+                pred_name(*p),
+                args.iter().map(expr).collect::<Vec<_>>().join(",")
+            );
+        }
+        None => {
+            let _ = writeln!(out, "    => unsatisfiable");
+        }
+    }
+}
+
+fn pats(args: &[Pat], symbols: &Symbols) -> String {
+    format!(
+        "({})",
+        args.iter()
+            .map(|p| pat_str(p, symbols))
+            .collect::<Vec<_>>()
+            .join(",")
+    )
+}
+
+fn pat_str(p: &Pat, symbols: &Symbols) -> String {
+    match p {
+        Pat::Skip => "_".into(),
+        Pat::Bind(v) => format!("bind v{v}"),
+        Pat::Same(v) => format!("=v{v}"),
+        Pat::Const(s) => symbols.display(*s).to_string(),
+        Pat::Eval(e) => format!("={}", explain_expr(e, symbols)),
+        Pat::Func { name, args, .. } => {
+            format!("{}{}", symbols.name_str(*name), pats(args, symbols))
+        }
+    }
+}
+
+fn explain_expr(e: &Expr, symbols: &Symbols) -> String {
+    match e {
+        Expr::Const(s) => symbols.display(*s).to_string(),
+        Expr::Var(v) => format!("v{v}"),
+        Expr::Func { name, args, .. } => format!(
+            "{}({})",
+            symbols.name_str(*name),
+            args.iter()
+                .map(|a| explain_expr(a, symbols))
+                .collect::<Vec<_>>()
+                .join(",")
+        ),
+        Expr::Un(op, a) => format!("{op:?}({})", explain_expr(a, symbols)),
+        Expr::Bin(op, a, b) => format!(
+            "({} {op:?} {})",
+            explain_expr(a, symbols),
+            explain_expr(b, symbols)
+        ),
+    }
+}

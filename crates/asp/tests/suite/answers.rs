@@ -1,0 +1,122 @@
+//! Hand-written programs with their answer sets (each checked against clingo 5.8.3 by hand).
+
+use crate::{answer, check};
+
+#[test]
+fn facts_rules_and_negation() {
+    check("a. b :- a. c :- not a. d :- not c.", "a b d");
+}
+
+#[test]
+fn predicates_differ_by_arity() {
+    check("p(1). p. q :- p(1,2). r :- p.", "p(1) p r");
+}
+
+#[test]
+fn recursion_reaches_the_fixpoint() {
+    check(
+        "e(1,2). e(2,3). e(3,1). e(3,4). t(X,Y) :- e(X,Y). t(X,Z) :- t(X,Y), e(Y,Z). #show t/2.",
+        "t(1,1) t(1,2) t(1,3) t(1,4) t(2,1) t(2,2) t(2,3) t(2,4) t(3,1) t(3,2) t(3,3) t(3,4)",
+    );
+}
+
+#[test]
+fn nonlinear_recursion_matches_linear() {
+    check(
+        "e(1,2). e(2,3). e(3,4). t(X,Y) :- e(X,Y). t(X,Z) :- t(X,Y), t(Y,Z). #show t/2.",
+        "t(1,2) t(1,3) t(1,4) t(2,3) t(2,4) t(3,4)",
+    );
+}
+
+#[test]
+fn negation_over_a_lower_stratum() {
+    check(
+        "n(1..4). e(1,2). r(1). r(Y) :- r(X), e(X,Y). u(X) :- n(X), not r(X). #show u/1.",
+        "u(3) u(4)",
+    );
+}
+
+#[test]
+fn order_of_terms_across_kinds() {
+    check(
+        "t(-3). t(1). t(a). t(\"s\"). t(f(1)). lt(X,Y) :- t(X), t(Y), X < Y. #show lt/2.",
+        "lt(-3,1) lt(-3,a) lt(-3,\"s\") lt(-3,f(1)) lt(1,a) lt(1,\"s\") lt(1,f(1)) lt(a,\"s\") lt(a,f(1)) lt(\"s\",f(1))",
+    );
+    // Functions: by arity, then name, then arguments.
+    check(
+        "t(g(0)). t(f(1,1)). t(f(a)). lt(X,Y) :- t(X), t(Y), X < Y. #show lt/2.",
+        "lt(f(a),g(0)) lt(f(a),f(1,1)) lt(g(0),f(1,1))",
+    );
+}
+
+#[test]
+fn arithmetic_and_assignment() {
+    check(
+        "p(1..3). q(Y) :- p(X), Y = X*2-1. #show q/1.",
+        "q(1) q(3) q(5)",
+    );
+    check(
+        "p(7). q(X/2, X\\2, -X/2, (-7)\\2) :- p(X). #show q/4.",
+        "q(3,1,-3,-1)",
+    );
+    check("p(a). q(X+1) :- p(X). #show q/1.", "");
+}
+
+#[test]
+fn unification_through_equality_and_functions() {
+    check(
+        "p(f(1,a)). q(X,Y) :- p(f(X,Y)). r(Y) :- p(X), f(Y,_) = X. #show q/2. #show r/1.",
+        "q(1,a) r(1)",
+    );
+}
+
+#[test]
+fn anonymous_variables_in_negation_project() {
+    check(
+        "p(1). q :- not r(_). s :- not p(_). #show q/0. #show s/0.",
+        "q",
+    );
+}
+
+#[test]
+fn constants_and_intervals() {
+    check(
+        "#const n = 2. #const m = n + 1. p(1..m). q(n).",
+        "p(1) p(2) p(3) q(2)",
+    );
+    check("p(1..2, a..b).", "");
+    check("p(3..1).", "");
+}
+
+#[test]
+fn show_nothing_and_show_signatures() {
+    check("#show. p.", "");
+    check("p. q. #show p/0.", "p");
+}
+
+#[test]
+fn violated_constraint_is_unsatisfiable() {
+    assert_eq!(answer("a. :- a.").unwrap(), None);
+    assert_eq!(
+        answer("p(1..3). :- p(X), X > 3.").unwrap(),
+        Some(vec!["p(1)".into(), "p(2)".into(), "p(3)".into()])
+    );
+}
+
+#[test]
+fn comments_are_ignored() {
+    check("% line\na. %* block\n spanning :- lines *% b :- a.", "a b");
+}
+
+#[test]
+fn strings_print_escaped() {
+    check("p(\"a\\\"b\\\\c\\n\").", "p(\"a\\\"b\\\\c\\n\")");
+}
+
+#[test]
+fn several_files_are_one_program() {
+    let p = srdqn_asp::Program::parse(&[("a.lp", "a. c :- b."), ("b.lp", "b :- a.")]).unwrap();
+    let mut r = srdqn_asp::Reasoner::new(&p, &[]).unwrap();
+    r.solve();
+    assert_eq!(r.shown_atoms(), ["a", "b", "c"]);
+}
