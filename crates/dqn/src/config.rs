@@ -1,0 +1,183 @@
+//! The hyperparameters of DQN, with Stable-Baselines3's names and defaults (SB3 2.9.2), so a
+//! user carries an SB3 configuration across unchanged.
+
+use serde::{Deserialize, Serialize};
+
+/// When and how the exploration rate ε moves from its initial to its final value.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ExplorationSchedule {
+    /// SB3's `LinearSchedule`: after every env step, ε is linear in the fraction of the budget
+    /// done, reaching `exploration_final_eps` at `exploration_fraction` of it, then constant.
+    #[default]
+    Sb3,
+    /// The paper's Algorithm 1: ε changes only at the end of each episode, linearly from ε_i
+    /// (`exploration_initial_eps`) to ε_f (`exploration_final_eps`), reaching it at fraction ε_r
+    /// (`exploration_fraction`) of training — of the episodes when the budget is in episodes,
+    /// of the env steps when it is in steps.
+    Paper,
+}
+
+/// Which Q-network (SB3's policy names).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Policy {
+    /// ReLU MLP of `net_arch` on the flat observation.
+    #[default]
+    MlpPolicy,
+    /// The MiniGrid CNN (conv 2×2 16, max-pool, conv 32, conv 64) on the 7×7×3 view, then
+    /// `net_arch` linear layers.
+    CnnPolicy,
+}
+
+/// DQN hyperparameters. Field names and defaults are SB3's `DQN` (2.9.2); additions are marked.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DqnConfig {
+    /// Adam learning rate.
+    pub learning_rate: f64,
+    /// Replay buffer capacity in transitions.
+    pub buffer_size: usize,
+    /// Env steps of uniformly random actions before learning starts. (SB3 < 2.3 used 50,000.)
+    pub learning_starts: u64,
+    /// Minibatch size of each gradient step.
+    pub batch_size: usize,
+    /// Polyak coefficient of the target update (1 = hard copy).
+    pub tau: f64,
+    /// Discount factor.
+    pub gamma: f64,
+    /// Train every `train_freq` env steps.
+    pub train_freq: u64,
+    /// Gradient steps per training round; −1 means as many as env steps in the round.
+    pub gradient_steps: i64,
+    /// Update the target network every this many env steps.
+    pub target_update_interval: u64,
+    /// Fraction of training over which ε decays.
+    pub exploration_fraction: f64,
+    /// Initial ε.
+    pub exploration_initial_eps: f64,
+    /// Final ε.
+    pub exploration_final_eps: f64,
+    /// Gradient-norm clipping threshold.
+    pub max_grad_norm: f64,
+    /// Addition: how ε moves (SB3's per-step schedule or the paper's per-episode one).
+    pub exploration_schedule: ExplorationSchedule,
+    /// Addition: Double DQN targets (the online network picks the next action).
+    pub double_q: bool,
+    /// The Q-network (SB3's `policy`).
+    pub policy: Policy,
+    /// Hidden layer widths (SB3's `policy_kwargs.net_arch`).
+    pub net_arch: Vec<usize>,
+    /// Addition: dueling head.
+    pub dueling: bool,
+    /// Addition: observation scale (SB3 leaves flat `MlpPolicy` inputs unscaled: 1.0).
+    pub obs_scale: f32,
+}
+
+impl Default for DqnConfig {
+    fn default() -> Self {
+        DqnConfig {
+            learning_rate: 1e-4,
+            buffer_size: 1_000_000,
+            learning_starts: 100,
+            batch_size: 32,
+            tau: 1.0,
+            gamma: 0.99,
+            train_freq: 4,
+            gradient_steps: 1,
+            target_update_interval: 10_000,
+            exploration_fraction: 0.1,
+            exploration_initial_eps: 1.0,
+            exploration_final_eps: 0.05,
+            max_grad_norm: 10.0,
+            exploration_schedule: ExplorationSchedule::Sb3,
+            double_q: false,
+            policy: Policy::MlpPolicy,
+            net_arch: vec![64, 64],
+            dueling: false,
+            obs_scale: 1.0,
+        }
+    }
+}
+
+impl DqnConfig {
+    /// Checks ranges; the error names the key.
+    pub fn validate(&self) -> Result<(), crate::TrainError> {
+        let bad = |key: &'static str, why: &str| {
+            Err(crate::TrainError::Config {
+                key,
+                message: why.to_string(),
+            })
+        };
+        if !(self.learning_rate > 0.0 && self.learning_rate.is_finite()) {
+            return bad("learning_rate", "must be a positive number");
+        }
+        if self.buffer_size == 0 {
+            return bad("buffer_size", "must be at least 1");
+        }
+        if self.batch_size == 0 {
+            return bad("batch_size", "must be at least 1");
+        }
+        if !(0.0..=1.0).contains(&self.tau) || self.tau == 0.0 {
+            return bad("tau", "must be in (0, 1]");
+        }
+        if !(0.0..=1.0).contains(&self.gamma) {
+            return bad("gamma", "must be in [0, 1]");
+        }
+        if self.train_freq == 0 {
+            return bad("train_freq", "must be at least 1");
+        }
+        if self.gradient_steps == 0 || self.gradient_steps < -1 {
+            return bad("gradient_steps", "must be positive, or -1");
+        }
+        if self.target_update_interval == 0 {
+            return bad("target_update_interval", "must be at least 1");
+        }
+        if !(0.0..=1.0).contains(&self.exploration_fraction) {
+            return bad("exploration_fraction", "must be in [0, 1]");
+        }
+        for (key, v) in [
+            ("exploration_initial_eps", self.exploration_initial_eps),
+            ("exploration_final_eps", self.exploration_final_eps),
+        ] {
+            if !(0.0..=1.0).contains(&v) {
+                return bad(key, "must be in [0, 1]");
+            }
+        }
+        if !(self.max_grad_norm > 0.0) {
+            return bad("max_grad_norm", "must be positive");
+        }
+        if self.net_arch.contains(&0) {
+            return bad("net_arch", "layer widths must be positive");
+        }
+        if !(self.obs_scale > 0.0 && self.obs_scale.is_finite()) {
+            return bad("obs_scale", "must be a positive number");
+        }
+        Ok(())
+    }
+}
+
+/// How long to train.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Budget {
+    /// Env steps (SB3's `total_timesteps`).
+    Timesteps(u64),
+    /// Episodes (the paper's E).
+    Episodes(u64),
+}
+
+/// ε after `steps` env steps and `episodes` finished episodes of a run with `budget`.
+///
+/// For [`ExplorationSchedule::Sb3`] this is evaluated after every step; for
+/// [`ExplorationSchedule::Paper`] the caller evaluates it only at episode ends.
+pub fn epsilon(config: &DqnConfig, budget: Budget, steps: u64, episodes: u64) -> f64 {
+    let done = match (config.exploration_schedule, budget) {
+        (_, Budget::Timesteps(total)) => steps as f64 / total.max(1) as f64,
+        (_, Budget::Episodes(total)) => episodes as f64 / total.max(1) as f64,
+    };
+    let (start, end) = (config.exploration_initial_eps, config.exploration_final_eps);
+    if config.exploration_fraction <= 0.0 || done >= config.exploration_fraction {
+        return end;
+    }
+    start + (end - start) * done / config.exploration_fraction
+}

@@ -1,0 +1,44 @@
+//! The hooks through which symbolic guidance (SR-DQN's advisor) enters action selection,
+//! without touching the learner.
+
+/// Advice on action selection, consulted once per env step.
+///
+/// The training loop calls [`Guidance::advise`] with the current observation before choosing
+/// an action; then, if it explores, [`Guidance::exploration_weights`] (a distribution instead
+/// of the uniform one), and if it exploits, [`Guidance::rescale_q`] (a transform of the
+/// Q-values before the argmax). [`NoGuidance`] is plain DQN.
+pub trait Guidance {
+    /// Whether the hooks do anything; plain DQN returns false and the loop skips them.
+    fn active(&self) -> bool {
+        true
+    }
+
+    /// A new episode starts with `obs` (for advice that keeps episode memory).
+    fn on_reset(&mut self, _obs: &[u8]) {}
+
+    /// The agent is about to act in `obs`.
+    fn advise(&mut self, _obs: &[u8]) {}
+
+    /// Writes a weight per action (not necessarily normalised) and returns true, or returns
+    /// false for the uniform distribution.
+    fn exploration_weights(&mut self, _weights: &mut [f64]) -> bool {
+        false
+    }
+
+    /// Transforms the Q-values in place before the greedy argmax; `epsilon` is the current
+    /// exploration rate.
+    fn rescale_q(&mut self, _epsilon: f64, _q: &mut [f32]) {}
+
+    /// The action finally taken in the state last advised, and whether it was explored.
+    fn on_action(&mut self, _action: usize, _explored: bool) {}
+}
+
+/// No guidance: plain DQN.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoGuidance;
+
+impl Guidance for NoGuidance {
+    fn active(&self) -> bool {
+        false
+    }
+}

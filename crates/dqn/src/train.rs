@@ -1,0 +1,439 @@
+//! The DQN training loop, top to bottom in one function ([`train`]), with SB3's order of
+//! operations: act, step, store, target update, ε update, episode bookkeeping, then a training
+//! round every `train_freq` steps.
+
+use std::time::Instant;
+
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use srdqn_env::Environment;
+use srdqn_nn::{
+    Adam, AdamConfig, Arch, NetConfig, QNetwork, ReplayBatch, ReplayBuffer, argmax,
+    double_td_targets, td_targets,
+};
+
+use crate::config::{Budget, DqnConfig, ExplorationSchedule, Policy, epsilon};
+use crate::guidance::Guidance;
+use crate::{Observer, TrainError};
+
+/// Everything about a run that is not a DQN hyperparameter.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunSpec {
+    /// The run's seed: every generator of the run is derived from it.
+    pub seed: u64,
+    /// How long to train.
+    pub budget: Budget,
+    /// Greedy evaluation every this many env steps (0: only at the end).
+    pub eval_freq: u64,
+    /// Episodes per evaluation (0: no evaluation).
+    pub n_eval_episodes: u64,
+    /// Let the guidance steer the uniform warm-up actions before `learning_starts`
+    /// (the paper's loop has no warm-up, so it is on by default).
+    pub guide_warmup: bool,
+}
+
+impl Default for RunSpec {
+    fn default() -> Self {
+        RunSpec {
+            seed: 0,
+            budget: Budget::Timesteps(100_000),
+            eval_freq: 10_000,
+            n_eval_episodes: 10,
+            guide_warmup: true,
+        }
+    }
+}
+
+/// One finished training episode.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EpisodeRow {
+    /// Env steps done when the episode ended.
+    pub step: u64,
+    /// Episode number, from 1.
+    pub episode: u64,
+    /// Sum of rewards.
+    pub ret: f64,
+    /// Σ γᵗ·rₜ with the config's γ.
+    pub discounted_return: f64,
+    /// Steps in the episode.
+    pub length: u64,
+    /// ε at the episode's end.
+    pub epsilon: f64,
+    /// Mean Huber loss of the gradient steps taken during the episode, if any.
+    pub mean_loss: Option<f64>,
+    /// Mean of max_a Q(s, a) over the episode's greedy steps, if any.
+    pub mean_max_q: Option<f64>,
+    /// Whether the episode ended by termination (not truncation).
+    pub terminated: bool,
+    /// Seconds since training started (not part of the deterministic record).
+    pub wall_time: f64,
+}
+
+/// One greedy evaluation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EvalRow {
+    /// Env steps of training done.
+    pub step: u64,
+    /// Mean return over the evaluation episodes.
+    pub mean_return: f64,
+    /// Standard deviation of the returns.
+    pub std_return: f64,
+    /// Mean episode length.
+    pub mean_length: f64,
+    /// Share of episodes with a positive return.
+    pub success_rate: f64,
+}
+
+/// What a finished run reports.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summary {
+    /// Env steps done.
+    pub steps: u64,
+    /// Episodes finished.
+    pub episodes: u64,
+    /// Gradient steps taken.
+    pub gradient_steps: u64,
+    /// The last evaluation, if any.
+    pub final_eval: Option<EvalRow>,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+}
+
+/// Independent generator streams of one run.
+#[derive(Clone, Copy)]
+enum Stream {
+    Network = 1,
+    Env = 2,
+    Actions = 3,
+    Replay = 4,
+    Eval = 5,
+}
+
+/// SplitMix64 of the run seed and a stream id: well-spread, reproducible sub-seeds.
+fn derive_seed(seed: u64, stream: Stream) -> u64 {
+    let mut z = seed ^ (stream as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The seed of evaluation episode `k` of a run: the same layouts at every evaluation, apart
+/// from the training stream.
+pub fn eval_seed(seed: u64, k: u64) -> u64 {
+    derive_seed(seed, Stream::Eval).wrapping_add(k)
+}
+
+/// The Q-network a config asks for on an environment's spaces.
+pub fn net_config(config: &DqnConfig, spec: &srdqn_env::EnvSpec) -> Result<NetConfig, TrainError> {
+    let arch = match config.policy {
+        Policy::MlpPolicy => Arch::Mlp {
+            hidden: config.net_arch.clone(),
+        },
+        Policy::CnnPolicy => match spec.obs_shape[..] {
+            [height, width, channels] => Arch::MinigridCnn {
+                height,
+                width,
+                channels,
+                hidden: config.net_arch.clone(),
+            },
+            _ => {
+                return Err(TrainError::Config {
+                    key: "policy",
+                    message: format!(
+                        "CnnPolicy needs an image observation (H x W x C), {} has shape {:?}",
+                        spec.name, spec.obs_shape
+                    ),
+                });
+            }
+        },
+    };
+    Ok(NetConfig {
+        arch,
+        obs_len: spec.obs_len(),
+        n_actions: spec.num_actions(),
+        dueling: config.dueling,
+        scale: config.obs_scale,
+    })
+}
+
+/// Samples an index with probability proportional to `weights` (all ≥ 0, sum > 0).
+fn sample_weighted(rng: &mut Pcg64Mcg, weights: &[f64]) -> usize {
+    let total: f64 = weights.iter().sum();
+    let mut u = rng.random::<f64>() * total;
+    for (a, &w) in weights.iter().enumerate() {
+        if u < w {
+            return a;
+        }
+        u -= w;
+    }
+    // Rounding left u at the top: the last action with positive weight.
+    weights.iter().rposition(|&w| w > 0.0).unwrap_or(0)
+}
+
+/// Trains DQN on `env`, evaluating greedily on `eval_env`, with `guidance` in action
+/// selection, reporting to `observer`. A pure function of its arguments and `run.seed`
+/// (wall-time fields aside).
+pub fn train<E: Environment, G: Guidance>(
+    env: &mut E,
+    eval_env: &mut E,
+    config: &DqnConfig,
+    run: &RunSpec,
+    guidance: &mut G,
+    observer: &mut dyn Observer,
+) -> Result<Summary, TrainError> {
+    config.validate()?;
+    let started = Instant::now();
+
+    // --- Seeding.
+    let mut action_rng = Pcg64Mcg::seed_from_u64(derive_seed(run.seed, Stream::Actions));
+    let mut replay_rng = Pcg64Mcg::seed_from_u64(derive_seed(run.seed, Stream::Replay));
+
+    // --- Environment, networks, buffer.
+    let spec = env.spec().clone();
+    let (obs_len, n_actions) = (spec.obs_len(), spec.num_actions());
+    let net = net_config(config, &spec)?;
+    let mut online = QNetwork::new(&net, derive_seed(run.seed, Stream::Network))?;
+    let mut target = online.clone();
+    let mut adam = Adam::new(
+        online.num_params(),
+        AdamConfig {
+            lr: config.learning_rate,
+            ..AdamConfig::default()
+        },
+    );
+    // A buffer larger than the whole run never wraps: cap it to save memory.
+    let capacity = match run.budget {
+        Budget::Timesteps(total) => config.buffer_size.min(total.max(1) as usize),
+        Budget::Episodes(_) => config.buffer_size,
+    };
+    let mut buffer = ReplayBuffer::new(obs_len, capacity)?;
+    let mut batch = ReplayBatch::new(config.batch_size, obs_len);
+    let mut targets = vec![0f32; config.batch_size];
+    let mut next_q_online = vec![0f32; config.batch_size * n_actions];
+    let mut q = vec![0f32; n_actions];
+    let mut weights = vec![0f64; n_actions];
+    let mut obs = vec![0u8; obs_len];
+    let mut next_obs = vec![0u8; obs_len];
+    let guided = guidance.active();
+    let gamma = config.gamma;
+    let grad_steps = if config.gradient_steps < 0 {
+        config.train_freq
+    } else {
+        config.gradient_steps as u64
+    };
+    online.reserve(config.batch_size);
+    target.reserve(config.batch_size);
+
+    env.reset(Some(derive_seed(run.seed, Stream::Env)), &mut obs);
+    buffer.start_episode(&obs)?;
+    if guided {
+        guidance.on_reset(&obs);
+    }
+
+    // --- Counters and per-episode statistics.
+    let mut eps = config.exploration_initial_eps;
+    let (mut step, mut episodes, mut gradient_steps) = (0u64, 0u64, 0u64);
+    let (mut ret, mut discounted, mut discount, mut length) = (0.0f64, 0.0f64, 1.0f64, 0u64);
+    let (mut loss_sum, mut loss_n, mut maxq_sum, mut maxq_n) = (0.0f64, 0u64, 0.0f64, 0u64);
+    let mut final_eval = None;
+
+    loop {
+        let finished = match run.budget {
+            Budget::Timesteps(total) => step >= total,
+            Budget::Episodes(total) => episodes >= total,
+        };
+        if finished {
+            break;
+        }
+
+        // --- 1. Choose an action: uniform during warm-up, else ε-greedy; guidance may bias
+        // exploration and rescale Q-values.
+        let warmup = step < config.learning_starts;
+        if guided {
+            guidance.advise(&obs);
+        }
+        let explore = warmup || action_rng.random::<f64>() < eps;
+        let action = if explore {
+            let steer = guided && (!warmup || run.guide_warmup);
+            if steer && guidance.exploration_weights(&mut weights) {
+                sample_weighted(&mut action_rng, &weights)
+            } else {
+                action_rng.random_range(0..n_actions)
+            }
+        } else {
+            q.copy_from_slice(online.q_values_one(&obs)?);
+            maxq_sum += q.iter().copied().fold(f32::NEG_INFINITY, f32::max) as f64;
+            maxq_n += 1;
+            if guided {
+                guidance.rescale_q(eps, &mut q);
+            }
+            argmax(&q)
+        };
+        if guided {
+            guidance.on_action(action, explore);
+        }
+
+        // --- 2. Step the environment and store the transition. The stored next observation
+        // is the real final one, also on truncation; only termination cuts the bootstrap.
+        let outcome = env.step(action, &mut next_obs);
+        step += 1;
+        buffer.push(
+            action,
+            outcome.reward as f32,
+            &next_obs,
+            outcome.terminated,
+            outcome.truncated,
+        )?;
+        ret += outcome.reward;
+        discounted += discount * outcome.reward;
+        discount *= gamma;
+        length += 1;
+        std::mem::swap(&mut obs, &mut next_obs); // obs = next_obs
+
+        // --- 3. Target network and ε, after every step (SB3's `_on_step`).
+        if step % config.target_update_interval == 0 {
+            target.polyak_update(&online, config.tau as f32)?;
+        }
+        if config.exploration_schedule == ExplorationSchedule::Sb3 {
+            eps = epsilon(config, run.budget, step, episodes);
+        }
+
+        // --- 4. Episode end: ε (paper schedule), record, reset.
+        if outcome.done() {
+            episodes += 1;
+            if config.exploration_schedule == ExplorationSchedule::Paper {
+                eps = epsilon(config, run.budget, step, episodes);
+            }
+            if online.params().iter().any(|w| !w.is_finite()) {
+                return Err(TrainError::NonFinite {
+                    step,
+                    what: "network weights",
+                });
+            }
+            observer.episode(&EpisodeRow {
+                step,
+                episode: episodes,
+                ret,
+                discounted_return: discounted,
+                length,
+                epsilon: eps,
+                mean_loss: (loss_n > 0).then(|| loss_sum / loss_n as f64),
+                mean_max_q: (maxq_n > 0).then(|| maxq_sum / maxq_n as f64),
+                terminated: outcome.terminated,
+                wall_time: started.elapsed().as_secs_f64(),
+            })?;
+            (ret, discounted, discount, length) = (0.0, 0.0, 1.0, 0);
+            (loss_sum, loss_n, maxq_sum, maxq_n) = (0.0, 0, 0.0, 0);
+            env.reset(None, &mut obs);
+            buffer.start_episode(&obs)?;
+            if guided {
+                guidance.on_reset(&obs);
+            }
+        }
+
+        // --- 5. A training round every `train_freq` steps once past `learning_starts`.
+        if step % config.train_freq == 0 && step > config.learning_starts {
+            for _ in 0..grad_steps {
+                buffer.sample(&mut replay_rng, &mut batch)?;
+                if config.double_q {
+                    next_q_online.copy_from_slice(online.forward(&batch.next_obs)?);
+                    let next_q = target.forward(&batch.next_obs)?;
+                    double_td_targets(
+                        next_q,
+                        &next_q_online,
+                        n_actions,
+                        &batch.rewards,
+                        &batch.terminated,
+                        gamma as f32,
+                        &mut targets,
+                    )?;
+                } else {
+                    let next_q = target.forward(&batch.next_obs)?;
+                    td_targets(
+                        next_q,
+                        n_actions,
+                        &batch.rewards,
+                        &batch.terminated,
+                        gamma as f32,
+                        &mut targets,
+                    )?;
+                }
+                let stats = online.train_step(
+                    &mut adam,
+                    &batch.obs,
+                    &batch.actions,
+                    &targets,
+                    Some(config.max_grad_norm as f32),
+                )?;
+                if !stats.loss.is_finite() {
+                    return Err(TrainError::NonFinite { step, what: "loss" });
+                }
+                loss_sum += stats.loss as f64;
+                loss_n += 1;
+                gradient_steps += 1;
+            }
+        }
+
+        // --- 6. Greedy evaluation.
+        if run.n_eval_episodes > 0 && run.eval_freq > 0 && step % run.eval_freq == 0 {
+            let row = evaluate(eval_env, &mut online, run, step)?;
+            observer.evaluation(&row)?;
+            final_eval = Some(row);
+        }
+        if step % 1024 == 0 {
+            observer.progress(step, episodes);
+        }
+    }
+
+    if run.n_eval_episodes > 0 && final_eval.as_ref().is_none_or(|e| e.step != step) {
+        let row = evaluate(eval_env, &mut online, run, step)?;
+        observer.evaluation(&row)?;
+        final_eval = Some(row);
+    }
+    observer.finished(&online)?;
+    Ok(Summary {
+        steps: step,
+        episodes,
+        gradient_steps,
+        final_eval,
+        seconds: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// `run.n_eval_episodes` greedy episodes (ε = 0, so SR-Exploitation's rescaling is the
+/// identity and guidance plays no part) on the fixed evaluation seeds.
+pub fn evaluate<E: Environment>(
+    env: &mut E,
+    online: &mut QNetwork,
+    run: &RunSpec,
+    step: u64,
+) -> Result<EvalRow, TrainError> {
+    let mut obs = vec![0u8; env.spec().obs_len()];
+    let n = run.n_eval_episodes;
+    let (mut sum, mut sum_sq, mut len_sum, mut wins) = (0.0, 0.0, 0.0, 0u64);
+    for k in 0..n {
+        env.reset(Some(eval_seed(run.seed, k)), &mut obs);
+        let (mut ret, mut length) = (0.0, 0u64);
+        loop {
+            let action = online.act_greedy(&obs)?;
+            let outcome = env.step(action, &mut obs);
+            ret += outcome.reward;
+            length += 1;
+            if outcome.done() {
+                break;
+            }
+        }
+        sum += ret;
+        sum_sq += ret * ret;
+        len_sum += length as f64;
+        wins += (ret > 0.0) as u64;
+    }
+    let mean = sum / n as f64;
+    Ok(EvalRow {
+        step,
+        mean_return: mean,
+        std_return: (sum_sq / n as f64 - mean * mean).max(0.0).sqrt(),
+        mean_length: len_sum / n as f64,
+        success_rate: wins as f64 / n as f64,
+    })
+}

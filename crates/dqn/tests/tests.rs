@@ -1,0 +1,311 @@
+//! DQN: ε schedules, determinism, learning a small task, and the guidance hooks.
+
+use srdqn_dqn::{
+    Budget, DqnConfig, ExplorationSchedule, Guidance, NoGuidance, Recorder, RunSpec, epsilon, train,
+};
+use srdqn_env::{EnvSpec, Environment, OfficeWorld, OfficeWorldConfig, Step};
+
+/// A corridor of `n` cells: action 1 moves right, 0 left; reaching the right end pays 1.
+/// Counts how often each action was taken.
+#[derive(Clone)]
+struct Corridor {
+    spec: EnvSpec,
+    pos: usize,
+    t: u32,
+    taken: [u64; 2],
+}
+
+impl Corridor {
+    fn new(n: usize) -> Self {
+        Corridor {
+            spec: EnvSpec {
+                name: "Corridor".into(),
+                obs_shape: vec![n],
+                obs_high: 1,
+                action_names: vec!["left", "right"],
+            },
+            pos: 0,
+            t: 0,
+            taken: [0; 2],
+        }
+    }
+    fn write(&self, obs: &mut [u8]) {
+        obs.fill(0);
+        obs[self.pos] = 1;
+    }
+}
+
+impl Environment for Corridor {
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+    fn reset(&mut self, _seed: Option<u64>, obs: &mut [u8]) {
+        self.pos = 0;
+        self.t = 0;
+        self.write(obs);
+    }
+    fn step(&mut self, action: usize, obs: &mut [u8]) -> Step {
+        self.taken[action] += 1;
+        self.t += 1;
+        let n = self.spec.obs_shape[0];
+        self.pos = if action == 1 {
+            (self.pos + 1).min(n - 1)
+        } else {
+            self.pos.saturating_sub(1)
+        };
+        self.write(obs);
+        let terminated = self.pos == n - 1;
+        Step {
+            reward: terminated as u8 as f64,
+            terminated,
+            truncated: self.t >= 30,
+        }
+    }
+}
+
+fn small_config() -> DqnConfig {
+    DqnConfig {
+        learning_rate: 1e-3,
+        buffer_size: 10_000,
+        learning_starts: 500,
+        target_update_interval: 250,
+        exploration_fraction: 0.3,
+        gamma: 0.9,
+        ..DqnConfig::default()
+    }
+}
+
+#[test]
+fn sb3_schedule_is_linear_then_constant() {
+    let c = DqnConfig::default(); // 1.0 → 0.05 over 10% of the budget
+    let b = Budget::Timesteps(1000);
+    assert_eq!(epsilon(&c, b, 0, 0), 1.0);
+    assert!((epsilon(&c, b, 50, 0) - 0.525).abs() < 1e-12);
+    assert_eq!(epsilon(&c, b, 100, 0), 0.05);
+    assert_eq!(epsilon(&c, b, 900, 0), 0.05);
+}
+
+#[test]
+fn paper_schedule_follows_episodes_or_steps() {
+    let c = DqnConfig {
+        exploration_schedule: ExplorationSchedule::Paper,
+        exploration_initial_eps: 1.0,
+        exploration_final_eps: 0.3,
+        exploration_fraction: 0.3,
+        ..DqnConfig::default()
+    };
+    // Episodes budget: ε_f at episode ε_r·E = 30.
+    let e = Budget::Episodes(100);
+    assert!((epsilon(&c, e, 12345, 15) - 0.65).abs() < 1e-12);
+    assert_eq!(epsilon(&c, e, 0, 30), 0.3);
+    // Steps budget: the fraction of env steps.
+    let s = Budget::Timesteps(1000);
+    assert!((epsilon(&c, s, 150, 7) - 0.65).abs() < 1e-12);
+}
+
+#[test]
+fn paper_schedule_changes_only_at_episode_ends() {
+    let config = DqnConfig {
+        exploration_schedule: ExplorationSchedule::Paper,
+        ..small_config()
+    };
+    let run = RunSpec {
+        budget: Budget::Timesteps(3000),
+        n_eval_episodes: 0,
+        ..RunSpec::default()
+    };
+    let mut rec = Recorder::default();
+    let (mut env, mut ev) = (Corridor::new(6), Corridor::new(6));
+    train(&mut env, &mut ev, &config, &run, &mut NoGuidance, &mut rec).unwrap();
+    for row in &rec.episodes {
+        assert_eq!(
+            row.epsilon,
+            epsilon(&config, run.budget, row.step, row.episode)
+        );
+    }
+}
+
+#[test]
+fn same_seed_same_metrics_other_seed_other_metrics() {
+    let run = |seed| {
+        let mut env = OfficeWorld::new(OfficeWorldConfig::default()).unwrap();
+        let mut ev = env.clone();
+        let config = DqnConfig {
+            learning_starts: 300,
+            buffer_size: 5_000,
+            ..DqnConfig::default()
+        };
+        let spec = RunSpec {
+            seed,
+            budget: Budget::Timesteps(4_000),
+            eval_freq: 2_000,
+            n_eval_episodes: 2,
+            ..RunSpec::default()
+        };
+        let mut rec = Recorder::default();
+        train(&mut env, &mut ev, &config, &spec, &mut NoGuidance, &mut rec).unwrap();
+        let rows: Vec<String> = rec
+            .episodes
+            .iter()
+            .map(|r| {
+                let l = r.csv();
+                l[..l.rfind(',').unwrap()].to_string()
+            })
+            .chain(rec.evaluations.iter().map(|e| e.csv()))
+            .collect();
+        rows
+    };
+    let a = run(7);
+    assert!(a.len() > 10);
+    assert_eq!(a, run(7));
+    assert_ne!(a, run(8));
+}
+
+#[test]
+fn learns_the_corridor() {
+    let (mut env, mut ev) = (Corridor::new(6), Corridor::new(6));
+    let run = RunSpec {
+        budget: Budget::Timesteps(8_000),
+        eval_freq: 0,
+        n_eval_episodes: 5,
+        ..RunSpec::default()
+    };
+    let mut rec = Recorder::default();
+    let summary = train(
+        &mut env,
+        &mut ev,
+        &small_config(),
+        &run,
+        &mut NoGuidance,
+        &mut rec,
+    )
+    .unwrap();
+    let eval = summary.final_eval.unwrap();
+    assert_eq!(eval.success_rate, 1.0, "{eval:?}");
+    assert_eq!(eval.mean_length, 5.0, "shortest path: {eval:?}");
+    assert!(summary.gradient_steps > 1_500);
+    assert!(rec.episodes.iter().any(|r| r.mean_loss.is_some()));
+}
+
+/// Guidance that always advises "left" in exploration and boosts "left" in exploitation.
+struct AlwaysLeft {
+    boost: bool,
+}
+
+impl Guidance for AlwaysLeft {
+    fn exploration_weights(&mut self, w: &mut [f64]) -> bool {
+        w[0] = 1.0;
+        w[1] = 0.0;
+        true
+    }
+    fn rescale_q(&mut self, _eps: f64, q: &mut [f32]) {
+        if self.boost {
+            q[0] = f32::INFINITY;
+        }
+    }
+}
+
+#[test]
+fn guidance_steers_exploration_and_exploitation() {
+    let run = RunSpec {
+        budget: Budget::Timesteps(2_000),
+        n_eval_episodes: 0,
+        ..RunSpec::default()
+    };
+    // Exploration only (ε stays 1): every action follows the advice.
+    let config = DqnConfig {
+        exploration_final_eps: 1.0,
+        ..small_config()
+    };
+    let (mut env, mut ev) = (Corridor::new(6), Corridor::new(6));
+    train(
+        &mut env,
+        &mut ev,
+        &config,
+        &run,
+        &mut AlwaysLeft { boost: false },
+        &mut Recorder::default(),
+    )
+    .unwrap();
+    assert_eq!(env.taken, [2_000, 0]);
+    // Warm-up unguided when asked: right moves appear.
+    let unguided = RunSpec {
+        guide_warmup: false,
+        ..run.clone()
+    };
+    let (mut env, mut ev) = (Corridor::new(6), Corridor::new(6));
+    train(
+        &mut env,
+        &mut ev,
+        &config,
+        &unguided,
+        &mut AlwaysLeft { boost: false },
+        &mut Recorder::default(),
+    )
+    .unwrap();
+    assert!(env.taken[1] > 100, "{:?}", env.taken);
+    // Exploitation only (ε = 0 after warm-up): the rescaled Q picks left.
+    let greedy = DqnConfig {
+        exploration_initial_eps: 0.0,
+        exploration_final_eps: 0.0,
+        learning_starts: 0,
+        ..small_config()
+    };
+    let (mut env, mut ev) = (Corridor::new(6), Corridor::new(6));
+    train(
+        &mut env,
+        &mut ev,
+        &greedy,
+        &run,
+        &mut AlwaysLeft { boost: true },
+        &mut Recorder::default(),
+    )
+    .unwrap();
+    assert_eq!(env.taken, [2_000, 0]);
+}
+
+#[test]
+fn bad_hyperparameters_name_the_key() {
+    let (mut env, mut ev) = (Corridor::new(6), Corridor::new(6));
+    for (config, key) in [
+        (
+            DqnConfig {
+                gamma: 1.5,
+                ..DqnConfig::default()
+            },
+            "gamma",
+        ),
+        (
+            DqnConfig {
+                train_freq: 0,
+                ..DqnConfig::default()
+            },
+            "train_freq",
+        ),
+        (
+            DqnConfig {
+                tau: 0.0,
+                ..DqnConfig::default()
+            },
+            "tau",
+        ),
+        (
+            DqnConfig {
+                policy: srdqn_dqn::Policy::CnnPolicy,
+                ..DqnConfig::default()
+            },
+            "policy",
+        ),
+    ] {
+        let err = train(
+            &mut env,
+            &mut ev,
+            &config,
+            &RunSpec::default(),
+            &mut NoGuidance,
+            &mut Recorder::default(),
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains(key), "{err}");
+    }
+}
