@@ -143,7 +143,7 @@ impl DqnConfig {
                 return bad(key, "must be in [0, 1]");
             }
         }
-        if !(self.max_grad_norm > 0.0) {
+        if self.max_grad_norm.is_nan() || self.max_grad_norm <= 0.0 {
             return bad("max_grad_norm", "must be positive");
         }
         if self.net_arch.contains(&0) {
