@@ -22,12 +22,15 @@ enum Command {
     /// Environments: replay recorded traces, draw episodes.
     #[command(subcommand)]
     Env(cmd::env::EnvCommand),
+    /// Answer set of rule files in clingo's syntax (stratified normal programs).
+    Reason(cmd::reason::ReasonArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Env(c) => cmd::env::run(c),
+        Command::Reason(a) => cmd::reason::run(a),
     };
     match result {
         Ok(code) => code,

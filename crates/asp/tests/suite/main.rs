@@ -2,6 +2,9 @@
 
 mod answers;
 mod differential;
+mod errors;
+mod per_query;
+mod roundtrip;
 
 use srdqn_asp::{Error, Outcome, Program, Reasoner};
 

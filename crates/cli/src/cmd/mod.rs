@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod env;
+pub mod reason;
 
 /// Exit code for bad input (files, arguments), as clingo and sysexits' `EX_DATAERR`.
 pub const EXIT_INPUT_ERROR: u8 = 65;

@@ -1,0 +1,59 @@
+//! `srdqn reason`: compute the answer set of rule files, printing it as clingo does.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+use srdqn_asp::{Outcome, Program, Reasoner};
+
+/// Exit code for a satisfiable program (as clingo).
+const EXIT_SAT: u8 = 10;
+/// Exit code for an unsatisfiable program (as clingo).
+const EXIT_UNSAT: u8 = 20;
+
+/// Arguments of `srdqn reason`.
+#[derive(Args)]
+pub struct ReasonArgs {
+    /// Rule files, read in order as one program (as clingo reads them).
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    /// Files of facts added to the program (may be repeated).
+    #[arg(long)]
+    facts: Vec<PathBuf>,
+    /// Also print each compiled rule's join plan to standard error.
+    #[arg(long)]
+    explain: bool,
+}
+
+/// Prints `Answer: 1`, the shown atoms and `SATISFIABLE`, or `UNSATISFIABLE`; errors and
+/// infos go to standard error as `FILE:LINE:COL: ...`.
+pub fn run(args: ReasonArgs) -> anyhow::Result<ExitCode> {
+    let paths: Vec<&PathBuf> = args.files.iter().chain(&args.facts).collect();
+    let compiled = Program::read_files(&paths).and_then(|p| Reasoner::new(&p, &[]));
+    let mut reasoner = match compiled {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("{e}");
+            eprintln!("*** ERROR: (srdqn): parsing failed");
+            return Ok(ExitCode::from(super::EXIT_INPUT_ERROR));
+        }
+    };
+    for info in reasoner.infos() {
+        eprintln!("{info}");
+    }
+    if args.explain {
+        eprint!("{}", reasoner.explain());
+    }
+    match reasoner.solve() {
+        Outcome::Satisfiable => {
+            println!("Answer: 1");
+            println!("{}", reasoner.shown_atoms().join(" "));
+            println!("SATISFIABLE");
+            Ok(ExitCode::from(EXIT_SAT))
+        }
+        Outcome::Unsatisfiable => {
+            println!("UNSATISFIABLE");
+            Ok(ExitCode::from(EXIT_UNSAT))
+        }
+    }
+}
