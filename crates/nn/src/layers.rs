@@ -12,50 +12,8 @@
 //! Backward functions *overwrite* (never accumulate into) the parameter gradients they are
 //! given, and overwrite the input gradient `dx` when one is requested.
 
-/// `C[m×n] = op(A)·op(B) + beta·C` on row-major contiguous buffers; `trans_a` means `A` is
-/// stored as `[k×m]`, `trans_b` that `B` is stored as `[n×k]`.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn sgemm(
-    m: usize,
-    k: usize,
-    n: usize,
-    a: &[f32],
-    trans_a: bool,
-    b: &[f32],
-    trans_b: bool,
-    beta: f32,
-    c: &mut [f32],
-) {
-    assert!(a.len() >= m * k && b.len() >= k * n && c.len() >= m * n);
-    if m == 0 || n == 0 {
-        return;
-    }
-    let (rsa, csa) = if trans_a { (1, m) } else { (k, 1) };
-    let (rsb, csb) = if trans_b { (1, k) } else { (n, 1) };
-    // SAFETY: the assert above guarantees that every element addressed through these strides
-    // (row i < m, col p < k of A; row p < k, col j < n of B; row i < m, col j < n of C) lies in
-    // the slices, `c` is a unique borrow so it does not alias `a` or `b`, and all strides fit
-    // in isize because the slices exist. matrixmultiply's API is unsafe only because it takes
-    // raw pointers and strides.
-    unsafe {
-        matrixmultiply::sgemm(
-            m,
-            k,
-            n,
-            1.0,
-            a.as_ptr(),
-            rsa as isize,
-            csa as isize,
-            b.as_ptr(),
-            rsb as isize,
-            csb as isize,
-            beta,
-            c.as_mut_ptr(),
-            n as isize,
-            1,
-        );
-    }
-}
+pub use crate::gemm::sgemm as matmul;
+use crate::gemm::sgemm;
 
 /// Dot product with 16 independent accumulators (lets the compiler vectorise a float sum).
 #[inline]

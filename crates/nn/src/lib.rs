@@ -60,6 +60,7 @@
 mod config;
 mod denormal;
 mod error;
+mod gemm;
 pub mod layers;
 mod loss;
 mod network;
@@ -70,6 +71,7 @@ mod serialize;
 pub use config::{Arch, NetConfig};
 pub use denormal::{denormals_flushed, flush_denormals, set_flush_denormals};
 pub use error::NnError;
+pub use gemm::kernel_name;
 pub use loss::{argmax, double_td_targets, huber, huber_grad, td_huber_loss, td_targets};
 pub use network::{ParamInfo, QNetwork, TrainStats};
 pub use optim::{Adam, AdamConfig, clip_grad_norm, grad_norm, polyak};
