@@ -11,6 +11,8 @@
 //! baseline — and chosen once at run time by CPU detection. Within one machine results are
 //! deterministic; the FMA variants round differently from the baseline one.
 
+#![allow(clippy::needless_range_loop)] // kernels index rows and lanes explicitly
+
 use std::cell::RefCell;
 use std::sync::OnceLock;
 
@@ -18,6 +20,28 @@ const NR: usize = 16;
 
 thread_local! {
     static PACK: RefCell<Vec<f32>> = const { RefCell::new(Vec::new()) };
+    static OUT: RefCell<Vec<f32>> = const { RefCell::new(Vec::new()) };
+}
+
+/// Row-major `[rows × cols]` transpose of `src` into `dst` (`[cols × rows]`), in 16×16 tiles.
+fn transpose(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]) {
+    let (src, dst) = (&src[..rows * cols], &mut dst[..rows * cols]);
+    for r0 in (0..rows).step_by(16) {
+        for c0 in (0..cols).step_by(16) {
+            for r in r0..(r0 + 16).min(rows) {
+                for c in c0..(c0 + 16).min(cols) {
+                    dst[c * rows + r] = src[r * cols + c];
+                }
+            }
+        }
+    }
+}
+
+fn grown(v: &mut Vec<f32>, len: usize) -> &mut [f32] {
+    if v.len() < len {
+        v.resize(len, 0.0);
+    }
+    &mut v[..len]
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -43,6 +67,11 @@ fn isa() -> Isa {
         }
         Isa::Base
     })
+}
+
+/// True when the AVX-512F kernels are in use (detected once per process).
+pub(crate) fn use_avx512() -> bool {
+    isa() == Isa::Avx512
 }
 
 /// Name of the GEMM in use: "avx512f", "avx2+fma" or "baseline" for the built-in kernel,
@@ -140,28 +169,219 @@ fn run<const MR: usize, const FMA: bool>(g: &Args, c: &mut [f32]) {
     }
 }
 
+/// Checks the bounds every kernel relies on: all `A(i, p)` for `i < m`, `p < k`, and all of
+/// `B[k × n]` and `C[m × n]`, lie in their slices.
+fn check_bounds(g: &Args, c: &[f32]) {
+    assert!(g.m > 0 && g.k > 0 && g.n > 0);
+    assert!((g.m - 1) * g.rsa + (g.k - 1) * g.csa < g.a.len());
+    assert!(g.k * g.n <= g.b.len() && g.m * g.n <= c.len());
+}
+
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx2,fma")]
+#[target_feature(enable = "avx512f")]
+fn block_avx512<const MR: usize>(g: &Args, i0: usize, rows: usize, c: &mut [f32]) {
+    use std::arch::x86_64::*;
+    let (k, n) = (g.k, g.n);
+    let mut ro = [0usize; MR];
+    for (r, o) in ro.iter_mut().enumerate() {
+        *o = if r < rows {
+            (i0 + r) * g.rsa
+        } else {
+            i0 * g.rsa
+        };
+    }
+    let (ap, bp, cp) = (g.a.as_ptr(), g.b.as_ptr(), c.as_mut_ptr());
+    let mut j0 = 0;
+    while j0 < n {
+        let w = NR.min(n - j0);
+        let mask: __mmask16 = if w == NR { !0 } else { (1u16 << w) - 1 };
+        let mut acc = [_mm512_setzero_ps(); MR];
+        for p in 0..k {
+            // SAFETY: check_bounds (called by `run_checked`) guarantees p·n + j0 + w ≤ k·n ≤
+            // b.len() and ro[r] + p·csa ≤ (m−1)·rsa + (k−1)·csa < a.len(); the masked load
+            // touches only the first `w` lanes.
+            let bv = unsafe { _mm512_maskz_loadu_ps(mask, bp.add(p * n + j0)) };
+            let pc = p * g.csa;
+            for r in 0..MR {
+                let s = unsafe { *ap.add(ro[r] + pc) };
+                acc[r] = _mm512_fmadd_ps(_mm512_set1_ps(s), bv, acc[r]);
+            }
+        }
+        for r in 0..rows {
+            // SAFETY: (i0 + r)·n + j0 + w ≤ m·n ≤ c.len() (check_bounds); masked to `w` lanes.
+            unsafe {
+                let dst = cp.add((i0 + r) * n + j0);
+                let v = if g.beta == 0.0 {
+                    acc[r]
+                } else {
+                    let old = _mm512_maskz_loadu_ps(mask, dst);
+                    _mm512_fmadd_ps(_mm512_set1_ps(g.beta), old, acc[r])
+                };
+                _mm512_mask_storeu_ps(dst, mask, v);
+            }
+        }
+        j0 += NR;
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
 fn run_avx512(g: &Args, c: &mut [f32]) {
-    run::<8, true>(g, c)
+    const MR: usize = 8;
+    let mut i0 = 0;
+    while i0 < g.m {
+        let rows = MR.min(g.m - i0);
+        block_avx512::<MR>(g, i0, rows, c);
+        i0 += MR;
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn block_avx2<const MR: usize>(g: &Args, i0: usize, rows: usize, c: &mut [f32]) {
+    use std::arch::x86_64::*;
+    let (k, n) = (g.k, g.n);
+    let mut ro = [0usize; MR];
+    for (r, o) in ro.iter_mut().enumerate() {
+        *o = if r < rows {
+            (i0 + r) * g.rsa
+        } else {
+            i0 * g.rsa
+        };
+    }
+    let (ap, bp, cp) = (g.a.as_ptr(), g.b.as_ptr(), c.as_mut_ptr());
+    let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    let mut j0 = 0;
+    while j0 < n {
+        let w = NR.min(n - j0);
+        let m0 = _mm256_cmpgt_epi32(_mm256_set1_epi32(w.min(8) as i32), lane);
+        let m1 = _mm256_cmpgt_epi32(_mm256_set1_epi32(w.saturating_sub(8) as i32), lane);
+        let mut acc = [[_mm256_setzero_ps(); 2]; MR];
+        for p in 0..k {
+            // SAFETY: as in block_avx512; masked lanes are not accessed.
+            let (b0, b1) = unsafe {
+                let q = bp.add(p * n + j0);
+                (_mm256_maskload_ps(q, m0), _mm256_maskload_ps(q.add(8), m1))
+            };
+            let pc = p * g.csa;
+            for r in 0..MR {
+                let s = _mm256_set1_ps(unsafe { *ap.add(ro[r] + pc) });
+                acc[r][0] = _mm256_fmadd_ps(s, b0, acc[r][0]);
+                acc[r][1] = _mm256_fmadd_ps(s, b1, acc[r][1]);
+            }
+        }
+        for r in 0..rows {
+            // SAFETY: as in block_avx512; masked lanes are not accessed.
+            unsafe {
+                let dst = cp.add((i0 + r) * n + j0);
+                for (h, mh) in [(0usize, m0), (1, m1)] {
+                    let d = dst.add(8 * h);
+                    let v = if g.beta == 0.0 {
+                        acc[r][h]
+                    } else {
+                        let old = _mm256_maskload_ps(d, mh);
+                        _mm256_fmadd_ps(_mm256_set1_ps(g.beta), old, acc[r][h])
+                    };
+                    _mm256_maskstore_ps(d, mh, v);
+                }
+            }
+        }
+        j0 += NR;
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn run_avx2(g: &Args, c: &mut [f32]) {
-    run::<4, true>(g, c)
+    const MR: usize = 4;
+    let mut i0 = 0;
+    while i0 < g.m {
+        let rows = MR.min(g.m - i0);
+        block_avx2::<MR>(g, i0, rows, c);
+        i0 += MR;
+    }
 }
 
 fn dispatch(g: &Args, c: &mut [f32]) {
-    match isa() {
-        // SAFETY: `isa()` returned this variant only after `is_x86_feature_detected!`
-        // confirmed the CPU supports every feature the function is compiled with.
+    dispatch_isa(isa(), g, c)
+}
+
+fn supported(isa: Isa) -> bool {
+    match isa {
+        Isa::Base => true,
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2Fma => {
+            std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        _ => false,
+    }
+}
+
+fn dispatch_isa(isa: Isa, g: &Args, c: &mut [f32]) {
+    check_bounds(g, c);
+    assert!(supported(isa), "{isa:?} is not supported by this CPU");
+    match isa {
+        // SAFETY: the assert above confirmed with `is_x86_feature_detected!` that the CPU
+        // supports the features the function is compiled with; check_bounds above established
+        // the bounds it relies on.
         #[cfg(target_arch = "x86_64")]
         Isa::Avx512 => unsafe { run_avx512(g, c) },
         // SAFETY: as above, AVX2 and FMA were detected at run time.
         #[cfg(target_arch = "x86_64")]
         Isa::Avx2Fma => unsafe { run_avx2(g, c) },
         _ => run::<4, false>(g, c),
+    }
+}
+
+/// `y[o] = bias[o] + Σ_i w[o, i]·x[i]` for `w` row-major `[out × inp]` (the one-row fast
+/// path used for acting: no packing, four dot products at a time).
+pub(crate) fn gemv(out: usize, inp: usize, w: &[f32], x: &[f32], bias: &[f32], y: &mut [f32]) {
+    let (w, x, bias, y) = (&w[..out * inp], &x[..inp], &bias[..out], &mut y[..out]);
+    #[cfg(target_arch = "x86_64")]
+    if !cfg!(feature = "matrixmultiply") && isa() == Isa::Avx512 {
+        // SAFETY: isa() detected AVX-512F; the slices were cut to the lengths gemv_avx512
+        // reads and writes.
+        unsafe { gemv_avx512(out, inp, w, x, bias, y) };
+        return;
+    }
+    for (o, yo) in y.iter_mut().enumerate() {
+        *yo = bias[o] + crate::layers::dot(&w[o * inp..(o + 1) * inp], x);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn gemv_avx512(out: usize, inp: usize, w: &[f32], x: &[f32], bias: &[f32], y: &mut [f32]) {
+    use std::arch::x86_64::*;
+    assert!(w.len() >= out * inp && x.len() >= inp && bias.len() >= out && y.len() >= out);
+    let (wp, xp) = (w.as_ptr(), x.as_ptr());
+    let mut o = 0;
+    while o < out {
+        let rows = 4.min(out - o);
+        let mut acc = [_mm512_setzero_ps(); 4];
+        let mut i = 0;
+        while i < inp {
+            let width = 16.min(inp - i);
+            let mask: __mmask16 = if width == 16 { !0 } else { (1u16 << width) - 1 };
+            // SAFETY: i + width ≤ inp ≤ x.len(); masked lanes are not read.
+            let xv = unsafe { _mm512_maskz_loadu_ps(mask, xp.add(i)) };
+            for r in 0..4 {
+                // Rows past `rows` reread row `o` (in bounds) and are discarded.
+                let row = if r < rows { o + r } else { o };
+                // SAFETY: row·inp + i + width ≤ out·inp ≤ w.len().
+                let wv = unsafe { _mm512_maskz_loadu_ps(mask, wp.add(row * inp + i)) };
+                acc[r] = _mm512_fmadd_ps(wv, xv, acc[r]);
+            }
+            i += 16;
+        }
+        for r in 0..rows {
+            y[o + r] = bias[o + r] + _mm512_reduce_add_ps(acc[r]);
+        }
+        o += 4;
     }
 }
 
@@ -220,22 +440,42 @@ pub fn sgemm(
         return;
     }
     #[allow(unreachable_code)]
-    if trans_b {
-        PACK.with(|cell| {
-            let mut pack = cell.borrow_mut();
-            if pack.len() < k * n {
-                pack.resize(k * n, 0.0);
-            }
-            // B is [n×k]; pack row-major [k×n], in 16×16 tiles.
-            for j0 in (0..n).step_by(16) {
-                for p0 in (0..k).step_by(16) {
-                    for j in j0..(j0 + 16).min(n) {
-                        for p in p0..(p0 + 16).min(k) {
-                            pack[p * n + j] = b[j * k + p];
-                        }
+    if trans_b && !trans_a && m < n {
+        // C = A·Bᵀ with fewer rows than columns (a dense layer's forward pass: m = batch):
+        // compute Cᵀ = B·Aᵀ, which packs the smaller Aᵀ instead of Bᵀ, then transpose back.
+        PACK.with(|pc| {
+            OUT.with(|oc| {
+                let mut pack = pc.borrow_mut();
+                let mut out = oc.borrow_mut();
+                let at = grown(&mut pack, k * m);
+                transpose(m, k, a, at);
+                let ct = grown(&mut out, n * m);
+                let g = Args {
+                    m: n,
+                    k,
+                    n: m,
+                    a: b,
+                    rsa: k,
+                    csa: 1,
+                    b: at,
+                    beta: 0.0,
+                };
+                dispatch(&g, ct);
+                for i in 0..m {
+                    let row = &mut c[i * n..(i + 1) * n];
+                    for (j, cv) in row.iter_mut().enumerate() {
+                        let v = ct[j * m + i];
+                        *cv = if beta == 0.0 { v } else { beta * *cv + v };
                     }
                 }
-            }
+            })
+        });
+    } else if trans_b {
+        PACK.with(|cell| {
+            let mut pack = cell.borrow_mut();
+            let bt = grown(&mut pack, k * n);
+            // B is [n×k]; pack it row-major [k×n].
+            transpose(n, k, b, bt);
             let g = Args {
                 m,
                 k,
@@ -243,7 +483,7 @@ pub fn sgemm(
                 a,
                 rsa,
                 csa,
-                b: &pack[..k * n],
+                b: bt,
                 beta,
             };
             dispatch(&g, c);
@@ -282,6 +522,31 @@ mod tests {
     }
 
     #[test]
+    fn gemv_matches_dot_loops() {
+        for (out, inp) in [(1, 1), (7, 64), (5, 147), (9, 17)] {
+            let w: Vec<f32> = (0..out * inp)
+                .map(|i| ((i * 37 % 101) as f32 - 50.0) / 50.0)
+                .collect();
+            let x: Vec<f32> = (0..inp)
+                .map(|i| ((i * 13 % 7) as f32 - 3.0) / 3.0)
+                .collect();
+            let bias: Vec<f32> = (0..out).map(|o| o as f32 * 0.1).collect();
+            let mut y = vec![0.0; out];
+            gemv(out, inp, &w, &x, &bias, &mut y);
+            for o in 0..out {
+                let want: f64 = bias[o] as f64
+                    + (0..inp)
+                        .map(|i| w[o * inp + i] as f64 * x[i] as f64)
+                        .sum::<f64>();
+                assert!(
+                    (y[o] as f64 - want).abs() < 1e-5 * (inp as f64).sqrt(),
+                    "{out}x{inp}[{o}]"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn matches_naive_for_all_transposes_and_odd_sizes() {
         let mut seed = 1u32;
         let mut next = || {
@@ -301,15 +566,40 @@ mod tests {
                     let a: Vec<f32> = (0..m * k).map(|_| next()).collect();
                     let b: Vec<f32> = (0..k * n).map(|_| next()).collect();
                     let c0: Vec<f32> = (0..m * n).map(|_| next()).collect();
-                    for beta in [0.0f32, 1.0] {
+                    for (isa, beta) in [Isa::Base, Isa::Avx2Fma, Isa::Avx512]
+                        .into_iter()
+                        .filter(|&i| supported(i))
+                        .flat_map(|i| [(i, 0.0f32), (i, 1.0)])
+                    {
                         let mut c = c0.clone();
-                        sgemm(m, k, n, &a, ta, &b, tb, beta, &mut c);
+                        let bt: Vec<f32> = if tb {
+                            (0..k * n).map(|x| b[(x % n) * k + x / n]).collect()
+                        } else {
+                            b.clone()
+                        };
+                        let (rsa, csa) = if ta { (1, m) } else { (k, 1) };
+                        let g = Args {
+                            m,
+                            k,
+                            n,
+                            a: &a,
+                            rsa,
+                            csa,
+                            b: &bt,
+                            beta,
+                        };
+                        dispatch_isa(isa, &g, &mut c);
+                        let mut c2 = c0.clone();
+                        sgemm(m, k, n, &a, ta, &b, tb, beta, &mut c2);
+                        if isa == super::isa() {
+                            assert_eq!(c, c2, "sgemm uses the detected kernel");
+                        }
                         let want = naive(m, k, n, &a, ta, &b, tb);
                         for i in 0..m * n {
                             let w = want[i] + beta as f64 * c0[i] as f64;
                             assert!(
                                 (c[i] as f64 - w).abs() < 1e-5 * (k as f64).sqrt().max(1.0),
-                                "{m}x{k}x{n} ta={ta} tb={tb} beta={beta} [{i}]: {} vs {w}",
+                                "{isa:?} {m}x{k}x{n} ta={ta} tb={tb} beta={beta} [{i}]: {} vs {w}",
                                 c[i]
                             );
                         }

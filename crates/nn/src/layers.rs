@@ -60,9 +60,7 @@ pub fn linear_forward(
         &mut y[..batch * out],
     );
     if batch == 1 {
-        for (o, yo) in y.iter_mut().enumerate() {
-            *yo = bias[o] + dot(&w[o * inp..(o + 1) * inp], x);
-        }
+        crate::gemm::gemv(out, inp, w, x, bias, y);
         return;
     }
     for row in y.chunks_exact_mut(out) {

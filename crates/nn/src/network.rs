@@ -377,7 +377,7 @@ impl QNetwork {
 
     fn batch_of(&self, len: usize) -> Result<usize, NnError> {
         let ol = self.config.obs_len;
-        if len == 0 || len % ol != 0 {
+        if len == 0 || !len.is_multiple_of(ol) {
             return Err(NnError::Length {
                 what: "observations (a positive multiple of obs_len)",
                 expected: ol * (len / ol).max(1),

@@ -91,27 +91,63 @@ impl Adam {
         let b2 = c.beta2 as f32;
         let w2 = (1.0 - c.beta2) as f32;
         let eps = c.eps as f32;
-        let small = w1.abs() < 0.5;
-        for (((p, &g), m), v) in params
-            .iter_mut()
-            .zip(grads)
-            .zip(self.m.iter_mut())
-            .zip(self.v.iter_mut())
-        {
-            // exp_avg.lerp_(grad, 1 - beta1)
-            *m = if small {
-                *m + w1 * (g - *m)
-            } else {
-                g - (g - *m) * (1.0 - w1)
-            };
-            // exp_avg_sq.mul_(beta2).addcmul_(grad, grad, value=1 - beta2)
-            *v = *v * b2 + w2 * g * g;
-            // denom = (exp_avg_sq.sqrt() / bias_correction2_sqrt).add_(eps)
-            let denom = v.sqrt() / bc2_sqrt + eps;
-            // param.addcdiv_(exp_avg, denom, value=-step_size)
-            *p += -step_size * *m / denom;
+        let k = AdamScalars {
+            step_size,
+            bc2_sqrt,
+            w1,
+            b2,
+            w2,
+            eps,
+        };
+        #[cfg(target_arch = "x86_64")]
+        if crate::gemm::use_avx512() {
+            // SAFETY: use_avx512() is true only after AVX-512F was detected at run time.
+            unsafe { adam_avx512(&k, params, grads, &mut self.m, &mut self.v) };
+            return;
         }
+        adam_loop(&k, params, grads, &mut self.m, &mut self.v);
     }
+}
+
+struct AdamScalars {
+    step_size: f32,
+    bc2_sqrt: f32,
+    w1: f32,
+    b2: f32,
+    w2: f32,
+    eps: f32,
+}
+
+/// The element-wise update; compiled once for the baseline and once with AVX-512F enabled
+/// (auto-vectorised; the arithmetic and its order are the same, no FMA contraction).
+#[inline(always)]
+fn adam_loop(k: &AdamScalars, params: &mut [f32], grads: &[f32], m: &mut [f32], v: &mut [f32]) {
+    let small = k.w1.abs() < 0.5;
+    for (((p, &g), m), v) in params
+        .iter_mut()
+        .zip(grads)
+        .zip(m.iter_mut())
+        .zip(v.iter_mut())
+    {
+        // exp_avg.lerp_(grad, 1 - beta1)
+        *m = if small {
+            *m + k.w1 * (g - *m)
+        } else {
+            g - (g - *m) * (1.0 - k.w1)
+        };
+        // exp_avg_sq.mul_(beta2).addcmul_(grad, grad, value=1 - beta2)
+        *v = *v * k.b2 + k.w2 * g * g;
+        // denom = (exp_avg_sq.sqrt() / bias_correction2_sqrt).add_(eps)
+        let denom = v.sqrt() / k.bc2_sqrt + k.eps;
+        // param.addcdiv_(exp_avg, denom, value=-step_size)
+        *p += -k.step_size * *m / denom;
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn adam_avx512(k: &AdamScalars, params: &mut [f32], grads: &[f32], m: &mut [f32], v: &mut [f32]) {
+    adam_loop(k, params, grads, m, v)
 }
 
 /// L2 norm of all gradients (accumulated in `f64`).

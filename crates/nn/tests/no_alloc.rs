@@ -108,7 +108,7 @@ fn dqn_iteration_allocates_nothing(cfg: NetConfig) {
             .unwrap();
         assert!(stats.loss.is_finite());
         target.polyak_update(online, 0.005).unwrap();
-        if t % 5 == 0 {
+        if t.is_multiple_of(5) {
             target.copy_params_from(online).unwrap();
         }
     };
