@@ -5,6 +5,7 @@
 //! maps them to exit codes.
 
 mod cmd;
+mod config;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -22,6 +23,8 @@ enum Command {
     /// Environments: replay recorded traces, draw episodes.
     #[command(subcommand)]
     Env(cmd::env::EnvCommand),
+    /// Train an agent from a TOML config (default: DQN on DoorKey-5x5).
+    Train(cmd::train::TrainArgs),
     /// Answer set of rule files in clingo's syntax (stratified normal programs).
     Reason(cmd::reason::ReasonArgs),
 }
@@ -30,6 +33,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Env(c) => cmd::env::run(c),
+        Command::Train(a) => cmd::train::run(a),
         Command::Reason(a) => cmd::reason::run(a),
     };
     match result {

@@ -183,6 +183,8 @@ pub fn train<E: Environment, G: Guidance>(
 ) -> Result<Summary, TrainError> {
     config.validate()?;
     let started = Instant::now();
+    // Denormal Adam moments made a measured step 5x slower; flushing them is per thread.
+    srdqn_nn::flush_denormals();
 
     // --- Seeding.
     let mut action_rng = Pcg64Mcg::seed_from_u64(derive_seed(run.seed, Stream::Actions));

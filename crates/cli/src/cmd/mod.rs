@@ -2,6 +2,7 @@
 
 pub mod env;
 pub mod reason;
+pub mod train;
 
 /// Exit code for bad input (files, arguments), as clingo and sysexits' `EX_DATAERR`.
 pub const EXIT_INPUT_ERROR: u8 = 65;

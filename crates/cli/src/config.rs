@@ -1,0 +1,345 @@
+//! The run configuration file (TOML): environment, agent, budget, evaluation, seed, output.
+//!
+//! ```toml
+//! seed = 0
+//! out = "runs/doorkey5-dqn"        # optional; default runs/<config name>-seed<seed>
+//!
+//! [env]
+//! name = "doorkey"                 # doorkey | officeworld
+//! size = 5                         # doorkey: grid side
+//! keys = 1                         # doorkey: number of keys
+//! actions = "paper"                # doorkey: minigrid (7) | paper (5)
+//! observation = "partial"          # doorkey: partial (7x7 view) | full
+//! # task = "DeliverCoffee"         # officeworld task
+//! # map = "paper"                  # officeworld: paper | random:SEED
+//! # observation = "flags"          # officeworld: flags (position + task flags) | position
+//! # max_steps = 250                # both; default MiniGrid's 10·size², OfficeWorld 250
+//!
+//! [budget]
+//! total_timesteps = 100000         # or: episodes = 5000
+//!
+//! [eval]
+//! eval_freq = 10000                # greedy evaluation every N env steps
+//! n_eval_episodes = 20
+//!
+//! [agent]                          # DQN hyperparameters, Stable-Baselines3 names
+//! learning_starts = 1000
+//! gamma = 0.95
+//! ```
+//!
+//! Unknown keys and ill-typed values are errors naming the key and its line.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, anyhow, bail};
+use serde::{Deserialize, Serialize};
+use srdqn_dqn::{Budget, DqnConfig, RunSpec};
+use srdqn_env::officeworld::{MapSource, OfficeObservation, OfficeTask};
+use srdqn_env::{ActionSet, DoorKeyConfig, Observation, OfficeWorldConfig};
+
+/// A whole run.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunConfig {
+    /// The run's seed.
+    #[serde(default)]
+    pub seed: u64,
+    /// Output folder.
+    #[serde(default)]
+    pub out: Option<PathBuf>,
+    /// The environment.
+    pub env: EnvSection,
+    /// How long to train.
+    #[serde(default)]
+    pub budget: BudgetSection,
+    /// Greedy evaluations.
+    #[serde(default)]
+    pub eval: EvalSection,
+    /// DQN hyperparameters.
+    #[serde(default)]
+    pub agent: DqnConfig,
+}
+
+/// `[env]`.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvSection {
+    /// `doorkey` or `officeworld`.
+    pub name: String,
+    /// DoorKey grid side.
+    pub size: Option<usize>,
+    /// DoorKey keys.
+    pub keys: Option<usize>,
+    /// DoorKey action set.
+    pub actions: Option<String>,
+    /// Observation kind.
+    pub observation: Option<String>,
+    /// OfficeWorld task.
+    pub task: Option<String>,
+    /// OfficeWorld map.
+    pub map: Option<String>,
+    /// Step limit.
+    pub max_steps: Option<u32>,
+}
+
+/// `[budget]`: exactly one of the two.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BudgetSection {
+    /// Env steps.
+    pub total_timesteps: Option<u64>,
+    /// Episodes.
+    pub episodes: Option<u64>,
+}
+
+impl Default for BudgetSection {
+    fn default() -> Self {
+        BudgetSection {
+            total_timesteps: Some(100_000),
+            episodes: None,
+        }
+    }
+}
+
+/// `[eval]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EvalSection {
+    /// Evaluate every this many env steps (0: only at the end).
+    pub eval_freq: u64,
+    /// Episodes per evaluation (0: none).
+    pub n_eval_episodes: u64,
+}
+
+impl Default for EvalSection {
+    fn default() -> Self {
+        EvalSection {
+            eval_freq: 10_000,
+            n_eval_episodes: 20,
+        }
+    }
+}
+
+/// The built environment's configuration.
+pub enum EnvChoice {
+    /// DoorKey.
+    DoorKey(DoorKeyConfig),
+    /// OfficeWorld.
+    Office(OfficeWorldConfig),
+}
+
+impl RunConfig {
+    /// Reads `path`, applies `key=value` overrides (dotted keys, TOML values; bare words are
+    /// strings), and checks the result.
+    pub fn load(path: &Path, sets: &[String]) -> anyhow::Result<RunConfig> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let name = path.display().to_string();
+        Self::parse(&text, &name, sets)
+    }
+
+    /// As [`RunConfig::load`], from text; `name` names the source in errors.
+    pub fn parse(text: &str, name: &str, sets: &[String]) -> anyhow::Result<RunConfig> {
+        // Deserialise the file alone first, so errors carry its line and column.
+        let mut config: RunConfig =
+            toml::from_str(text).map_err(|e| anyhow!("{name}: {}", e.to_string().trim_end()))?;
+        if !sets.is_empty() {
+            let mut table: toml::Table =
+                toml::from_str(text).map_err(|e| anyhow!("{name}: {e}"))?;
+            for set in sets {
+                apply_set(&mut table, set)?;
+            }
+            config = RunConfig::deserialize(table)
+                .map_err(|e| anyhow!("{name} with --set: {}", e.to_string().trim_end()))?;
+        }
+        config.validate().with_context(|| name.to_string())?;
+        Ok(config)
+    }
+
+    fn validate(&self) -> anyhow::Result<()> {
+        self.env_choice()?;
+        self.budget()?;
+        self.agent.validate().map_err(|e| anyhow!("[agent] {e}"))?;
+        Ok(())
+    }
+
+    /// The budget.
+    pub fn budget(&self) -> anyhow::Result<Budget> {
+        match (self.budget.total_timesteps, self.budget.episodes) {
+            (Some(t), None) if t > 0 => Ok(Budget::Timesteps(t)),
+            (None, Some(e)) if e > 0 => Ok(Budget::Episodes(e)),
+            (Some(_), Some(_)) => bail!("[budget]: give `total_timesteps` or `episodes`, not both"),
+            (None, None) => bail!("[budget]: give `total_timesteps` or `episodes`"),
+            _ => bail!("[budget]: the budget must be positive"),
+        }
+    }
+
+    /// The run specification for the trainer.
+    pub fn run_spec(&self) -> anyhow::Result<RunSpec> {
+        Ok(RunSpec {
+            seed: self.seed,
+            budget: self.budget()?,
+            eval_freq: self.eval.eval_freq,
+            n_eval_episodes: self.eval.n_eval_episodes,
+            ..RunSpec::default()
+        })
+    }
+
+    /// The environment to build, checked.
+    pub fn env_choice(&self) -> anyhow::Result<EnvChoice> {
+        let e = &self.env;
+        let only = |key: &str, set: bool, kind: &str| -> anyhow::Result<()> {
+            if set {
+                bail!("[env] `{key}` does not apply to `{kind}`");
+            }
+            Ok(())
+        };
+        match e.name.as_str() {
+            "doorkey" => {
+                only("task", e.task.is_some(), "doorkey")?;
+                only("map", e.map.is_some(), "doorkey")?;
+                let actions = match e.actions.as_deref() {
+                    None | Some("paper") => ActionSet::Paper,
+                    Some("minigrid") => ActionSet::Minigrid,
+                    Some(other) => bail!("[env] actions: `{other}` is not `paper` or `minigrid`"),
+                };
+                let observation = match e.observation.as_deref() {
+                    None | Some("partial") => Observation::Partial,
+                    Some("full") => Observation::Full,
+                    Some(other) => {
+                        bail!("[env] observation: `{other}` is not `partial` or `full`")
+                    }
+                };
+                let config = DoorKeyConfig {
+                    size: e.size.unwrap_or(8),
+                    n_keys: e.keys.unwrap_or(1),
+                    actions,
+                    observation,
+                    max_steps: e.max_steps,
+                };
+                // Build once to check size and keys.
+                srdqn_env::DoorKey::new(config.clone()).map_err(|err| anyhow!("[env] {err}"))?;
+                Ok(EnvChoice::DoorKey(config))
+            }
+            "officeworld" => {
+                only("size", e.size.is_some(), "officeworld")?;
+                only("keys", e.keys.is_some(), "officeworld")?;
+                only("actions", e.actions.is_some(), "officeworld")?;
+                let task_name = e.task.as_deref().unwrap_or("DeliverCoffee");
+                let task = OfficeTask::from_name(task_name).ok_or_else(|| {
+                    let names: Vec<_> = OfficeTask::ALL.iter().map(|t| t.name()).collect();
+                    anyhow!("[env] task: `{task_name}` is not one of {names:?}")
+                })?;
+                let map = match e.map.as_deref() {
+                    None | Some("paper") => MapSource::Paper,
+                    Some(other) => match other.strip_prefix("random:").map(str::parse::<u64>) {
+                        Some(Ok(seed)) => MapSource::Random(seed),
+                        _ => bail!("[env] map: `{other}` is not `paper` or `random:SEED`"),
+                    },
+                };
+                let observation = match e.observation.as_deref() {
+                    None | Some("flags") => OfficeObservation::PositionAndFlags,
+                    Some("position") => OfficeObservation::Position,
+                    Some(other) => {
+                        bail!("[env] observation: `{other}` is not `flags` or `position`")
+                    }
+                };
+                Ok(EnvChoice::Office(OfficeWorldConfig {
+                    task,
+                    map,
+                    observation,
+                    max_steps: e.max_steps.unwrap_or(250),
+                }))
+            }
+            other => bail!("[env] name: `{other}` is not `doorkey` or `officeworld`"),
+        }
+    }
+}
+
+/// Sets `a.b.c = value` in `table`; the value is read as TOML, or taken as a string.
+fn apply_set(table: &mut toml::Table, set: &str) -> anyhow::Result<()> {
+    let (key, raw) = set
+        .split_once('=')
+        .ok_or_else(|| anyhow!("--set `{set}`: expected key=value"))?;
+    let key = key.trim();
+    let value: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {}", raw.trim())) {
+        Ok(mut t) => t
+            .remove("v")
+            .unwrap_or(toml::Value::String(raw.trim().into())),
+        Err(_) => toml::Value::String(raw.trim().to_string()),
+    };
+    let mut parts: Vec<&str> = key.split('.').collect();
+    let last = parts
+        .pop()
+        .filter(|k| !k.is_empty())
+        .ok_or_else(|| anyhow!("--set `{set}`: empty key"))?;
+    let mut node = table;
+    for part in parts {
+        let entry = node
+            .entry(part.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        node = entry
+            .as_table_mut()
+            .ok_or_else(|| anyhow!("--set `{set}`: `{part}` is not a table"))?;
+    }
+    node.insert(last.to_string(), value);
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = "seed = 3\n[env]\nname = \"doorkey\"\nsize = 5\n[agent]\ngamma = 0.95\n";
+
+    #[test]
+    fn parses_and_overrides() {
+        let c = RunConfig::parse(GOOD, "t.toml", &[]).unwrap();
+        assert_eq!((c.seed, c.agent.gamma), (3, 0.95));
+        assert_eq!(c.agent.batch_size, 32, "SB3 default");
+        let sets = ["agent.gamma=0.9".to_string(), "env.keys=2".to_string()];
+        let c = RunConfig::parse(GOOD, "t.toml", &sets).unwrap();
+        assert_eq!((c.agent.gamma, c.env.keys), (0.9, Some(2)));
+    }
+
+    #[test]
+    fn unknown_and_ill_typed_keys_name_key_and_line() {
+        let text = "seed = 3\n[env]\nname = \"doorkey\"\n[agent]\ngama = 0.95\n";
+        let err = RunConfig::parse(text, "t.toml", &[])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("t.toml") && err.contains("line 5") && err.contains("gama"),
+            "{err}"
+        );
+        let text = "[env]\nname = \"doorkey\"\nsize = \"big\"\n";
+        let err = RunConfig::parse(text, "t.toml", &[])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("line 3") && err.contains("size"), "{err}");
+        let err = RunConfig::parse(GOOD, "t.toml", &["agent.gama=1".into()]).unwrap_err();
+        assert!(err.to_string().contains("gama"), "{err}");
+    }
+
+    #[test]
+    fn semantic_errors_name_the_key() {
+        let cases = [
+            ("[env]\nname = \"doorkey\"\nsize = 5\nkeys = 3\n", "keys"),
+            (
+                "[env]\nname = \"doorkey\"\ntask = \"DeliverCoffee\"\n",
+                "task",
+            ),
+            ("[env]\nname = \"officeworld\"\ntask = \"Coffee\"\n", "task"),
+            ("[env]\nname = \"grid\"\n", "name"),
+            ("[env]\nname = \"doorkey\"\n[agent]\ngamma = 2.0\n", "gamma"),
+            (
+                "[env]\nname = \"doorkey\"\n[budget]\nepisodes = 5\ntotal_timesteps = 5\n",
+                "budget",
+            ),
+        ];
+        for (text, key) in cases {
+            let err = format!("{:#}", RunConfig::parse(text, "t.toml", &[]).unwrap_err());
+            assert!(err.contains(key), "{text}: {err}");
+        }
+    }
+}
