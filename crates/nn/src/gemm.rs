@@ -1,15 +1,17 @@
 //! A small single-threaded SGEMM that allocates nothing in steady state.
 //!
-//! `matrixmultiply` 0.3 and `gemm` 0.19 both allocate a packing buffer on every call (measured
-//! with the counting allocator of `tests/no_alloc.rs`), which breaks the crate's "a train step
-//! allocates nothing" rule. This kernel keeps its only scratch (a transposed copy of `B` when
+//! `matrixmultiply` 0.3 and `gemm` 0.19 both allocate a packing buffer on every call (seen with
+//! a counting global allocator: 14 allocations per DQN iteration with matrixmultiply, one per
+//! call with gemm), which breaks the crate's "a train step allocates nothing" rule. This kernel keeps its only scratch (a transposed copy of `B` when
 //! `B` is given transposed) in a thread-local vector that grows to the largest size seen.
 //!
 //! Method: `C[i, j0..j0+16] = Σ_p A(i, p)·B[p, j0..j0+16]` for `MR` rows at a time, with the
 //! `MR × 16` block of `C` held in registers; `A` is read as broadcast scalars through strides,
-//! `B` row-major. The same code is compiled three times — AVX-512F, AVX2+FMA and the x86_64
-//! baseline — and chosen once at run time by CPU detection. Within one machine results are
-//! deterministic; the FMA variants round differently from the baseline one.
+//! `B` row-major (packed by a transpose when given transposed; for `A·Bᵀ` with fewer rows than
+//! columns, the forward pass of a dense layer, `Cᵀ = B·Aᵀ` is computed instead so that the
+//! smaller operand is packed). Three variants — AVX-512F and AVX2+FMA intrinsics, and portable
+//! code — are chosen once at run time by CPU detection. Within one machine results are
+//! deterministic; the FMA variants round differently from the portable one.
 
 #![allow(clippy::needless_range_loop)] // kernels index rows and lanes explicitly
 

@@ -21,7 +21,8 @@
 //! * [`td_huber_loss`], [`td_targets`], [`double_td_targets`].
 //! * [`ReplayBuffer`] / [`ReplayBatch`] (module [`replay`]).
 //! * [`flush_denormals`]: call once per training thread.
-//! * Layer kernels on plain row-major slices: module [`layers`].
+//! * Layer kernels on plain row-major slices: module [`layers`] (with [`layers::matmul`], the
+//!   crate's allocation-free GEMM; [`kernel_name`] tells which variant runs).
 //!
 //! # Example
 //!

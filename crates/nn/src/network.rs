@@ -553,7 +553,7 @@ impl QNetwork {
         self.forward(obs)?;
         let stats = self.loss_backward(actions, targets)?;
         if let Some(max) = max_grad_norm {
-            optim::clip_grad_norm(&mut self.grads, max);
+            optim::scale_to_max_norm(&mut self.grads, stats.grad_norm, max);
         }
         opt.step(&mut self.params, &self.grads);
         Ok(stats)

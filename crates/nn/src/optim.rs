@@ -150,13 +150,19 @@ fn adam_avx512(k: &AdamScalars, params: &mut [f32], grads: &[f32], m: &mut [f32]
     adam_loop(k, params, grads, m, v)
 }
 
-/// L2 norm of all gradients (accumulated in `f64`).
+/// L2 norm of all gradients (16 `f32` partial sums of squares, combined in `f64`).
 pub fn grad_norm(grads: &[f32]) -> f32 {
-    grads
-        .iter()
-        .map(|&g| (g as f64) * (g as f64))
-        .sum::<f64>()
-        .sqrt() as f32
+    let mut acc = [0.0f32; 16];
+    let chunks = grads.chunks_exact(16);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for i in 0..16 {
+            acc[i] += c[i] * c[i];
+        }
+    }
+    let mut total: f64 = acc.iter().map(|&x| x as f64).sum();
+    total += tail.iter().map(|&g| (g as f64) * (g as f64)).sum::<f64>();
+    total.sqrt() as f32
 }
 
 /// `torch.nn.utils.clip_grad_norm_` over all gradients: if the total L2 norm exceeds
@@ -164,13 +170,18 @@ pub fn grad_norm(grads: &[f32]) -> f32 {
 /// clipping.
 pub fn clip_grad_norm(grads: &mut [f32], max_norm: f32) -> f32 {
     let norm = grad_norm(grads);
+    scale_to_max_norm(grads, norm, max_norm);
+    norm
+}
+
+/// The scaling step of [`clip_grad_norm`] for an already computed `norm`.
+pub(crate) fn scale_to_max_norm(grads: &mut [f32], norm: f32, max_norm: f32) {
     let coef = max_norm / (norm + 1e-6);
     if coef < 1.0 {
         for g in grads {
             *g *= coef;
         }
     }
-    norm
 }
 
 /// SB3's `polyak_update`: `target = target·(1 − τ) + τ·source`, element-wise.
