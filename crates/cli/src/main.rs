@@ -25,6 +25,8 @@ enum Command {
     Env(cmd::env::EnvCommand),
     /// Train an agent from a TOML config (default: DQN on DoorKey-5x5).
     Train(cmd::train::TrainArgs),
+    /// Run greedy episodes of a trained agent.
+    Eval(cmd::eval::EvalArgs),
     /// Answer set of rule files in clingo's syntax (stratified normal programs).
     Reason(cmd::reason::ReasonArgs),
 }
@@ -34,6 +36,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Env(c) => cmd::env::run(c),
         Command::Train(a) => cmd::train::run(a),
+        Command::Eval(a) => cmd::eval::run(a),
         Command::Reason(a) => cmd::reason::run(a),
     };
     match result {

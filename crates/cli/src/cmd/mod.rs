@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod env;
+pub mod eval;
 pub mod reason;
 pub mod train;
 

@@ -223,7 +223,8 @@ impl RunOutput {
             &self.dir.join("summary.json"),
             serde_json::to_string_pretty(&json)?.as_bytes(),
         )?;
-        println!("{}", self.curve_summary(summary, seconds));
+        let stdout = std::io::stdout();
+        writeln!(stdout.lock(), "{}", self.curve_summary(summary, seconds))?;
         Ok(())
     }
 

@@ -1,0 +1,133 @@
+//! `srdqn eval`: greedy episodes of a trained network, optionally drawn step by step.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, bail};
+use clap::Args;
+use srdqn_dqn::{eval_seed, net_config};
+use srdqn_env::{DoorKey, Environment, OfficeWorld};
+use srdqn_nn::QNetwork;
+
+use crate::config::{EnvChoice, RunConfig};
+
+/// Arguments of `srdqn eval`.
+#[derive(Args)]
+pub struct EvalArgs {
+    /// A run folder written by `srdqn train` (its `config.toml` and `model.bin`), or a
+    /// checkpoint folder inside it.
+    #[arg(long)]
+    checkpoint: PathBuf,
+    /// Number of greedy episodes.
+    #[arg(long, default_value_t = 10)]
+    episodes: u64,
+    /// Draw every step of every episode.
+    #[arg(long)]
+    render: bool,
+}
+
+/// Runs `srdqn eval`.
+pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
+    let (config, model) = locate(&args.checkpoint)?;
+    let config = RunConfig::load(&config, &[])?;
+    let bytes =
+        std::fs::read(&model).with_context(|| format!("cannot read {}", model.display()))?;
+    match config.env_choice()? {
+        EnvChoice::DoorKey(c) => evaluate(
+            DoorKey::new(c)?,
+            &config,
+            &bytes,
+            &model,
+            &args,
+            DoorKey::render,
+        ),
+        EnvChoice::Office(c) => evaluate(
+            OfficeWorld::new(c)?,
+            &config,
+            &bytes,
+            &model,
+            &args,
+            OfficeWorld::render,
+        ),
+    }
+}
+
+/// The config and model files of a run folder or of a checkpoint folder inside one.
+fn locate(dir: &Path) -> anyhow::Result<(PathBuf, PathBuf)> {
+    for (config, model) in [
+        (dir.join("config.toml"), dir.join("model.bin")),
+        (dir.join("../config.toml"), dir.join("online.bin")),
+    ] {
+        if config.exists() && model.exists() {
+            return Ok((config, model));
+        }
+    }
+    bail!(
+        "{} holds no trained model (expected config.toml and model.bin from `srdqn train`)",
+        dir.display()
+    )
+}
+
+fn evaluate<E: Environment>(
+    mut env: E,
+    config: &RunConfig,
+    bytes: &[u8],
+    model: &Path,
+    args: &EvalArgs,
+    draw: fn(&E) -> String,
+) -> anyhow::Result<ExitCode> {
+    let net = net_config(&config.agent, env.spec())?;
+    let mut online = QNetwork::zeroed(&net)?;
+    srdqn_nn::decode_into(bytes, &mut online, None)
+        .with_context(|| format!("{}: not a model of this config's network", model.display()))?;
+    let names = env.spec().action_names.clone();
+    let mut obs = vec![0u8; env.spec().obs_len()];
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    let (mut total, mut wins) = (0.0, 0u64);
+    for k in 0..args.episodes {
+        env.reset(Some(eval_seed(config.seed, k)), &mut obs);
+        if args.render {
+            writeln!(
+                out,
+                "episode {} (seed {})\n{}",
+                k + 1,
+                eval_seed(config.seed, k),
+                draw(&env)
+            )?;
+        }
+        let (mut ret, mut length) = (0.0, 0u64);
+        loop {
+            let action = online.act_greedy(&obs)?;
+            let step = env.step(action, &mut obs);
+            ret += step.reward;
+            length += 1;
+            if args.render {
+                writeln!(
+                    out,
+                    "step {length}: {}  reward {:.4}\n{}",
+                    names[action],
+                    step.reward,
+                    draw(&env)
+                )?;
+            }
+            if step.done() {
+                break;
+            }
+        }
+        writeln!(out, "episode {}: return {ret:.4}, {length} steps", k + 1)?;
+        total += ret;
+        wins += (ret > 0.0) as u64;
+    }
+    writeln!(
+        out,
+        "mean return {:.4}, success {}/{} over {} greedy episodes of {}",
+        total / args.episodes.max(1) as f64,
+        wins,
+        args.episodes,
+        args.episodes,
+        env.spec().name
+    )?;
+    Ok(ExitCode::SUCCESS)
+}
