@@ -30,6 +30,8 @@ use rand::{Rng, RngExt};
 
 use crate::loss::check_len;
 
+mod io;
+
 /// Errors of the replay buffer.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum ReplayError {
