@@ -25,15 +25,42 @@ thread_local! {
     static OUT: RefCell<Vec<f32>> = const { RefCell::new(Vec::new()) };
 }
 
-/// Row-major `[rows × cols]` transpose of `src` into `dst` (`[cols × rows]`), in 16×16 tiles.
+/// Row-major `[rows × cols]` transpose of `src` into `dst` (`[cols × rows]`).
 fn transpose(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]) {
     let (src, dst) = (&src[..rows * cols], &mut dst[..rows * cols]);
+    #[cfg(target_arch = "x86_64")]
+    if isa() == Isa::Avx512 && rows * cols < i32::MAX as usize {
+        // SAFETY: AVX-512F was detected; the slices were cut to rows·cols, which is what
+        // transpose_avx512 reads and writes, and fits the i32 gather indices.
+        unsafe { transpose_avx512(rows, cols, src, dst) };
+        return;
+    }
+    for (r, srow) in src.chunks_exact(cols).enumerate() {
+        for (c, &v) in srow.iter().enumerate() {
+            dst[c * rows + r] = v;
+        }
+    }
+}
+
+/// Each 16 consecutive outputs `dst[c·rows + r0 .. +16]` are one strided gather from `src`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn transpose_avx512(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]) {
+    use std::arch::x86_64::*;
+    assert!(src.len() >= rows * cols && dst.len() >= rows * cols);
+    let lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    let vindex = _mm512_mullo_epi32(lane, _mm512_set1_epi32(cols as i32));
     for r0 in (0..rows).step_by(16) {
-        for c0 in (0..cols).step_by(16) {
-            for r in r0..(r0 + 16).min(rows) {
-                for c in c0..(c0 + 16).min(cols) {
-                    dst[c * rows + r] = src[r * cols + c];
-                }
+        let lanes = (rows - r0).min(16);
+        let mask: __mmask16 = if lanes == 16 { !0 } else { (1u16 << lanes) - 1 };
+        for c in 0..cols {
+            // SAFETY: the active lanes read src[(r0 + l)·cols + c] for l < lanes, i.e. rows
+            // below `rows` and columns below `cols`, inside src; the store writes
+            // dst[c·rows + r0 .. + lanes] inside dst. Masked lanes are not accessed.
+            unsafe {
+                let base = src.as_ptr().add(r0 * cols + c);
+                let v = _mm512_mask_i32gather_ps::<4>(_mm512_setzero_ps(), mask, vindex, base);
+                _mm512_mask_storeu_ps(dst.as_mut_ptr().add(c * rows + r0), mask, v);
             }
         }
     }
@@ -179,11 +206,66 @@ fn check_bounds(g: &Args, c: &[f32]) {
     assert!(g.k * g.n <= g.b.len() && g.m * g.n <= c.len());
 }
 
+/// `MR` rows × `NV` 16-lane vectors of `C` starting at column `j0`; `w ≤ 16·NV` columns are
+/// real (the rest masked).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn tile_avx512<const MR: usize, const NV: usize>(
+    g: &Args,
+    ro: &[usize; MR],
+    i0: usize,
+    rows: usize,
+    j0: usize,
+    w: usize,
+    c: &mut [f32],
+) {
+    use std::arch::x86_64::*;
+    let (k, n) = (g.k, g.n);
+    let (ap, bp, cp) = (g.a.as_ptr(), g.b.as_ptr(), c.as_mut_ptr());
+    let mut mask = [0 as __mmask16; NV];
+    for (v, m) in mask.iter_mut().enumerate() {
+        let lanes = w.saturating_sub(16 * v).min(16);
+        *m = if lanes == 16 { !0 } else { (1u16 << lanes) - 1 };
+    }
+    let mut acc = [[_mm512_setzero_ps(); NV]; MR];
+    for p in 0..k {
+        let mut bv = [_mm512_setzero_ps(); NV];
+        for v in 0..NV {
+            // SAFETY: check_bounds (called by dispatch_isa) guarantees p·n + j0 + w ≤ k·n ≤
+            // b.len(); only the first `w` lanes are read (masked), and `wrapping_add` keeps
+            // the address of a fully masked vector past the end from being UB.
+            bv[v] = unsafe { _mm512_maskz_loadu_ps(mask[v], bp.wrapping_add(p * n + j0 + 16 * v)) };
+        }
+        let pc = p * g.csa;
+        for r in 0..MR {
+            // SAFETY: ro[r] + p·csa ≤ (m−1)·rsa + (k−1)·csa < a.len() (check_bounds).
+            let s = _mm512_set1_ps(unsafe { *ap.add(ro[r] + pc) });
+            for v in 0..NV {
+                acc[r][v] = _mm512_fmadd_ps(s, bv[v], acc[r][v]);
+            }
+        }
+    }
+    for r in 0..rows {
+        for v in 0..NV {
+            // SAFETY: (i0 + r)·n + j0 + w ≤ m·n ≤ c.len() (check_bounds); masked to the real
+            // lanes; `wrapping_add` as above.
+            unsafe {
+                let dst = cp.wrapping_add((i0 + r) * n + j0 + 16 * v);
+                let val = if g.beta == 0.0 {
+                    acc[r][v]
+                } else {
+                    let old = _mm512_maskz_loadu_ps(mask[v], dst);
+                    _mm512_fmadd_ps(_mm512_set1_ps(g.beta), old, acc[r][v])
+                };
+                _mm512_mask_storeu_ps(dst, mask[v], val);
+            }
+        }
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 fn block_avx512<const MR: usize>(g: &Args, i0: usize, rows: usize, c: &mut [f32]) {
-    use std::arch::x86_64::*;
-    let (k, n) = (g.k, g.n);
     let mut ro = [0usize; MR];
     for (r, o) in ro.iter_mut().enumerate() {
         *o = if r < rows {
@@ -192,37 +274,17 @@ fn block_avx512<const MR: usize>(g: &Args, i0: usize, rows: usize, c: &mut [f32]
             i0 * g.rsa
         };
     }
-    let (ap, bp, cp) = (g.a.as_ptr(), g.b.as_ptr(), c.as_mut_ptr());
+    let n = g.n;
     let mut j0 = 0;
     while j0 < n {
-        let w = NR.min(n - j0);
-        let mask: __mmask16 = if w == NR { !0 } else { (1u16 << w) - 1 };
-        let mut acc = [_mm512_setzero_ps(); MR];
-        for p in 0..k {
-            // SAFETY: check_bounds (called by `run_checked`) guarantees p·n + j0 + w ≤ k·n ≤
-            // b.len() and ro[r] + p·csa ≤ (m−1)·rsa + (k−1)·csa < a.len(); the masked load
-            // touches only the first `w` lanes.
-            let bv = unsafe { _mm512_maskz_loadu_ps(mask, bp.add(p * n + j0)) };
-            let pc = p * g.csa;
-            for r in 0..MR {
-                let s = unsafe { *ap.add(ro[r] + pc) };
-                acc[r] = _mm512_fmadd_ps(_mm512_set1_ps(s), bv, acc[r]);
-            }
+        let w = n - j0;
+        if w > 16 {
+            tile_avx512::<MR, 2>(g, &ro, i0, rows, j0, w.min(32), c);
+            j0 += 32;
+        } else {
+            tile_avx512::<MR, 1>(g, &ro, i0, rows, j0, w, c);
+            j0 += 16;
         }
-        for r in 0..rows {
-            // SAFETY: (i0 + r)·n + j0 + w ≤ m·n ≤ c.len() (check_bounds); masked to `w` lanes.
-            unsafe {
-                let dst = cp.add((i0 + r) * n + j0);
-                let v = if g.beta == 0.0 {
-                    acc[r]
-                } else {
-                    let old = _mm512_maskz_loadu_ps(mask, dst);
-                    _mm512_fmadd_ps(_mm512_set1_ps(g.beta), old, acc[r])
-                };
-                _mm512_mask_storeu_ps(dst, mask, v);
-            }
-        }
-        j0 += NR;
     }
 }
 
@@ -261,9 +323,14 @@ fn block_avx2<const MR: usize>(g: &Args, i0: usize, rows: usize, c: &mut [f32]) 
         let mut acc = [[_mm256_setzero_ps(); 2]; MR];
         for p in 0..k {
             // SAFETY: as in block_avx512; masked lanes are not accessed.
+            // `wrapping_add`: the second half may start past the end when w ≤ 8 (then fully
+            // masked, so nothing is read).
             let (b0, b1) = unsafe {
                 let q = bp.add(p * n + j0);
-                (_mm256_maskload_ps(q, m0), _mm256_maskload_ps(q.add(8), m1))
+                (
+                    _mm256_maskload_ps(q, m0),
+                    _mm256_maskload_ps(q.wrapping_add(8), m1),
+                )
             };
             let pc = p * g.csa;
             for r in 0..MR {
@@ -277,7 +344,7 @@ fn block_avx2<const MR: usize>(g: &Args, i0: usize, rows: usize, c: &mut [f32]) 
             unsafe {
                 let dst = cp.add((i0 + r) * n + j0);
                 for (h, mh) in [(0usize, m0), (1, m1)] {
-                    let d = dst.add(8 * h);
+                    let d = dst.wrapping_add(8 * h); // fully masked when past the end
                     let v = if g.beta == 0.0 {
                         acc[r][h]
                     } else {
@@ -463,11 +530,14 @@ pub fn sgemm(
                     beta: 0.0,
                 };
                 dispatch(&g, ct);
-                for i in 0..m {
-                    let row = &mut c[i * n..(i + 1) * n];
-                    for (j, cv) in row.iter_mut().enumerate() {
-                        let v = ct[j * m + i];
-                        *cv = if beta == 0.0 { v } else { beta * *cv + v };
+                if beta == 0.0 {
+                    transpose(n, m, ct, c);
+                } else {
+                    for i in 0..m {
+                        let row = &mut c[i * n..(i + 1) * n];
+                        for (j, cv) in row.iter_mut().enumerate() {
+                            *cv = beta * *cv + ct[j * m + i];
+                        }
                     }
                 }
             })
@@ -521,6 +591,20 @@ mod tests {
             }
         }
         c
+    }
+
+    #[test]
+    fn transpose_is_a_transpose() {
+        for (rows, cols) in [(1, 1), (32, 147), (17, 3), (5, 40)] {
+            let src: Vec<f32> = (0..rows * cols).map(|i| i as f32).collect();
+            let mut dst = vec![0.0; rows * cols];
+            transpose(rows, cols, &src, &mut dst);
+            for r in 0..rows {
+                for c in 0..cols {
+                    assert_eq!(dst[c * rows + r], src[r * cols + c]);
+                }
+            }
+        }
     }
 
     #[test]

@@ -63,10 +63,12 @@ pub fn linear_forward(
         crate::gemm::gemv(out, inp, w, x, bias, y);
         return;
     }
+    sgemm(batch, inp, out, x, false, w, true, 0.0, y);
     for row in y.chunks_exact_mut(out) {
-        row.copy_from_slice(bias);
+        for (v, b) in row.iter_mut().zip(bias) {
+            *v += b;
+        }
     }
-    sgemm(batch, inp, out, x, false, w, true, 1.0, y);
 }
 
 /// Gradients of [`linear_forward`]: `dw = dyᵀ·x`, `db = Σ_b dy`, and `dx = dy·w` when `dx` is

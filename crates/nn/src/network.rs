@@ -358,7 +358,8 @@ impl QNetwork {
         Ok(self.q())
     }
 
-    /// Q-values of one observation (the acting fast path: dense layers use plain loops).
+    /// Q-values of one observation (the acting fast path: dense layers compute dot products
+    /// directly on the weight rows, four at a time with AVX-512, without packing).
     pub fn q_values_one(&mut self, obs: &[u8]) -> Result<&[f32], NnError> {
         check_len("obs", self.config.obs_len, obs.len())?;
         self.forward(obs)
