@@ -154,9 +154,14 @@ def gen_rule(rng, head, preds):
                 bound.append(v)
             elif k < 0.75:
                 args.append("_")
-            elif k < 0.85:
+            elif k < 0.82:
                 v = rng.choice(VARS)
                 args.append(f"f({v})")
+                bound.append(v)
+            elif k < 0.87 and not (head and l == head[2]):
+                # A linear term; not over a recursive atom (X+1 there would count forever).
+                v = rng.choice(VARS)
+                args.append(rng.choice([f"{v}+1", f"2*{v}", f"1-{v}", f"-{v}", f"3*({v}-1)"]))
                 bound.append(v)
             else:
                 args.append(rng.choice(POOL))
@@ -231,29 +236,53 @@ def mutate(rng, prog):
     return "\n".join(lines)
 
 
+FIXED_MALFORMED = [
+    "#const n = 1.\np(n).\n#const n = 2.\n",
+    "#const a = b.\n#const b = a.\np(a).\n",
+    "p(1).\n%* never closed\nq.\n",
+    "p(\"ab\ncd\").\n",
+    "q(1).\np(X) :- X = Y, q(Y2).\n",
+    "q(1).\np(X) :- q(X+X).\n",
+    "q(1).\n\np(X) :-\n  not q(X).\n",
+    "a :- b\nc :- d.\n",
+    "p(1,.\n",
+    "p(X) :- q(X), X < _.\nq(1).\n",
+    "p :- q(X), not r(X, Y).\n",
+    "p(1) :- q(\n",
+    "a.\nb :- a, .\n",
+    "a.\n\n\n:- a, not b(X).\n",
+    "p(X) :- q(|X|).\nq(1).\n",
+    "foo(1)..\n",
+    "p(1). p($).\n",
+    "p :- not.\n",
+    "p((1,2).\n",
+]
+
+
 # ---------------------------------------------------------------- DoorKey and OfficeWorld facts
 
 COLORS = ["red", "green", "blue", "purple", "yellow", "grey"]
 
 
 def doorkey_facts(rng):
+    """What the agent sees in one DoorKey step: typically 10 to 20 facts."""
     facts = []
     key = f"key_{rng.choice(COLORS)}"
     door = f"door_{rng.choice(COLORS) if rng.random() < 0.2 else key[4:]}"
     objects = []
-    if rng.random() < 0.8:
+    if rng.random() < 0.9:
         facts.append(f"key({key})")
         objects.append(key)
-    if rng.random() < 0.85:
+    if rng.random() < 0.9:
         facts.append(f"door({door})")
         objects.append(door)
-    if rng.random() < 0.7:
+    if rng.random() < 0.75:
         facts.append("goal(goal)")
         objects.append("goal")
-    if rng.random() < 0.3:  # a second key of another colour
-        k2 = f"key_{rng.choice(COLORS)}"
-        facts.append(f"key({k2})")
-        objects.append(k2)
+    if rng.random() < 0.4:  # a distractor key and door of another colour
+        c2 = rng.choice([c for c in COLORS if c != key[4:]])
+        facts += [f"key(key_{c2})", f"door(door_{c2})"]
+        objects += [f"key_{c2}", f"door_{c2}"]
     for x in objects:
         for y in objects:
             if x != y and x != "goal" and y != "goal" and x.split("_")[1] == y.split("_")[1]:
@@ -267,9 +296,8 @@ def doorkey_facts(rng):
     else:
         facts.append("notcarrying")
     for x in objects:
-        facts.append(f"{rng.choice(['front', 'on_left', 'on_right', 'straight'])}({x})")
-        if rng.random() < 0.2:
-            facts.append(f"{rng.choice(['front', 'on_left', 'on_right', 'straight'])}({x})")
+        for rel in rng.sample(["front", "on_left", "on_right", "straight"], rng.choice([1, 1, 2])):
+            facts.append(f"{rel}({x})")
     if rng.random() < 0.3:
         facts.append("blocked")
     rng.shuffle(facts)
@@ -339,6 +367,15 @@ def main():
           f"{derived} shown atoms not among the facts")
 
     out, n = [], 0
+    for prog in FIXED_MALFORMED:
+        try:
+            solve(prog)
+            raise SystemExit(f"clingo accepts the fixed malformed program {prog!r}")
+        except ValueError as e:
+            msgs = [m for m in e.args[0] if ": error:" in m]
+            line = re.match(r"<block>:(\d+):", msgs[0]).group(1)
+            out.append(f"%%% case fixed-{n}\n{prog.rstrip()}\n%%% error {line}\n{msgs[0].strip()}\n%%% end\n")
+            n += 1
     while n < args.malformed:
         prog = mutate(rng, rng.choice(valid))
         try:

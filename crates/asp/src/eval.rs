@@ -3,7 +3,7 @@
 use crate::ast::{BinOp, CmpOp, UnOp};
 use crate::plan::{Expr, Pat, Plan, Step};
 use crate::relation::Relation;
-use crate::symbol::{Sym, SymbolRef, Symbols};
+use crate::symbol::{Sym, Symbols};
 use std::cmp::Ordering;
 
 /// Integer operation, `None` where clingo says "operation undefined".
@@ -130,7 +130,7 @@ fn matches(
     p: &Pat,
     value: Sym,
     vars: &mut [Sym],
-    symbols: &Symbols,
+    symbols: &mut Symbols,
     evals: &[Sym],
     k: &mut usize,
 ) -> bool {
@@ -147,28 +147,36 @@ fn matches(
             *k += 1;
             e == value
         }
+        Pat::Linear { slot, a, b } => {
+            let Some(v) = symbols.as_int(value) else {
+                return false;
+            };
+            let d = v as i64 - b;
+            if d % a != 0 {
+                return false;
+            }
+            match i32::try_from(d / a) {
+                Ok(x) => {
+                    vars[*slot as usize] = symbols.int(x);
+                    true
+                }
+                Err(_) => false,
+            }
+        }
         Pat::Func {
             name,
             negative,
             args,
         } => {
-            let SymbolRef::Func {
-                name: n,
-                negative: neg,
-                args: vals,
-            } = symbols.get(value)
-            else {
-                skip_evals(args, k);
-                return false;
-            };
-            if neg != *negative || vals.len() != args.len() || n != symbols.name_str(*name) {
+            if !symbols.is_func(value, *name, *negative, args.len()) {
                 skip_evals(args, k);
                 return false;
             }
             let mut ok = true;
-            for (a, v) in args.iter().zip(vals) {
+            for (i, a) in args.iter().enumerate() {
                 if ok {
-                    ok = matches(a, *v, vars, symbols, evals, k);
+                    let v = symbols.arg(value, i);
+                    ok = matches(a, v, vars, symbols, evals, k);
                 } else {
                     skip_evals(std::slice::from_ref(a), k);
                 }

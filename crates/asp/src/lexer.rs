@@ -144,8 +144,8 @@ pub(crate) fn lex(src: &str, file: u32) -> Result<Vec<Token>, LexError> {
                 loop {
                     if i >= b.len() {
                         return Err(LexError {
-                            pos: start,
-                            message: "lexer error, unterminated block comment".into(),
+                            pos: pos_at(i, line, line_start),
+                            message: "lexer error, unexpected <EOF> (unterminated block comment %* ... *%)".into(),
                         });
                     }
                     if b[i] == b'*' && b.get(i + 1) == Some(&b'%') {

@@ -46,6 +46,8 @@ pub(crate) enum Pat {
         negative: bool,
         args: Box<[Pat]>,
     },
+    /// `a*X + b` for an unbound `X`: an integer `v` binds `X = (v - b) / a` when exact.
+    Linear { slot: u16, a: i64, b: i64 },
 }
 
 /// One step of a plan.
@@ -323,6 +325,21 @@ impl<P: Preds> Planner<'_, P> {
                     args,
                 }
             }
+            _ if !all_bound(t, &cx.bound) => match crate::safety::linear(t) {
+                Some((v, a, b)) => {
+                    cx.bound.insert(v);
+                    Pat::Linear {
+                        slot: Self::slot(cx, v),
+                        a,
+                        b,
+                    }
+                }
+                // Unreachable after the safety check; never matches.
+                None => {
+                    cx.dead = true;
+                    Pat::Skip
+                }
+            },
             _ => Pat::Eval(self.expr(cx, t)),
         }
     }
@@ -443,6 +460,7 @@ fn pat_str(p: &Pat, symbols: &Symbols) -> String {
         Pat::Same(v) => format!("=v{v}"),
         Pat::Const(s) => symbols.display(*s).to_string(),
         Pat::Eval(e) => format!("={}", explain_expr(e, symbols)),
+        Pat::Linear { slot, a, b } => format!("bind v{slot} from {a}*v{slot}+{b}"),
         Pat::Func { name, args, .. } => {
             format!("{}{}", symbols.name_str(*name), pats(args, symbols))
         }

@@ -2,25 +2,85 @@
 //! literal: an argument of a positive atom (not under arithmetic), or one side of `X = t`
 //! whose other side is bound.
 
-use crate::ast::{CmpOp, Literal, Rule, Term};
+use crate::ast::{BinOp, CmpOp, Literal, Rule, Term, UnOp};
 use crate::pos::Pos;
 use std::collections::HashSet;
 
-/// Variables a term binds when matched against a ground value: those not under arithmetic.
+/// Variables a term binds when matched against a ground value: those not under arithmetic,
+/// and the variable of a linear term `a*X+b` (which clingo solves for `X`).
 pub(crate) fn pattern_vars<'a>(t: &'a Term, out: &mut Vec<&'a str>) {
     match t {
         Term::Var(v, _) => out.push(v),
         Term::Func(_, a) | Term::Tuple(a) => a.iter().for_each(|x| pattern_vars(x, out)),
+        Term::Unary(..) | Term::Binary(..) => {
+            if let Some((v, _, _)) = linear(t) {
+                out.push(v);
+            }
+        }
         _ => {}
     }
 }
 
-/// True when `t` can be matched against a value: arithmetic in it has only bound variables.
+/// True when `t` can be matched against a value: arithmetic in it has only bound variables
+/// or is linear in one variable.
 pub(crate) fn matchable(t: &Term, bound: &HashSet<&str>) -> bool {
     match t {
         Term::Var(..) | Term::Anon(_) | Term::Int(_) | Term::Str(_) => true,
         Term::Func(_, a) | Term::Tuple(a) => a.iter().all(|x| matchable(x, bound)),
-        Term::Unary(..) | Term::Binary(..) | Term::Interval(..) => all_bound(t, bound),
+        Term::Unary(..) | Term::Binary(..) => all_bound(t, bound) || linear(t).is_some(),
+        Term::Interval(..) => all_bound(t, bound),
+    }
+}
+
+/// The value of an integer expression without variables (`None` if undefined or not one).
+pub(crate) fn const_int(t: &Term) -> Option<i32> {
+    match t {
+        Term::Int(i) => Some(*i),
+        Term::Unary(UnOp::Neg, x) => const_int(x).map(i32::wrapping_neg),
+        Term::Binary(BinOp::Add, a, b) => Some(const_int(a)?.wrapping_add(const_int(b)?)),
+        Term::Binary(BinOp::Sub, a, b) => Some(const_int(a)?.wrapping_sub(const_int(b)?)),
+        Term::Binary(BinOp::Mul, a, b) => Some(const_int(a)?.wrapping_mul(const_int(b)?)),
+        _ => None,
+    }
+}
+
+/// `t` as `a*X + b` with one occurrence of one variable `X` and integer constants (`a != 0`),
+/// built with `+`, `-`, `*` and unary minus: the terms clingo solves for `X` when matching.
+pub(crate) fn linear(t: &Term) -> Option<(&str, i64, i64)> {
+    let (v, a, b) = linear_inner(t)?;
+    (a != 0).then_some((v, a, b))
+}
+
+fn linear_inner(t: &Term) -> Option<(&str, i64, i64)> {
+    match t {
+        Term::Var(v, _) => Some((v, 1, 0)),
+        Term::Unary(UnOp::Neg, x) => linear_inner(x).map(|(v, a, b)| (v, -a, -b)),
+        Term::Binary(op @ (BinOp::Add | BinOp::Sub | BinOp::Mul), x, y) => {
+            let sign = if *op == BinOp::Sub { -1 } else { 1 };
+            match (const_int(x), const_int(y)) {
+                (None, Some(c)) => {
+                    let (v, a, b) = linear_inner(x)?;
+                    let c = c as i64;
+                    Some(if *op == BinOp::Mul {
+                        (v, a * c, b * c)
+                    } else {
+                        (v, a, b + sign * c)
+                    })
+                }
+                (Some(c), None) => {
+                    let (v, a, b) = linear_inner(y)?;
+                    let c = c as i64;
+                    Some(if *op == BinOp::Mul {
+                        (v, a * c, b * c)
+                    } else {
+                        (v, sign * a, c + sign * b)
+                    })
+                }
+                _ => None,
+            }
+            .filter(|(_, a, b)| a.abs() <= i32::MAX as i64 && b.abs() <= i32::MAX as i64)
+        }
+        _ => None,
     }
 }
 

@@ -277,6 +277,19 @@ impl Symbols {
         }
     }
 
+    /// Whether `s` is the function term `name(..)` with this sign and `arity` arguments.
+    pub(crate) fn is_func(&self, s: Sym, name: u32, negative: bool, arity: usize) -> bool {
+        matches!(self.entries.get(s.0 as usize), Some(Entry::Func(n, neg, _, len)) if *n == name && *neg == negative && *len as usize == arity)
+    }
+
+    /// Argument `i` of the function term `s` (which [`Self::is_func`] checked).
+    pub(crate) fn arg(&self, s: Sym, i: usize) -> Sym {
+        match self.entries.get(s.0 as usize) {
+            Some(Entry::Func(_, _, st, _)) => self.args[*st as usize + i],
+            _ => Sym(0),
+        }
+    }
+
     /// The integer value of a symbol, if it is one.
     pub fn as_int(&self, s: Sym) -> Option<i32> {
         match self.entries.get(s.0 as usize) {

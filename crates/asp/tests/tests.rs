@@ -1,9 +1,14 @@
 //! Integration tests, one binary: topic modules share the helpers below.
 
+#[path = "suite/answers.rs"]
 mod answers;
+#[path = "suite/differential.rs"]
 mod differential;
+#[path = "suite/errors.rs"]
 mod errors;
+#[path = "suite/per_query.rs"]
 mod per_query;
+#[path = "suite/roundtrip.rs"]
 mod roundtrip;
 
 use srdqn_asp::{Error, Outcome, Program, Reasoner};

@@ -120,3 +120,32 @@ fn several_files_are_one_program() {
     r.solve();
     assert_eq!(r.shown_atoms(), ["a", "b", "c"]);
 }
+
+#[test]
+fn linear_terms_are_solved_for_their_variable() {
+    check("p(1..6). q(X) :- p(2*(X+1)). #show q/1.", "q(0) q(1) q(2)");
+    check(
+        "p(-6..6). q(X) :- p(1-X). #show q/1.",
+        "q(-5) q(-4) q(-3) q(-2) q(-1) q(0) q(1) q(2) q(3) q(4) q(5) q(6) q(7)",
+    );
+    check("p(1..6). q(X) :- p(3*X-1). #show q/1.", "q(1) q(2)");
+    check("p(f(3)). q(X) :- p(f(X+1)). #show q/1.", "q(2)");
+    check("p(3). q(X) :- Y = X+1, p(Y). #show q/1.", "q(2)");
+    check("p(a). q(X) :- p(X+1). #show q/1.", "");
+}
+
+#[test]
+fn nonlinear_arithmetic_does_not_bind() {
+    for src in [
+        "p(1..6). q(X) :- p(X+X).",
+        "p(1). r(1). q(X,Y) :- p(X+Y), r(Y).",
+        "p(1). q(X) :- p(X*0).",
+        "p(1). q(X) :- p(X/2).",
+        "p(1). q(X) :- p(|X|).",
+    ] {
+        assert!(
+            crate::error(src).message.starts_with("unsafe variables"),
+            "{src}"
+        );
+    }
+}
