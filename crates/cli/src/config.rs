@@ -3,6 +3,7 @@
 //! ```toml
 //! seed = 0
 //! out = "runs/doorkey5-dqn"        # optional; default runs/<config name>-seed<seed>
+//! checkpoint_freq = 100000         # optional; checkpoints also at the end
 //!
 //! [env]
 //! name = "doorkey"                 # doorkey | officeworld
@@ -47,6 +48,10 @@ pub struct RunConfig {
     /// Output folder.
     #[serde(default)]
     pub out: Option<PathBuf>,
+    /// Write a checkpoint at the first episode end after every this many env steps
+    /// (0: only at the end of the run).
+    #[serde(default)]
+    pub checkpoint_freq: u64,
     /// The environment.
     pub env: EnvSection,
     /// How long to train.
@@ -181,6 +186,7 @@ impl RunConfig {
             budget: self.budget()?,
             eval_freq: self.eval.eval_freq,
             n_eval_episodes: self.eval.n_eval_episodes,
+            checkpoint_freq: self.checkpoint_freq,
             ..RunSpec::default()
         })
     }

@@ -23,7 +23,8 @@
 //! let config = DqnConfig { learning_starts: 200, buffer_size: 10_000, ..DqnConfig::default() };
 //! let run = RunSpec { budget: Budget::Timesteps(1_000), n_eval_episodes: 2, ..RunSpec::default() };
 //! let mut record = Recorder::default();
-//! let summary = train(&mut env, &mut eval_env, &config, &run, &mut NoGuidance, &mut record).unwrap();
+//! let summary =
+//!     train(&mut env, &mut eval_env, &config, &run, &mut NoGuidance, &mut record, None).unwrap();
 //! assert_eq!(summary.steps, 1_000);
 //! assert!(!record.episodes.is_empty());
 //! ```
@@ -35,9 +36,10 @@ mod train;
 
 pub use config::{Budget, DqnConfig, ExplorationSchedule, Policy, epsilon};
 pub use guidance::{Guidance, NoGuidance};
-pub use train::{EpisodeRow, EvalRow, RunSpec, Summary, eval_seed, evaluate, net_config, train};
-
-use srdqn_nn::QNetwork;
+pub use train::{
+    EpisodeRow, EvalRow, RunSpec, Summary, TrainState, episode_seed, eval_seed, evaluate,
+    initial_state, net_config, train,
+};
 
 /// Why training stopped.
 #[derive(Debug, thiserror::Error)]
@@ -85,8 +87,12 @@ pub trait Observer {
     }
     /// Called every 1024 env steps.
     fn progress(&mut self, _step: u64, _episodes: u64) {}
-    /// Training ended; the final online network.
-    fn finished(&mut self, _online: &QNetwork) -> Result<(), TrainError> {
+    /// A checkpoint: the run's state at an episode boundary (see [`RunSpec::checkpoint_freq`]).
+    fn checkpoint(&mut self, _state: &TrainState) -> Result<(), TrainError> {
+        Ok(())
+    }
+    /// Training ended; its final state (not necessarily at an episode boundary).
+    fn finished(&mut self, _state: &TrainState) -> Result<(), TrainError> {
         Ok(())
     }
 }

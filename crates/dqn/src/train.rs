@@ -30,6 +30,9 @@ pub struct RunSpec {
     /// Let the guidance steer the uniform warm-up actions before `learning_starts`
     /// (the paper's loop has no warm-up, so it is on by default).
     pub guide_warmup: bool,
+    /// Hand a [`TrainState`] to [`Observer::checkpoint`] at the first episode end after every
+    /// this many env steps (0: never; the final state always goes to [`Observer::finished`]).
+    pub checkpoint_freq: u64,
 }
 
 impl Default for RunSpec {
@@ -40,6 +43,7 @@ impl Default for RunSpec {
             eval_freq: 10_000,
             n_eval_episodes: 10,
             guide_warmup: true,
+            checkpoint_freq: 0,
         }
     }
 }
@@ -99,6 +103,29 @@ pub struct Summary {
     pub seconds: f64,
 }
 
+/// Everything a run carries from one episode to the next: what a checkpoint holds.
+#[derive(Clone, Debug)]
+pub struct TrainState {
+    /// Env steps done.
+    pub step: u64,
+    /// Episodes finished.
+    pub episodes: u64,
+    /// Gradient steps taken.
+    pub gradient_steps: u64,
+    /// Current exploration rate.
+    pub epsilon: f64,
+    /// Env step of the last checkpoint (0: none).
+    pub checkpointed: u64,
+    /// The online network.
+    pub online: QNetwork,
+    /// The target network.
+    pub target: QNetwork,
+    /// The optimizer of the online network.
+    pub adam: Adam,
+    /// The replay buffer.
+    pub buffer: ReplayBuffer,
+}
+
 /// Independent generator streams of one run.
 #[derive(Clone, Copy)]
 enum Stream {
@@ -109,12 +136,24 @@ enum Stream {
     Eval = 5,
 }
 
-/// SplitMix64 of the run seed and a stream id: well-spread, reproducible sub-seeds.
-fn derive_seed(seed: u64, stream: Stream) -> u64 {
-    let mut z = seed ^ (stream as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+/// SplitMix64's finaliser: a well-spread bijection of `u64`.
+fn mix(mut z: u64) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^ (z >> 31)
+}
+
+/// The sub-seed of `stream` for the run seed.
+fn derive_seed(seed: u64, stream: Stream) -> u64 {
+    mix(seed ^ (stream as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15))
+}
+
+/// The seed of `stream` for training episode `episode` (from 0). Every generator that advances
+/// during training is reseeded at each episode start, so the state of a run at an episode
+/// boundary is its counters, networks, optimizer and buffer alone: a checkpoint there resumes
+/// exactly.
+pub fn episode_seed(seed: u64, stream_id: u64, episode: u64) -> u64 {
+    mix(mix(seed ^ stream_id.wrapping_mul(0x9E37_79B9_7F4A_7C15)).wrapping_add(episode))
 }
 
 /// The seed of evaluation episode `k` of a run: the same layouts at every evaluation, apart
@@ -170,33 +209,16 @@ fn sample_weighted(rng: &mut Pcg64Mcg, weights: &[f64]) -> usize {
     weights.iter().rposition(|&w| w > 0.0).unwrap_or(0)
 }
 
-/// Trains DQN on `env`, evaluating greedily on `eval_env`, with `guidance` in action
-/// selection, reporting to `observer`. A pure function of its arguments and `run.seed`
-/// (wall-time fields aside).
-pub fn train<E: Environment, G: Guidance>(
-    env: &mut E,
-    eval_env: &mut E,
+/// A fresh run's state: networks initialised from the run seed, an empty buffer.
+pub fn initial_state(
     config: &DqnConfig,
     run: &RunSpec,
-    guidance: &mut G,
-    observer: &mut dyn Observer,
-) -> Result<Summary, TrainError> {
+    spec: &srdqn_env::EnvSpec,
+) -> Result<TrainState, TrainError> {
     config.validate()?;
-    let started = Instant::now();
-    // Denormal Adam moments made a measured step 5x slower; flushing them is per thread.
-    srdqn_nn::flush_denormals();
-
-    // --- Seeding.
-    let mut action_rng = Pcg64Mcg::seed_from_u64(derive_seed(run.seed, Stream::Actions));
-    let mut replay_rng = Pcg64Mcg::seed_from_u64(derive_seed(run.seed, Stream::Replay));
-
-    // --- Environment, networks, buffer.
-    let spec = env.spec().clone();
-    let (obs_len, n_actions) = (spec.obs_len(), spec.num_actions());
-    let net = net_config(config, &spec)?;
-    let mut online = QNetwork::new(&net, derive_seed(run.seed, Stream::Network))?;
-    let mut target = online.clone();
-    let mut adam = Adam::new(
+    let net = net_config(config, spec)?;
+    let online = QNetwork::new(&net, derive_seed(run.seed, Stream::Network))?;
+    let adam = Adam::new(
         online.num_params(),
         AdamConfig {
             lr: config.learning_rate,
@@ -208,7 +230,50 @@ pub fn train<E: Environment, G: Guidance>(
         Budget::Timesteps(total) => config.buffer_size.min(total.max(1) as usize),
         Budget::Episodes(_) => config.buffer_size,
     };
-    let mut buffer = ReplayBuffer::new(obs_len, capacity)?;
+    Ok(TrainState {
+        step: 0,
+        episodes: 0,
+        gradient_steps: 0,
+        epsilon: config.exploration_initial_eps,
+        checkpointed: 0,
+        target: online.clone(),
+        online,
+        adam,
+        buffer: ReplayBuffer::new(spec.obs_len(), capacity)?,
+    })
+}
+
+/// Trains DQN on `env`, evaluating greedily on `eval_env`, with `guidance` in action
+/// selection, reporting to `observer`; continues from `resume` (a checkpointed state) if
+/// given. A pure function of its arguments and `run.seed` (wall-time fields aside): resuming
+/// from a checkpoint gives exactly the rows of the uninterrupted run.
+pub fn train<E: Environment, G: Guidance>(
+    env: &mut E,
+    eval_env: &mut E,
+    config: &DqnConfig,
+    run: &RunSpec,
+    guidance: &mut G,
+    observer: &mut dyn Observer,
+    resume: Option<TrainState>,
+) -> Result<Summary, TrainError> {
+    config.validate()?;
+    let started = Instant::now();
+    // Denormal Adam moments made a measured step 5x slower; flushing them is per thread.
+    srdqn_nn::flush_denormals();
+
+    // --- Environment, networks, buffer (fresh, or from the checkpoint).
+    let spec = env.spec().clone();
+    let (obs_len, n_actions) = (spec.obs_len(), spec.num_actions());
+    let mut state = match resume {
+        Some(state) => state,
+        None => initial_state(config, run, &spec)?,
+    };
+    if state.buffer.obs_len() != obs_len || state.online.n_actions() != n_actions {
+        return Err(TrainError::Config {
+            key: "env",
+            message: "the checkpoint was made on another environment".into(),
+        });
+    }
     let mut batch = ReplayBatch::new(config.batch_size, obs_len);
     let mut targets = vec![0f32; config.batch_size];
     let mut next_q_online = vec![0f32; config.batch_size * n_actions];
@@ -223,21 +288,20 @@ pub fn train<E: Environment, G: Guidance>(
     } else {
         config.gradient_steps as u64
     };
-    online.reserve(config.batch_size);
-    target.reserve(config.batch_size);
-
-    env.reset(Some(derive_seed(run.seed, Stream::Env)), &mut obs);
-    buffer.start_episode(&obs)?;
-    if guided {
-        guidance.on_reset(&obs);
-    }
+    state.online.reserve(config.batch_size);
+    state.target.reserve(config.batch_size);
+    // Reseeded at every episode start (see `episode_seed`).
+    let mut action_rng = Pcg64Mcg::seed_from_u64(0);
+    let mut replay_rng = Pcg64Mcg::seed_from_u64(0);
 
     // --- Counters and per-episode statistics.
-    let mut eps = config.exploration_initial_eps;
-    let (mut step, mut episodes, mut gradient_steps) = (0u64, 0u64, 0u64);
+    let (mut step, mut episodes) = (state.step, state.episodes);
+    let (mut gradient_steps, mut eps) = (state.gradient_steps, state.epsilon);
+    let mut checkpointed = state.checkpointed;
     let (mut ret, mut discounted, mut discount, mut length) = (0.0f64, 0.0f64, 1.0f64, 0u64);
     let (mut loss_sum, mut loss_n, mut maxq_sum, mut maxq_n) = (0.0f64, 0u64, 0.0f64, 0u64);
     let mut final_eval = None;
+    let mut need_reset = true;
 
     loop {
         let finished = match run.budget {
@@ -246,6 +310,19 @@ pub fn train<E: Environment, G: Guidance>(
         };
         if finished {
             break;
+        }
+
+        // --- 0. A new episode: reseed the generators for it, reset the environment.
+        if need_reset {
+            let seed_for = |stream: Stream| episode_seed(run.seed, stream as u64, episodes);
+            action_rng = Pcg64Mcg::seed_from_u64(seed_for(Stream::Actions));
+            replay_rng = Pcg64Mcg::seed_from_u64(seed_for(Stream::Replay));
+            env.reset(Some(seed_for(Stream::Env)), &mut obs);
+            state.buffer.start_episode(&obs)?;
+            if guided {
+                guidance.on_reset(&obs);
+            }
+            need_reset = false;
         }
 
         // --- 1. Choose an action: uniform during warm-up, else ε-greedy; guidance may bias
@@ -263,7 +340,7 @@ pub fn train<E: Environment, G: Guidance>(
                 action_rng.random_range(0..n_actions)
             }
         } else {
-            q.copy_from_slice(online.q_values_one(&obs)?);
+            q.copy_from_slice(state.online.q_values_one(&obs)?);
             maxq_sum += q.iter().copied().fold(f32::NEG_INFINITY, f32::max) as f64;
             maxq_n += 1;
             if guided {
@@ -279,7 +356,7 @@ pub fn train<E: Environment, G: Guidance>(
         // is the real final one, also on truncation; only termination cuts the bootstrap.
         let outcome = env.step(action, &mut next_obs);
         step += 1;
-        buffer.push(
+        state.buffer.push(
             action,
             outcome.reward as f32,
             &next_obs,
@@ -294,19 +371,19 @@ pub fn train<E: Environment, G: Guidance>(
 
         // --- 3. Target network and ε, after every step (SB3's `_on_step`).
         if step % config.target_update_interval == 0 {
-            target.polyak_update(&online, config.tau as f32)?;
+            state.target.polyak_update(&state.online, config.tau as f32)?;
         }
         if config.exploration_schedule == ExplorationSchedule::Sb3 {
             eps = epsilon(config, run.budget, step, episodes);
         }
 
-        // --- 4. Episode end: ε (paper schedule), record, reset.
+        // --- 4. Episode end: ε (paper schedule), record; the reset waits for the next step.
         if outcome.done() {
             episodes += 1;
             if config.exploration_schedule == ExplorationSchedule::Paper {
                 eps = epsilon(config, run.budget, step, episodes);
             }
-            if online.params().iter().any(|w| !w.is_finite()) {
+            if state.online.params().iter().any(|w| !w.is_finite()) {
                 return Err(TrainError::NonFinite {
                     step,
                     what: "network weights",
@@ -326,20 +403,16 @@ pub fn train<E: Environment, G: Guidance>(
             })?;
             (ret, discounted, discount, length) = (0.0, 0.0, 1.0, 0);
             (loss_sum, loss_n, maxq_sum, maxq_n) = (0.0, 0, 0.0, 0);
-            env.reset(None, &mut obs);
-            buffer.start_episode(&obs)?;
-            if guided {
-                guidance.on_reset(&obs);
-            }
+            need_reset = true;
         }
 
         // --- 5. A training round every `train_freq` steps once past `learning_starts`.
         if step % config.train_freq == 0 && step > config.learning_starts {
             for _ in 0..grad_steps {
-                buffer.sample(&mut replay_rng, &mut batch)?;
+                state.buffer.sample(&mut replay_rng, &mut batch)?;
                 if config.double_q {
-                    next_q_online.copy_from_slice(online.forward(&batch.next_obs)?);
-                    let next_q = target.forward(&batch.next_obs)?;
+                    next_q_online.copy_from_slice(state.online.forward(&batch.next_obs)?);
+                    let next_q = state.target.forward(&batch.next_obs)?;
                     double_td_targets(
                         next_q,
                         &next_q_online,
@@ -350,7 +423,7 @@ pub fn train<E: Environment, G: Guidance>(
                         &mut targets,
                     )?;
                 } else {
-                    let next_q = target.forward(&batch.next_obs)?;
+                    let next_q = state.target.forward(&batch.next_obs)?;
                     td_targets(
                         next_q,
                         n_actions,
@@ -360,8 +433,8 @@ pub fn train<E: Environment, G: Guidance>(
                         &mut targets,
                     )?;
                 }
-                let stats = online.train_step(
-                    &mut adam,
+                let stats = state.online.train_step(
+                    &mut state.adam,
                     &batch.obs,
                     &batch.actions,
                     &targets,
@@ -378,21 +451,32 @@ pub fn train<E: Environment, G: Guidance>(
 
         // --- 6. Greedy evaluation.
         if run.n_eval_episodes > 0 && run.eval_freq > 0 && step % run.eval_freq == 0 {
-            let row = evaluate(eval_env, &mut online, run, step)?;
+            let row = evaluate(eval_env, &mut state.online, run, step)?;
             observer.evaluation(&row)?;
             final_eval = Some(row);
         }
         if step % 1024 == 0 {
             observer.progress(step, episodes);
         }
+
+        // --- 7. Checkpoint, at the first episode boundary after every `checkpoint_freq` steps.
+        let freq = run.checkpoint_freq;
+        if need_reset && freq > 0 && step / freq > checkpointed / freq {
+            checkpointed = step;
+            (state.step, state.episodes, state.gradient_steps) = (step, episodes, gradient_steps);
+            (state.epsilon, state.checkpointed) = (eps, checkpointed);
+            observer.checkpoint(&state)?;
+        }
     }
 
     if run.n_eval_episodes > 0 && final_eval.as_ref().is_none_or(|e| e.step != step) {
-        let row = evaluate(eval_env, &mut online, run, step)?;
+        let row = evaluate(eval_env, &mut state.online, run, step)?;
         observer.evaluation(&row)?;
         final_eval = Some(row);
     }
-    observer.finished(&online)?;
+    (state.step, state.episodes, state.gradient_steps) = (step, episodes, gradient_steps);
+    (state.epsilon, state.checkpointed) = (eps, checkpointed);
+    observer.finished(&state)?;
     Ok(Summary {
         steps: step,
         episodes,

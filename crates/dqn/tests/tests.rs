@@ -116,7 +116,7 @@ fn paper_schedule_changes_only_at_episode_ends() {
     };
     let mut rec = Recorder::default();
     let (mut env, mut ev) = (Corridor::new(6), Corridor::new(6));
-    train(&mut env, &mut ev, &config, &run, &mut NoGuidance, &mut rec).unwrap();
+    train(&mut env, &mut ev, &config, &run, &mut NoGuidance, &mut rec, None).unwrap();
     for row in &rec.episodes {
         assert_eq!(
             row.epsilon,
@@ -143,7 +143,7 @@ fn same_seed_same_metrics_other_seed_other_metrics() {
             ..RunSpec::default()
         };
         let mut rec = Recorder::default();
-        train(&mut env, &mut ev, &config, &spec, &mut NoGuidance, &mut rec).unwrap();
+        train(&mut env, &mut ev, &config, &spec, &mut NoGuidance, &mut rec, None).unwrap();
         let rows: Vec<String> = rec
             .episodes
             .iter()
@@ -177,8 +177,7 @@ fn learns_the_corridor() {
         &small_config(),
         &run,
         &mut NoGuidance,
-        &mut rec,
-    )
+        &mut rec, None)
     .unwrap();
     let eval = summary.final_eval.unwrap();
     assert_eq!(eval.success_rate, 1.0, "{eval:?}");
@@ -224,8 +223,7 @@ fn guidance_steers_exploration_and_exploitation() {
         &config,
         &run,
         &mut AlwaysLeft { boost: false },
-        &mut Recorder::default(),
-    )
+        &mut Recorder::default(), None)
     .unwrap();
     assert_eq!(env.taken, [2_000, 0]);
     // Warm-up unguided when asked: right moves appear.
@@ -240,8 +238,7 @@ fn guidance_steers_exploration_and_exploitation() {
         &config,
         &unguided,
         &mut AlwaysLeft { boost: false },
-        &mut Recorder::default(),
-    )
+        &mut Recorder::default(), None)
     .unwrap();
     assert!(env.taken[1] > 100, "{:?}", env.taken);
     // Exploitation only (ε = 0 after warm-up): the rescaled Q picks left.
@@ -258,8 +255,7 @@ fn guidance_steers_exploration_and_exploitation() {
         &greedy,
         &run,
         &mut AlwaysLeft { boost: true },
-        &mut Recorder::default(),
-    )
+        &mut Recorder::default(), None)
     .unwrap();
     assert_eq!(env.taken, [2_000, 0]);
 }
@@ -303,9 +299,58 @@ fn bad_hyperparameters_name_the_key() {
             &config,
             &RunSpec::default(),
             &mut NoGuidance,
-            &mut Recorder::default(),
-        )
+            &mut Recorder::default(), None)
         .unwrap_err();
         assert!(err.to_string().contains(key), "{err}");
     }
+}
+
+/// Keeps the first checkpoint's state and how many rows came before it.
+#[derive(Default)]
+struct Snapshot {
+    rec: Recorder,
+    first: Option<(srdqn_dqn::TrainState, usize, usize)>,
+}
+
+impl srdqn_dqn::Observer for Snapshot {
+    fn episode(&mut self, row: &srdqn_dqn::EpisodeRow) -> Result<(), srdqn_dqn::TrainError> {
+        self.rec.episode(row)
+    }
+    fn evaluation(&mut self, row: &srdqn_dqn::EvalRow) -> Result<(), srdqn_dqn::TrainError> {
+        self.rec.evaluation(row)
+    }
+    fn checkpoint(&mut self, state: &srdqn_dqn::TrainState) -> Result<(), srdqn_dqn::TrainError> {
+        if self.first.is_none() {
+            self.first = Some((state.clone(), self.rec.episodes.len(), self.rec.evaluations.len()));
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn resuming_a_checkpoint_gives_the_uninterrupted_run() {
+    let config = DqnConfig { learning_starts: 300, buffer_size: 5_000, ..DqnConfig::default() };
+    let run = RunSpec {
+        seed: 3,
+        budget: Budget::Timesteps(6_000),
+        eval_freq: 1_000,
+        n_eval_episodes: 2,
+        checkpoint_freq: 2_000,
+        ..RunSpec::default()
+    };
+    let strip = |rows: &[srdqn_dqn::EpisodeRow]| -> Vec<String> {
+        rows.iter().map(|r| { let l = r.csv(); l[..l.rfind(',').unwrap()].to_string() }).collect()
+    };
+    let mut env = OfficeWorld::new(OfficeWorldConfig::default()).unwrap();
+    let mut ev = env.clone();
+    let mut whole = Snapshot::default();
+    train(&mut env, &mut ev, &config, &run, &mut NoGuidance, &mut whole, None).unwrap();
+    let (state, n_episodes, n_evals) = whole.first.take().expect("a checkpoint");
+    assert!(state.step >= 2_000 && n_episodes > 0);
+    let mut env = OfficeWorld::new(OfficeWorldConfig::default()).unwrap();
+    let mut ev = env.clone();
+    let mut rest = Recorder::default();
+    train(&mut env, &mut ev, &config, &run, &mut NoGuidance, &mut rest, Some(state)).unwrap();
+    assert_eq!(strip(&rest.episodes), strip(&whole.rec.episodes[n_episodes..]));
+    assert_eq!(rest.evaluations, whole.rec.evaluations[n_evals..].to_vec());
 }

@@ -259,13 +259,15 @@ fn show(args: ShowArgs) -> anyhow::Result<ExitCode> {
                 "paper" => ActionSet::Paper,
                 other => bail!("--action-set: `{other}` is not `minigrid` or `paper`"),
             };
-            Box::new(DoorKey::new(DoorKeyConfig {
-                size: args.size,
-                n_keys: args.keys,
-                actions,
-                ..DoorKeyConfig::default()
-            })
-            .context("--size/--keys")?)
+            Box::new(
+                DoorKey::new(DoorKeyConfig {
+                    size: args.size,
+                    n_keys: args.keys,
+                    actions,
+                    ..DoorKeyConfig::default()
+                })
+                .context("--size/--keys")?,
+            )
         }
         EnvKind::Officeworld => {
             let task = OfficeTask::from_name(&args.task).ok_or_else(|| {
@@ -296,7 +298,13 @@ fn show(args: ShowArgs) -> anyhow::Result<ExitCode> {
     env.reset(Some(args.seed), &mut obs);
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
-    writeln!(out, "{} (seed {})\n{}", env.spec().name, args.seed, env.draw())?;
+    writeln!(
+        out,
+        "{} (seed {})\n{}",
+        env.spec().name,
+        args.seed,
+        env.draw()
+    )?;
     let limit = given
         .as_ref()
         .map_or(args.steps, |g| g.len().min(args.steps));

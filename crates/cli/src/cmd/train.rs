@@ -12,10 +12,10 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use srdqn_dqn::{
     Budget, DqnConfig, EpisodeRow, EvalRow, NoGuidance, Observer, RunSpec, Summary, TrainError,
-    train,
+    TrainState, net_config, train,
 };
 use srdqn_env::{DoorKey, Environment, OfficeWorld};
-use srdqn_nn::QNetwork;
+use srdqn_nn::{Adam, AdamConfig, QNetwork, ReplayBuffer};
 
 use crate::config::{EnvChoice, RunConfig};
 
@@ -41,6 +41,13 @@ pub struct TrainArgs {
     /// Replace the results of an earlier run in the output folder.
     #[arg(long)]
     force: bool,
+    /// Continue the run in `--out` from its last checkpoint (its own config.toml is used),
+    /// to exactly the result of an uninterrupted run.
+    #[arg(long, conflicts_with_all = ["config", "sets", "seed", "force"])]
+    resume: bool,
+    /// Testing aid: stop abruptly, as a crash would, right after writing checkpoint N.
+    #[arg(long, hide = true, value_name = "N")]
+    stop_at_checkpoint: Option<u64>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -48,6 +55,18 @@ pub struct TrainArgs {
 
 /// Runs `srdqn train`.
 pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
+    if args.resume {
+        let Some(out) = &args.out else {
+            bail!("--resume needs --out DIR, the folder of the run to continue");
+        };
+        let config = RunConfig::load(&out.join("config.toml"), &[])?;
+        let run = config.run_spec()?;
+        match config.env_choice()? {
+            EnvChoice::DoorKey(c) => execute(DoorKey::new(c)?, &config, &run, out, &args)?,
+            EnvChoice::Office(c) => execute(OfficeWorld::new(c)?, &config, &run, out, &args)?,
+        };
+        return Ok(ExitCode::SUCCESS);
+    }
     let (mut config, stem) = match &args.config {
         Some(path) => (
             RunConfig::load(path, &args.sets)?,
@@ -91,13 +110,40 @@ fn execute<E: Environment + Clone>(
 ) -> anyhow::Result<Summary> {
     let mut eval_env = env.clone();
     let name = env.spec().name.clone();
-    let mut output = RunOutput::create(out, config, run.budget, args.force, args.quiet)?;
-    eprintln!(
-        "training DQN on {name}, seed {}, {} -> {}",
-        config.seed,
-        describe(run.budget),
-        out.display()
-    );
+    let (mut output, resume) = if args.resume {
+        let (state, rows) = load_checkpoint(out, config, env.spec())?;
+        if state.step == 0 && rows.0 == 0 {
+            bail!("{}: the checkpoint holds no progress", out.display());
+        }
+        let mut output = RunOutput::reopen(out, run.budget, args.quiet, rows)?;
+        output.stop_at = args.stop_at_checkpoint;
+        eprintln!(
+            "resuming DQN on {name} at step {} (episode {}) -> {}",
+            state.step,
+            state.episodes,
+            out.display()
+        );
+        (output, Some(state))
+    } else {
+        let mut output = RunOutput::create(out, config, run.budget, args.force, args.quiet)?;
+        output.stop_at = args.stop_at_checkpoint;
+        eprintln!(
+            "training DQN on {name}, seed {}, {} -> {}",
+            config.seed,
+            describe(run.budget),
+            out.display()
+        );
+        (output, None)
+    };
+    if let Some(state) = &resume {
+        let complete = match run.budget {
+            Budget::Timesteps(t) => state.step >= t,
+            Budget::Episodes(e) => state.episodes >= e,
+        };
+        if complete {
+            bail!("{}: the run is already complete", out.display());
+        }
+    }
     let summary = train(
         &mut env,
         &mut eval_env,
@@ -105,6 +151,7 @@ fn execute<E: Environment + Clone>(
         run,
         &mut NoGuidance,
         &mut output,
+        resume,
     )
     .map_err(|e| match e {
         TrainError::Output(m) => anyhow::anyhow!(m),
@@ -130,6 +177,142 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Counters of `state.json` in a checkpoint folder.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct CheckpointMeta {
+    step: u64,
+    episodes: u64,
+    gradient_steps: u64,
+    epsilon: f64,
+    checkpointed: u64,
+    /// Rows of episodes.csv and evals.csv (after the header) written when it was taken.
+    episode_rows: u64,
+    eval_rows: u64,
+    /// Whether the run was finished (the final state, possibly mid-episode).
+    complete: bool,
+}
+
+/// Writes `state` as `dir/checkpoint/` (`state.json`, `online.bin` with the optimizer,
+/// `target.bin`, `replay.bin`): built in `checkpoint.tmp/`, then swapped in by renames, so a
+/// crash leaves the previous checkpoint intact.
+fn write_checkpoint(
+    dir: &Path,
+    state: &TrainState,
+    rows: (u64, u64),
+    complete: bool,
+) -> anyhow::Result<()> {
+    let tmp = dir.join("checkpoint.tmp");
+    if tmp.exists() {
+        std::fs::remove_dir_all(&tmp)?;
+    }
+    std::fs::create_dir_all(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    let meta = CheckpointMeta {
+        step: state.step,
+        episodes: state.episodes,
+        gradient_steps: state.gradient_steps,
+        epsilon: state.epsilon,
+        checkpointed: state.checkpointed,
+        episode_rows: rows.0,
+        eval_rows: rows.1,
+        complete,
+    };
+    std::fs::write(tmp.join("state.json"), serde_json::to_string_pretty(&meta)?)?;
+    std::fs::write(
+        tmp.join("online.bin"),
+        srdqn_nn::encode(&state.online, Some(&state.adam)),
+    )?;
+    std::fs::write(
+        tmp.join("target.bin"),
+        srdqn_nn::encode(&state.target, None),
+    )?;
+    let replay = File::create(tmp.join("replay.bin"))?;
+    let mut w = BufWriter::new(replay);
+    state.buffer.write_to(&mut w)?;
+    w.flush()?;
+    let live = dir.join("checkpoint");
+    let old = dir.join("checkpoint.old");
+    if old.exists() {
+        std::fs::remove_dir_all(&old)?;
+    }
+    if live.exists() {
+        std::fs::rename(&live, &old)?;
+    }
+    std::fs::rename(&tmp, &live)?;
+    if old.exists() {
+        std::fs::remove_dir_all(&old)?;
+    }
+    Ok(())
+}
+
+/// Reads `dir/checkpoint/` back into a state for `config` on an environment with `spec`;
+/// also returns the CSV row counts it recorded.
+fn load_checkpoint(
+    dir: &Path,
+    config: &RunConfig,
+    spec: &srdqn_env::EnvSpec,
+) -> anyhow::Result<(TrainState, (u64, u64))> {
+    let ck = dir.join("checkpoint");
+    let read = |name: &str| -> anyhow::Result<Vec<u8>> {
+        let path = ck.join(name);
+        std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))
+    };
+    let meta: CheckpointMeta = serde_json::from_slice(&read("state.json")?)
+        .with_context(|| format!("{}: bad state.json", ck.display()))?;
+    if meta.complete {
+        bail!("{}: the run is already complete", dir.display());
+    }
+    let net = net_config(&config.agent, spec)?;
+    let mut online = QNetwork::zeroed(&net)?;
+    let mut adam = Adam::new(
+        online.num_params(),
+        AdamConfig {
+            lr: config.agent.learning_rate,
+            ..AdamConfig::default()
+        },
+    );
+    srdqn_nn::decode_into(&read("online.bin")?, &mut online, Some(&mut adam))
+        .with_context(|| format!("{}/online.bin", ck.display()))?;
+    let mut target = QNetwork::zeroed(&net)?;
+    srdqn_nn::decode_into(&read("target.bin")?, &mut target, None)
+        .with_context(|| format!("{}/target.bin", ck.display()))?;
+    let buffer = ReplayBuffer::read_from(&mut read("replay.bin")?.as_slice())
+        .with_context(|| format!("{}/replay.bin", ck.display()))?;
+    let state = TrainState {
+        step: meta.step,
+        episodes: meta.episodes,
+        gradient_steps: meta.gradient_steps,
+        epsilon: meta.epsilon,
+        checkpointed: meta.checkpointed,
+        online,
+        target,
+        adam,
+        buffer,
+    };
+    Ok((state, (meta.episode_rows, meta.eval_rows)))
+}
+
+/// Keeps the header and the first `rows` lines of a CSV file, and opens it for appending.
+fn truncate_csv(path: &Path, rows: u64) -> anyhow::Result<BufWriter<File>> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let kept: Vec<&str> = text.lines().take(rows as usize + 1).collect();
+    if kept.len() != rows as usize + 1 {
+        bail!(
+            "{} has {} rows, fewer than the checkpoint's {rows}",
+            path.display(),
+            kept.len().saturating_sub(1)
+        );
+    }
+    let mut body = kept.join("\n");
+    body.push('\n');
+    write_atomic(path, body.as_bytes())?;
+    let file = std::fs::OpenOptions::new()
+        .append(true)
+        .open(path)
+        .with_context(|| format!("cannot open {}", path.display()))?;
+    Ok(BufWriter::new(file))
+}
+
 /// The observer that writes a run's folder and draws the progress bar.
 struct RunOutput {
     dir: PathBuf,
@@ -138,10 +321,13 @@ struct RunOutput {
     bar: ProgressBar,
     budget: Budget,
     recent: VecDeque<f64>,
-    rows: Vec<(u64, f64)>,
+    curve: Vec<(u64, f64)>,
     eval_rows: Vec<EvalRow>,
     started: Instant,
-    model: Option<Vec<u8>>,
+    /// CSV rows written so far (after the headers), for checkpoints.
+    rows: (u64, u64),
+    checkpoints: u64,
+    stop_at: Option<u64>,
 }
 
 impl RunOutput {
@@ -170,6 +356,31 @@ impl RunOutput {
             writeln!(w, "{header}")?;
             Ok(w)
         };
+        Ok(RunOutput::new(
+            dir,
+            open("episodes.csv", EpisodeRow::CSV_HEADER)?,
+            open("evals.csv", EvalRow::CSV_HEADER)?,
+            budget,
+            quiet,
+            (0, 0),
+        ))
+    }
+
+    /// Continues the folder of a checkpointed run: CSVs cut back to the checkpoint's rows.
+    fn reopen(dir: &Path, budget: Budget, quiet: bool, rows: (u64, u64)) -> anyhow::Result<Self> {
+        let episodes = truncate_csv(&dir.join("episodes.csv"), rows.0)?;
+        let evals = truncate_csv(&dir.join("evals.csv"), rows.1)?;
+        Ok(RunOutput::new(dir, episodes, evals, budget, quiet, rows))
+    }
+
+    fn new(
+        dir: &Path,
+        episodes: BufWriter<File>,
+        evals: BufWriter<File>,
+        budget: Budget,
+        quiet: bool,
+        rows: (u64, u64),
+    ) -> RunOutput {
         let total = match budget {
             Budget::Timesteps(t) | Budget::Episodes(t) => t,
         };
@@ -185,27 +396,24 @@ impl RunOutput {
             .expect("static template")
             .progress_chars("=> "),
         );
-        Ok(RunOutput {
+        RunOutput {
             dir: dir.to_path_buf(),
-            episodes: open("episodes.csv", EpisodeRow::CSV_HEADER)?,
-            evals: open("evals.csv", EvalRow::CSV_HEADER)?,
+            episodes,
+            evals,
             bar,
             budget,
             recent: VecDeque::with_capacity(100),
-            rows: Vec::new(),
+            curve: Vec::new(),
             eval_rows: Vec::new(),
             started: Instant::now(),
-            model: None,
-        })
+            rows,
+            checkpoints: 0,
+            stop_at: None,
+        }
     }
 
     fn finish(&mut self, summary: &Summary, agent: &DqnConfig) -> anyhow::Result<()> {
         self.bar.finish_and_clear();
-        self.episodes.flush()?;
-        self.evals.flush()?;
-        if let Some(model) = self.model.take() {
-            write_atomic(&self.dir.join("model.bin"), &model)?;
-        }
         let seconds = self.started.elapsed().as_secs_f64();
         let sps = summary.steps as f64 / seconds.max(1e-9);
         let final_eval = summary.final_eval.as_ref();
@@ -244,7 +452,7 @@ impl RunOutput {
         for w in 0..10u64 {
             let (lo, hi) = (total * w / 10, total * (w + 1) / 10);
             let window: Vec<f64> = self
-                .rows
+                .curve
                 .iter()
                 .filter(|(step, _)| *step > lo && *step <= hi)
                 .map(|(_, r)| *r)
@@ -288,7 +496,8 @@ impl Observer for RunOutput {
             self.recent.pop_front();
         }
         self.recent.push_back(row.ret);
-        self.rows.push((row.step, row.ret));
+        self.curve.push((row.step, row.ret));
+        self.rows.0 += 1;
         if let Budget::Episodes(_) = self.budget {
             self.bar.set_position(row.episode);
         }
@@ -300,6 +509,7 @@ impl Observer for RunOutput {
         self.evals.flush().map_err(output_error)?;
         self.episodes.flush().map_err(output_error)?;
         self.eval_rows.push(row.clone());
+        self.rows.1 += 1;
         Ok(())
     }
 
@@ -313,8 +523,27 @@ impl Observer for RunOutput {
         }
     }
 
-    fn finished(&mut self, online: &QNetwork) -> Result<(), TrainError> {
-        self.model = Some(srdqn_nn::encode(online, None));
+    fn checkpoint(&mut self, state: &TrainState) -> Result<(), TrainError> {
+        self.episodes.flush().map_err(output_error)?;
+        self.evals.flush().map_err(output_error)?;
+        write_checkpoint(&self.dir, state, self.rows, false)
+            .map_err(|e| TrainError::Output(format!("{e:#}")))?;
+        self.checkpoints += 1;
+        if self.stop_at == Some(self.checkpoints) {
+            return Err(TrainError::Output(format!(
+                "stopped after checkpoint {} at step {} (--stop-at-checkpoint)",
+                self.checkpoints, state.step
+            )));
+        }
         Ok(())
+    }
+
+    fn finished(&mut self, state: &TrainState) -> Result<(), TrainError> {
+        self.episodes.flush().map_err(output_error)?;
+        self.evals.flush().map_err(output_error)?;
+        let model = srdqn_nn::encode(&state.online, None);
+        write_atomic(&self.dir.join("model.bin"), &model)
+            .and_then(|()| write_checkpoint(&self.dir, state, self.rows, true))
+            .map_err(|e| TrainError::Output(format!("{e:#}")))
     }
 }

@@ -1,0 +1,207 @@
+//! The `srdqn` binary end to end: determinism of `train`, exact `--resume`, config errors,
+//! `env replay` against the recorded MiniGrid traces, `eval`.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn srdqn(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_srdqn"))
+        .args(args)
+        .output()
+        .expect("srdqn runs")
+}
+
+const CONFIG: &str = r#"
+seed = 5
+checkpoint_freq = 1500
+[env]
+name = "officeworld"
+task = "DeliverCoffee"
+[budget]
+total_timesteps = 6000
+[eval]
+eval_freq = 2000
+n_eval_episodes = 3
+[agent]
+learning_starts = 500
+buffer_size = 10000
+"#;
+
+/// The CSV without its last column (wall time).
+fn metrics(dir: &Path, file: &str) -> String {
+    let text = std::fs::read_to_string(dir.join(file)).unwrap();
+    text.lines()
+        .map(|l| match file {
+            "episodes.csv" => &l[..l.rfind(',').unwrap()],
+            _ => l,
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn train_is_deterministic_and_resumes_exactly() {
+    let tmp = std::env::temp_dir().join(format!("srdqn-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let config = tmp.join("run.toml");
+    std::fs::write(&config, CONFIG).unwrap();
+    let c = config.to_str().unwrap();
+    let run = |name: &str, extra: &[&str]| {
+        let out = tmp.join(name);
+        let mut args = vec![
+            "train",
+            "--config",
+            c,
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        (srdqn(&args), out)
+    };
+    let (a, out_a) = run("a", &[]);
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    let (b, out_b) = run("b", &[]);
+    assert!(b.status.success());
+    for f in ["episodes.csv", "evals.csv"] {
+        assert_eq!(
+            metrics(&out_a, f),
+            metrics(&out_b, f),
+            "{f}: same seed, same bytes"
+        );
+    }
+    assert_eq!(
+        std::fs::read(out_a.join("model.bin")).unwrap(),
+        std::fs::read(out_b.join("model.bin")).unwrap()
+    );
+
+    // A crash right after the second checkpoint, then --resume.
+    let (c1, out_c) = run("c", &["--stop-at-checkpoint", "2"]);
+    assert!(!c1.status.success());
+    assert!(String::from_utf8_lossy(&c1.stderr).contains("stopped after checkpoint 2"));
+    let partial = metrics(&out_c, "episodes.csv");
+    assert!(partial.lines().count() < metrics(&out_a, "episodes.csv").lines().count());
+    let resumed = srdqn(&[
+        "train",
+        "--resume",
+        "--quiet",
+        "--out",
+        out_c.to_str().unwrap(),
+    ]);
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    for f in ["episodes.csv", "evals.csv"] {
+        assert_eq!(
+            metrics(&out_a, f),
+            metrics(&out_c, f),
+            "{f}: resumed = uninterrupted"
+        );
+    }
+    assert_eq!(
+        std::fs::read(out_a.join("model.bin")).unwrap(),
+        std::fs::read(out_c.join("model.bin")).unwrap()
+    );
+
+    // An existing run is not overwritten; a finished one cannot be resumed.
+    let (again, _) = run("a", &[]);
+    assert_eq!(again.status.code(), Some(65));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));
+    let done = srdqn(&[
+        "train",
+        "--resume",
+        "--quiet",
+        "--out",
+        out_a.to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&done.stderr).contains("already complete"));
+
+    // eval reads the run folder.
+    let eval = srdqn(&[
+        "eval",
+        "--checkpoint",
+        out_a.to_str().unwrap(),
+        "--episodes",
+        "2",
+    ]);
+    assert!(eval.status.success());
+    assert!(String::from_utf8_lossy(&eval.stdout).contains("over 2 greedy episodes"));
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+#[test]
+fn config_errors_name_file_key_and_line() {
+    let tmp = std::env::temp_dir().join(format!("srdqn-cfg-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let config = tmp.join("bad.toml");
+    std::fs::write(
+        &config,
+        "[env]\nname = \"doorkey\"\n[agent]\nlerning_rate = 0.1\n",
+    )
+    .unwrap();
+    let out = srdqn(&[
+        "train",
+        "--config",
+        config.to_str().unwrap(),
+        "--out",
+        tmp.join("o").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(65));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bad.toml") && err.contains("line 4") && err.contains("lerning_rate"),
+        "{err}"
+    );
+    let out = srdqn(&[
+        "train",
+        "--set",
+        "agent.gamma=7",
+        "--out",
+        tmp.join("o").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(65));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("gamma"));
+    assert!(!tmp.join("o").exists(), "nothing written on bad input");
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+#[test]
+fn env_replay_reproduces_minigrid_traces() {
+    let traces =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../env/tests/data/doorkey_traces.jsonl");
+    let out = srdqn(&["env", "replay", traces.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let ours: Vec<serde_json::Value> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let theirs: Vec<serde_json::Value> = std::fs::read_to_string(traces)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(ours.len(), 88);
+    for (o, t) in ours.iter().zip(&theirs) {
+        assert_eq!(o["image"], t["image"]);
+        let (os, ts) = (
+            o["steps"].as_array().unwrap(),
+            t["steps"].as_array().unwrap(),
+        );
+        assert_eq!(os.len(), ts.len());
+        for (a, b) in os.iter().zip(ts) {
+            for key in ["image", "dir", "pos", "carrying", "terminated", "truncated"] {
+                assert_eq!(a[key], b[key], "{key}");
+            }
+            assert!((a["reward"].as_f64().unwrap() - b["reward"].as_f64().unwrap()).abs() < 1e-9);
+        }
+    }
+    let bad = srdqn(&["env", "replay", "/nonexistent.jsonl"]);
+    assert_eq!(bad.status.code(), Some(65));
+}
