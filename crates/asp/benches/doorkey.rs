@@ -19,14 +19,10 @@ pub const INPUTS: &[(&str, usize)] = &[
     ("blocked", 0),
 ];
 
-/// One query's facts, interned.
+/// One query's facts, interned, and the action predicate `do/1` to read.
 pub struct FactSet {
     pub facts: Vec<(PredId, Vec<Sym>)>,
-}
-
-/// The action predicate `do/1`.
-pub fn action(r: &Reasoner) -> PredId {
-    r.predicate("do", 1).expect("do/1")
+    pub action: PredId,
 }
 
 /// Compiles the DoorKey rules and interns the fact sets of a fixture file.
@@ -53,7 +49,10 @@ pub fn setup(fixture: &str) -> Result<(Reasoner, Vec<FactSet>), Box<dyn std::err
                 set.push((pred, args));
             }
         }
-        sets.push(FactSet { facts: set });
+        sets.push(FactSet {
+            facts: set,
+            action: r.predicate("do", 1).ok_or("no do/1")?,
+        });
     }
     Ok((r, sets))
 }
@@ -65,5 +64,5 @@ pub fn query(r: &mut Reasoner, set: &FactSet) -> usize {
         let _ = r.add_fact(*p, args);
     }
     r.solve();
-    r.atoms(action(r)).count()
+    r.atoms(set.action).count()
 }

@@ -74,6 +74,15 @@ fn resolve(
         return Ok(t.clone());
     }
     let (value, pos) = &defs[name];
+    if visiting.len() > 64 {
+        return Err(ConstError {
+            pos: *pos,
+            message: format!(
+                "constant definitions nested more than 64 deep: #const {name}={value}."
+            ),
+            notes: vec![],
+        });
+    }
     if visiting.iter().any(|v| v == name) {
         return Err(ConstError {
             pos: *pos,

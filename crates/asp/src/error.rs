@@ -74,6 +74,9 @@ pub enum QueryError {
     /// The predicate was not declared as a per-query input when compiling.
     #[error("predicate {0} is not a declared input predicate")]
     NotInput(String),
+    /// A symbol id that this reasoner's symbol table did not hand out.
+    #[error("symbol id {0} is not from this reasoner's symbol table")]
+    UnknownSymbol(u32),
     /// The number of arguments does not match the predicate's arity.
     #[error("predicate {name} has arity {arity}, got {got} arguments")]
     Arity {

@@ -91,7 +91,8 @@ impl Preds for PredTable {
 pub struct Reasoner {
     symbols: Symbols,
     preds: Vec<PredInfo>,
-    pred_index: HashMap<(String, usize), u32>,
+    /// Predicate ids by name, then arity (looked up without allocating).
+    pred_index: HashMap<String, Vec<(usize, u32)>>,
     rels: Vec<Relation>,
     /// Strata evaluated per query, dependencies first.
     strata: Vec<Stratum>,
@@ -111,7 +112,11 @@ fn err(program: &Program, pos: crate::pos::Pos, message: String) -> Diagnostic {
     program.diag(Severity::Error, pos, message)
 }
 
-/// Ground values of a fact argument, expanding intervals (`1..3`) into several.
+/// Most atoms one fact with intervals may stand for.
+const MAX_FACT_EXPANSION: usize = 1 << 22;
+
+/// Ground values of a fact argument, expanding intervals (`1..3`) into several; `false` when
+/// they would be more than [`MAX_FACT_EXPANSION`].
 fn fact_values(t: &Term, planner_syms: &mut Symbols, out: &mut Vec<Sym>) -> bool {
     match t {
         Term::Interval(lo, hi) => {
@@ -122,6 +127,9 @@ fn fact_values(t: &Term, planner_syms: &mut Symbols, out: &mut Vec<Sym>) -> bool
             for &x in &a {
                 for &y in &b {
                     if let (Some(x), Some(y)) = (planner_syms.as_int(x), planner_syms.as_int(y)) {
+                        if (y as i64 - x as i64) + out.len() as i64 >= MAX_FACT_EXPANSION as i64 {
+                            return false;
+                        }
                         for v in x..=y {
                             out.push(planner_syms.int(v));
                         }
@@ -139,7 +147,9 @@ fn fact_values(t: &Term, planner_syms: &mut Symbols, out: &mut Vec<Sym>) -> bool
             let mut combos: Vec<Vec<Sym>> = vec![vec![]];
             for a in args {
                 let mut vals = Vec::new();
-                if !fact_values(a, planner_syms, &mut vals) {
+                if !fact_values(a, planner_syms, &mut vals)
+                    || combos.len().saturating_mul(vals.len()) > MAX_FACT_EXPANSION
+                {
                     return false;
                 }
                 combos = combos
@@ -418,7 +428,19 @@ impl Reasoner {
                     let mut tuples: Vec<Vec<Sym>> = vec![vec![]];
                     for t in &h.args {
                         buf.clear();
-                        fact_values(t, &mut symbols, &mut buf);
+                        if !fact_values(t, &mut symbols, &mut buf)
+                            || tuples.len().saturating_mul(buf.len()) > MAX_FACT_EXPANSION
+                        {
+                            return Err(Error {
+                                diagnostics: vec![err(
+                                    program,
+                                    r.pos,
+                                    format!(
+                                        "the intervals of this fact stand for more than {MAX_FACT_EXPANSION} atoms: {r}"
+                                    ),
+                                )],
+                            });
+                        }
                         tuples = tuples
                             .into_iter()
                             .flat_map(|tu| buf.iter().map(move |v| [tu.clone(), vec![*v]].concat()))
@@ -496,10 +518,17 @@ impl Reasoner {
             rel.base_len = rel.len();
             rel.input_len = rel.len();
         }
+        let mut pred_index: HashMap<String, Vec<(usize, u32)>> = HashMap::new();
+        for (i, p) in pt.info.iter().enumerate() {
+            pred_index
+                .entry(p.name.clone())
+                .or_default()
+                .push((p.arity, i as u32));
+        }
         let mut reasoner = Reasoner {
             symbols,
             preds: pt.info,
-            pred_index: pt.index,
+            pred_index,
             rels,
             strata: static_strata,
             static_strata: Vec::new(),
@@ -535,9 +564,10 @@ impl Reasoner {
 
     /// The id of predicate `name/arity`, if the program or the inputs mention it.
     pub fn predicate(&self, name: &str, arity: usize) -> Option<PredId> {
-        self.pred_index
-            .get(&(name.to_string(), arity))
-            .map(|&i| PredId(i))
+        let ids = self.pred_index.get(name)?;
+        ids.iter()
+            .find(|(a, _)| *a == arity)
+            .map(|&(_, i)| PredId(i))
     }
 
     /// Name and arity of a predicate.
@@ -585,6 +615,9 @@ impl Reasoner {
         };
         if !p.input {
             return Err(QueryError::NotInput(format!("{}/{}", p.name, p.arity)));
+        }
+        if let Some(s) = args.iter().find(|s| s.0 as usize >= self.symbols.len()) {
+            return Err(QueryError::UnknownSymbol(s.0));
         }
         if p.arity != args.len() {
             return Err(QueryError::Arity {

@@ -96,7 +96,15 @@ impl Relation {
             return self.len > 0;
         }
         if !self.indexed {
-            return self.rows.chunks_exact(self.arity).any(|r| r == t);
+            // Element-wise loops: cheaper than a slice comparison (memcmp) per row.
+            return match *t {
+                [a] => self.rows.contains(&a),
+                [a, b] => self.rows.chunks_exact(2).any(|r| r[0] == a && r[1] == b),
+                _ => self
+                    .rows
+                    .chunks_exact(self.arity)
+                    .any(|r| r.iter().zip(t).all(|(x, y)| x == y)),
+            };
         }
         let mask = self.table.len() - 1;
         let mut i = hash(t) as usize & mask;
@@ -115,7 +123,10 @@ impl Relation {
         if self.contains(t) {
             return false;
         }
-        self.rows.extend_from_slice(t);
+        match *t {
+            [a] => self.rows.push(a),
+            _ => self.rows.extend_from_slice(t),
+        }
         self.len += 1;
         if self.indexed {
             if self.len * 2 > self.table.len() {

@@ -123,3 +123,17 @@ fn lexer_errors_are_reported() {
     assert!(error("p(\"abc").message.contains("lexer error"));
     assert!(error("%* never closed").message.contains("unterminated"));
 }
+
+#[test]
+fn huge_intervals_are_refused_not_expanded() {
+    assert!(
+        error("p(-2147483648..2147483647).")
+            .message
+            .contains("stand for more than")
+    );
+    assert!(
+        error("p(1..3000, 1..3000).")
+            .message
+            .contains("stand for more than")
+    );
+}

@@ -97,5 +97,9 @@ fn misuse_is_an_error_not_a_panic() {
             ..
         })
     ));
+    assert!(matches!(
+        r.add_fact(p, &[srdqn_asp::Sym(1 << 30)]),
+        Err(QueryError::UnknownSymbol(_))
+    ));
     assert_eq!(r.predicate("p", 2), None);
 }
