@@ -80,9 +80,21 @@ enum Isa {
     Base,
 }
 
+/// The kernel variant, detected once per process. The environment variable
+/// `SRDQN_NN_KERNEL` (`avx512`, `avx2` or `baseline`) may select a *supported* lower variant, to
+/// test those paths on a machine that has more (an unsupported or unknown value is ignored).
 fn isa() -> Isa {
     static ISA: OnceLock<Isa> = OnceLock::new();
     *ISA.get_or_init(|| {
+        let forced = match std::env::var("SRDQN_NN_KERNEL").as_deref() {
+            Ok("avx512") => Some(Isa::Avx512),
+            Ok("avx2") => Some(Isa::Avx2Fma),
+            Ok("baseline") => Some(Isa::Base),
+            _ => None,
+        };
+        if let Some(isa) = forced.filter(|&i| supported(i)) {
+            return isa;
+        }
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx512f") {

@@ -59,7 +59,16 @@ impl ReplayBuffer {
         for h in &mut header {
             *h = u64::from_le_bytes(read(8)?.try_into().expect("8 bytes"));
         }
-        let [obs_len, n_frames, capacity, write, filled, current, next_seq, lo] = header;
+        let [
+            obs_len,
+            n_frames,
+            capacity,
+            write,
+            filled,
+            current,
+            next_seq,
+            lo,
+        ] = header;
         let size = |v: u64, what: &str| -> Result<usize, ReplayError> {
             usize::try_from(v).map_err(|_| bad(format!("{what} {v} too large")))
         };
@@ -75,7 +84,11 @@ impl ReplayBuffer {
         let mut buffer = ReplayBuffer::with_frames(obs_len, capacity, n_frames)?;
         let write = size(write, "write cursor")?;
         let filled = size(filled, "filled")?;
-        if write >= n_frames || filled > n_frames || lo > next_seq || next_seq - lo > capacity as u64 {
+        if write >= n_frames
+            || filled > n_frames
+            || lo > next_seq
+            || next_seq - lo > capacity as u64
+        {
             return Err(bad("cursors out of range"));
         }
         let current = if current == u64::MAX {
@@ -122,8 +135,14 @@ mod tests {
         for e in 0..4u8 {
             b.start_episode(&[e, 0, 0]).unwrap();
             for t in 0..3u8 {
-                b.push(t as usize, t as f32, &[e, t + 1, 9], t == 2 && e % 2 == 0, false)
-                    .unwrap();
+                b.push(
+                    t as usize,
+                    t as f32,
+                    &[e, t + 1, 9],
+                    t == 2 && e % 2 == 0,
+                    false,
+                )
+                .unwrap();
             }
         }
         b
@@ -149,7 +168,10 @@ mod tests {
         let mut bytes = Vec::new();
         filled().write_to(&mut bytes).unwrap();
         for cut in [0, 7, 8, 40, 72, bytes.len() - 1] {
-            assert!(ReplayBuffer::read_from(&mut &bytes[..cut]).is_err(), "cut at {cut}");
+            assert!(
+                ReplayBuffer::read_from(&mut &bytes[..cut]).is_err(),
+                "cut at {cut}"
+            );
         }
         let mut wrong = bytes.clone();
         wrong[8 + 3 * 8] = 200; // write cursor beyond the frames
