@@ -4,7 +4,8 @@ fact sets of crates/asp/tests/data/doorkey_facts.txt, two ways:
 
   fresh   a new Control per query: add rules and facts, ground, solve, read do/1
   reused  one Control grounded once with every possible input atom as #external;
-          per query the externals are assigned (this query's true, the others false),
+          per query only the externals that change are assigned (this query's true,
+          the previous query's others false),
           then solve and read do/1
 
 Prints `fresh_median_us=...` and `reused_median_us=...` (medians over all queries of all
@@ -63,7 +64,7 @@ def main():
             now = set(p)
             for a in previous - now:
                 ctl.assign_external(a, False)
-            for a in now:
+            for a in now - previous:
                 ctl.assign_external(a, True)
             previous = now
             out = []

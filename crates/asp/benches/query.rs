@@ -19,7 +19,7 @@ fn fixture() -> String {
 }
 
 /// One query, cycling through the 300 recorded fact sets.
-#[divan::bench]
+#[divan::bench(sample_count = 2000, sample_size = 50)]
 fn doorkey_query(b: Bencher) {
     let (mut r, sets) = doorkey::setup(&fixture()).expect("setup");
     let mut i = 0;
