@@ -157,34 +157,49 @@ impl ConvShape {
     }
 }
 
-/// im2col: row `(b, y, x)`, column `(ci, dy, dx)`.
-fn im2col(s: &ConvShape, batch: usize, x: &[f32], cols: &mut [f32]) {
-    let (ho, wo, k, kd) = (s.ho(), s.wo(), s.k, s.kdim());
-    let mut r = 0;
-    for b in 0..batch {
-        let img = &x[b * s.in_len()..(b + 1) * s.in_len()];
-        for oy in 0..ho {
-            for ox in 0..wo {
-                let row = &mut cols[r * kd..(r + 1) * kd];
-                for dy in 0..k {
-                    for dx in 0..k {
-                        let base = ((oy + dy) * s.w + ox + dx) * s.cin;
-                        let px = &img[base..base + s.cin];
-                        for (ci, &v) in px.iter().enumerate() {
-                            row[(ci * k + dy) * k + dx] = v;
+impl ConvShape {
+    /// The im2col gather table of one image: entry `r·kdim + (ci·k + dy)·k + dx` is the input
+    /// offset `((oy + dy)·w + ox + dx)·cin + ci` of output pixel `r = oy·wo + ox`. Built once
+    /// per layer and passed to [`conv2d_forward`] / [`conv2d_backward`].
+    pub fn gather_table(&self) -> Vec<u32> {
+        let (k, kd) = (self.k, self.kdim());
+        let mut t = vec![0u32; self.ho() * self.wo() * kd];
+        for oy in 0..self.ho() {
+            for ox in 0..self.wo() {
+                let row = &mut t[(oy * self.wo() + ox) * kd..][..kd];
+                for ci in 0..self.cin {
+                    for dy in 0..k {
+                        for dx in 0..k {
+                            row[(ci * k + dy) * k + dx] =
+                                (((oy + dy) * self.w + ox + dx) * self.cin + ci) as u32;
                         }
                     }
                 }
-                r += 1;
             }
+        }
+        t
+    }
+}
+
+/// im2col through the gather table: row `(b, y, x)`, column `(ci, dy, dx)`.
+fn im2col(s: &ConvShape, table: &[u32], batch: usize, x: &[f32], cols: &mut [f32]) {
+    let per = s.ho() * s.wo() * s.kdim();
+    let table = &table[..per];
+    for b in 0..batch {
+        let img = &x[b * s.in_len()..(b + 1) * s.in_len()];
+        for (c, &i) in cols[b * per..(b + 1) * per].iter_mut().zip(table) {
+            *c = img[i as usize];
         }
     }
 }
 
-/// 2-D convolution (cross-correlation, as PyTorch), NHWC in and out. `cols` is scratch of
-/// [`ConvShape::cols_len`] values that [`conv2d_backward`] needs unchanged.
+/// 2-D convolution (cross-correlation, as PyTorch), NHWC in and out. `table` is
+/// [`ConvShape::gather_table`]; `cols` is scratch of [`ConvShape::cols_len`] values that
+/// [`conv2d_backward`] needs unchanged.
+#[allow(clippy::too_many_arguments)]
 pub fn conv2d_forward(
     s: &ConvShape,
+    table: &[u32],
     batch: usize,
     x: &[f32],
     w: &[f32],
@@ -192,7 +207,8 @@ pub fn conv2d_forward(
     cols: &mut [f32],
     y: &mut [f32],
 ) {
-    im2col(s, batch, x, cols);
+    assert_eq!(table.len(), s.ho() * s.wo() * s.kdim(), "gather table");
+    im2col(s, table, batch, x, cols);
     let m = batch * s.ho() * s.wo();
     let y = &mut y[..m * s.cout];
     for row in y.chunks_exact_mut(s.cout) {
@@ -206,6 +222,7 @@ pub fn conv2d_forward(
 #[allow(clippy::too_many_arguments)]
 pub fn conv2d_backward(
     s: &ConvShape,
+    table: &[u32],
     batch: usize,
     cols: &[f32],
     w: &[f32],
@@ -229,23 +246,12 @@ pub fn conv2d_backward(
         sgemm(m, s.cout, kd, dy, false, w, false, 0.0, dcols);
         let dx = &mut dx[..batch * s.in_len()];
         dx.fill(0.0);
-        let (ho, wo, k) = (s.ho(), s.wo(), s.k);
-        let mut r = 0;
+        let per = s.ho() * s.wo() * kd;
+        let table = &table[..per];
         for b in 0..batch {
             let img = &mut dx[b * s.in_len()..(b + 1) * s.in_len()];
-            for oy in 0..ho {
-                for ox in 0..wo {
-                    let row = &dcols[r * kd..(r + 1) * kd];
-                    for dy_ in 0..k {
-                        for dx_ in 0..k {
-                            let base = ((oy + dy_) * s.w + ox + dx_) * s.cin;
-                            for ci in 0..s.cin {
-                                img[base + ci] += row[(ci * k + dy_) * k + dx_];
-                            }
-                        }
-                    }
-                    r += 1;
-                }
+            for (&g, &i) in dcols[b * per..(b + 1) * per].iter().zip(table) {
+                img[i as usize] += g;
             }
         }
     }

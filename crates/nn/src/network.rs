@@ -76,7 +76,8 @@ pub struct QNetwork {
     acts: Vec<Vec<f32>>,
     /// dacts[i] = gradient with respect to acts[i] (dacts[0] unused).
     dacts: Vec<Vec<f32>>,
-    /// im2col scratch per layer (empty for non-conv layers).
+    /// im2col gather tables and scratch per layer (empty for non-conv layers).
+    tables: Vec<Vec<u32>>,
     cols: Vec<Vec<f32>>,
     dcols: Vec<Vec<f32>>,
     argmax: Vec<Vec<u32>>,
@@ -217,6 +218,7 @@ impl QNetwork {
             grads: vec![0.0; n_params],
             acts: vec![Vec::new(); n + 1],
             dacts: vec![Vec::new(); n + 1],
+            tables: Vec::new(),
             cols: vec![Vec::new(); n],
             dcols: vec![Vec::new(); n],
             argmax: vec![Vec::new(); n],
@@ -224,6 +226,14 @@ impl QNetwork {
             cap: 0,
             batch: 0,
         };
+        net.tables = net
+            .layers
+            .iter()
+            .map(|l| match l {
+                Layer::Conv { shape, .. } => shape.gather_table(),
+                _ => Vec::new(),
+            })
+            .collect();
         net.reserve(1);
         Ok(net)
     }
@@ -423,6 +433,7 @@ impl QNetwork {
                 } => {
                     layers::conv2d_forward(
                         shape,
+                        &self.tables[i],
                         batch,
                         x,
                         &self.params[w..w + shape.cout * shape.kdim()],
@@ -502,6 +513,7 @@ impl QNetwork {
                     let dxc = dx.map(|dx| (&mut self.dcols[i][..], dx));
                     layers::conv2d_backward(
                         shape,
+                        &self.tables[i],
                         batch,
                         &self.cols[i],
                         &self.params[w..w + shape.cout * shape.kdim()],

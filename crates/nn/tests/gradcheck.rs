@@ -130,6 +130,7 @@ fn conv2d_gradients() {
         k: 2,
     };
     let batch = 2;
+    let t = s.gather_table();
     let mut x = rand_vec(&mut rng, batch * s.in_len(), -1.0, 1.0);
     let mut w = rand_vec(&mut rng, s.cout * s.kdim(), -1.0, 1.0);
     let mut b = rand_vec(&mut rng, s.cout, -1.0, 1.0);
@@ -137,10 +138,11 @@ fn conv2d_gradients() {
     let mut cols = vec![0.0; s.cols_len(batch)];
     let mut dcols = vec![0.0; s.cols_len(batch)];
     let mut y = vec![0.0; batch * s.out_len()];
-    layers::conv2d_forward(&s, batch, &x, &w, &b, &mut cols, &mut y);
+    layers::conv2d_forward(&s, &t, batch, &x, &w, &b, &mut cols, &mut y);
     let (mut dw, mut db, mut dx) = (vec![0.0; w.len()], vec![0.0; s.cout], vec![0.0; x.len()]);
     layers::conv2d_backward(
         &s,
+        &t,
         batch,
         &cols,
         &w,
@@ -151,7 +153,7 @@ fn conv2d_gradients() {
     );
     let (w0, b0, x0) = (w.clone(), b.clone(), x.clone());
     let mut fwd = |x: &[f32], w: &[f32], b: &[f32]| {
-        layers::conv2d_forward(&s, batch, x, w, b, &mut cols, &mut y);
+        layers::conv2d_forward(&s, &t, batch, x, w, b, &mut cols, &mut y);
         weighted_sum(&y, &r)
     };
     check("conv dw", &mut w, &dw, |w| fwd(&x0, w, &b0));
@@ -175,7 +177,7 @@ fn conv2d_matches_direct_formula() {
     let b = rand_vec(&mut rng, s.cout, -1.0, 1.0);
     let mut cols = vec![0.0; s.cols_len(1)];
     let mut y = vec![0.0; s.out_len()];
-    layers::conv2d_forward(&s, 1, &x, &w, &b, &mut cols, &mut y);
+    layers::conv2d_forward(&s, &s.gather_table(), 1, &x, &w, &b, &mut cols, &mut y);
     for oy in 0..s.ho() {
         for ox in 0..s.wo() {
             for co in 0..s.cout {
