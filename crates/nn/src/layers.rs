@@ -270,24 +270,31 @@ pub fn maxpool2_forward(
     argmax: &mut [u32],
 ) {
     let (ho, wo) = (h / 2, w / 2);
-    let mut o = 0;
     for b in 0..batch {
-        let base_b = b * h * w * c;
         for oy in 0..ho {
             for ox in 0..wo {
-                for ch in 0..c {
-                    let mut best_i = base_b + ((2 * oy) * w + 2 * ox) * c + ch;
-                    let mut best = x[best_i];
-                    for (dy, dx) in [(0, 1), (1, 0), (1, 1)] {
-                        let i = base_b + ((2 * oy + dy) * w + 2 * ox + dx) * c + ch;
-                        if x[i] > best || x[i].is_nan() {
-                            best = x[i];
-                            best_i = i;
+                let o = ((b * ho + oy) * wo + ox) * c;
+                let i00 = ((b * h + 2 * oy) * w + 2 * ox) * c;
+                let starts = [i00, i00 + c, i00 + w * c, i00 + w * c + c];
+                let (yo, ao) = (&mut y[o..o + c], &mut argmax[o..o + c]);
+                yo.copy_from_slice(&x[i00..i00 + c]);
+                for (a, ch) in ao.iter_mut().zip(i00 as u32..) {
+                    *a = ch;
+                }
+                // Scan order (0,0), (0,1), (1,0), (1,1); a later value wins only if greater
+                // (or NaN), as PyTorch.
+                for &st in &starts[1..] {
+                    let src = &x[st..st + c];
+                    for ((best, a), (&v, ch)) in yo
+                        .iter_mut()
+                        .zip(ao.iter_mut())
+                        .zip(src.iter().zip(st as u32..))
+                    {
+                        if v > *best || v.is_nan() {
+                            *best = v;
+                            *a = ch;
                         }
                     }
-                    y[o] = best;
-                    argmax[o] = best_i as u32;
-                    o += 1;
                 }
             }
         }

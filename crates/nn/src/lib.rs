@@ -17,7 +17,7 @@
 //! * [`NetConfig`] / [`Arch`]: what network to build; [`QNetwork`]: parameters, gradients and
 //!   buffers, with [`QNetwork::forward`], [`QNetwork::q_values_one`],
 //!   [`QNetwork::train_step`] and the lower-level [`QNetwork::backward`].
-//! * [`Adam`] / [`AdamConfig`]; [`clip_grad_norm`], [`polyak`].
+//! * [`Adam`] / [`AdamConfig`]; [`clip_grad_norm`] ([`DEFAULT_MAX_GRAD_NORM`] = 10), [`polyak`].
 //! * [`td_huber_loss`], [`td_targets`], [`double_td_targets`].
 //! * [`ReplayBuffer`] / [`ReplayBatch`] (module [`replay`]).
 //! * [`flush_denormals`]: call once per training thread.
@@ -50,7 +50,7 @@
 //! let next_q = target.forward(&batch.next_obs).unwrap();
 //! td_targets(next_q, 7, &batch.rewards, &batch.terminated, 0.99, &mut targets).unwrap();
 //! let stats = online
-//!     .train_step(&mut adam, &batch.obs, &batch.actions, &targets, Some(10.0))
+//!     .train_step(&mut adam, &batch.obs, &batch.actions, &targets, Some(srdqn_nn::DEFAULT_MAX_GRAD_NORM))
 //!     .unwrap();
 //! assert!(stats.loss.is_finite());
 //! target.polyak_update(&online, 1.0).unwrap(); // τ = 1: hard copy
@@ -75,6 +75,6 @@ pub use error::NnError;
 pub use gemm::kernel_name;
 pub use loss::{argmax, double_td_targets, huber, huber_grad, td_huber_loss, td_targets};
 pub use network::{ParamInfo, QNetwork, TrainStats};
-pub use optim::{Adam, AdamConfig, clip_grad_norm, grad_norm, polyak};
+pub use optim::{Adam, AdamConfig, DEFAULT_MAX_GRAD_NORM, clip_grad_norm, grad_norm, polyak};
 pub use replay::{ReplayBatch, ReplayBuffer, ReplayError, Transition};
 pub use serialize::{decode_into, encode};

@@ -150,6 +150,9 @@ fn adam_avx512(k: &AdamScalars, params: &mut [f32], grads: &[f32], m: &mut [f32]
     adam_loop(k, params, grads, m, v)
 }
 
+/// SB3 DQN's default `max_grad_norm`.
+pub const DEFAULT_MAX_GRAD_NORM: f32 = 10.0;
+
 /// L2 norm of all gradients (16 `f32` partial sums of squares, combined in `f64`).
 pub fn grad_norm(grads: &[f32]) -> f32 {
     let mut acc = [0.0f32; 16];
