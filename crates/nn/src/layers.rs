@@ -1,13 +1,15 @@
 //! Layer kernels on plain row-major `f32` slices.
 //!
 //! Every function works on a batch of `batch` rows and writes into caller-provided buffers, so
-//! nothing here allocates. Layouts:
+//! nothing here allocates (except [`matmul`]'s thread-local scratch, which grows only when a
+//! product needs more than any before on that thread). Layouts:
 //!
 //! * dense activations: `[batch × features]`, row-major;
 //! * images: NHWC, `[batch × height × width × channels]`;
 //! * [`linear_forward`] weights: `[out × in]` (PyTorch's `nn.Linear.weight`), bias `[out]`;
 //! * [`conv2d_forward`] weights: `[out_c × in_c × k × k]` (PyTorch's `nn.Conv2d.weight`), bias
-//!   `[out_c]`; stride 1, no padding, square kernel `k`.
+//!   `[out_c]`; stride 1, no padding, square kernel `k`; im2col through
+//!   [`ConvShape::gather_table`].
 //!
 //! Backward functions *overwrite* (never accumulate into) the parameter gradients they are
 //! given, and overwrite the input gradient `dx` when one is requested.
