@@ -337,8 +337,8 @@ def read(path):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seed", type=int, default=3)
-    ap.add_argument("--programs", type=int, default=600)
-    ap.add_argument("--malformed", type=int, default=150)
+    ap.add_argument("--programs", type=int, default=1000)
+    ap.add_argument("--malformed", type=int, default=400)
     ap.add_argument("--fact-sets", type=int, default=300)
     args = ap.parse_args()
     rng = random.Random(args.seed)
@@ -376,8 +376,11 @@ def main():
             line = re.match(r"<block>:(\d+):", msgs[0]).group(1)
             out.append(f"%%% case fixed-{n}\n{prog.rstrip()}\n%%% error {line}\n{msgs[0].strip()}\n%%% end\n")
             n += 1
+    shipped = [read(f"rules/{f}") for f in ["doorkey/policy.lp", "doorkey/action_map.lp",
+               "officeworld/deliver_coffee.lp", "officeworld/visit_ab.lp", "officeworld/action_map.lp"]]
     while n < args.malformed:
-        prog = mutate(rng, rng.choice(valid))
+        # Typos in the shipped rule files (comments and all), and in random programs.
+        prog = mutate(rng, rng.choice(shipped) if rng.random() < 0.25 else rng.choice(valid))
         try:
             solve(prog)
             continue

@@ -149,6 +149,13 @@ fn matches(
         }
         Pat::Linear { slot, a, b } => {
             let Some(v) = symbols.as_int(value) else {
+                // `-X` also matches signed constants, functions and tuples (clingo).
+                if (*a, *b) == (-1, 0)
+                    && let Some(s) = symbols.negate(value)
+                {
+                    vars[*slot as usize] = s;
+                    return true;
+                }
                 return false;
             };
             let d = v as i64 - b;

@@ -15,15 +15,22 @@ integrity constraints, default negation, comparisons, integer arithmetic, interv
 pub(crate) struct ParseError {
     pub pos: Pos,
     pub message: String,
+    /// A well-formed construct outside the fragment (parsing goes on after it), as opposed to
+    /// a syntax error (parsing stops).
+    pub outside: bool,
 }
 
 type PResult<T> = Result<T, ParseError>;
 
-/// Parses one file's text (file number `file`) into statements.
-pub(crate) fn parse(src: &str, file: u32) -> PResult<Program> {
-    let toks = lex(src, file).map_err(|e| ParseError {
-        pos: e.pos,
-        message: e.message,
+/// Parses one file's text. On failure returns every construct outside the fragment met before
+/// the first syntax error, with the syntax error (if any) first.
+pub(crate) fn parse(src: &str, file: u32) -> Result<Program, Vec<ParseError>> {
+    let toks = lex(src, file).map_err(|e| {
+        vec![ParseError {
+            outside: false,
+            pos: e.pos,
+            message: e.message,
+        }]
     })?;
     let mut p = Parser {
         toks,
@@ -31,10 +38,25 @@ pub(crate) fn parse(src: &str, file: u32) -> PResult<Program> {
         depth: 0,
     };
     let mut statements = Vec::new();
+    let mut outside = Vec::new();
     while p.peek() != &Tok::Eof {
-        p.statement(&mut statements)?;
+        match p.statement(&mut statements) {
+            Ok(()) => {}
+            Err(e) if e.outside => {
+                outside.push(e);
+                p.skip_statement();
+            }
+            Err(e) => {
+                outside.insert(0, e);
+                return Err(outside);
+            }
+        }
     }
-    Ok(Program { statements })
+    if outside.is_empty() {
+        Ok(Program { statements })
+    } else {
+        Err(outside)
+    }
 }
 
 /// Deepest nesting of terms accepted (keeps recursion far from the stack's end).
@@ -48,6 +70,7 @@ struct Parser {
 
 fn outside(pos: Pos, what: &str) -> ParseError {
     ParseError {
+        outside: true,
         pos,
         message: format!("{what} is outside the supported fragment; {FRAGMENT}"),
     }
@@ -70,8 +93,27 @@ impl Parser {
         }
         t
     }
+    /// Skips to the end of the current statement (its `.` outside brackets, and a weak
+    /// constraint's `[...]`).
+    fn skip_statement(&mut self) {
+        let mut depth = 0i32;
+        loop {
+            match self.bump() {
+                Tok::Eof => return,
+                Tok::LParen | Tok::LBrace | Tok::LBracket => depth += 1,
+                Tok::RParen | Tok::RBrace | Tok::RBracket => depth -= 1,
+                Tok::Dot if depth <= 0 => break,
+                _ => {}
+            }
+        }
+        if *self.peek() == Tok::LBracket {
+            while !matches!(self.bump(), Tok::RBracket | Tok::Eof) {}
+        }
+    }
+
     fn unexpected(&self, expecting: &str) -> ParseError {
         ParseError {
+            outside: false,
             pos: self.pos(),
             message: format!(
                 "syntax error, unexpected {}, expecting {expecting}",
@@ -104,9 +146,14 @@ impl Parser {
             }
             Tok::WeakIf => Err(outside(pos, "a weak constraint (:~)")),
             Tok::LBrace => Err(outside(pos, "a choice rule ({...})")),
-            Tok::Not => Err(outside(pos, "default negation in a rule head")),
+            Tok::Not => {
+                self.bump();
+                let _ = self.term()?;
+                Err(outside(pos, "default negation in a rule head"))
+            }
             _ => {
                 let head_pos = self.pos();
+                let paren = *self.peek() == Tok::LParen;
                 let t = self.term()?;
                 match self.peek() {
                     Tok::LBrace => return Err(outside(self.pos(), "a choice rule ({...})")),
@@ -122,7 +169,7 @@ impl Parser {
                     }
                     _ => {}
                 }
-                let head = self.term_to_atom(t, head_pos, true)?;
+                let head = self.term_to_atom(t, head_pos, paren, true)?;
                 match self.peek() {
                     Tok::Dot => {
                         self.bump();
@@ -224,6 +271,7 @@ impl Parser {
                 Err(outside(pos, &format!("the #{d} directive")))
             }
             _ => Err(ParseError {
+                outside: false,
                 pos,
                 message: format!("syntax error, unexpected #{d}"),
             }),
@@ -265,15 +313,17 @@ impl Parser {
                     return Err(outside(self.pos(), "a negated aggregate"));
                 }
                 let apos = self.pos();
+                let paren = *self.peek() == Tok::LParen;
                 let t = self.term()?;
                 if let Tok::Eq | Tok::Ne | Tok::Lt | Tok::Le | Tok::Gt | Tok::Ge = self.peek() {
                     return Err(outside(pos, "a negated comparison"));
                 }
-                out.push(Literal::Neg(self.term_to_atom(t, apos, false)?));
+                out.push(Literal::Neg(self.term_to_atom(t, apos, paren, false)?));
                 Ok(())
             }
             Tok::LBrace => Err(outside(pos, "an aggregate ({...})")),
             _ => {
+                let paren = *self.peek() == Tok::LParen;
                 let t = self.term()?;
                 if let Some(op) = self.cmp_op() {
                     if *self.peek() == Tok::LBrace {
@@ -301,7 +351,7 @@ impl Parser {
                 if *self.peek() == Tok::LBrace {
                     return Err(outside(self.pos(), "an aggregate ({...})"));
                 }
-                out.push(Literal::Pos(self.term_to_atom(t, pos, false)?));
+                out.push(Literal::Pos(self.term_to_atom(t, pos, paren, false)?));
                 Ok(())
             }
         }
@@ -321,17 +371,20 @@ impl Parser {
         Some(op)
     }
 
-    /// A parsed term used as an atom: a constant or function term.
-    fn term_to_atom(&self, t: Term, pos: Pos, head: bool) -> PResult<Atom> {
+    /// A parsed term used as an atom: a constant or function term, not parenthesised.
+    fn term_to_atom(&self, t: Term, pos: Pos, paren: bool, head: bool) -> PResult<Atom> {
         match t {
-            Term::Func(name, args) => Ok(Atom { name, args, pos }),
-            Term::Unary(UnOp::Neg, inner) if matches!(*inner, Term::Func(..)) => {
+            Term::Func(name, args) if !paren => Ok(Atom { name, args, pos }),
+            Term::Unary(UnOp::Neg, inner) if !paren && matches!(*inner, Term::Func(..)) => {
                 Err(outside(pos, "classical negation (-p)"))
             }
-            _ => Err(ParseError {
-                pos,
+            // Not an atom: as clingo, fail at the next token (a comparison could have followed).
+            t => Err(ParseError {
+                outside: false,
+                pos: self.pos(),
                 message: format!(
-                    "syntax error, expected an atom {}, found the term {t}",
+                    "syntax error, unexpected {}, expecting a comparison ({t} {} is not an atom)",
+                    self.peek().describe(),
                     if head { "as rule head" } else { "in rule body" }
                 ),
             }),
@@ -389,6 +442,7 @@ impl Parser {
     fn guard(&mut self, f: impl FnOnce(&mut Self) -> PResult<Term>) -> PResult<Term> {
         if self.depth >= MAX_DEPTH {
             return Err(ParseError {
+                outside: false,
                 pos: self.pos(),
                 message: format!("term nested deeper than {MAX_DEPTH} levels"),
             });
@@ -431,19 +485,26 @@ impl Parser {
         }
     }
 
-    fn args(&mut self, close: Tok, close_str: &str) -> PResult<(Vec<Term>, bool)> {
-        // Returns the arguments and whether a trailing comma was seen.
+    /// Arguments up to `)`; returns them and whether a trailing comma was seen (allowed only
+    /// in tuples, as `(t,)`, `(a,b,)` and `(,)`).
+    fn args(&mut self, tuple: bool) -> PResult<(Vec<Term>, bool)> {
+        let (close, close_str) = (Tok::RParen, ")");
         let mut args = Vec::new();
         if *self.peek() == close {
             self.bump();
             return Ok((args, false));
+        }
+        if tuple && *self.peek() == Tok::Comma && *self.peek2() == close {
+            self.bump();
+            self.bump();
+            return Ok((args, true));
         }
         loop {
             args.push(self.term()?);
             match self.peek() {
                 Tok::Comma => {
                     self.bump();
-                    if *self.peek() == close {
+                    if tuple && *self.peek() == close {
                         self.bump();
                         return Ok((args, true));
                     }
@@ -472,14 +533,14 @@ impl Parser {
             Tok::Ident(name) => {
                 if *self.peek() == Tok::LParen {
                     self.bump();
-                    let (args, _) = self.args(Tok::RParen, ")")?;
+                    let (args, _) = self.args(false)?;
                     Ok(Term::Func(name, args))
                 } else {
                     Ok(Term::Func(name, vec![]))
                 }
             }
             Tok::LParen => {
-                let (mut args, trailing) = self.args(Tok::RParen, ")")?;
+                let (mut args, trailing) = self.args(true)?;
                 if args.len() == 1 && !trailing {
                     Ok(args.pop().unwrap_or(Term::Int(0)))
                 } else {
@@ -501,6 +562,7 @@ impl Parser {
                 }
                 "true" | "false" => Err(outside(pos, &format!("the literal #{d}"))),
                 _ => Err(ParseError {
+                    outside: false,
                     pos,
                     message: format!("syntax error, unexpected #{d}"),
                 }),

@@ -81,6 +81,8 @@ pub(crate) struct Plan {
     pub head: Option<(u32, Box<[Expr]>)>,
     /// Some ground part of the rule is undefined (e.g. `1/0`): it never fires.
     pub dead: bool,
+    /// Variable slots the plan uses.
+    pub nslots: usize,
 }
 
 /// Predicate lookup for the planner.
@@ -98,34 +100,17 @@ pub(crate) struct Planner<'a, P: Preds> {
 
 struct Ctx<'r> {
     slots: HashMap<&'r str, u16>,
+    /// Slots in use (named variables and hidden ones).
+    nslots: u16,
     bound: HashSet<&'r str>,
+    /// Variables bound by the step being built: arithmetic over them is checked after it.
+    step_vars: HashSet<&'r str>,
+    /// Filters to run right after the step being built.
+    post: Vec<Step>,
     dead: bool,
 }
 
 impl<P: Preds> Planner<'_, P> {
-    /// Number of variable slots a rule needs.
-    pub fn slots(rule: &Rule) -> usize {
-        let mut names = HashSet::new();
-        let mut add = |t: &Term| {
-            t.for_each_var(&mut |v, _| {
-                names.insert(v.to_string());
-            })
-        };
-        if let Some(h) = &rule.head {
-            h.args.iter().for_each(&mut add);
-        }
-        for l in &rule.body {
-            match l {
-                Literal::Pos(a) | Literal::Neg(a) => a.args.iter().for_each(&mut add),
-                Literal::Cmp { lhs, rhs, .. } => {
-                    add(lhs);
-                    add(rhs);
-                }
-            }
-        }
-        names.len()
-    }
-
     /// Positions (in `rule.body`) of the positive atoms over recursive predicates.
     pub fn recursive_atoms(&self, rule: &Rule) -> Vec<usize> {
         rule.body
@@ -149,7 +134,10 @@ impl<P: Preds> Planner<'_, P> {
     pub fn plan(&mut self, rule: &Rule, delta: Option<usize>) -> Plan {
         let mut cx = Ctx {
             slots: HashMap::new(),
+            nslots: 0,
             bound: HashSet::new(),
+            step_vars: HashSet::new(),
+            post: Vec::new(),
             dead: false,
         };
         let rec = self.recursive_atoms(rule);
@@ -166,6 +154,7 @@ impl<P: Preds> Planner<'_, P> {
                 unreachable!("delta is a positive atom")
             };
             steps.push(self.scan(&mut cx, a, Range::Recent));
+            steps.append(&mut cx.post);
         }
         loop {
             // Tests and bindings whose inputs are known.
@@ -177,6 +166,7 @@ impl<P: Preds> Planner<'_, P> {
                     let i = pending[k];
                     if let Some(step) = self.ready(&mut cx, &rule.body[i], range_of(i)) {
                         steps.push(step);
+                        steps.append(&mut cx.post);
                         pending.remove(k);
                         progress = true;
                     } else {
@@ -202,6 +192,7 @@ impl<P: Preds> Planner<'_, P> {
                 unreachable!("only positive atoms are picked")
             };
             steps.push(self.scan(&mut cx, a, range_of(i)));
+            steps.append(&mut cx.post);
         }
         debug_assert!(
             pending.is_empty(),
@@ -215,12 +206,23 @@ impl<P: Preds> Planner<'_, P> {
             steps,
             head,
             dead: cx.dead || !pending.is_empty(),
+            nslots: cx.nslots as usize,
         }
     }
 
     fn slot<'r>(cx: &mut Ctx<'r>, v: &'r str) -> u16 {
-        let n = cx.slots.len() as u16;
-        *cx.slots.entry(v).or_insert(n)
+        let n = cx.nslots;
+        let s = *cx.slots.entry(v).or_insert(n);
+        if s == n {
+            cx.nslots += 1;
+        }
+        s
+    }
+
+    /// A fresh slot no variable names.
+    fn hidden(cx: &mut Ctx<'_>) -> u16 {
+        cx.nslots += 1;
+        cx.nslots - 1
     }
 
     /// A literal that can run now without scanning a positive atom, as a step.
@@ -281,6 +283,7 @@ impl<P: Preds> Planner<'_, P> {
                     return None;
                 }
                 let expr = self.expr(cx, known);
+                cx.step_vars.clear();
                 let pat = self.pat(cx, pattern);
                 Some(Step::Match { pat, expr })
             }
@@ -289,6 +292,7 @@ impl<P: Preds> Planner<'_, P> {
 
     fn scan<'r>(&mut self, cx: &mut Ctx<'r>, a: &'r crate::ast::Atom, range: Range) -> Step {
         let pred = self.preds.id(&a.name, a.args.len());
+        cx.step_vars.clear();
         let args = a.args.iter().map(|t| self.pat(cx, t)).collect();
         Step::Scan { pred, range, args }
     }
@@ -302,6 +306,7 @@ impl<P: Preds> Planner<'_, P> {
                     Pat::Same(Self::slot(cx, v))
                 } else {
                     cx.bound.insert(v.as_str());
+                    cx.step_vars.insert(v.as_str());
                     Pat::Bind(Self::slot(cx, v))
                 }
             }
@@ -325,9 +330,25 @@ impl<P: Preds> Planner<'_, P> {
                     args,
                 }
             }
+            Term::Unary(UnOp::Neg, inner) if crate::safety::is_compound(inner) => {
+                match self.pat(cx, inner) {
+                    Pat::Func {
+                        name,
+                        negative,
+                        args,
+                    } => Pat::Func {
+                        name,
+                        negative: !negative,
+                        args,
+                    },
+                    // A ground inner term was folded: the signed term is ground too (handled above).
+                    other => other,
+                }
+            }
             _ if !all_bound(t, &cx.bound) => match crate::safety::linear(t) {
                 Some((v, a, b)) => {
                     cx.bound.insert(v);
+                    cx.step_vars.insert(v);
                     Pat::Linear {
                         slot: Self::slot(cx, v),
                         a,
@@ -340,7 +361,22 @@ impl<P: Preds> Planner<'_, P> {
                     Pat::Skip
                 }
             },
-            _ => Pat::Eval(self.expr(cx, t)),
+            _ => {
+                let mut late = false;
+                t.for_each_var(&mut |v, _| late |= cx.step_vars.contains(v));
+                let expr = self.expr(cx, t);
+                if !late {
+                    return Pat::Eval(expr);
+                }
+                // Its variables are bound by this very step: bind the value, compare after.
+                let h = Self::hidden(cx);
+                cx.post.push(Step::Filter {
+                    lhs: Expr::Var(h),
+                    op: CmpOp::Eq,
+                    rhs: expr,
+                });
+                Pat::Bind(h)
+            }
         }
     }
 

@@ -51,8 +51,11 @@ impl Program {
     pub fn add_source(&mut self, name: &str, text: &str) -> Result<(), Error> {
         let file = self.files.len() as u32;
         self.files.push(name.to_string());
-        let parsed = crate::parser::parse(text, file).map_err(|e| Error {
-            diagnostics: vec![self.diag(Severity::Error, e.pos, e.message)],
+        let parsed = crate::parser::parse(text, file).map_err(|es| Error {
+            diagnostics: es
+                .into_iter()
+                .map(|e| self.diag(Severity::Error, e.pos, e.message))
+                .collect(),
         })?;
         self.ast.statements.extend(parsed.statements);
         Ok(())

@@ -539,9 +539,11 @@ impl Reasoner {
             stack: Vec::new(),
             outcome: None,
         };
-        let nvars = rules
-            .iter()
-            .map(|r| Planner::<PredTable>::slots(r))
+        let nvars = (reasoner.strata.iter().chain(&strata))
+            .flat_map(|s| &s.rules)
+            .chain(reasoner.constraints.iter().chain(&constraints))
+            .flat_map(|r| std::iter::once(&r.once).chain(&r.variants))
+            .map(|p| p.nslots)
             .max()
             .unwrap_or(0);
         reasoner.vars = vec![Sym(0); nvars];

@@ -12,6 +12,7 @@ pub(crate) fn pattern_vars<'a>(t: &'a Term, out: &mut Vec<&'a str>) {
     match t {
         Term::Var(v, _) => out.push(v),
         Term::Func(_, a) | Term::Tuple(a) => a.iter().for_each(|x| pattern_vars(x, out)),
+        Term::Unary(UnOp::Neg, x) if is_compound(x) => pattern_vars(x, out),
         Term::Unary(..) | Term::Binary(..) => {
             if let Some((v, _, _)) = linear(t) {
                 out.push(v);
@@ -27,6 +28,7 @@ pub(crate) fn matchable(t: &Term, bound: &HashSet<&str>) -> bool {
     match t {
         Term::Var(..) | Term::Anon(_) | Term::Int(_) | Term::Str(_) => true,
         Term::Func(_, a) | Term::Tuple(a) => a.iter().all(|x| matchable(x, bound)),
+        Term::Unary(UnOp::Neg, x) if is_compound(x) => matchable(x, bound),
         Term::Unary(..) | Term::Binary(..) => all_bound(t, bound) || linear(t).is_some(),
         Term::Interval(..) => all_bound(t, bound),
     }
@@ -179,10 +181,16 @@ pub(crate) fn unsafe_vars(rule: &Rule) -> Vec<(String, Pos)> {
     bad
 }
 
+/// `-f(...)` or `-(...)`: a signed function term, matched like a function term.
+pub(crate) fn is_compound(t: &Term) -> bool {
+    matches!(t, Term::Func(_, a) if !a.is_empty()) || matches!(t, Term::Tuple(_))
+}
+
 /// `_` occurs only where it can match (not under arithmetic).
 fn matchable_anon(t: &Term) -> bool {
     match t {
         Term::Func(_, a) | Term::Tuple(a) => a.iter().all(matchable_anon),
+        Term::Unary(UnOp::Neg, x) if is_compound(x) => matchable_anon(x),
         Term::Unary(..) | Term::Binary(..) | Term::Interval(..) => !has_anon(t),
         _ => true,
     }

@@ -298,17 +298,14 @@ impl Symbols {
         }
     }
 
-    /// The same symbol with the opposite sign (`-t`): integers negate, constants and functions
-    /// flip their sign; strings and tuples have none (`None`, clingo's "undefined").
+    /// The same symbol with the opposite sign (`-t`): integers negate, constants, functions and
+    /// tuples flip their sign; strings have none (`None`, clingo's "undefined").
     pub(crate) fn negate(&mut self, s: Sym) -> Option<Sym> {
         match self.entries.get(s.0 as usize).copied()? {
             Entry::Int(v) => Some(self.int(v.wrapping_neg())),
             Entry::Id(n, neg) => Some(self.intern(Entry::Id(n, !neg), &[])),
             Entry::Str(_) => None,
             Entry::Func(n, neg, st, len) => {
-                if self.names[n as usize].is_empty() {
-                    return None;
-                }
                 // Copy the arguments out of the arena before interning into it.
                 let mut buf = [Sym(0); 8];
                 if len as usize <= buf.len() {

@@ -149,3 +149,45 @@ fn nonlinear_arithmetic_does_not_bind() {
         );
     }
 }
+
+#[test]
+fn signed_terms_and_tuples() {
+    // clingo: positive before negative, then arity, name, arguments; `-` flips tuples too.
+    check(
+        "t(-(1,2)). t(-f(1)). t(f(1,2)). t(-a). t((1,2)). lt(X,Y) :- t(X), t(Y), X < Y. #show lt/2.",
+        "lt((1,2),-(1,2)) lt((1,2),-f(1)) lt((1,2),f(1,2)) lt(-a,(1,2)) lt(-a,-(1,2)) lt(-a,-f(1)) lt(-a,f(1,2)) lt(-f(1),-(1,2)) lt(f(1,2),-(1,2)) lt(f(1,2),-f(1))",
+    );
+    check(
+        "p(-(-(1,2))). p((1,2,)). p((,)). p(-\"s\").",
+        "p((1,2)) p(())",
+    );
+    assert!(crate::error("p(1,).").message.contains("syntax error"));
+}
+
+#[test]
+fn signed_patterns_match_like_clingo() {
+    check(
+        "p(f(\"s\")). p(key_red). p((b,2)). p(\"s\"). p(3). q(W) :- p(-W). #show q/1.",
+        "q(-f(\"s\")) q(-key_red) q(-(b,2)) q(-3)",
+    );
+    check(
+        "p(-f(1)). p(f(2)). p(-(1,2)). q(X) :- p(-f(X)). r(X) :- p(-(X,_)). #show q/1. #show r/1.",
+        "q(1) r(1)",
+    );
+}
+
+#[test]
+fn arithmetic_over_variables_bound_in_the_same_atom() {
+    check(
+        "p(-1,1). p(-3,1). p(0,1). p(2,-2). q(Y) :- p(Y,-Y). #show q/1.",
+        "q(-1) q(2)",
+    );
+    check(
+        "p(1,2). p(2,2). p(f(3,4)). q(X) :- p(X,X+1). r(X) :- p(f(X,X+1)). #show q/1. #show r/1.",
+        "q(1) r(3)",
+    );
+    check(
+        "p(1). q(X) :- p(X), f(Y, Y*2) = f(2, 4), X < Y. #show q/1.",
+        "q(1)",
+    );
+}

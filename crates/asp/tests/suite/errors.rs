@@ -137,3 +137,16 @@ fn huge_intervals_are_refused_not_expanded() {
             .contains("stand for more than")
     );
 }
+
+#[test]
+fn a_later_syntax_error_comes_first_then_the_constructs_outside_the_fragment() {
+    let e = Program::parse_str("s.lp", "{ a }.\nb :- not a.\nc :- b d.\n").unwrap_err();
+    assert_eq!(e.diagnostics.len(), 2);
+    assert!(e.diagnostics[0].message.starts_with("syntax error"), "{e}");
+    assert_eq!(e.diagnostics[0].line, 3);
+    assert!(e.diagnostics[1].message.contains("choice rule"), "{e}");
+    // Without the syntax error, every such construct is reported.
+    let e = Program::parse_str("s.lp", "{ a }.\nb ; c.\nd.\n").unwrap_err();
+    let lines: Vec<u32> = e.diagnostics.iter().map(|d| d.line).collect();
+    assert_eq!(lines, [1, 2]);
+}
