@@ -54,6 +54,7 @@
 #![deny(missing_docs)]
 
 pub mod ast;
+mod compile;
 mod consts;
 mod error;
 mod eval;

@@ -1,13 +1,12 @@
 //! The compiled program and its per-query API.
 
-use crate::ast::{Literal, Rule, Statement, Term};
-use crate::error::{Diagnostic, Error, QueryError, Severity};
-use crate::eval::{Exec, eval_ground};
-use crate::plan::{Plan, Planner, Preds};
+use crate::compile::{CompiledRule, PredInfo, Stratum};
+use crate::error::{Diagnostic, Error, QueryError};
+use crate::eval::Exec;
 use crate::program::Program;
 use crate::relation::Relation;
 use crate::symbol::{Sym, Symbols};
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 use std::fmt;
 
 /// A predicate of a compiled program (name and arity).
@@ -21,63 +20,6 @@ pub enum Outcome {
     Satisfiable,
     /// An integrity constraint is violated: no answer set.
     Unsatisfiable,
-}
-
-#[derive(Clone, Debug)]
-struct PredInfo {
-    name: String,
-    arity: usize,
-    input: bool,
-    shown: bool,
-}
-
-/// One rule: its source text, a plan for the first round and one delta variant per
-/// recursive body atom.
-#[derive(Clone, Debug)]
-struct CompiledRule {
-    text: String,
-    once: Plan,
-    variants: Vec<Plan>,
-}
-
-/// A strongly connected set of predicates and the rules defining them.
-#[derive(Clone, Debug)]
-struct Stratum {
-    preds: Vec<u32>,
-    rules: Vec<CompiledRule>,
-    recursive: bool,
-}
-
-#[derive(Default)]
-struct PredTable {
-    index: HashMap<(String, usize), u32>,
-    info: Vec<PredInfo>,
-}
-
-impl PredTable {
-    fn add(&mut self, name: &str, arity: usize) -> u32 {
-        if let Some(&id) = self.index.get(&(name.to_string(), arity)) {
-            return id;
-        }
-        let id = self.info.len() as u32;
-        self.info.push(PredInfo {
-            name: name.to_string(),
-            arity,
-            input: false,
-            shown: false,
-        });
-        self.index.insert((name.to_string(), arity), id);
-        id
-    }
-}
-
-impl Preds for PredTable {
-    fn id(&self, name: &str, arity: usize) -> u32 {
-        self.index
-            .get(&(name.to_string(), arity))
-            .copied()
-            .unwrap_or(0)
-    }
 }
 
 /// A compiled program, ready to answer queries.
@@ -108,453 +50,52 @@ pub struct Reasoner {
     outcome: Option<Outcome>,
 }
 
-fn err(program: &Program, pos: crate::pos::Pos, message: String) -> Diagnostic {
-    program.diag(Severity::Error, pos, message)
-}
-
-/// Most atoms one fact with intervals may stand for.
-const MAX_FACT_EXPANSION: usize = 1 << 22;
-
-/// Ground values of a fact argument, expanding intervals (`1..3`) into several; `false` when
-/// they would be more than [`MAX_FACT_EXPANSION`].
-fn fact_values(t: &Term, planner_syms: &mut Symbols, out: &mut Vec<Sym>) -> bool {
-    match t {
-        Term::Interval(lo, hi) => {
-            let (mut a, mut b) = (Vec::new(), Vec::new());
-            if !fact_values(lo, planner_syms, &mut a) || !fact_values(hi, planner_syms, &mut b) {
-                return false;
-            }
-            for &x in &a {
-                for &y in &b {
-                    if let (Some(x), Some(y)) = (planner_syms.as_int(x), planner_syms.as_int(y)) {
-                        if (y as i64 - x as i64) + out.len() as i64 >= MAX_FACT_EXPANSION as i64 {
-                            return false;
-                        }
-                        for v in x..=y {
-                            out.push(planner_syms.int(v));
-                        }
-                    }
-                }
-            }
-            true
-        }
-        Term::Func(_, args) | Term::Tuple(args) if contains_interval(t) => {
-            let name = if let Term::Func(n, _) = t {
-                n.as_str()
-            } else {
-                ""
-            };
-            let mut combos: Vec<Vec<Sym>> = vec![vec![]];
-            for a in args {
-                let mut vals = Vec::new();
-                if !fact_values(a, planner_syms, &mut vals)
-                    || combos.len().saturating_mul(vals.len()) > MAX_FACT_EXPANSION
-                {
-                    return false;
-                }
-                combos = combos
-                    .into_iter()
-                    .flat_map(|c| vals.iter().map(move |v| [c.clone(), vec![*v]].concat()))
-                    .collect();
-            }
-            let id = planner_syms.name(name);
-            for c in combos {
-                out.push(planner_syms.function_id(id, false, &c));
-            }
-            true
-        }
-        _ => {
-            let e = match ground_expr(t, planner_syms) {
-                Some(e) => e,
-                None => return false,
-            };
-            if let Some(s) = eval_ground(&e, planner_syms) {
-                out.push(s);
-            }
-            true
-        }
-    }
-}
-
-fn contains_interval(t: &Term) -> bool {
-    match t {
-        Term::Interval(..) => true,
-        Term::Func(_, a) | Term::Tuple(a) => a.iter().any(contains_interval),
-        Term::Unary(_, x) => contains_interval(x),
-        Term::Binary(_, a, b) => contains_interval(a) || contains_interval(b),
-        _ => false,
-    }
-}
-
-fn ground_expr(t: &Term, s: &mut Symbols) -> Option<crate::plan::Expr> {
-    use crate::plan::Expr;
-    Some(match t {
-        Term::Int(i) => Expr::Const(s.int(*i)),
-        Term::Str(x) => Expr::Const(s.string(x)),
-        Term::Func(n, a) => {
-            let args = a
-                .iter()
-                .map(|x| ground_expr(x, s))
-                .collect::<Option<Vec<_>>>()?;
-            Expr::Func {
-                name: s.name(n),
-                negative: false,
-                args: args.into(),
-            }
-        }
-        Term::Tuple(a) => {
-            let args = a
-                .iter()
-                .map(|x| ground_expr(x, s))
-                .collect::<Option<Vec<_>>>()?;
-            Expr::Func {
-                name: s.name(""),
-                negative: false,
-                args: args.into(),
-            }
-        }
-        Term::Unary(op, x) => Expr::Un(*op, Box::new(ground_expr(x, s)?)),
-        Term::Binary(op, a, b) => Expr::Bin(
-            *op,
-            Box::new(ground_expr(a, s)?),
-            Box::new(ground_expr(b, s)?),
-        ),
-        Term::Var(..) | Term::Anon(_) | Term::Interval(..) => return None,
-    })
-}
-
-fn interval_outside_fact(rule: &Rule) -> Option<crate::pos::Pos> {
-    let has = |t: &Term| contains_interval(t);
-    let in_body = rule.body.iter().any(|l| match l {
-        Literal::Pos(a) | Literal::Neg(a) => a.args.iter().any(has),
-        Literal::Cmp { lhs, rhs, .. } => has(lhs) || has(rhs),
-    });
-    let in_head = rule.head.as_ref().is_some_and(|h| h.args.iter().any(has));
-    if in_body || (in_head && !rule.body.is_empty()) {
-        Some(rule.pos)
-    } else {
-        None
-    }
-}
-
 impl Reasoner {
     /// Checks and compiles `program`. `inputs` are the predicates (name, arity) whose facts each
     /// query provides. Infos (e.g. atoms that occur in no rule head) are kept in
     /// [`infos`](Self::infos).
     pub fn new(program: &Program, inputs: &[(&str, usize)]) -> Result<Reasoner, Error> {
-        let mut ast = program.ast().clone();
-        crate::consts::substitute(&mut ast).map_err(|e| Error {
-            diagnostics: vec![Diagnostic {
-                notes: e
-                    .notes
-                    .into_iter()
-                    .map(|(p, t)| program.note(p, t))
-                    .collect(),
-                ..err(program, e.pos, e.message)
-            }],
-        })?;
-        let mut errors = Vec::new();
-        let mut rules: Vec<&Rule> = Vec::new();
-        let mut shows = Vec::new();
-        let mut defined = HashSet::new();
-        for s in &ast.statements {
-            match s {
-                Statement::Rule(r) => rules.push(r),
-                Statement::Show { sig, .. } => shows.push(sig.clone()),
-                Statement::Defined { sig, .. } => {
-                    defined.insert(sig.clone());
-                }
-                Statement::Const { .. } => {}
-            }
-        }
-        for r in &rules {
-            if let Some(pos) = interval_outside_fact(r) {
-                errors.push(err(
-                    program,
-                    pos,
-                    format!(
-                        "an interval (..) outside a fact is outside the supported fragment; {}: {r}",
-                        crate::parser::FRAGMENT
-                    ),
-                ));
-                continue;
-            }
-            let bad = crate::safety::unsafe_vars(r);
-            if !bad.is_empty() {
-                let mut d = err(program, r.pos, format!("unsafe variables in: {r}"));
-                d.notes = bad
-                    .iter()
-                    .map(|(v, p)| program.note(*p, format!("'{v}' is unsafe")))
-                    .collect();
-                errors.push(d);
-            }
-        }
-        if !errors.is_empty() {
-            return Err(Error {
-                diagnostics: errors,
-            });
-        }
-
-        // Predicates.
-        let mut pt = PredTable::default();
-        for (n, a) in inputs {
-            let id = pt.add(n, *a);
-            pt.info[id as usize].input = true;
-        }
-        for r in &rules {
-            if let Some(h) = &r.head {
-                pt.add(&h.name, h.args.len());
-            }
-            for l in &r.body {
-                if let Literal::Pos(a) | Literal::Neg(a) = l {
-                    pt.add(&a.name, a.args.len());
-                }
-            }
-        }
-        for (n, a) in shows.iter().flatten().chain(defined.iter()) {
-            pt.add(n, *a);
-        }
-        let show_all = shows.is_empty();
-        for sig in shows.iter().flatten() {
-            let id = pt.add(&sig.0, sig.1);
-            pt.info[id as usize].shown = true;
-        }
-        if show_all {
-            pt.info.iter_mut().for_each(|p| p.shown = true);
-        }
-        let npred = pt.info.len();
-
-        // Dependency graph and strata.
-        let mut edges: Vec<Vec<u32>> = vec![Vec::new(); npred];
-        let mut has_head = vec![false; npred];
-        for r in &rules {
-            let Some(h) = &r.head else { continue };
-            let hp = pt.id(&h.name, h.args.len());
-            has_head[hp as usize] = true;
-            if r.body.is_empty() {
-                continue;
-            }
-            for l in &r.body {
-                if let Literal::Pos(a) | Literal::Neg(a) = l {
-                    edges[hp as usize].push(pt.id(&a.name, a.args.len()));
-                }
-            }
-        }
-        let comps = crate::strata::components(&edges);
-        let mut comp_of = vec![0usize; npred];
-        for (c, comp) in comps.iter().enumerate() {
-            for &p in comp {
-                comp_of[p as usize] = c;
-            }
-        }
-        for r in &rules {
-            let Some(h) = &r.head else { continue };
-            let hp = pt.id(&h.name, h.args.len());
-            for l in &r.body {
-                if let Literal::Neg(a) = l {
-                    let q = pt.id(&a.name, a.args.len());
-                    if comp_of[q as usize] == comp_of[hp as usize] {
-                        let cycle: Vec<String> = comps[comp_of[hp as usize]]
-                            .iter()
-                            .map(|&p| {
-                                format!(
-                                    "{}/{}",
-                                    pt.info[p as usize].name, pt.info[p as usize].arity
-                                )
-                            })
-                            .collect();
-                        errors.push(err(
-                            program,
-                            a.pos,
-                            format!(
-                                "negation through recursion: {}/{} depends on 'not {a}' within the cycle {{{}}}; \
-                                 the program is not stratified, which is outside the supported fragment; {}",
-                                h.name,
-                                h.args.len(),
-                                cycle.join(", "),
-                                crate::parser::FRAGMENT
-                            ),
-                        ));
-                    }
-                }
-            }
-        }
-        if !errors.is_empty() {
-            return Err(Error {
-                diagnostics: errors,
-            });
-        }
-
-        // Infos: body atoms nothing defines.
-        let mut infos = Vec::new();
-        for r in &rules {
-            for l in &r.body {
-                if let Literal::Pos(a) | Literal::Neg(a) = l {
-                    let p = pt.id(&a.name, a.args.len()) as usize;
-                    let sig = (a.name.clone(), a.args.len());
-                    if !has_head[p] && !pt.info[p].input && !defined.contains(&sig) {
-                        infos.push(program.diag(
-                            Severity::Info,
-                            a.pos,
-                            format!("atom does not occur in any rule head: {a}"),
-                        ));
-                    }
-                }
-            }
-        }
-
-        // Which components depend on per-query inputs.
-        let mut dynamic = vec![false; comps.len()];
-        for (c, comp) in comps.iter().enumerate() {
-            dynamic[c] = comp.iter().any(|&p| {
-                pt.info[p as usize].input
-                    || edges[p as usize]
-                        .iter()
-                        .any(|&q| dynamic[comp_of[q as usize]])
-            });
-        }
-
-        // Facts, plans.
-        let mut symbols = Symbols::new();
-        let mut rels: Vec<Relation> = pt.info.iter().map(|p| Relation::new(p.arity)).collect();
-        let mut by_comp: Vec<Vec<CompiledRule>> = vec![Vec::new(); comps.len()];
-        let mut constraints = Vec::new();
-        let mut static_constraints = Vec::new();
-        let mut buf = Vec::new();
-        for r in &rules {
-            match &r.head {
-                Some(h) if r.body.is_empty() => {
-                    // A fact: expand intervals into the cross product of argument values.
-                    let mut tuples: Vec<Vec<Sym>> = vec![vec![]];
-                    for t in &h.args {
-                        buf.clear();
-                        if !fact_values(t, &mut symbols, &mut buf)
-                            || tuples.len().saturating_mul(buf.len()) > MAX_FACT_EXPANSION
-                        {
-                            return Err(Error {
-                                diagnostics: vec![err(
-                                    program,
-                                    r.pos,
-                                    format!(
-                                        "the intervals of this fact stand for more than {MAX_FACT_EXPANSION} atoms: {r}"
-                                    ),
-                                )],
-                            });
-                        }
-                        tuples = tuples
-                            .into_iter()
-                            .flat_map(|tu| buf.iter().map(move |v| [tu.clone(), vec![*v]].concat()))
-                            .collect();
-                    }
-                    let p = pt.id(&h.name, h.args.len());
-                    for tu in tuples {
-                        rels[p as usize].insert(&tu);
-                    }
-                }
-                _ => {
-                    let comp = r
-                        .head
-                        .as_ref()
-                        .map(|h| comp_of[pt.id(&h.name, h.args.len()) as usize]);
-                    let recursive: HashSet<u32> = match comp {
-                        Some(c) => comps[c].iter().copied().collect(),
-                        None => HashSet::new(),
-                    };
-                    let mut planner = Planner {
-                        symbols: &mut symbols,
-                        preds: &pt,
-                        recursive: &recursive,
-                    };
-                    let once = planner.plan(r, None);
-                    let variants = planner
-                        .recursive_atoms(r)
-                        .into_iter()
-                        .map(|d| planner.plan(r, Some(d)))
-                        .collect();
-                    let cr = CompiledRule {
-                        text: r.to_string(),
-                        once,
-                        variants,
-                    };
-                    match comp {
-                        Some(c) => by_comp[c].push(cr),
-                        None => {
-                            let dyn_c = r.body.iter().any(|l| match l {
-                                Literal::Pos(a) | Literal::Neg(a) => {
-                                    dynamic[comp_of[pt.id(&a.name, a.args.len()) as usize]]
-                                }
-                                Literal::Cmp { .. } => false,
-                            });
-                            if dyn_c {
-                                constraints.push(cr)
-                            } else {
-                                static_constraints.push(cr)
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        let mut static_strata = Vec::new();
-        let mut strata = Vec::new();
-        for (c, rules) in by_comp.into_iter().enumerate() {
-            if rules.is_empty() {
-                continue;
-            }
-            let preds = comps[c].clone();
-            let recursive = rules.iter().any(|r| !r.variants.is_empty());
-            let s = Stratum {
-                preds,
-                rules,
-                recursive,
-            };
-            if dynamic[c] {
-                strata.push(s)
-            } else {
-                static_strata.push(s)
-            }
-        }
-        for rel in &mut rels {
-            rel.base_len = rel.len();
-            rel.input_len = rel.len();
-        }
+        let c = crate::compile::compile(program, inputs)?;
         let mut pred_index: HashMap<String, Vec<(usize, u32)>> = HashMap::new();
-        for (i, p) in pt.info.iter().enumerate() {
+        for (i, p) in c.preds.iter().enumerate() {
             pred_index
                 .entry(p.name.clone())
                 .or_default()
                 .push((p.arity, i as u32));
         }
-        let mut reasoner = Reasoner {
-            symbols,
-            preds: pt.info,
-            pred_index,
-            rels,
-            strata: static_strata,
-            static_strata: Vec::new(),
-            constraints: static_constraints,
-            always_unsat: false,
-            infos,
-            vars: Vec::new(),
-            stack: Vec::new(),
-            outcome: None,
-        };
-        let nvars = (reasoner.strata.iter().chain(&strata))
+        let nvars = (c.static_strata.iter().chain(&c.strata))
             .flat_map(|s| &s.rules)
-            .chain(reasoner.constraints.iter().chain(&constraints))
+            .chain(c.static_constraints.iter().chain(&c.constraints))
             .flat_map(|r| std::iter::once(&r.once).chain(&r.variants))
             .map(|p| p.nslots)
             .max()
             .unwrap_or(0);
-        reasoner.vars = vec![Sym(0); nvars];
+        let mut reasoner = Reasoner {
+            symbols: c.symbols,
+            preds: c.preds,
+            pred_index,
+            rels: c.rels,
+            strata: c.static_strata,
+            static_strata: Vec::new(),
+            constraints: c.static_constraints,
+            always_unsat: false,
+            infos: c.infos,
+            vars: vec![Sym(0); nvars],
+            stack: Vec::new(),
+            outcome: None,
+        };
         // Evaluate the input-independent part once; it becomes part of the base.
+        for rel in &mut reasoner.rels {
+            rel.base_len = rel.len();
+            rel.input_len = rel.len();
+        }
         reasoner.always_unsat = reasoner.solve() == Outcome::Unsatisfiable;
         for rel in &mut reasoner.rels {
             rel.base_len = rel.len();
             rel.input_len = rel.len();
         }
-        reasoner.static_strata = std::mem::replace(&mut reasoner.strata, strata);
-        reasoner.constraints = constraints;
+        reasoner.static_strata = std::mem::replace(&mut reasoner.strata, c.strata);
+        reasoner.constraints = c.constraints;
         reasoner.outcome = None;
         Ok(reasoner)
     }
