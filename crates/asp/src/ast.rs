@@ -221,22 +221,25 @@ impl fmt::Display for Term {
             Term::Unary(UnOp::Neg, t) => write!(f, "-({t})"),
             Term::Unary(UnOp::Not, t) => write!(f, "~({t})"),
             Term::Unary(UnOp::Abs, t) => write!(f, "|{t}|"),
-            Term::Binary(op, a, b) => {
-                let o = match op {
-                    BinOp::Add => "+",
-                    BinOp::Sub => "-",
-                    BinOp::Mul => "*",
-                    BinOp::Div => "/",
-                    BinOp::Mod => "\\",
-                    BinOp::Pow => "**",
-                    BinOp::And => "&",
-                    BinOp::Or => "?",
-                    BinOp::Xor => "^",
-                };
-                write!(f, "({a}{o}{b})")
-            }
+            Term::Binary(op, a, b) => write!(f, "({a}{op}{b})"),
             Term::Interval(a, b) => write!(f, "({a}..{b})"),
         }
+    }
+}
+
+impl fmt::Display for BinOp {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            BinOp::Add => "+",
+            BinOp::Sub => "-",
+            BinOp::Mul => "*",
+            BinOp::Div => "/",
+            BinOp::Mod => "\\",
+            BinOp::Pow => "**",
+            BinOp::And => "&",
+            BinOp::Or => "?",
+            BinOp::Xor => "^",
+        })
     }
 }
 

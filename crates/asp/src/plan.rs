@@ -83,6 +83,8 @@ pub(crate) struct Plan {
     pub dead: bool,
     /// Variable slots the plan uses.
     pub nslots: usize,
+    /// The name of each slot (for [`explain`]).
+    pub slot_names: Box<[Box<str>]>,
 }
 
 /// Predicate lookup for the planner.
@@ -108,6 +110,15 @@ struct Ctx<'r> {
     /// Filters to run right after the step being built.
     post: Vec<Step>,
     dead: bool,
+}
+
+/// Names of the slots: the variables', and `#1`, `#2`, ... for hidden ones.
+fn slot_names(cx: &Ctx<'_>) -> Box<[Box<str>]> {
+    let mut names: Vec<Box<str>> = (1..=cx.nslots).map(|i| format!("#{i}").into()).collect();
+    for (v, &s) in &cx.slots {
+        names[s as usize] = (*v).into();
+    }
+    names.into()
 }
 
 impl<P: Preds> Planner<'_, P> {
@@ -207,6 +218,7 @@ impl<P: Preds> Planner<'_, P> {
             head,
             dead: cx.dead || !pending.is_empty(),
             nslots: cx.nslots as usize,
+            slot_names: slot_names(&cx),
         }
     }
 
@@ -426,14 +438,18 @@ impl<P: Preds> Planner<'_, P> {
     }
 }
 
-/// Writes a plan in a readable form, naming predicates with `pred_name`.
+/// Writes a plan in a readable form, naming predicates with `pred_name`: one line per step,
+/// variables by their names in the rule (`#1`, ... for values checked after a step).
 pub(crate) fn explain(
     plan: &Plan,
     symbols: &Symbols,
     pred_name: &dyn Fn(u32) -> String,
     out: &mut String,
 ) {
-    let expr = |e: &Expr| explain_expr(e, symbols);
+    let x = Explain {
+        symbols,
+        names: &plan.slot_names,
+    };
     for s in &plan.steps {
         let line = match s {
             Step::Scan { pred, range, args } => {
@@ -442,84 +458,106 @@ pub(crate) fn explain(
                     Range::Stable => "stable",
                     Range::Recent => "recent",
                 };
-                format!("scan {}[{r}] {}", pred_name(*pred), pats(args, symbols))
+                format!(
+                    "for each {}{} in {r} tuples",
+                    pred_name(*pred),
+                    x.pats(args)
+                )
             }
             Step::Test {
                 pred,
                 args,
                 negated,
-            } => format!(
-                "{} {}({})",
-                if *negated { "test not" } else { "test" },
-                pred_name(*pred),
-                args.iter().map(expr).collect::<Vec<_>>().join(",")
-            ),
-            Step::NoneMatch { pred, args } => {
-                format!("none of {} {}", pred_name(*pred), pats(args, symbols))
+            } => {
+                format!(
+                    "{}{}({})",
+                    if *negated { "if not " } else { "if " },
+                    pred_name(*pred),
+                    x.exprs(args)
+                )
             }
-            Step::Filter { lhs, op, rhs } => format!("filter {}{op}{}", expr(lhs), expr(rhs)),
-            Step::Match { pat, expr: e } => {
-                format!("match {} = {}", pat_str(pat, symbols), expr(e))
-            }
+            Step::NoneMatch { pred, args } => format!("if no {}{}", pred_name(*pred), x.pats(args)),
+            Step::Filter { lhs, op, rhs } => format!("if {} {op} {}", x.expr(lhs), x.expr(rhs)),
+            Step::Match { pat, expr } => format!("match {} = {}", x.pat(pat), x.expr(expr)),
         };
         let _ = writeln!(out, "    {line}");
     }
-    match &plan.head {
-        Some((p, args)) => {
-            let _ = writeln!(
-                out,
-                "    derive {}({})",
-                pred_name(*p),
-                args.iter().map(expr).collect::<Vec<_>>().join(",")
-            );
-        }
-        None => {
-            let _ = writeln!(out, "    => unsatisfiable");
-        }
+    let _ = match &plan.head {
+        Some((p, args)) => writeln!(out, "    derive {}({})", pred_name(*p), x.exprs(args)),
+        None => writeln!(out, "    => unsatisfiable"),
+    };
+}
+
+struct Explain<'a> {
+    symbols: &'a Symbols,
+    names: &'a [Box<str>],
+}
+
+impl Explain<'_> {
+    fn var(&self, v: u16) -> &str {
+        self.names.get(v as usize).map_or("?", |n| n)
     }
-}
 
-fn pats(args: &[Pat], symbols: &Symbols) -> String {
-    format!(
-        "({})",
-        args.iter()
-            .map(|p| pat_str(p, symbols))
-            .collect::<Vec<_>>()
-            .join(",")
-    )
-}
-
-fn pat_str(p: &Pat, symbols: &Symbols) -> String {
-    match p {
-        Pat::Skip => "_".into(),
-        Pat::Bind(v) => format!("bind v{v}"),
-        Pat::Same(v) => format!("=v{v}"),
-        Pat::Const(s) => symbols.display(*s).to_string(),
-        Pat::Eval(e) => format!("={}", explain_expr(e, symbols)),
-        Pat::Linear { slot, a, b } => format!("bind v{slot} from {a}*v{slot}+{b}"),
-        Pat::Func { name, args, .. } => {
-            format!("{}{}", symbols.name_str(*name), pats(args, symbols))
-        }
-    }
-}
-
-fn explain_expr(e: &Expr, symbols: &Symbols) -> String {
-    match e {
-        Expr::Const(s) => symbols.display(*s).to_string(),
-        Expr::Var(v) => format!("v{v}"),
-        Expr::Func { name, args, .. } => format!(
-            "{}({})",
-            symbols.name_str(*name),
+    fn pats(&self, args: &[Pat]) -> String {
+        format!(
+            "({})",
             args.iter()
-                .map(|a| explain_expr(a, symbols))
+                .map(|p| self.pat(p))
                 .collect::<Vec<_>>()
                 .join(",")
-        ),
-        Expr::Un(op, a) => format!("{op:?}({})", explain_expr(a, symbols)),
-        Expr::Bin(op, a, b) => format!(
-            "({} {op:?} {})",
-            explain_expr(a, symbols),
-            explain_expr(b, symbols)
-        ),
+        )
+    }
+
+    fn pat(&self, p: &Pat) -> String {
+        match p {
+            Pat::Skip => "_".into(),
+            Pat::Bind(v) => format!("{}!", self.var(*v)),
+            Pat::Same(v) => self.var(*v).into(),
+            Pat::Const(s) => self.symbols.display(*s).to_string(),
+            Pat::Eval(e) => self.expr(e),
+            Pat::Linear { slot, a, b } => format!("{a}*{}!+{b}", self.var(*slot)),
+            Pat::Func {
+                name,
+                negative,
+                args,
+            } => {
+                format!(
+                    "{}{}{}",
+                    if *negative { "-" } else { "" },
+                    self.symbols.name_str(*name),
+                    self.pats(args)
+                )
+            }
+        }
+    }
+
+    fn exprs(&self, args: &[Expr]) -> String {
+        args.iter()
+            .map(|a| self.expr(a))
+            .collect::<Vec<_>>()
+            .join(",")
+    }
+
+    fn expr(&self, e: &Expr) -> String {
+        match e {
+            Expr::Const(s) => self.symbols.display(*s).to_string(),
+            Expr::Var(v) => self.var(*v).into(),
+            Expr::Func {
+                name,
+                negative,
+                args,
+            } => {
+                format!(
+                    "{}{}({})",
+                    if *negative { "-" } else { "" },
+                    self.symbols.name_str(*name),
+                    self.exprs(args)
+                )
+            }
+            Expr::Un(UnOp::Neg, a) => format!("-({})", self.expr(a)),
+            Expr::Un(UnOp::Abs, a) => format!("|{}|", self.expr(a)),
+            Expr::Un(UnOp::Not, a) => format!("~({})", self.expr(a)),
+            Expr::Bin(op, a, b) => format!("({}{op}{})", self.expr(a), self.expr(b)),
+        }
     }
 }

@@ -274,7 +274,9 @@ impl Reasoner {
             ));
             for r in &s.rules {
                 out.push_str(&format!("  {}\n", r.text));
-                crate::plan::explain(&r.once, &self.symbols, &name, &mut out);
+                if r.variants.is_empty() {
+                    crate::plan::explain(&r.once, &self.symbols, &name, &mut out);
+                }
                 for (k, v) in r.variants.iter().enumerate() {
                     out.push_str(&format!("  delta variant {k}:\n"));
                     crate::plan::explain(v, &self.symbols, &name, &mut out);

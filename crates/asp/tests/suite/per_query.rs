@@ -103,3 +103,13 @@ fn misuse_is_an_error_not_a_panic() {
     ));
     assert_eq!(r.predicate("p", 2), None);
 }
+
+#[test]
+fn plans_are_explained_with_the_rules_variable_names() {
+    let r = reasoner("t(X,Y) :- e(X,Y).\nt(X,Z) :- t(X,Y), e(Y,Z), not b(Z).", &[("e", 2), ("b", 1)]);
+    let text = r.explain();
+    assert!(text.contains("stratum 0 {t/2} (per query, recursive)"), "{text}");
+    assert!(text.contains("for each t(X!,Y!) in recent tuples"), "{text}");
+    assert!(text.contains("for each e(Y,Z!) in all tuples"), "{text}");
+    assert!(text.contains("if not b(Z)"), "{text}");
+}
