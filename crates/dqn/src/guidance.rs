@@ -31,6 +31,22 @@ pub trait Guidance {
 
     /// The action finally taken in the state last advised, and whether it was explored.
     fn on_action(&mut self, _action: usize, _explored: bool) {}
+
+    /// The statistics gathered since the last call (the loop calls it at each episode end).
+    fn take_stats(&mut self) -> GuidanceStats {
+        GuidanceStats::default()
+    }
+}
+
+/// What guidance did during one episode.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct GuidanceStats {
+    /// Steps at which the advice was non-empty.
+    pub advised_steps: u64,
+    /// Steps at which the action taken was among those advised.
+    pub followed_steps: u64,
+    /// Time spent advising (features, reasoning), in nanoseconds.
+    pub nanos: u64,
 }
 
 /// No guidance: plain DQN.

@@ -35,7 +35,7 @@ mod guidance;
 mod train;
 
 pub use config::{Budget, DqnConfig, ExplorationSchedule, Policy, epsilon};
-pub use guidance::{Guidance, NoGuidance};
+pub use guidance::{Guidance, GuidanceStats, NoGuidance};
 pub use train::{
     EpisodeRow, EvalRow, RunSpec, Summary, TrainState, episode_seed, eval_seed, evaluate,
     initial_state, net_config, train,

@@ -69,6 +69,8 @@ pub struct EpisodeRow {
     pub mean_max_q: Option<f64>,
     /// Whether the episode ended by termination (not truncation).
     pub terminated: bool,
+    /// What the guidance did during the episode (zero for plain DQN).
+    pub guidance: crate::GuidanceStats,
     /// Seconds since training started (not part of the deterministic record).
     pub wall_time: f64,
 }
@@ -371,7 +373,9 @@ pub fn train<E: Environment, G: Guidance>(
 
         // --- 3. Target network and ε, after every step (SB3's `_on_step`).
         if step % config.target_update_interval == 0 {
-            state.target.polyak_update(&state.online, config.tau as f32)?;
+            state
+                .target
+                .polyak_update(&state.online, config.tau as f32)?;
         }
         if config.exploration_schedule == ExplorationSchedule::Sb3 {
             eps = epsilon(config, run.budget, step, episodes);
@@ -399,6 +403,11 @@ pub fn train<E: Environment, G: Guidance>(
                 mean_loss: (loss_n > 0).then(|| loss_sum / loss_n as f64),
                 mean_max_q: (maxq_n > 0).then(|| maxq_sum / maxq_n as f64),
                 terminated: outcome.terminated,
+                guidance: if guided {
+                    guidance.take_stats()
+                } else {
+                    Default::default()
+                },
                 wall_time: started.elapsed().as_secs_f64(),
             })?;
             (ret, discounted, discount, length) = (0.0, 0.0, 1.0, 0);

@@ -116,7 +116,16 @@ fn paper_schedule_changes_only_at_episode_ends() {
     };
     let mut rec = Recorder::default();
     let (mut env, mut ev) = (Corridor::new(6), Corridor::new(6));
-    train(&mut env, &mut ev, &config, &run, &mut NoGuidance, &mut rec, None).unwrap();
+    train(
+        &mut env,
+        &mut ev,
+        &config,
+        &run,
+        &mut NoGuidance,
+        &mut rec,
+        None,
+    )
+    .unwrap();
     for row in &rec.episodes {
         assert_eq!(
             row.epsilon,
@@ -143,14 +152,20 @@ fn same_seed_same_metrics_other_seed_other_metrics() {
             ..RunSpec::default()
         };
         let mut rec = Recorder::default();
-        train(&mut env, &mut ev, &config, &spec, &mut NoGuidance, &mut rec, None).unwrap();
+        train(
+            &mut env,
+            &mut ev,
+            &config,
+            &spec,
+            &mut NoGuidance,
+            &mut rec,
+            None,
+        )
+        .unwrap();
         let rows: Vec<String> = rec
             .episodes
             .iter()
-            .map(|r| {
-                let l = r.csv();
-                l[..l.rfind(',').unwrap()].to_string()
-            })
+            .map(|r| r.csv_deterministic())
             .chain(rec.evaluations.iter().map(|e| e.csv()))
             .collect();
         rows
@@ -177,7 +192,9 @@ fn learns_the_corridor() {
         &small_config(),
         &run,
         &mut NoGuidance,
-        &mut rec, None)
+        &mut rec,
+        None,
+    )
     .unwrap();
     let eval = summary.final_eval.unwrap();
     assert_eq!(eval.success_rate, 1.0, "{eval:?}");
@@ -223,7 +240,9 @@ fn guidance_steers_exploration_and_exploitation() {
         &config,
         &run,
         &mut AlwaysLeft { boost: false },
-        &mut Recorder::default(), None)
+        &mut Recorder::default(),
+        None,
+    )
     .unwrap();
     assert_eq!(env.taken, [2_000, 0]);
     // Warm-up unguided when asked: right moves appear.
@@ -238,7 +257,9 @@ fn guidance_steers_exploration_and_exploitation() {
         &config,
         &unguided,
         &mut AlwaysLeft { boost: false },
-        &mut Recorder::default(), None)
+        &mut Recorder::default(),
+        None,
+    )
     .unwrap();
     assert!(env.taken[1] > 100, "{:?}", env.taken);
     // Exploitation only (ε = 0 after warm-up): the rescaled Q picks left.
@@ -255,7 +276,9 @@ fn guidance_steers_exploration_and_exploitation() {
         &greedy,
         &run,
         &mut AlwaysLeft { boost: true },
-        &mut Recorder::default(), None)
+        &mut Recorder::default(),
+        None,
+    )
     .unwrap();
     assert_eq!(env.taken, [2_000, 0]);
 }
@@ -299,7 +322,9 @@ fn bad_hyperparameters_name_the_key() {
             &config,
             &RunSpec::default(),
             &mut NoGuidance,
-            &mut Recorder::default(), None)
+            &mut Recorder::default(),
+            None,
+        )
         .unwrap_err();
         assert!(err.to_string().contains(key), "{err}");
     }
@@ -321,7 +346,11 @@ impl srdqn_dqn::Observer for Snapshot {
     }
     fn checkpoint(&mut self, state: &srdqn_dqn::TrainState) -> Result<(), srdqn_dqn::TrainError> {
         if self.first.is_none() {
-            self.first = Some((state.clone(), self.rec.episodes.len(), self.rec.evaluations.len()));
+            self.first = Some((
+                state.clone(),
+                self.rec.episodes.len(),
+                self.rec.evaluations.len(),
+            ));
         }
         Ok(())
     }
@@ -329,7 +358,11 @@ impl srdqn_dqn::Observer for Snapshot {
 
 #[test]
 fn resuming_a_checkpoint_gives_the_uninterrupted_run() {
-    let config = DqnConfig { learning_starts: 300, buffer_size: 5_000, ..DqnConfig::default() };
+    let config = DqnConfig {
+        learning_starts: 300,
+        buffer_size: 5_000,
+        ..DqnConfig::default()
+    };
     let run = RunSpec {
         seed: 3,
         budget: Budget::Timesteps(6_000),
@@ -339,18 +372,39 @@ fn resuming_a_checkpoint_gives_the_uninterrupted_run() {
         ..RunSpec::default()
     };
     let strip = |rows: &[srdqn_dqn::EpisodeRow]| -> Vec<String> {
-        rows.iter().map(|r| { let l = r.csv(); l[..l.rfind(',').unwrap()].to_string() }).collect()
+        rows.iter().map(|r| r.csv_deterministic()).collect()
     };
     let mut env = OfficeWorld::new(OfficeWorldConfig::default()).unwrap();
     let mut ev = env.clone();
     let mut whole = Snapshot::default();
-    train(&mut env, &mut ev, &config, &run, &mut NoGuidance, &mut whole, None).unwrap();
+    train(
+        &mut env,
+        &mut ev,
+        &config,
+        &run,
+        &mut NoGuidance,
+        &mut whole,
+        None,
+    )
+    .unwrap();
     let (state, n_episodes, n_evals) = whole.first.take().expect("a checkpoint");
     assert!(state.step >= 2_000 && n_episodes > 0);
     let mut env = OfficeWorld::new(OfficeWorldConfig::default()).unwrap();
     let mut ev = env.clone();
     let mut rest = Recorder::default();
-    train(&mut env, &mut ev, &config, &run, &mut NoGuidance, &mut rest, Some(state)).unwrap();
-    assert_eq!(strip(&rest.episodes), strip(&whole.rec.episodes[n_episodes..]));
+    train(
+        &mut env,
+        &mut ev,
+        &config,
+        &run,
+        &mut NoGuidance,
+        &mut rest,
+        Some(state),
+    )
+    .unwrap();
+    assert_eq!(
+        strip(&rest.episodes),
+        strip(&whole.rec.episodes[n_episodes..])
+    );
     assert_eq!(rest.evaluations, whole.rec.evaluations[n_evals..].to_vec());
 }

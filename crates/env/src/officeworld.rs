@@ -345,6 +345,16 @@ impl OfficeMap {
     /// Wall-respecting shortest-path length from every cell to `target` (`u16::MAX` where
     /// unreachable), by breadth-first search. Decorations are not obstacles.
     pub fn distances_to(target: Pos) -> [u16; CELLS] {
+        Self::distances(target, &[])
+    }
+
+    /// As [`OfficeMap::distances_to`], but paths may not pass through this map's decorations
+    /// (entering one ends the episode), except when the target is one.
+    pub fn safe_distances_to(&self, target: Pos) -> [u16; CELLS] {
+        Self::distances(target, &self.decorations)
+    }
+
+    fn distances(target: Pos, avoid: &[Pos]) -> [u16; CELLS] {
         let mut dist = [u16::MAX; CELLS];
         let mut queue = [0usize; CELLS];
         let (mut head, mut tail) = (0, 0);
@@ -359,8 +369,11 @@ impl OfficeMap {
                 if blocked(pos, action) {
                     continue;
                 }
-                let next = index(moved(pos, action));
-                if dist[next] == u16::MAX {
+                let from = moved(pos, action);
+                let next = index(from);
+                // BFS runs from the target outwards: `from` steps into `pos`, so only cells
+                // that may be walked through are expanded.
+                if dist[next] == u16::MAX && !avoid.contains(&from) {
                     dist[next] = dist[at] + 1;
                     queue[tail] = next;
                     tail += 1;

@@ -1,0 +1,271 @@
+//! SR-DQN's symbolic advisor: the state's facts, a partial policy in ASP, and the actions it
+//! entails, turned into guidance for DQN (paper §4, Algorithms 2 and 3, Eq. 3).
+//!
+//! **What it is for.** An [`Advisor`] joins three parts:
+//! * a feature map F_F ([`FeatureMap`]; [`DoorKeyFeatures`], [`OfficeFeatures`]) that writes the
+//!   ground facts of the current observation into the reasoner as symbol ids — no strings per
+//!   step;
+//! * rule files read by [`srdqn_asp`]: the partial policy π_ASP (high-level actions such as
+//!   `pickup(X)`, `open(X)`, `goto(X)`) and the action map F_A (`do(Action)` atoms naming
+//!   primitive actions, shipped under `rules/`);
+//! * the mapping F_A⁻¹ from `do(a)` atoms to the environment's action ids, giving A_π.
+//!
+//! It implements [`srdqn_dqn::Guidance`]: SR-Exploration draws with weights w_a = ρ for a ∈ A_π
+//! and 1 − ρ otherwise (normalised; uniform when A_π is empty); SR-Exploitation rescales
+//! Q'(a) = Q(a)·(1 + ε·w_a) with the same, unnormalised, w_a before the argmax.
+//!
+//! **What it is not for.** It does not learn and does not parse configuration; the DQN loop
+//! and the command line own those. Rules are plain ASP that clingo also accepts.
+//!
+//! **Choice and caveat (Eq. 3).** w_a is not normalised in exploitation, so with an empty A_π
+//! every Q-value is scaled by the same 1 + ε(1 − ρ) and the greedy action is unchanged. The
+//! rescaling multiplies: for a negative Q(a), a factor above 1 *lowers* the value, so advice
+//! favours suggested actions only where Q is positive (as in the paper's formula).
+//!
+//! # Example
+//!
+//! ```
+//! use srdqn_advisor::{Advisor, DoorKeyFeatures, Mode};
+//! use srdqn_dqn::Guidance;
+//! use srdqn_env::{ActionSet, DoorKey, DoorKeyConfig, Environment};
+//!
+//! let env = DoorKey::new(DoorKeyConfig { size: 5, actions: ActionSet::Paper, ..Default::default() }).unwrap();
+//! let rules = [
+//!     ("policy.lp", srdqn_advisor::rules::DOORKEY_POLICY),
+//!     ("action_map.lp", srdqn_advisor::rules::DOORKEY_ACTION_MAP),
+//! ];
+//! let mut advisor = Advisor::new(DoorKeyFeatures::new(), &rules, env.spec(), 0.8, Mode::Both).unwrap();
+//! let mut obs = vec![0u8; env.spec().obs_len()];
+//! let mut env = env;
+//! env.reset(Some(1), &mut obs);
+//! advisor.on_reset(&obs);
+//! advisor.advise(&obs);
+//! let names: Vec<_> = advisor.suggested().map(|a| env.spec().action_names[a]).collect();
+//! assert!(names.len() <= 5);
+//! ```
+#![deny(missing_docs)]
+
+mod doorkey;
+mod officeworld;
+pub mod rules;
+
+use std::time::Instant;
+
+pub use doorkey::DoorKeyFeatures;
+pub use officeworld::OfficeFeatures;
+use srdqn_asp::{Outcome, PredId, Program, QueryError, Reasoner, Sym};
+use srdqn_dqn::{Guidance, GuidanceStats};
+
+/// Which of SR-DQN's two mechanisms are on (the paper's ablation).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Mode {
+    /// SR-Exploration and SR-Exploitation: SR-DQN.
+    #[default]
+    Both,
+    /// SR-Exploration only.
+    Exploration,
+    /// SR-Exploitation only.
+    Exploitation,
+    /// Neither: plain DQN (the advisor is not consulted).
+    None,
+}
+
+impl Mode {
+    /// The mode named `both`, `exploration`, `exploitation` or `none`.
+    pub fn from_name(name: &str) -> Option<Mode> {
+        match name {
+            "both" => Some(Mode::Both),
+            "exploration" => Some(Mode::Exploration),
+            "exploitation" => Some(Mode::Exploitation),
+            "none" => Some(Mode::None),
+            _ => None,
+        }
+    }
+
+    fn explores(self) -> bool {
+        matches!(self, Mode::Both | Mode::Exploration)
+    }
+
+    fn exploits(self) -> bool {
+        matches!(self, Mode::Both | Mode::Exploitation)
+    }
+}
+
+/// Why an advisor could not be built or consulted.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum AdvisorError {
+    /// A rule file is invalid (the message names file, line and column).
+    #[error("{0}")]
+    Rules(#[from] srdqn_asp::Error),
+    /// A query was refused.
+    #[error("query: {0}")]
+    Query(#[from] QueryError),
+    /// A setting is out of range or does not fit the environment.
+    #[error("{0}")]
+    Config(String),
+}
+
+/// The feature map F_F of one domain: observation → ground facts, as symbol ids.
+pub trait FeatureMap {
+    /// The per-query input predicates it writes (name, arity).
+    fn inputs(&self) -> &'static [(&'static str, usize)];
+    /// Facts that hold in every state (for example, the objects of a fixed map), added to the
+    /// program once.
+    fn static_facts(&self) -> String {
+        String::new()
+    }
+    /// Checks that the environment's observations are what this map reads.
+    fn check(&self, spec: &srdqn_env::EnvSpec) -> Result<(), AdvisorError>;
+    /// Looks up its predicates and interns its constants in the built reasoner.
+    fn bind(&mut self, reasoner: &mut Reasoner) -> Result<(), AdvisorError>;
+    /// A new episode starts (forget episode memory).
+    fn reset(&mut self);
+    /// Adds the facts of `obs` to the reasoner (its inputs were just cleared).
+    fn write(&mut self, obs: &[u8], reasoner: &mut Reasoner) -> Result<(), QueryError>;
+}
+
+/// The SR-DQN advisor: feature map, reasoner over π_ASP ∪ F_A, and the weights of Eq. 3.
+pub struct Advisor<F: FeatureMap> {
+    features: F,
+    reasoner: Reasoner,
+    do_pred: Option<PredId>,
+    /// `do(c)` constant → action id.
+    action_of: Vec<(Sym, usize)>,
+    rho: f64,
+    mode: Mode,
+    /// A_π of the state last advised, as a bit set over action ids.
+    suggested: u64,
+    stats: GuidanceStats,
+}
+
+impl<F: FeatureMap> Advisor<F> {
+    /// Builds an advisor from rule `sources` (name, text), read as one program, for an
+    /// environment with `spec`; `do(name)` suggests the action called `name`.
+    pub fn new(
+        mut features: F,
+        sources: &[(&str, &str)],
+        spec: &srdqn_env::EnvSpec,
+        rho: f64,
+        mode: Mode,
+    ) -> Result<Advisor<F>, AdvisorError> {
+        features.check(spec)?;
+        let action_names = &spec.action_names;
+        if !(0.0..1.0).contains(&rho) {
+            return Err(AdvisorError::Config(format!(
+                "rho = {rho}: must be in [0, 1) (the weight of suggested actions)"
+            )));
+        }
+        if action_names.len() > 64 {
+            return Err(AdvisorError::Config("at most 64 actions".into()));
+        }
+        let static_facts = features.static_facts();
+        let mut all: Vec<(&str, &str)> = sources.to_vec();
+        if !static_facts.is_empty() {
+            all.push(("<feature map: static facts>", &static_facts));
+        }
+        let program = Program::parse(&all)?;
+        let mut reasoner = Reasoner::new(&program, features.inputs())?;
+        features.bind(&mut reasoner)?;
+        let do_pred = reasoner.predicate("do", 1);
+        let action_of = action_names
+            .iter()
+            .enumerate()
+            .map(|(a, name)| (reasoner.constant(name), a))
+            .collect();
+        Ok(Advisor {
+            features,
+            reasoner,
+            do_pred,
+            action_of,
+            rho,
+            mode,
+            suggested: 0,
+            stats: GuidanceStats::default(),
+        })
+    }
+
+    /// A_π of the state last advised: the suggested action ids, ascending.
+    pub fn suggested(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..64).filter(|a| self.suggested & (1 << a) != 0)
+    }
+
+    /// The reasoner, after the last query (its facts and answer set, for explanations).
+    pub fn reasoner(&self) -> &Reasoner {
+        &self.reasoner
+    }
+
+    /// The weight w_a of Eq. 3.
+    fn weight(&self, a: usize) -> f64 {
+        if self.suggested & (1 << a) != 0 {
+            self.rho
+        } else {
+            1.0 - self.rho
+        }
+    }
+
+    /// Computes A_π for `obs`; an unsatisfiable program suggests nothing.
+    fn query(&mut self, obs: &[u8]) -> Result<(), QueryError> {
+        self.reasoner.clear_inputs();
+        self.features.write(obs, &mut self.reasoner)?;
+        self.suggested = 0;
+        if self.reasoner.solve() == Outcome::Satisfiable
+            && let Some(do_pred) = self.do_pred
+        {
+            for atom in self.reasoner.atoms(do_pred) {
+                if let Some(&(_, a)) = self.action_of.iter().find(|(s, _)| *s == atom[0]) {
+                    self.suggested |= 1 << a;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl<F: FeatureMap> Guidance for Advisor<F> {
+    fn active(&self) -> bool {
+        self.mode != Mode::None
+    }
+
+    fn on_reset(&mut self, _obs: &[u8]) {
+        self.features.reset();
+    }
+
+    fn advise(&mut self, obs: &[u8]) {
+        let started = Instant::now();
+        // A refused query (more facts than the reasoner's limits) suggests nothing.
+        if self.query(obs).is_err() {
+            self.suggested = 0;
+        }
+        self.stats.nanos += started.elapsed().as_nanos() as u64;
+        self.stats.advised_steps += (self.suggested != 0) as u64;
+    }
+
+    fn exploration_weights(&mut self, weights: &mut [f64]) -> bool {
+        if !self.mode.explores() || self.suggested == 0 {
+            return false;
+        }
+        for (a, w) in weights.iter_mut().enumerate() {
+            *w = self.weight(a);
+        }
+        true
+    }
+
+    fn rescale_q(&mut self, epsilon: f64, q: &mut [f32]) {
+        // With A_π empty every factor is the same: the argmax cannot change.
+        if !self.mode.exploits() || self.suggested == 0 {
+            return;
+        }
+        for (a, v) in q.iter_mut().enumerate() {
+            *v *= (1.0 + epsilon * self.weight(a)) as f32;
+        }
+    }
+
+    fn on_action(&mut self, action: usize, _explored: bool) {
+        self.stats.followed_steps += (self.suggested & (1 << action) != 0) as u64;
+    }
+
+    fn take_stats(&mut self) -> GuidanceStats {
+        std::mem::take(&mut self.stats)
+    }
+}

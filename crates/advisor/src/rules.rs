@@ -1,0 +1,14 @@
+//! The rule files shipped under `rules/` at the repository root, embedded so that the
+//! advisor works from any directory. They are plain ASP that clingo also reads.
+
+/// `rules/doorkey/policy.lp`: the paper's DoorKey partial policy (learned on 5x5, one key).
+pub const DOORKEY_POLICY: &str = include_str!("../../../rules/doorkey/policy.lp");
+/// `rules/doorkey/action_map.lp`: pickup/open/goto to primitive DoorKey actions.
+pub const DOORKEY_ACTION_MAP: &str = include_str!("../../../rules/doorkey/action_map.lp");
+/// `rules/officeworld/deliver_coffee.lp`: the paper's DeliverCoffee policy.
+pub const OFFICE_DELIVER_COFFEE: &str =
+    include_str!("../../../rules/officeworld/deliver_coffee.lp");
+/// `rules/officeworld/visit_ab.lp`: the paper's VisitAB policy.
+pub const OFFICE_VISIT_AB: &str = include_str!("../../../rules/officeworld/visit_ab.lp");
+/// `rules/officeworld/action_map.lp`: goto to moves, avoiding decorations.
+pub const OFFICE_ACTION_MAP: &str = include_str!("../../../rules/officeworld/action_map.lp");

@@ -1,0 +1,287 @@
+//! The advisor: DoorKey and OfficeWorld feature maps on hand-built states, suggestions,
+//! Eq. 3's rescaling, and agents that follow only the advice.
+
+use rand::{RngExt, SeedableRng};
+use srdqn_advisor::{Advisor, DoorKeyFeatures, Mode, OfficeFeatures, rules};
+use srdqn_dqn::Guidance;
+use srdqn_env::doorkey::Layout;
+use srdqn_env::minigrid::{Cell, LOCKED, OPEN, YELLOW};
+use srdqn_env::{
+    ActionSet, DoorKey, DoorKeyConfig, Environment, OfficeTask, OfficeWorld, OfficeWorldConfig,
+};
+
+const RED: u8 = 0;
+
+fn doorkey_advisor(env: &DoorKey, rho: f64, mode: Mode) -> Advisor<DoorKeyFeatures> {
+    let rules = [
+        ("policy.lp", rules::DOORKEY_POLICY),
+        ("action_map.lp", rules::DOORKEY_ACTION_MAP),
+    ];
+    Advisor::new(DoorKeyFeatures::new(), &rules, env.spec(), rho, mode).unwrap()
+}
+
+fn paper() -> DoorKeyConfig {
+    DoorKeyConfig {
+        actions: ActionSet::Paper,
+        ..DoorKeyConfig::default()
+    }
+}
+
+/// An 8x8 world: wall at x = 4, door at (4, 3), goal (6, 6); extra cells as given.
+fn layout(
+    agent: (usize, usize),
+    dir: u8,
+    door: Cell,
+    extra: &[((usize, usize), Cell)],
+    carrying: Option<Cell>,
+) -> Layout {
+    let w = 8;
+    let mut cells = vec![Cell::EMPTY; w * w];
+    for y in 0..w {
+        for x in 0..w {
+            if x == 0 || y == 0 || x == w - 1 || y == w - 1 || x == 4 {
+                cells[y * w + x] = Cell::WALL;
+            }
+        }
+    }
+    cells[3 * w + 4] = door;
+    cells[6 * w + 6] = Cell::GOAL;
+    for &((x, y), c) in extra {
+        cells[y * w + x] = c;
+    }
+    Layout {
+        width: w,
+        height: w,
+        cells,
+        agent_pos: agent,
+        agent_dir: dir,
+        carrying,
+    }
+}
+
+/// The names of the actions the advisor suggests in `layout`.
+fn advice(layout: Layout) -> Vec<&'static str> {
+    let mut env = DoorKey::from_layout(paper(), layout).unwrap();
+    let mut adv = doorkey_advisor(&env, 0.8, Mode::Both);
+    let mut obs = vec![0u8; env.spec().obs_len()];
+    env.reset(None, &mut obs);
+    adv.on_reset(&obs);
+    adv.advise(&obs);
+    adv.suggested()
+        .map(|a| env.spec().action_names[a])
+        .collect()
+}
+
+#[test]
+fn matching_key_in_front_is_picked_up() {
+    // Agent at (2, 4) facing up (dir 3); yellow key at (2, 3); the yellow door at (4, 3) is
+    // in view (ahead-right).
+    let l = layout(
+        (2, 4),
+        3,
+        Cell::door(YELLOW, LOCKED),
+        &[((2, 3), Cell::key(YELLOW))],
+        None,
+    );
+    assert_eq!(advice(l), ["pickup"]);
+}
+
+#[test]
+fn key_of_the_wrong_colour_is_never_suggested() {
+    let l = layout(
+        (2, 4),
+        3,
+        Cell::door(YELLOW, LOCKED),
+        &[((2, 3), Cell::key(RED))],
+        None,
+    );
+    assert!(!advice(l).contains(&"pickup"), "red key, yellow door");
+    // With both keys in view, the advice leads to the yellow one only: the red one is in
+    // front, the yellow one to the left (level with the agent).
+    let l = layout(
+        (2, 4),
+        3,
+        Cell::door(YELLOW, LOCKED),
+        &[((2, 3), Cell::key(RED)), ((1, 4), Cell::key(YELLOW))],
+        None,
+    );
+    assert_eq!(advice(l), ["left"]);
+}
+
+#[test]
+fn carrying_the_matching_key_leads_to_the_door() {
+    let key = Some(Cell::key(YELLOW));
+    // Facing the door from (3, 3): toggle.
+    let l = layout((3, 3), 0, Cell::door(YELLOW, LOCKED), &[], key);
+    assert_eq!(advice(l), ["toggle"]);
+    // Door two cells ahead: forward.
+    let l = layout((2, 3), 0, Cell::door(YELLOW, LOCKED), &[], key);
+    assert_eq!(advice(l), ["forward"]);
+    // Door level with the agent on its right (agent faces up at (3, 3)): turn right.
+    let l = layout((3, 3), 3, Cell::door(YELLOW, LOCKED), &[], key);
+    assert_eq!(advice(l), ["right"]);
+    // The wrong key carried: nothing to open.
+    let l = layout(
+        (3, 3),
+        0,
+        Cell::door(YELLOW, LOCKED),
+        &[],
+        Some(Cell::key(RED)),
+    );
+    assert!(advice(l).is_empty());
+}
+
+#[test]
+fn open_door_unlocks_and_leads_to_the_goal() {
+    // Facing the open door from (3, 3): it has been seen open, the way ahead is free.
+    let l = layout(
+        (3, 3),
+        0,
+        Cell::door(YELLOW, OPEN),
+        &[],
+        Some(Cell::key(YELLOW)),
+    );
+    let through = advice(l);
+    assert!(through.is_empty() || through == ["forward"], "{through:?}");
+    // Goal in front: forward enters it.
+    let l = layout((6, 5), 1, Cell::door(YELLOW, OPEN), &[], None);
+    let mut env = DoorKey::from_layout(paper(), l).unwrap();
+    let mut adv = doorkey_advisor(&env, 0.8, Mode::Both);
+    let mut obs = vec![0u8; env.spec().obs_len()];
+    env.reset(None, &mut obs);
+    adv.on_reset(&obs);
+    adv.advise(&obs);
+    // The door is behind the agent: `unlocked` needs the door seen open in this episode.
+    assert_eq!(adv.suggested().count(), 0);
+    env.step(0, &mut obs); // turn left: faces +x, the door is out of view still
+    env.step(0, &mut obs); // faces up: the open door at (4, 3) is in view
+    adv.advise(&obs);
+    env.step(1, &mut obs);
+    env.step(1, &mut obs); // faces the goal again
+    adv.advise(&obs);
+    let names: Vec<_> = adv
+        .suggested()
+        .map(|a| env.spec().action_names[a])
+        .collect();
+    assert_eq!(names, ["forward"], "episode memory: unlocked");
+    adv.on_reset(&obs);
+    adv.advise(&obs);
+    assert_eq!(adv.suggested().count(), 0, "memory cleared at reset");
+}
+
+#[test]
+fn exploration_weights_and_rescaling_follow_eq3() {
+    let l = layout(
+        (2, 4),
+        3,
+        Cell::door(YELLOW, LOCKED),
+        &[((2, 3), Cell::key(YELLOW))],
+        None,
+    );
+    let mut env = DoorKey::from_layout(paper(), l).unwrap();
+    let mut adv = doorkey_advisor(&env, 0.8, Mode::Both);
+    let mut obs = vec![0u8; 147];
+    env.reset(None, &mut obs);
+    adv.on_reset(&obs);
+    adv.advise(&obs); // A_π = {pickup} (id 3)
+    let mut w = [0.0; 5];
+    assert!(adv.exploration_weights(&mut w));
+    for (a, want) in w.iter().zip([0.2, 0.2, 0.2, 0.8, 0.2]) {
+        assert!((a - want).abs() < 1e-12, "{w:?}");
+    }
+    let mut q = [1.0f32, 2.0, 3.0, 2.5, -1.0];
+    adv.rescale_q(0.5, &mut q);
+    let expect = [1.1, 2.2, 3.3, 2.5 * 1.4, -1.1]; // Q·(1 + 0.5·w)
+    for (a, b) in q.iter().zip(expect) {
+        assert!((*a as f64 - b).abs() < 1e-6, "{q:?}");
+    }
+    assert_eq!(
+        q.iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))
+            .unwrap()
+            .0,
+        3,
+        "boosted pickup wins"
+    );
+    // Mode switches.
+    let mut only_explore = doorkey_advisor(&env, 0.8, Mode::Exploration);
+    only_explore.advise(&obs);
+    let mut q2 = [1.0f32; 5];
+    only_explore.rescale_q(0.5, &mut q2);
+    assert_eq!(q2, [1.0; 5]);
+    let mut only_exploit = doorkey_advisor(&env, 0.8, Mode::Exploitation);
+    only_exploit.advise(&obs);
+    assert!(!only_exploit.exploration_weights(&mut w));
+    assert!(!doorkey_advisor(&env, 0.8, Mode::None).active());
+    // ρ out of range.
+    let rules = [
+        ("p.lp", rules::DOORKEY_POLICY),
+        ("a.lp", rules::DOORKEY_ACTION_MAP),
+    ];
+    for rho in [1.0, -0.1] {
+        assert!(Advisor::new(DoorKeyFeatures::new(), &rules, env.spec(), rho, Mode::Both).is_err());
+    }
+}
+
+/// Success rate of an agent that takes a uniformly random suggested action, or a uniformly
+/// random action when there is no advice.
+fn follow<E: Environment, G: Guidance>(env: &mut E, adv: &mut G, episodes: u64, seed: u64) -> f64 {
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
+    let n = env.spec().num_actions();
+    let mut obs = vec![0u8; env.spec().obs_len()];
+    let mut w = vec![0.0; n];
+    let mut wins = 0;
+    for e in 0..episodes {
+        env.reset(Some(seed + e), &mut obs);
+        adv.on_reset(&obs);
+        loop {
+            adv.advise(&obs);
+            let a = if adv.exploration_weights(&mut w) {
+                let best: Vec<usize> = (0..n).filter(|&a| w[a] > 0.5).collect();
+                best[rng.random_range(0..best.len())]
+            } else {
+                rng.random_range(0..n)
+            };
+            let s = env.step(a, &mut obs);
+            if s.done() {
+                wins += (s.reward > 0.0) as u64;
+                break;
+            }
+        }
+    }
+    wins as f64 / episodes as f64
+}
+
+#[test]
+fn advisor_alone_solves_most_doorkey_8x8_layouts() {
+    let mut env = DoorKey::new(DoorKeyConfig { size: 8, ..paper() }).unwrap();
+    let mut adv = doorkey_advisor(&env, 0.8, Mode::Both);
+    let rate = follow(&mut env, &mut adv, 200, 1);
+    eprintln!("advisor-only success on DoorKey-8x8 (1 key): {rate:.3}");
+    assert!(rate > 0.5, "{rate}");
+}
+
+#[test]
+fn advisor_alone_solves_most_deliver_coffee_episodes() {
+    let mut env = OfficeWorld::new(OfficeWorldConfig {
+        task: OfficeTask::DeliverCoffee,
+        ..OfficeWorldConfig::default()
+    })
+    .unwrap();
+    let rules = [
+        ("p.lp", rules::OFFICE_DELIVER_COFFEE),
+        ("a.lp", rules::OFFICE_ACTION_MAP),
+    ];
+    let mut adv = Advisor::new(
+        OfficeFeatures::new(env.map()),
+        &rules,
+        env.spec(),
+        0.8,
+        Mode::Both,
+    )
+    .unwrap();
+    let rate = follow(&mut env, &mut adv, 200, 1);
+    eprintln!("advisor-only success on OfficeWorld DeliverCoffee: {rate:.3}");
+    assert!(rate > 0.5, "{rate}");
+}
