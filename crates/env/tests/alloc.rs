@@ -37,7 +37,9 @@ fn allocations_while_playing(env: &mut dyn Environment, steps: usize) -> usize {
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     let mut state = 12345u64;
     for _ in 0..steps {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         let action = (state >> 33) as usize % n;
         if env.step(action, &mut obs).done() {
             env.reset(None, &mut obs);

@@ -108,7 +108,7 @@ proptest! {
             let me = (3 * 7 + 6) * 3;
             let shown = env.carrying().unwrap_or(Cell::EMPTY).encode();
             prop_assert_eq!(&obs[me..me + 3], &shown[..]);
-            if step.terminated { break; }
+            if step.done() { break; }
         }
     }
 
