@@ -27,12 +27,15 @@ learning_starts = 500
 buffer_size = 10000
 "#;
 
-/// The CSV without its last column (wall time).
+/// The CSV without its timing columns (the last two of episodes.csv).
 fn metrics(dir: &Path, file: &str) -> String {
     let text = std::fs::read_to_string(dir.join(file)).unwrap();
     text.lines()
         .map(|l| match file {
-            "episodes.csv" => &l[..l.rfind(',').unwrap()],
+            "episodes.csv" => {
+                let cut = l.rfind(',').unwrap();
+                &l[..l[..cut].rfind(',').unwrap()]
+            }
             _ => l,
         })
         .collect::<Vec<_>>()
