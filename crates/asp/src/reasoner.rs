@@ -30,6 +30,7 @@ pub enum Outcome {
 /// Strata that do not depend on inputs are evaluated once at construction; a query evaluates
 /// only the others. Buffers are reused, so a query does not allocate once the relations have
 /// reached their usual sizes and the symbols their usual set.
+#[derive(Clone, Debug)]
 pub struct Reasoner {
     symbols: Symbols,
     preds: Vec<PredInfo>,

@@ -235,3 +235,125 @@ fn officeworld_rules_agree_with_clingo_on_random_fact_sets() {
         OFFICEWORLD_INPUTS,
     );
 }
+
+/// A ground fact argument as a symbol (None for terms the generator does not put in facts).
+fn ground_sym(r: &mut Reasoner, t: &ast::Term) -> Option<Sym> {
+    Some(match t {
+        ast::Term::Int(i) => r.symbols_mut().int(*i),
+        ast::Term::Str(s) => r.symbols_mut().string(s),
+        ast::Term::Func(n, a) => {
+            let args = a
+                .iter()
+                .map(|x| ground_sym(r, x))
+                .collect::<Option<Vec<_>>>()?;
+            r.symbols_mut().function(n, &args)
+        }
+        ast::Term::Tuple(a) => {
+            let args = a
+                .iter()
+                .map(|x| ground_sym(r, x))
+                .collect::<Option<Vec<_>>>()?;
+            r.symbols_mut().function("", &args)
+        }
+        _ => return None,
+    })
+}
+
+/// The random programs again, with the facts of every predicate that has no rule given per
+/// query through the API instead (after a query with other inputs, to catch leftovers).
+#[test]
+fn random_programs_through_the_per_query_api() {
+    let mut checked = 0;
+    for c in &cases("random_programs.txt") {
+        let program = Program::parse_str("case.lp", &c.program).expect("parses");
+        let stmts = &program.ast().statements;
+        let heads_of_rules: std::collections::HashSet<(String, usize)> = stmts
+            .iter()
+            .filter_map(|s| match s {
+                ast::Statement::Rule(ast::Rule {
+                    head: Some(h),
+                    body,
+                    ..
+                }) if !body.is_empty() => Some((h.name.clone(), h.args.len())),
+                _ => None,
+            })
+            .collect();
+        let is_input_fact = |s: &ast::Statement| match s {
+            ast::Statement::Rule(ast::Rule {
+                head: Some(h),
+                body,
+                ..
+            }) => {
+                body.is_empty()
+                    && !heads_of_rules.contains(&(h.name.clone(), h.args.len()))
+                    && h.args.iter().all(|t| ground_fact_arg(t))
+            }
+            _ => false,
+        };
+        let (facts, rest): (Vec<&ast::Statement>, Vec<&ast::Statement>) =
+            stmts.iter().partition(|s| is_input_fact(s));
+        if facts.is_empty() {
+            continue;
+        }
+        let mut sigs: Vec<(String, usize)> = facts
+            .iter()
+            .map(|s| match s {
+                ast::Statement::Rule(ast::Rule { head: Some(h), .. }) => {
+                    (h.name.clone(), h.args.len())
+                }
+                _ => unreachable!("facts are rules"),
+            })
+            .collect();
+        sigs.sort();
+        sigs.dedup();
+        let rules: String = rest.iter().map(|s| format!("{s}\n")).collect();
+        let inputs: Vec<(&str, usize)> = sigs.iter().map(|(n, a)| (n.as_str(), *a)).collect();
+        let p = Program::parse_str("rules.lp", &rules)
+            .unwrap_or_else(|e| panic!("{}: {e}\n{rules}", c.name));
+        let mut r =
+            Reasoner::new(&p, &inputs).unwrap_or_else(|e| panic!("{}: {e}\n{rules}", c.name));
+        // A first query with one unrelated fact per input predicate.
+        r.clear_inputs();
+        for (n, a) in &sigs {
+            let pred = r.predicate(n, *a).expect("input");
+            let junk = vec![r.constant("junk"); *a];
+            r.add_fact(pred, &junk).expect("input fact");
+        }
+        r.solve();
+        r.clear_inputs();
+        for s in &facts {
+            let ast::Statement::Rule(ast::Rule { head: Some(h), .. }) = s else {
+                unreachable!("facts are rules")
+            };
+            let pred = r.predicate(&h.name, h.args.len()).expect("input");
+            let args: Vec<Sym> = h
+                .args
+                .iter()
+                .map(|t| ground_sym(&mut r, t).expect("ground"))
+                .collect();
+            r.add_fact(pred, &args).expect("input fact");
+        }
+        let got = match r.solve() {
+            Outcome::Satisfiable => Some(r.shown_atoms()),
+            Outcome::Unsatisfiable => None,
+        };
+        assert_eq!(
+            got,
+            expected(c),
+            "{} (per-query API, inputs {sigs:?}):\n{}",
+            c.name,
+            c.program
+        );
+        checked += 1;
+    }
+    assert!(checked >= 500, "only {checked} programs had input facts");
+}
+
+/// Fact arguments given as symbols: no intervals, no arithmetic.
+fn ground_fact_arg(t: &ast::Term) -> bool {
+    match t {
+        ast::Term::Int(_) | ast::Term::Str(_) => true,
+        ast::Term::Func(_, a) | ast::Term::Tuple(a) => a.iter().all(ground_fact_arg),
+        _ => false,
+    }
+}

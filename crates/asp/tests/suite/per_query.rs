@@ -106,10 +106,49 @@ fn misuse_is_an_error_not_a_panic() {
 
 #[test]
 fn plans_are_explained_with_the_rules_variable_names() {
-    let r = reasoner("t(X,Y) :- e(X,Y).\nt(X,Z) :- t(X,Y), e(Y,Z), not b(Z).", &[("e", 2), ("b", 1)]);
+    let r = reasoner(
+        "t(X,Y) :- e(X,Y).\nt(X,Z) :- t(X,Y), e(Y,Z), not b(Z).",
+        &[("e", 2), ("b", 1)],
+    );
     let text = r.explain();
-    assert!(text.contains("stratum 0 {t/2} (per query, recursive)"), "{text}");
-    assert!(text.contains("for each t(X!,Y!) in recent tuples"), "{text}");
+    assert!(
+        text.contains("stratum 0 {t/2} (per query, recursive)"),
+        "{text}"
+    );
+    assert!(
+        text.contains("for each t(X!,Y!) in recent tuples"),
+        "{text}"
+    );
     assert!(text.contains("for each e(Y,Z!) in all tuples"), "{text}");
     assert!(text.contains("if not b(Z)"), "{text}");
+}
+
+#[test]
+fn an_input_predicate_may_also_have_rules_and_program_facts() {
+    let mut r = reasoner(
+        "door(d0).\ndoor(X) :- painted(X).\npainted(d9) :- door(d1).\nn(X) :- door(X).",
+        &[("door", 1)],
+    );
+    let (door, n) = (
+        r.predicate("door", 1).unwrap(),
+        r.predicate("n", 1).unwrap(),
+    );
+    let names = |r: &Reasoner| {
+        let mut v: Vec<String> = r
+            .atoms(n)
+            .map(|t| r.symbols().display(t[0]).to_string())
+            .collect();
+        v.sort();
+        v
+    };
+    let d1 = r.constant("d1");
+    let d2 = r.constant("d2");
+    r.clear_inputs();
+    r.add_fact(door, &[d1]).unwrap();
+    r.solve();
+    assert_eq!(names(&r), ["d0", "d1", "d9"]);
+    r.clear_inputs();
+    r.add_fact(door, &[d2]).unwrap();
+    r.solve();
+    assert_eq!(names(&r), ["d0", "d2"]);
 }
