@@ -286,7 +286,7 @@ fn random_programs_through_the_per_query_api() {
             }) => {
                 body.is_empty()
                     && !heads_of_rules.contains(&(h.name.clone(), h.args.len()))
-                    && h.args.iter().all(|t| ground_fact_arg(t))
+                    && h.args.iter().all(ground_fact_arg)
             }
             _ => false,
         };
