@@ -227,11 +227,15 @@ pub(crate) fn compile(program: &Program, inputs: &[(&str, usize)]) -> Result<Com
     })?;
     let mut rules: Vec<&Rule> = Vec::new();
     let mut shows = Vec::new();
+    let mut show_pos = Vec::new();
     let mut defined = HashSet::new();
     for s in &ast.statements {
         match s {
             Statement::Rule(r) => rules.push(r),
-            Statement::Show { sig, .. } => shows.push(sig.clone()),
+            Statement::Show { sig, pos } => {
+                shows.push(sig.clone());
+                show_pos.push(*pos);
+            }
             Statement::Defined { sig, .. } => {
                 defined.insert(sig.clone());
             }
@@ -242,7 +246,18 @@ pub(crate) fn compile(program: &Program, inputs: &[(&str, usize)]) -> Result<Com
     let pt = predicates(&rules, inputs, &shows, &defined);
     let graph = Graph::new(&rules, &pt);
     graph.check_stratified(program, &rules, &pt)?;
-    let infos = undefined_atoms(program, &rules, &pt, &graph, &defined);
+    let mut infos = undefined_atoms(program, &rules, &pt, &graph, &defined);
+    for (sig, pos) in shows.iter().zip(&show_pos) {
+        let Some((n, a)) = sig else { continue };
+        let p = pt.id(n, *a) as usize;
+        if !graph.has_head[p] && !pt.info[p].input {
+            infos.push(program.diag(
+                Severity::Info,
+                *pos,
+                format!("no atoms over signature occur in program: {n}/{a}"),
+            ));
+        }
+    }
     let dynamic = graph.dynamic(&pt);
 
     let mut symbols = Symbols::new();

@@ -106,6 +106,13 @@ fn undefined_atoms_are_infos_except_inputs() {
         ]
     );
     assert!(r.infos().iter().all(|d| d.severity == Severity::Info));
+    let p = Program::parse_str("s.lp", "a.\n#show a/0.\n#show b/1.\n#show c/0.").unwrap();
+    let r = Reasoner::new(&p, &[("c", 0)]).unwrap();
+    let infos: Vec<String> = r.infos().iter().map(|d| d.to_string()).collect();
+    assert_eq!(
+        infos,
+        ["s.lp:3:1: info: no atoms over signature occur in program: b/1"]
+    );
 }
 
 #[test]
