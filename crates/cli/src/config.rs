@@ -26,7 +26,17 @@
 //! [agent]                          # DQN hyperparameters, Stable-Baselines3 names
 //! learning_starts = 1000
 //! gamma = 0.95
+//!
+//! [advisor]                        # optional: SR-DQN; without it, plain DQN
+//! mode = "both"                    # both | exploration | exploitation | none
+//! rho = 0.8                        # weight of the suggested actions, in [0, 1)
+//! policy = ["../rules/doorkey/policy.lp"]      # default: the paper's policy for the domain
+//! action_map = "../rules/doorkey/action_map.lp" # default: the shipped action map
+//! guide_warmup = true              # advise the random actions before learning_starts
 //! ```
+//!
+//! Rule paths are relative to the config file's folder (to the current folder for the
+//! built-in config); the run folder's `config.toml` records them as absolute paths.
 //!
 //! Unknown keys and ill-typed values are errors naming the key and its line.
 
@@ -63,6 +73,37 @@ pub struct RunConfig {
     /// DQN hyperparameters.
     #[serde(default)]
     pub agent: DqnConfig,
+    /// The symbolic advisor (SR-DQN); absent: plain DQN.
+    #[serde(default)]
+    pub advisor: Option<AdvisorSection>,
+}
+
+/// `[advisor]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AdvisorSection {
+    /// `both`, `exploration`, `exploitation` or `none`.
+    pub mode: String,
+    /// ρ, the weight of suggested actions.
+    pub rho: f64,
+    /// Partial-policy rule files (default: the paper's policy for the domain and task).
+    pub policy: Option<Vec<PathBuf>>,
+    /// Action-map rule file (default: the domain's shipped one).
+    pub action_map: Option<PathBuf>,
+    /// Advise the uniform warm-up actions before `learning_starts`.
+    pub guide_warmup: bool,
+}
+
+impl Default for AdvisorSection {
+    fn default() -> Self {
+        AdvisorSection {
+            mode: "both".into(),
+            rho: 0.8,
+            policy: None,
+            action_map: None,
+            guide_warmup: true,
+        }
+    }
 }
 
 /// `[env]`.
@@ -140,7 +181,34 @@ impl RunConfig {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read {}", path.display()))?;
         let name = path.display().to_string();
-        Self::parse(&text, &name, sets)
+        let mut config = Self::parse(&text, &name, sets)?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        config.resolve_paths(base)?;
+        Ok(config)
+    }
+
+    /// Makes the advisor's rule paths absolute, relative to `base`; they must exist.
+    pub fn resolve_paths(&mut self, base: &Path) -> anyhow::Result<()> {
+        let Some(advisor) = &mut self.advisor else {
+            return Ok(());
+        };
+        let resolve = |p: &mut PathBuf, key: &str| -> anyhow::Result<()> {
+            let joined = if p.is_absolute() {
+                p.clone()
+            } else {
+                base.join(&*p)
+            };
+            *p = std::fs::canonicalize(&joined)
+                .map_err(|e| anyhow!("[advisor] {key}: cannot read {} ({e})", joined.display()))?;
+            Ok(())
+        };
+        for p in advisor.policy.iter_mut().flatten() {
+            resolve(p, "policy")?;
+        }
+        if let Some(p) = &mut advisor.action_map {
+            resolve(p, "action_map")?;
+        }
+        Ok(())
     }
 
     /// As [`RunConfig::load`], from text; `name` names the source in errors.
@@ -165,6 +233,17 @@ impl RunConfig {
         self.env_choice()?;
         self.budget()?;
         self.agent.validate().map_err(|e| anyhow!("[agent] {e}"))?;
+        if let Some(a) = &self.advisor {
+            if srdqn_advisor::Mode::from_name(&a.mode).is_none() {
+                bail!(
+                    "[advisor] mode: `{}` is not `both`, `exploration`, `exploitation` or `none`",
+                    a.mode
+                );
+            }
+            if !(0.0..1.0).contains(&a.rho) {
+                bail!("[advisor] rho: {} is not in [0, 1)", a.rho);
+            }
+        }
         Ok(())
     }
 
@@ -187,7 +266,7 @@ impl RunConfig {
             eval_freq: self.eval.eval_freq,
             n_eval_episodes: self.eval.n_eval_episodes,
             checkpoint_freq: self.checkpoint_freq,
-            ..RunSpec::default()
+            guide_warmup: self.advisor.as_ref().is_none_or(|a| a.guide_warmup),
         })
     }
 

@@ -4,6 +4,7 @@
 //! with clap and calls the library crates. Errors are `anyhow` here and nowhere else; `main`
 //! maps them to exit codes.
 
+mod advice;
 mod cmd;
 mod config;
 

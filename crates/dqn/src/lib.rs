@@ -119,14 +119,21 @@ impl Observer for Recorder {
 
 impl EpisodeRow {
     /// The CSV header of [`EpisodeRow::csv`].
-    pub const CSV_HEADER: &'static str = "step,episode,return,discounted_return,length,epsilon,mean_loss,mean_max_q,terminated,wall_time";
+    pub const CSV_HEADER: &'static str = "step,episode,return,discounted_return,length,epsilon,\
+        mean_loss,mean_max_q,terminated,advised_share,followed_share,advisor_ms,wall_time";
+
+    /// Number of trailing timing columns (`advisor_ms`, `wall_time`): everything before them is
+    /// byte-identical across runs of the same config and seed.
+    pub const TIMING_COLUMNS: usize = 2;
 
     /// One CSV line (no newline). Floats print with Rust's shortest round-trip form, so the
-    /// file is byte-identical across runs; `wall_time` is last, to cut it off for comparison.
+    /// file is byte-identical across runs; the timing columns come last, to cut off for
+    /// comparison.
     pub fn csv(&self) -> String {
         let opt = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
+        let share = |n: u64| n as f64 / self.length.max(1) as f64;
         format!(
-            "{},{},{},{},{},{},{},{},{},{:.3}",
+            "{},{},{},{},{},{},{},{},{},{},{},{:.3},{:.3}",
             self.step,
             self.episode,
             self.ret,
@@ -136,8 +143,21 @@ impl EpisodeRow {
             opt(self.mean_loss),
             opt(self.mean_max_q),
             self.terminated as u8,
+            share(self.guidance.advised_steps),
+            share(self.guidance.followed_steps),
+            self.guidance.nanos as f64 / 1e6,
             self.wall_time
         )
+    }
+
+    /// [`EpisodeRow::csv`] without the timing columns.
+    pub fn csv_deterministic(&self) -> String {
+        let line = self.csv();
+        let mut end = line.len();
+        for _ in 0..Self::TIMING_COLUMNS {
+            end = line[..end].rfind(',').unwrap_or(0);
+        }
+        line[..end].to_string()
     }
 }
 

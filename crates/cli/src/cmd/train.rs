@@ -11,12 +11,13 @@ use anyhow::{Context, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use srdqn_dqn::{
-    Budget, DqnConfig, EpisodeRow, EvalRow, NoGuidance, Observer, RunSpec, Summary, TrainError,
-    TrainState, net_config, train,
+    Budget, DqnConfig, EpisodeRow, EvalRow, Guidance, NoGuidance, Observer, RunSpec, Summary,
+    TrainError, TrainState, net_config, train,
 };
 use srdqn_env::{DoorKey, Environment, OfficeWorld};
 use srdqn_nn::{Adam, AdamConfig, QNetwork, ReplayBuffer};
 
+use crate::advice;
 use crate::config::{EnvChoice, RunConfig};
 
 /// The run used when no `--config` is given: DQN on DoorKey-5x5 with the paper's action set
@@ -60,11 +61,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
             bail!("--resume needs --out DIR, the folder of the run to continue");
         };
         let config = RunConfig::load(&out.join("config.toml"), &[])?;
-        let run = config.run_spec()?;
-        match config.env_choice()? {
-            EnvChoice::DoorKey(c) => execute(DoorKey::new(c)?, &config, &run, out, &args)?,
-            EnvChoice::Office(c) => execute(OfficeWorld::new(c)?, &config, &run, out, &args)?,
-        };
+        dispatch(&config, out, &args)?;
         return Ok(ExitCode::SUCCESS);
     }
     let (mut config, stem) = match &args.config {
@@ -86,28 +83,54 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
         .clone()
         .or_else(|| config.out.clone())
         .unwrap_or_else(|| PathBuf::from(format!("runs/{stem}-seed{}", config.seed)));
-    let run = config.run_spec()?;
-    let summary = match config.env_choice()? {
-        EnvChoice::DoorKey(c) => {
-            let env = DoorKey::new(c)?;
-            execute(env, &config, &run, &out, &args)?
-        }
-        EnvChoice::Office(c) => {
-            let env = OfficeWorld::new(c)?;
-            execute(env, &config, &run, &out, &args)?
-        }
-    };
-    let _ = summary;
+    if args.config.is_none() {
+        config.resolve_paths(Path::new("."))?;
+    }
+    dispatch(&config, &out, &args)?;
     Ok(ExitCode::SUCCESS)
 }
 
-fn execute<E: Environment + Clone>(
+/// Builds the environment and the guidance the config asks for, and trains.
+fn dispatch(config: &RunConfig, out: &Path, args: &TrainArgs) -> anyhow::Result<Summary> {
+    let run = config.run_spec()?;
+    let advisor = config
+        .advisor
+        .as_ref()
+        .filter(|_| advice::wanted(config.advisor.as_ref()));
+    match (config.env_choice()?, advisor) {
+        (EnvChoice::DoorKey(c), Some(section)) => {
+            let env = DoorKey::new(c)?;
+            let mut guidance = advice::doorkey(section, &env)?;
+            execute(env, config, &run, out, args, &mut guidance)
+        }
+        (EnvChoice::DoorKey(c), None) => {
+            execute(DoorKey::new(c)?, config, &run, out, args, &mut NoGuidance)
+        }
+        (EnvChoice::Office(c), Some(section)) => {
+            let env = OfficeWorld::new(c)?;
+            let mut guidance = advice::office(section, &env)?;
+            execute(env, config, &run, out, args, &mut guidance)
+        }
+        (EnvChoice::Office(c), None) => execute(
+            OfficeWorld::new(c)?,
+            config,
+            &run,
+            out,
+            args,
+            &mut NoGuidance,
+        ),
+    }
+}
+
+fn execute<E: Environment + Clone, G: Guidance>(
     mut env: E,
     config: &RunConfig,
     run: &RunSpec,
     out: &Path,
     args: &TrainArgs,
+    guidance: &mut G,
 ) -> anyhow::Result<Summary> {
+    let algo = if guidance.active() { "SR-DQN" } else { "DQN" };
     let mut eval_env = env.clone();
     let name = env.spec().name.clone();
     let (mut output, resume) = if args.resume {
@@ -118,7 +141,7 @@ fn execute<E: Environment + Clone>(
         let mut output = RunOutput::reopen(out, run.budget, args.quiet, rows)?;
         output.stop_at = args.stop_at_checkpoint;
         eprintln!(
-            "resuming DQN on {name} at step {} (episode {}) -> {}",
+            "resuming {algo} on {name} at step {} (episode {}) -> {}",
             state.step,
             state.episodes,
             out.display()
@@ -128,7 +151,7 @@ fn execute<E: Environment + Clone>(
         let mut output = RunOutput::create(out, config, run.budget, args.force, args.quiet)?;
         output.stop_at = args.stop_at_checkpoint;
         eprintln!(
-            "training DQN on {name}, seed {}, {} -> {}",
+            "training {algo} on {name}, seed {}, {} -> {}",
             config.seed,
             describe(run.budget),
             out.display()
@@ -149,7 +172,7 @@ fn execute<E: Environment + Clone>(
         &mut eval_env,
         &config.agent,
         run,
-        &mut NoGuidance,
+        guidance,
         &mut output,
         resume,
     )
