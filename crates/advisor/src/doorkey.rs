@@ -161,6 +161,16 @@ impl FeatureMap for DoorKeyFeatures {
         self.unlocked = false;
     }
 
+    fn memory(&mut self, obs: &[u8]) -> u64 {
+        // `unlocked` after this observation: it turns on when an open door is in view.
+        let open_door_in_view = obs
+            .chunks_exact(3)
+            .enumerate()
+            .any(|(k, c)| k != (VIEW / 2) * VIEW + VIEW - 1 && c[0] == DOOR && c[2] == OPEN);
+        self.unlocked |= open_door_in_view;
+        self.unlocked as u64
+    }
+
     fn write(&mut self, obs: &[u8], r: &mut Reasoner) -> Result<(), QueryError> {
         debug_assert_eq!(obs.len(), VIEW_LEN, "checked by `check`");
         let cell = |i: usize, j: usize| {

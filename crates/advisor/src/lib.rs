@@ -123,6 +123,72 @@ pub trait FeatureMap {
     fn reset(&mut self);
     /// Adds the facts of `obs` to the reasoner (its inputs were just cleared).
     fn write(&mut self, obs: &[u8], reasoner: &mut Reasoner) -> Result<(), QueryError>;
+    /// The episode memory that, besides `obs`, decides the facts `write` will give for `obs`
+    /// (DoorKey: whether a door has been seen open), as bits: the memo key is (obs, this).
+    /// Called before `write` with the same observation; it updates the memory as `write` would.
+    fn memory(&mut self, obs: &[u8]) -> u64;
+}
+
+/// Slots of the answer memo (a direct-mapped cache: a new answer evicts the slot's old one).
+const MEMO_SLOTS: usize = 1 << 14;
+
+/// A direct-mapped cache of A_π by (observation, feature-map memory). Each slot keeps the full
+/// key, so a hit is exact; nothing is allocated after construction.
+struct Memo {
+    obs_len: usize,
+    keys: Vec<u8>,
+    memory: Vec<u64>,
+    answers: Vec<u64>,
+    filled: Vec<bool>,
+    hits: u64,
+    misses: u64,
+}
+
+impl Memo {
+    fn new(obs_len: usize) -> Memo {
+        Memo {
+            obs_len,
+            keys: vec![0; obs_len * MEMO_SLOTS],
+            memory: vec![0; MEMO_SLOTS],
+            answers: vec![0; MEMO_SLOTS],
+            filled: vec![false; MEMO_SLOTS],
+            hits: 0,
+            misses: 0,
+        }
+    }
+
+    /// FNV-1a over 8-byte words, then a final mix: fast for ~150-byte observations.
+    fn slot(obs: &[u8], memory: u64) -> usize {
+        let mut h = 0xcbf2_9ce4_8422_2325u64 ^ memory;
+        let mut chunks = obs.chunks_exact(8);
+        for c in &mut chunks {
+            h = (h ^ u64::from_le_bytes(c.try_into().expect("8 bytes")))
+                .wrapping_mul(0x100_0000_01b3);
+        }
+        for &b in chunks.remainder() {
+            h = (h ^ b as u64).wrapping_mul(0x100_0000_01b3);
+        }
+        h ^= h >> 29;
+        (h.wrapping_mul(0xbf58_476d_1ce4_e5b9) >> 40) as usize % MEMO_SLOTS
+    }
+
+    fn get(&mut self, slot: usize, obs: &[u8], memory: u64) -> Option<u64> {
+        let key = &self.keys[slot * self.obs_len..(slot + 1) * self.obs_len];
+        if self.filled[slot] && self.memory[slot] == memory && key == obs {
+            self.hits += 1;
+            Some(self.answers[slot])
+        } else {
+            self.misses += 1;
+            None
+        }
+    }
+
+    fn put(&mut self, slot: usize, obs: &[u8], memory: u64, answer: u64) {
+        self.keys[slot * self.obs_len..(slot + 1) * self.obs_len].copy_from_slice(obs);
+        self.memory[slot] = memory;
+        self.answers[slot] = answer;
+        self.filled[slot] = true;
+    }
 }
 
 /// The SR-DQN advisor: feature map, reasoner over π_ASP ∪ F_A, and the weights of Eq. 3.
@@ -137,6 +203,8 @@ pub struct Advisor<F: FeatureMap> {
     /// A_π of the state last advised, as a bit set over action ids.
     suggested: u64,
     stats: GuidanceStats,
+    /// Answers by (observation, memory); `None` when memoisation is off.
+    memo: Option<Memo>,
 }
 
 impl<F: FeatureMap> Advisor<F> {
@@ -182,7 +250,23 @@ impl<F: FeatureMap> Advisor<F> {
             mode,
             suggested: 0,
             stats: GuidanceStats::default(),
+            memo: Some(Memo::new(spec.obs_len())),
         })
+    }
+
+    /// Turns the answer memo on (the default) or off. Off, every step runs the reasoner, so
+    /// [`Advisor::reasoner`] always shows the last state's facts and answer (for `explain`).
+    pub fn set_memo(&mut self, on: bool) {
+        self.memo = on.then(|| Memo::new(self.memo_len()));
+    }
+
+    fn memo_len(&self) -> usize {
+        self.memo.as_ref().map_or(0, |m| m.obs_len)
+    }
+
+    /// Memo hits and misses so far.
+    pub fn memo_stats(&self) -> (u64, u64) {
+        self.memo.as_ref().map_or((0, 0), |m| (m.hits, m.misses))
     }
 
     /// A_π of the state last advised: the suggested action ids, ascending.
@@ -233,9 +317,25 @@ impl<F: FeatureMap> Guidance for Advisor<F> {
 
     fn advise(&mut self, obs: &[u8]) {
         let started = Instant::now();
-        // A refused query (more facts than the reasoner's limits) suggests nothing.
-        if self.query(obs).is_err() {
-            self.suggested = 0;
+        let memory = self.features.memory(obs);
+        let cached = match &mut self.memo {
+            Some(memo) => {
+                let slot = Memo::slot(obs, memory);
+                memo.get(slot, obs, memory).ok_or(slot)
+            }
+            None => Err(usize::MAX),
+        };
+        match cached {
+            Ok(answer) => self.suggested = answer,
+            Err(slot) => {
+                // A refused query (more facts than the reasoner's limits) suggests nothing.
+                if self.query(obs).is_err() {
+                    self.suggested = 0;
+                }
+                if let Some(memo) = &mut self.memo {
+                    memo.put(slot, obs, memory, self.suggested);
+                }
+            }
         }
         self.stats.nanos += started.elapsed().as_nanos() as u64;
         self.stats.advised_steps += (self.suggested != 0) as u64;

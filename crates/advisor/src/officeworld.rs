@@ -118,6 +118,10 @@ impl FeatureMap for OfficeFeatures {
 
     fn reset(&mut self) {}
 
+    fn memory(&mut self, _obs: &[u8]) -> u64 {
+        0 // the observation holds position and flags: no episode memory
+    }
+
     fn write(&mut self, obs: &[u8], r: &mut Reasoner) -> Result<(), QueryError> {
         let at = obs[..CELLS].iter().position(|&v| v != 0).unwrap_or(0);
         let pos = (at % WIDTH, at / WIDTH);

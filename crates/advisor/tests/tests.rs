@@ -285,3 +285,43 @@ fn advisor_alone_solves_most_deliver_coffee_episodes() {
     eprintln!("advisor-only success on OfficeWorld DeliverCoffee: {rate:.3}");
     assert!(rate > 0.5, "{rate}");
 }
+
+#[test]
+fn memoised_answers_equal_fresh_ones() {
+    let mut env = DoorKey::new(DoorKeyConfig {
+        size: 8,
+        n_keys: 2,
+        ..paper()
+    })
+    .unwrap();
+    let mut fresh = doorkey_advisor(&env, 0.8, Mode::Both);
+    fresh.set_memo(false);
+    let mut memo = doorkey_advisor(&env, 0.8, Mode::Both);
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(9);
+    let mut obs = vec![0u8; env.spec().obs_len()];
+    let mut w = vec![0.0; 5];
+    env.reset(Some(3), &mut obs);
+    fresh.on_reset(&obs);
+    memo.on_reset(&obs);
+    for _ in 0..20_000 {
+        fresh.advise(&obs);
+        memo.advise(&obs);
+        assert_eq!(
+            fresh.suggested().collect::<Vec<_>>(),
+            memo.suggested().collect::<Vec<_>>()
+        );
+        // Follow the advice half the time, so doors get opened and memory matters.
+        let a = if rng.random::<f64>() < 0.5 && fresh.exploration_weights(&mut w) {
+            (0..5).find(|&a| w[a] > 0.5).unwrap()
+        } else {
+            rng.random_range(0..5)
+        };
+        if env.step(a, &mut obs).done() {
+            env.reset(None, &mut obs);
+            fresh.on_reset(&obs);
+            memo.on_reset(&obs);
+        }
+    }
+    let (hits, misses) = memo.memo_stats();
+    assert!(hits > misses, "hits {hits}, misses {misses}");
+}
