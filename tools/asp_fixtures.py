@@ -62,6 +62,7 @@ STRINGS = ['"A"', '"s"', '"a b"', '""', '"x\\"y"']
 
 
 POOL = []
+MAX_FACTS = 12
 
 
 def rand_ground(rng, depth=0):
@@ -102,7 +103,7 @@ def gen_program(rng):
     for n, a, l in preds:
         if l > 1 and rng.random() < 0.6:
             continue
-        for _ in range(rng.randint(1, 6)):
+        for _ in range(rng.randint(1, MAX_FACTS)):
             args = [rng.choice(POOL) if rng.random() < 0.85 else rand_ground(rng) for _ in range(a)]
             if a and rng.random() < 0.15:
                 args[0] = rng.choice(["1..3", "-1..1", "0..k" if consts else "2..3"])
@@ -340,7 +341,10 @@ def main():
     ap.add_argument("--programs", type=int, default=1000)
     ap.add_argument("--malformed", type=int, default=400)
     ap.add_argument("--fact-sets", type=int, default=300)
+    ap.add_argument("--max-facts", type=int, default=12, help="most facts per predicate in random programs")
     args = ap.parse_args()
+    global MAX_FACTS
+    MAX_FACTS = args.max_facts
     rng = random.Random(args.seed)
     os.makedirs(DATA, exist_ok=True)
 

@@ -264,6 +264,7 @@ pub(crate) fn compile(program: &Program, inputs: &[(&str, usize)]) -> Result<Com
     let mut rels: Vec<Relation> = pt.info.iter().map(|p| Relation::new(p.arity)).collect();
     let mut by_comp: Vec<Vec<CompiledRule>> = vec![Vec::new(); graph.comps.len()];
     let (mut constraints, mut static_constraints) = (Vec::new(), Vec::new());
+    let mut indexes = Vec::new();
     for r in &rules {
         match &r.head {
             Some(h) if r.body.is_empty() => {
@@ -283,6 +284,7 @@ pub(crate) fn compile(program: &Program, inputs: &[(&str, usize)]) -> Result<Com
                     symbols: &mut symbols,
                     preds: &pt,
                     recursive: &recursive,
+                    indexes: &mut indexes,
                 };
                 let once = planner.plan(r, None);
                 let variants = planner
@@ -313,6 +315,9 @@ pub(crate) fn compile(program: &Program, inputs: &[(&str, usize)]) -> Result<Com
                 }
             }
         }
+    }
+    for (pred, cols) in &indexes {
+        rels[*pred as usize].add_index(cols);
     }
     let (mut static_strata, mut strata) = (Vec::new(), Vec::new());
     for (c, rules) in by_comp.into_iter().enumerate() {

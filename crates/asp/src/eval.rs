@@ -1,8 +1,8 @@
 //! Execution of plans: expression evaluation, joins, and the semi-naive loop of a stratum.
 
 use crate::ast::{BinOp, CmpOp, UnOp};
-use crate::plan::{Expr, Pat, Plan, Step};
-use crate::relation::Relation;
+use crate::plan::{Expr, Key, Pat, Plan, Step};
+use crate::relation::{Relation, hash_iter};
 use crate::symbol::{Sym, Symbols};
 use std::cmp::Ordering;
 
@@ -237,29 +237,45 @@ impl Exec<'_> {
             return self.head(plan);
         };
         match step {
-            Step::Scan { pred, range, args } => {
+            Step::Scan {
+                index,
+                pred,
+                range,
+                args,
+            } => {
                 let base = self.stack.len();
                 if !push_evals(args, self.vars, self.symbols, self.stack) {
                     self.stack.truncate(base);
                     return false;
                 }
-                let (lo, hi) = self.rels[*pred as usize].range(*range);
-                let mut stop = false;
-                for row in lo..hi {
-                    let ok = {
-                        let rel = &self.rels[*pred as usize];
-                        let tuple = rel.row(row);
-                        let mut k = 0;
+                let rel = &self.rels[*pred as usize];
+                let (lo, hi) = rel.range(*range);
+                let stop = match index {
+                    Some((ix, key)) if rel.indexed() => {
+                        // Walk the bucket of the known arguments' values, newest row first.
                         let evals = &self.stack[base..];
-                        args.iter()
-                            .zip(tuple)
-                            .all(|(p, v)| matches(p, *v, self.vars, self.symbols, evals, &mut k))
-                    };
-                    if ok && self.step(plan, i + 1) {
-                        stop = true;
-                        break;
+                        let h = hash_iter(key.iter().map(|k| match *k {
+                            Key::Var(v) => self.vars[v as usize],
+                            Key::Const(s) => s,
+                            Key::Eval(n) => evals[n],
+                        }));
+                        let mut cur = rel.chain_head(*ix, h);
+                        let mut stop = false;
+                        while cur != 0 {
+                            let row = cur as usize - 1;
+                            if row < lo {
+                                break;
+                            }
+                            if row < hi && self.try_row(plan, i, *pred, row, args, base) {
+                                stop = true;
+                                break;
+                            }
+                            cur = self.rels[*pred as usize].chain_next(*ix, row);
+                        }
+                        stop
                     }
-                }
+                    _ => (lo..hi).any(|row| self.try_row(plan, i, *pred, row, args, base)),
+                };
                 self.stack.truncate(base);
                 stop
             }
@@ -333,6 +349,28 @@ impl Exec<'_> {
                 if ok { self.step(plan, i + 1) } else { false }
             }
         }
+    }
+
+    /// Matches `row` of `pred` against the scan's `args` (evaluated values from `base` on the
+    /// stack) and, if it matches, runs the rest of the plan. Returns whether to stop.
+    fn try_row(
+        &mut self,
+        plan: &Plan,
+        i: usize,
+        pred: u32,
+        row: usize,
+        args: &[Pat],
+        base: usize,
+    ) -> bool {
+        let ok = {
+            let tuple = self.rels[pred as usize].row(row);
+            let mut k = 0;
+            let evals = &self.stack[base..];
+            args.iter()
+                .zip(tuple)
+                .all(|(p, v)| matches(p, *v, self.vars, self.symbols, evals, &mut k))
+        };
+        ok && self.step(plan, i + 1)
     }
 
     fn head(&mut self, plan: &Plan) -> bool {

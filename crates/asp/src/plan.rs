@@ -50,11 +50,24 @@ pub(crate) enum Pat {
     Linear { slot: u16, a: i64, b: i64 },
 }
 
+/// Where a scan's index key value comes from.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Key {
+    /// A variable bound before the scan.
+    Var(u16),
+    /// A constant.
+    Const(Sym),
+    /// The `n`-th value the scan's `Eval` patterns computed.
+    Eval(usize),
+}
+
 /// One step of a plan.
 #[derive(Clone, Debug)]
 pub(crate) enum Step {
-    /// For each tuple of `pred` in `range` matching `args`, go on.
+    /// For each tuple of `pred` in `range` matching `args`, go on. With `index`, a large
+    /// relation is searched through that column index (on the arguments known before the scan).
     Scan {
+        index: Option<(u32, Box<[Key]>)>,
         pred: u32,
         range: Range,
         args: Box<[Pat]>,
@@ -98,6 +111,8 @@ pub(crate) struct Planner<'a, P: Preds> {
     pub preds: &'a P,
     /// Predicates of the stratum being evaluated (recursive atoms).
     pub recursive: &'a HashSet<u32>,
+    /// Column indexes the plans use: (predicate, columns), in order of creation.
+    pub indexes: &'a mut Vec<(u32, Vec<usize>)>,
 }
 
 struct Ctx<'r> {
@@ -110,6 +125,17 @@ struct Ctx<'r> {
     /// Filters to run right after the step being built.
     post: Vec<Step>,
     dead: bool,
+}
+
+/// How many `Eval` patterns (nested ones too) `pats` hold: the values a scan computes first.
+pub(crate) fn count_evals(pats: &[Pat]) -> usize {
+    pats.iter()
+        .map(|p| match p {
+            Pat::Eval(_) => 1,
+            Pat::Func { args, .. } => count_evals(args),
+            _ => 0,
+        })
+        .sum()
 }
 
 /// Names of the slots: the variables', and `#1`, `#2`, ... for hidden ones.
@@ -305,8 +331,43 @@ impl<P: Preds> Planner<'_, P> {
     fn scan<'r>(&mut self, cx: &mut Ctx<'r>, a: &'r crate::ast::Atom, range: Range) -> Step {
         let pred = self.preds.id(&a.name, a.args.len());
         cx.step_vars.clear();
-        let args = a.args.iter().map(|t| self.pat(cx, t)).collect();
-        Step::Scan { pred, range, args }
+        let args: Box<[Pat]> = a.args.iter().map(|t| self.pat(cx, t)).collect();
+        // The index key: arguments known before the scan (not variables this scan binds).
+        let bound_here: HashSet<u16> = cx.step_vars.iter().map(|v| cx.slots[v]).collect();
+        let (mut cols, mut key) = (Vec::new(), Vec::new());
+        let mut evals = 0;
+        for (i, p) in args.iter().enumerate() {
+            let k = match p {
+                Pat::Same(v) if !bound_here.contains(v) => Some(Key::Var(*v)),
+                Pat::Const(s) => Some(Key::Const(*s)),
+                Pat::Eval(_) => Some(Key::Eval(evals)),
+                _ => None,
+            };
+            if let Some(k) = k {
+                cols.push(i);
+                key.push(k);
+            }
+            evals += count_evals(std::slice::from_ref(p));
+        }
+        let index = (!cols.is_empty()).then(|| {
+            // Number the index among those of the same predicate.
+            let same_pred = self.indexes.iter().filter(|(p, _)| *p == pred);
+            let ix = match same_pred.clone().position(|(_, c)| *c == cols) {
+                Some(i) => i as u32,
+                None => {
+                    let n = same_pred.count() as u32;
+                    self.indexes.push((pred, cols));
+                    n
+                }
+            };
+            (ix, key.into())
+        });
+        Step::Scan {
+            index,
+            pred,
+            range,
+            args,
+        }
     }
 
     /// A pattern for `t`, binding its unbound variables.
@@ -452,7 +513,9 @@ pub(crate) fn explain(
     };
     for s in &plan.steps {
         let line = match s {
-            Step::Scan { pred, range, args } => {
+            Step::Scan {
+                pred, range, args, ..
+            } => {
                 let r = match range {
                     Range::Full => "all",
                     Range::Stable => "stable",

@@ -22,7 +22,8 @@ use crate::symbol::Sym;
 ///
 /// Per query the relation is truncated back to its program facts plus the inputs.
 /// Small relations are searched linearly; from [`LINEAR`] rows on a hash table over the rows
-/// answers membership.
+/// answers membership, and each column index (see [`ColIndex`]) that a join plan asked for
+/// lists the rows with given values in some columns.
 #[derive(Clone, Debug)]
 pub(crate) struct Relation {
     pub arity: usize,
@@ -37,6 +38,21 @@ pub(crate) struct Relation {
     /// Open-addressing table of row index + 1 (0 empty); used when `indexed`.
     table: Vec<u32>,
     indexed: bool,
+    /// Indexes on column subsets, maintained while `indexed`.
+    indexes: Vec<ColIndex>,
+}
+
+/// Rows by the values of some columns: a hash table of chains through the rows.
+///
+/// `heads[h]` is the last row (+1, 0 for none) whose key hashes to bucket `h`, and `next[r]`
+/// the row before `r` in the same bucket, so a lookup walks one bucket, newest row first.
+/// Rows appended while a walk is under way are not met; a rebuild keeps every walk complete,
+/// as a row's chain always goes on through all earlier rows of its bucket.
+#[derive(Clone, Debug)]
+struct ColIndex {
+    cols: Box<[usize]>,
+    heads: Vec<u32>,
+    next: Vec<u32>,
 }
 
 /// Up to this many rows, membership is a linear scan.
@@ -54,7 +70,12 @@ pub(crate) enum Range {
 }
 
 fn hash(t: &[Sym]) -> u64 {
-    t.iter().fold(0x9e37_79b9_7f4a_7c15u64, |h, s| {
+    hash_iter(t.iter().copied())
+}
+
+/// The hash of a tuple or key, value by value.
+pub(crate) fn hash_iter(t: impl Iterator<Item = Sym>) -> u64 {
+    t.fold(0x9e37_79b9_7f4a_7c15u64, |h, s| {
         (h.rotate_left(5) ^ s.0 as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95)
     })
 }
@@ -71,7 +92,38 @@ impl Relation {
             recent: 0,
             table: Vec::new(),
             indexed: false,
+            indexes: Vec::new(),
         }
+    }
+
+    /// Adds an index on `cols` and returns its number.
+    pub fn add_index(&mut self, cols: &[usize]) -> u32 {
+        self.indexes.push(ColIndex {
+            cols: cols.into(),
+            heads: Vec::new(),
+            next: Vec::new(),
+        });
+        self.indexed = false;
+        if self.len > LINEAR {
+            self.rebuild();
+        }
+        (self.indexes.len() - 1) as u32
+    }
+
+    /// Whether lookups through indexes are available (the relation is large enough).
+    pub fn indexed(&self) -> bool {
+        self.indexed
+    }
+
+    /// The last row (+1, 0 for none) of index `ix`'s bucket for a key hashing to `h`.
+    pub fn chain_head(&self, ix: u32, h: u64) -> u32 {
+        let x = &self.indexes[ix as usize];
+        x.heads[h as usize & (x.heads.len() - 1)]
+    }
+
+    /// The row before `row` (+1, 0 for none) in its bucket of index `ix`.
+    pub fn chain_next(&self, ix: u32, row: usize) -> u32 {
+        self.indexes[ix as usize].next[row]
     }
 
     pub fn len(&self) -> usize {
@@ -147,6 +199,16 @@ impl Relation {
             i = (i + 1) & mask;
         }
         self.table[i] = row as u32 + 1;
+        let (rows, arity) = (&self.rows, self.arity);
+        for x in &mut self.indexes {
+            let tuple = &rows[row * arity..(row + 1) * arity];
+            let b = hash_iter(x.cols.iter().map(|&c| tuple[c])) as usize & (x.heads.len() - 1);
+            if x.next.len() <= row {
+                x.next.resize(row + 1, 0);
+            }
+            x.next[row] = x.heads[b];
+            x.heads[b] = row as u32 + 1;
+        }
     }
 
     fn rebuild(&mut self) {
@@ -155,6 +217,12 @@ impl Relation {
             self.table.resize(cap, 0);
         }
         self.table.iter_mut().for_each(|s| *s = 0);
+        for x in &mut self.indexes {
+            if x.heads.len() < cap {
+                x.heads.resize(cap, 0);
+            }
+            x.heads.iter_mut().for_each(|s| *s = 0);
+        }
         self.indexed = true;
         for r in 0..self.len {
             self.place(r);

@@ -191,3 +191,20 @@ fn arithmetic_over_variables_bound_in_the_same_atom() {
         "q(1)",
     );
 }
+
+#[test]
+fn large_recursive_relations_join_through_indexes() {
+    // A chain of 200 nodes: the nonlinear closure has 200 * 199 / 2 pairs.
+    let src = "n(1..200). e(X,X+1) :- n(X), n(X+1). t(X,Y) :- e(X,Y). t(X,Z) :- t(X,Y), t(Y,Z). c(X) :- t(1,X).";
+    let p = srdqn_asp::Program::parse_str("chain.lp", src).unwrap();
+    let mut r = srdqn_asp::Reasoner::new(&p, &[]).unwrap();
+    r.solve();
+    let count = |n: &str, a: usize| r.atoms(r.predicate(n, a).unwrap()).count();
+    assert_eq!(count("t", 2), 200 * 199 / 2);
+    assert_eq!(count("c", 1), 199);
+    assert!(
+        r.explain().contains("for each t(Y,Z!) in all tuples"),
+        "{}",
+        r.explain()
+    );
+}
