@@ -274,6 +274,11 @@ impl<F: FeatureMap> Advisor<F> {
         (0..64).filter(|a| self.suggested & (1 << a) != 0)
     }
 
+    /// The feature map.
+    pub fn features(&self) -> &F {
+        &self.features
+    }
+
     /// The reasoner, after the last query (its facts and answer set, for explanations).
     pub fn reasoner(&self) -> &Reasoner {
         &self.reasoner

@@ -9,7 +9,7 @@ use srdqn_env::{DoorKey, Environment, OfficeTask, OfficeWorld};
 use crate::config::AdvisorSection;
 
 /// Rule sources: (name, text).
-type Sources = Vec<(String, String)>;
+pub type Sources = Vec<(String, String)>;
 
 fn read(paths: &[PathBuf]) -> anyhow::Result<Sources> {
     paths
@@ -58,26 +58,33 @@ fn build<F: FeatureMap>(
     Advisor::new(features, &refs, env.spec(), section.rho, mode).map_err(|e| anyhow!("{e}"))
 }
 
+/// The DoorKey rule sources: the configured files or the shipped defaults.
+pub fn doorkey_sources(section: &AdvisorSection) -> anyhow::Result<Sources> {
+    sources(
+        section,
+        Ok(builtin("rules/doorkey/policy.lp", rules::DOORKEY_POLICY)),
+        builtin("rules/doorkey/action_map.lp", rules::DOORKEY_ACTION_MAP),
+    )
+}
+
 /// The DoorKey advisor (default policy: the paper's, learned on 5x5 with one key).
 pub fn doorkey(
     section: &AdvisorSection,
     env: &DoorKey,
 ) -> anyhow::Result<Advisor<DoorKeyFeatures>> {
-    let sources = sources(
+    build(
+        DoorKeyFeatures::new(),
+        &doorkey_sources(section)?,
+        env,
         section,
-        Ok(builtin("rules/doorkey/policy.lp", rules::DOORKEY_POLICY)),
-        builtin("rules/doorkey/action_map.lp", rules::DOORKEY_ACTION_MAP),
-    )?;
-    build(DoorKeyFeatures::new(), &sources, env, section)
+    )
 }
 
-/// The OfficeWorld advisor (default policy: the paper's DeliverCoffee policy for the delivery
-/// tasks with coffee, VisitAB for PatrolAB and PatrolABC — the paper's transfers).
-pub fn office(
-    section: &AdvisorSection,
-    env: &OfficeWorld,
-) -> anyhow::Result<Advisor<OfficeFeatures>> {
-    let policy = match env.task() {
+/// The OfficeWorld rule sources for `task`: the configured files, or the shipped defaults —
+/// the paper's DeliverCoffee policy for the delivery tasks with coffee, VisitAB for PatrolAB
+/// and PatrolABC (the paper's transfers).
+pub fn office_sources(section: &AdvisorSection, task: OfficeTask) -> anyhow::Result<Sources> {
+    let policy = match task {
         OfficeTask::DeliverCoffee | OfficeTask::DeliverCoffeeAndMail => Ok(builtin(
             "rules/officeworld/deliver_coffee.lp",
             rules::OFFICE_DELIVER_COFFEE,
@@ -91,12 +98,24 @@ pub fn office(
             other.name()
         )),
     };
-    let sources = sources(
+    sources(
         section,
         policy,
         builtin("rules/officeworld/action_map.lp", rules::OFFICE_ACTION_MAP),
-    )?;
-    build(OfficeFeatures::new(env.map()), &sources, env, section)
+    )
+}
+
+/// The OfficeWorld advisor.
+pub fn office(
+    section: &AdvisorSection,
+    env: &OfficeWorld,
+) -> anyhow::Result<Advisor<OfficeFeatures>> {
+    build(
+        OfficeFeatures::new(env.map()),
+        &office_sources(section, env.task())?,
+        env,
+        section,
+    )
 }
 
 /// Whether the section asks for any guidance.

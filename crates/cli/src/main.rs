@@ -28,6 +28,8 @@ enum Command {
     Train(cmd::train::TrainArgs),
     /// Run greedy episodes of a trained agent.
     Eval(cmd::eval::EvalArgs),
+    /// Step by step: view, facts, fired rules, advice, Q-values and the action chosen.
+    Explain(cmd::explain::ExplainArgs),
     /// Answer set of rule files in clingo's syntax (stratified normal programs).
     Reason(cmd::reason::ReasonArgs),
 }
@@ -38,6 +40,7 @@ fn main() -> ExitCode {
         Command::Env(c) => cmd::env::run(c),
         Command::Train(a) => cmd::train::run(a),
         Command::Eval(a) => cmd::eval::run(a),
+        Command::Explain(a) => cmd::explain::run(a),
         Command::Reason(a) => cmd::reason::run(a),
     };
     match result {

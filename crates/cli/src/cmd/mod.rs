@@ -2,6 +2,7 @@
 
 pub mod env;
 pub mod eval;
+pub mod explain;
 pub mod reason;
 pub mod train;
 
