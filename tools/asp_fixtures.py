@@ -237,6 +237,74 @@ def mutate(rng, prog):
     return "\n".join(lines)
 
 
+FIXED_PROGRAMS = [
+    # Lexical details.
+    "a. %* x %* nested *% z *% b.",
+    "a. %* x *%b.",
+    "a.%",
+    "a. % c\nb.",
+    "p(1).p(2).",
+    "p(a\n).",
+    "p( - 3).",
+    "p(1 - -3).",
+    "p(--3).",
+    "p(0x1F). p(0o17). p(0b101).",
+    "p(a'). p(a''). p(_x). p(__y).",
+    'p("\\\\"). p("a\\"b"). p("\\n").',
+    # Rules and constraints.
+    "p(1)  :-  .",
+    "p :- q. q :- p.",
+    ":- .",
+    "p. :- p, not q.",
+    "a :- not b. b :- c. c :- d.",
+    "q(1). q(2). p :- q(X), q(Y), X < Y.",
+    "x(1..3). y(X) :- x(X), not x(X+1).",
+    "#show. a. #show a/0.",
+    "#defined q/1. p :- q(1).",
+    "a :- b; c. b. c.",
+    # Constants.
+    "#const n = -3. p(n). q(-n).",
+    '#const s = "x". p(s).',
+    "#const t = (1,2). p(t).",
+    "#const f = g(h). p(f).",
+    "#const a = b. #const b = 1. p(a).",
+    "p(c) :- q(c). #const c=3. q(3).",
+    # Arithmetic and its precedence.
+    "p(X) :- X = 3 ** 2.",
+    "p(X) :- X = |-3| * 2.",
+    "p(X) :- X = 7 & 3.",
+    "p(X) :- X = 5 ? 2.",
+    "p(X) :- X = 5 ^ 1.",
+    "p(X) :- X = ~5.",
+    "p(X) :- X = -2 ** 2.",
+    "p(X) :- X = 2 ** 3 ** 2.",
+    "p(X) :- X = 10 - 3 - 2.",
+    "p(X) :- X = 12 / 2 / 3.",
+    "p(X) :- X = 1 + 2 * 3.",
+    "p(X) :- X = 2 * 3 \\ 4.",
+    "p(X) :- X = 3 & 1 + 1.",
+    "p(X) :- X = 1 ? 2 ^ 3.",
+    "p(X) :- X = 1 ^ 2 & 3.",
+    "p(3). q(X/2, X\\2, -X/2, -X\\2, -7/2, -7\\2, 7/ -2) :- p(X).",
+    "p(2147483647+1).",
+    "p(7 \\ 0). q(1/0). r(2**(-1)). s(0**0). t((-2)**3).",
+    "p(a). q(X+1) :- p(X).",
+    # Terms, order, unification.
+    "".join(f"t({t}). " for t in ["-3", "1", "a", "z", '"A"', '"s"', "f(1)", "(1,2)", "g", "f(1,1)", "g(0)", "f(a)", "f(z)", '""', "-a", "(1,)"])
+    + "lt(X,Y) :- t(X), t(Y), X < Y. #show lt/2.",
+    "t(-(1,2)). t(-f(1)). t(f(1,2)). t(-a). t((1,2)). lt(X,Y) :- t(X), t(Y), X < Y. #show lt/2.",
+    'q(a). q("a"). q(1). p(X) :- q(X), X != a.',
+    "q(f(a)). p(X) :- q(f(X)), X == a.",
+    "p((a)). p(((1,2),)). p((1,2,)). p((,)). p(()).",
+    "p(f(1,a)). q(X,Y) :- p(f(X,Y)). r(Y) :- p(X), f(Y,_) = X.",
+    "p(1). q :- not r(_). s :- not p(_).",
+    'p(f("s")). p(key_red). p((b,2)). p("s"). p(3). q(W) :- p(-W). #show q/1.',
+    "p(1..6). q(X) :- p(2*(X+1)). r(X) :- p(1-X). s(X) :- p(3*X-1).",
+    "p(-1,1). p(-3,1). p(0,1). p(2,-2). q(Y) :- p(Y,-Y).",
+    "p(1..2, a..b). q(1..2, 3..4). r(3..1).",
+]
+
+
 FIXED_MALFORMED = [
     "#const n = 1.\np(n).\n#const n = 2.\n",
     "#const a = b.\n#const b = a.\np(a).\n",
@@ -350,6 +418,8 @@ def main():
 
     out, n, sat, unsat, derived = [], 0, 0, 0, 0
     valid = []
+    for i, prog in enumerate(FIXED_PROGRAMS):
+        record(out, f"fixed-{i}", prog, solve(prog))
     while n < args.programs:
         prog = gen_program(rng)
         try:

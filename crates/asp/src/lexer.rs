@@ -140,7 +140,9 @@ pub(crate) fn lex(src: &str, file: u32) -> Result<Vec<Token>, LexError> {
                 continue;
             }
             b'%' if b.get(i + 1) == Some(&b'*') => {
+                // Block comments nest, as in clingo.
                 i += 2;
+                let mut depth = 1;
                 loop {
                     if i >= b.len() {
                         return Err(LexError {
@@ -150,7 +152,16 @@ pub(crate) fn lex(src: &str, file: u32) -> Result<Vec<Token>, LexError> {
                     }
                     if b[i] == b'*' && b.get(i + 1) == Some(&b'%') {
                         i += 2;
-                        break;
+                        depth -= 1;
+                        if depth == 0 {
+                            break;
+                        }
+                        continue;
+                    }
+                    if b[i] == b'%' && b.get(i + 1) == Some(&b'*') {
+                        i += 2;
+                        depth += 1;
+                        continue;
                     }
                     if b[i] == b'\n' {
                         line += 1;
@@ -216,6 +227,15 @@ pub(crate) fn lex(src: &str, file: u32) -> Result<Vec<Token>, LexError> {
                     (b'0', Some(b'b')) => (2, 2),
                     _ => (10, 0),
                 };
+                if radix == 10 && c == b'0' {
+                    // Decimal numbers have no leading zero: `007` is three numbers.
+                    out.push(Token {
+                        tok: Tok::Int(0),
+                        pos: start,
+                    });
+                    i += 1;
+                    continue;
+                }
                 let mut j = i + skip;
                 let mut v: i32 = 0;
                 while j < b.len() && (b[j] as char).is_digit(radix) {

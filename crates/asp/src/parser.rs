@@ -391,7 +391,7 @@ impl Parser {
         }
     }
 
-    // Terms, by increasing precedence: `..`, `?`, `^`, `&`, `+ -`, `* / \`, `**`, unary.
+    // Terms, by increasing precedence (clingo's): `..`, `^`, `?`, `&`, `+ -`, `* / \`, `**`, unary.
     fn term(&mut self) -> PResult<Term> {
         self.guard(|p| p.term_inner())
     }
@@ -409,8 +409,8 @@ impl Parser {
     fn binop(&self, level: usize) -> Option<BinOp> {
         let t = self.peek();
         let op = match (level, t) {
-            (0, Tok::Question) => BinOp::Or,
-            (1, Tok::Caret) => BinOp::Xor,
+            (0, Tok::Caret) => BinOp::Xor,
+            (1, Tok::Question) => BinOp::Or,
             (2, Tok::Amp) => BinOp::And,
             (3, Tok::Plus) => BinOp::Add,
             (3, Tok::Minus) => BinOp::Sub,

@@ -208,3 +208,12 @@ fn large_recursive_relations_join_through_indexes() {
         r.explain()
     );
 }
+
+#[test]
+fn lexical_details_as_clingo() {
+    check("a. %* x %* nested *% still comment *% b.", "a b");
+    assert!(crate::error("p(007).").message.contains("syntax error"));
+    check("p(0x1F). p(0o17). p(0b101). p(0).", "p(31) p(15) p(5) p(0)");
+    // `^` binds loosest, then `?`, then `&`.
+    check("p(X) :- X = 1 ? 2 ^ 3. q(X) :- X = 1 ^ 2 & 3.", "p(0) q(3)");
+}

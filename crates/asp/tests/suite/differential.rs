@@ -267,6 +267,12 @@ fn random_programs_through_the_per_query_api() {
     for c in &cases("random_programs.txt") {
         let program = Program::parse_str("case.lp", &c.program).expect("parses");
         let stmts = &program.ast().statements;
+        if stmts
+            .iter()
+            .any(|s| matches!(s, ast::Statement::Const { .. }))
+        {
+            continue; // facts would need the constants substituted
+        }
         let heads_of_rules: std::collections::HashSet<(String, usize)> = stmts
             .iter()
             .filter_map(|s| match s {
