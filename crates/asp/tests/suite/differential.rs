@@ -4,15 +4,15 @@
 use srdqn_asp::{Outcome, Program, Reasoner, Sym, ast};
 
 /// One recorded case: name, program text, and the expected result section.
-struct Case {
-    name: String,
-    program: String,
+pub struct Case {
+    pub name: String,
+    pub program: String,
     /// `answer` or `error LINE`.
     kind: String,
     expect: Vec<String>,
 }
 
-fn cases(file: &str) -> Vec<Case> {
+pub fn cases(file: &str) -> Vec<Case> {
     let path = format!("{}/tests/data/{file}", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
     let mut out = Vec::new();

@@ -218,3 +218,24 @@ fn statement() -> impl Strategy<Value = Statement> {
         1 => (ident(), 0usize..4).prop_map(|sig| Statement::Defined { sig, pos: p0() }),
     ]
 }
+
+#[test]
+fn printing_parsed_fixture_programs_then_parsing_gives_the_same_program() {
+    for c in crate::differential::cases("random_programs.txt")
+        .iter()
+        .chain(&crate::differential::cases("malformed.txt"))
+    {
+        let Ok(p) = Program::parse_str("x.lp", &c.program) else {
+            continue;
+        };
+        let printed = p.ast().to_string();
+        let again = Program::parse_str("x.lp", &printed)
+            .unwrap_or_else(|e| panic!("{}: {e}\n{printed}", c.name));
+        assert_eq!(
+            strip(again.ast().clone()),
+            strip(p.ast().clone()),
+            "{}:\n{printed}",
+            c.name
+        );
+    }
+}
