@@ -408,3 +408,101 @@ fn resuming_a_checkpoint_gives_the_uninterrupted_run() {
     );
     assert_eq!(rest.evaluations, whole.rec.evaluations[n_evals..].to_vec());
 }
+
+/// Five actions, nothing to learn: counts the actions taken.
+#[derive(Clone)]
+struct Counter {
+    spec: EnvSpec,
+    t: u32,
+    taken: [u64; 5],
+}
+
+impl Environment for Counter {
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+    fn reset(&mut self, _seed: Option<u64>, obs: &mut [u8]) {
+        self.t = 0;
+        obs.fill(0);
+    }
+    fn step(&mut self, action: usize, obs: &mut [u8]) -> Step {
+        self.taken[action] += 1;
+        self.t += 1;
+        obs[0] = (self.t % 3) as u8;
+        Step {
+            reward: 0.0,
+            terminated: false,
+            truncated: self.t >= 20,
+        }
+    }
+}
+
+/// SR-Exploration weights (Eq. 3): ρ for suggested actions {1, 3}, 1 − ρ for the others.
+struct Suggest {
+    rho: f64,
+}
+
+impl Guidance for Suggest {
+    fn exploration_weights(&mut self, w: &mut [f64]) -> bool {
+        for (a, x) in w.iter_mut().enumerate() {
+            *x = if a == 1 || a == 3 {
+                self.rho
+            } else {
+                1.0 - self.rho
+            };
+        }
+        true
+    }
+}
+
+#[test]
+fn guided_exploration_follows_its_weights() {
+    let spec = EnvSpec {
+        name: "Counter".into(),
+        obs_shape: vec![2],
+        obs_high: 2,
+        action_names: vec!["a", "b", "c", "d", "e"],
+    };
+    let mut env = Counter {
+        spec,
+        t: 0,
+        taken: [0; 5],
+    };
+    let mut ev = env.clone();
+    // ε = 1 throughout: every action is an exploration draw.
+    let config = DqnConfig {
+        exploration_final_eps: 1.0,
+        learning_starts: 100_000,
+        ..small_config()
+    };
+    let n = 60_000u64;
+    let run = RunSpec {
+        budget: Budget::Timesteps(n),
+        n_eval_episodes: 0,
+        ..RunSpec::default()
+    };
+    train(
+        &mut env,
+        &mut ev,
+        &config,
+        &run,
+        &mut Suggest { rho: 0.8 },
+        &mut Recorder::default(),
+        None,
+    )
+    .unwrap();
+    // Normalised: 0.8 / (2·0.8 + 3·0.2) for suggested, 0.2 / 2.2 for the others.
+    let p = [0.2, 0.8, 0.2, 0.8, 0.2].map(|w| w / 2.2);
+    let chi2: f64 = env
+        .taken
+        .iter()
+        .zip(p)
+        .map(|(&o, p)| {
+            let e = p * n as f64;
+            (o as f64 - e).powi(2) / e
+        })
+        .sum();
+    // χ²(4) upper 0.1% point is 18.47.
+    assert!(chi2 < 18.47, "chi2 {chi2:.2}, counts {:?}", env.taken);
+    assert_eq!(env.taken.iter().sum::<u64>(), n);
+}
