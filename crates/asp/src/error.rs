@@ -50,7 +50,7 @@ impl fmt::Display for Diagnostic {
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("{}", display_all(.diagnostics))]
 pub struct Error {
-    /// The errors, in source order; never empty.
+    /// The errors, the one to fix first first; never empty when made by this crate.
     pub diagnostics: Vec<Diagnostic>,
 }
 
@@ -62,9 +62,10 @@ fn display_all(ds: &[Diagnostic]) -> String {
 }
 
 impl Error {
-    /// The first error (the one to fix first).
-    pub fn first(&self) -> &Diagnostic {
-        &self.diagnostics[0]
+    /// The first error (the one to fix first); `None` only for an `Error` built by hand with
+    /// no diagnostics.
+    pub fn first(&self) -> Option<&Diagnostic> {
+        self.diagnostics.first()
     }
 }
 

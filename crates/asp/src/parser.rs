@@ -567,9 +567,8 @@ impl Parser {
                     message: format!("syntax error, unexpected #{d}"),
                 }),
             },
-            t => {
+            _ => {
                 self.i -= 1;
-                let _ = t;
                 Err(self.unexpected("a term"))
             }
         }

@@ -201,7 +201,7 @@ impl<P: Preds> Planner<'_, P> {
                 let mut k = 0;
                 while k < pending.len() {
                     let i = pending[k];
-                    if let Some(step) = self.ready(&mut cx, &rule.body[i], range_of(i)) {
+                    if let Some(step) = self.ready(&mut cx, &rule.body[i]) {
                         steps.push(step);
                         steps.append(&mut cx.post);
                         pending.remove(k);
@@ -264,7 +264,7 @@ impl<P: Preds> Planner<'_, P> {
     }
 
     /// A literal that can run now without scanning a positive atom, as a step.
-    fn ready<'r>(&mut self, cx: &mut Ctx<'r>, l: &'r Literal, range: Range) -> Option<Step> {
+    fn ready<'r>(&mut self, cx: &mut Ctx<'r>, l: &'r Literal) -> Option<Step> {
         match l {
             Literal::Pos(a) => {
                 let pred = self.preds.id(&a.name, a.args.len());
@@ -272,7 +272,6 @@ impl<P: Preds> Planner<'_, P> {
                 {
                     return None;
                 }
-                let _ = range;
                 let args = a.args.iter().map(|t| self.expr(cx, t)).collect();
                 Some(Step::Test {
                     pred,

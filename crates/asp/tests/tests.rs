@@ -35,6 +35,6 @@ pub fn check(src: &str, expect: &str) {
 pub fn error(src: &str) -> srdqn_asp::Diagnostic {
     match answer(src) {
         Ok(a) => panic!("accepted, answer {a:?}:\n{src}"),
-        Err(e) => e.first().clone(),
+        Err(e) => e.first().expect("an error has diagnostics").clone(),
     }
 }

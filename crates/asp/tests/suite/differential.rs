@@ -95,7 +95,7 @@ fn malformed_programs_are_rejected_on_clingos_line() {
                 c.name, c.expect[0], c.program
             )
         };
-        let ours = e.first().line;
+        let ours = e.first().expect("an error has diagnostics").line;
         assert!(
             ours.abs_diff(line) <= 1,
             "{}: our error on line {ours}, clingo's on {line}:\n{e}\nclingo: {}\n{}",

@@ -118,8 +118,8 @@ fn undefined_atoms_are_infos_except_inputs() {
 #[test]
 fn errors_in_later_files_name_that_file() {
     let e = Program::parse(&[("one.lp", "a.\n"), ("two.lp", "b :- .\nc :- a,.\n")]).unwrap_err();
-    assert_eq!(e.first().file, "two.lp");
-    assert_eq!(e.first().line, 2);
+    let first = e.first().expect("an error has diagnostics");
+    assert_eq!((first.file.as_str(), first.line), ("two.lp", 2));
 }
 
 #[test]
