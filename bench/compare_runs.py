@@ -17,11 +17,27 @@ def load(group):
         summary = json.load(open(f"{d}/summary.json"))
         rows = list(csv.DictReader(open(f"{d}/episodes.csv")))
         advisor_ms = sum(float(r.get("advisor_ms") or 0) for r in rows)
-        runs.append((evals, summary, advisor_ms))
+        # Training curve: mean discounted and undiscounted return per tenth of the run.
+        total = summary["steps"]
+        tenths = []
+        for k in range(10):
+            part = [r for r in rows if total * k / 10 < int(r["step"]) <= total * (k + 1) / 10]
+            tenths.append((statistics.mean(float(r["discounted_return"]) for r in part) if part else 0.0,
+                           statistics.mean(float(r["return"]) for r in part) if part else 0.0))
+        runs.append((evals, summary, advisor_ms, tenths))
     return runs
 
 
 groups = {a: load(a), b: load(b)}
+print(f"training episodes, mean discounted return / return per tenth of the run (mean over {seeds} seeds)")
+print(f"{'tenth':>5}  {a:>17}  {b:>17}")
+for k in range(10):
+    cells = []
+    for g in (a, b):
+        d = statistics.mean(r[3][k][0] for r in groups[g])
+        u = statistics.mean(r[3][k][1] for r in groups[g])
+        cells.append(f"{d:.3f} / {u:.3f}")
+    print(f"{k + 1:>5}  {cells[0]:>17}  {cells[1]:>17}")
 steps = sorted(set.intersection(*(set(r[0]) for g in groups.values() for r in g)))
 print(f"greedy mean return (mean ± std over {seeds} seeds)")
 print(f"{'step':>9}  {a:>15}  {b:>15}")
