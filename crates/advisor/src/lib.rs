@@ -205,7 +205,12 @@ pub struct Advisor<F: FeatureMap> {
     stats: GuidanceStats,
     /// Answers by (observation, memory); `None` when memoisation is off.
     memo: Option<Memo>,
+    /// Steps advised so far (for the sampled timing).
+    calls: u64,
 }
+
+/// One advised step in this many is timed (see [`Guidance::advise`] for `Advisor`).
+const TIME_EVERY: u64 = 16;
 
 impl<F: FeatureMap> Advisor<F> {
     /// Builds an advisor from rule `sources` (name, text), read as one program, for an
@@ -251,6 +256,7 @@ impl<F: FeatureMap> Advisor<F> {
             suggested: 0,
             stats: GuidanceStats::default(),
             memo: Some(Memo::new(spec.obs_len())),
+            calls: 0,
         })
     }
 
@@ -321,7 +327,10 @@ impl<F: FeatureMap> Guidance for Advisor<F> {
     }
 
     fn advise(&mut self, obs: &[u8]) {
-        let started = Instant::now();
+        // The clock costs tens of nanoseconds, a large part of a memoised step: time one step
+        // in TIME_EVERY and count it TIME_EVERY times (an unbiased estimate of the total).
+        self.calls = self.calls.wrapping_add(1);
+        let started = (self.calls % TIME_EVERY == 0).then(Instant::now);
         let memory = self.features.memory(obs);
         let cached = match &mut self.memo {
             Some(memo) => {
@@ -342,7 +351,9 @@ impl<F: FeatureMap> Guidance for Advisor<F> {
                 }
             }
         }
-        self.stats.nanos += started.elapsed().as_nanos() as u64;
+        if let Some(started) = started {
+            self.stats.nanos += started.elapsed().as_nanos() as u64 * TIME_EVERY;
+        }
         self.stats.advised_steps += (self.suggested != 0) as u64;
     }
 

@@ -45,7 +45,8 @@ pub struct GuidanceStats {
     pub advised_steps: u64,
     /// Steps at which the action taken was among those advised.
     pub followed_steps: u64,
-    /// Time spent advising (features, reasoning), in nanoseconds.
+    /// Time spent advising (features, reasoning), in nanoseconds (implementations may estimate
+    /// it from a sample of the steps).
     pub nanos: u64,
 }
 
