@@ -58,6 +58,7 @@ mod compile;
 mod consts;
 mod error;
 mod eval;
+mod facts;
 mod lexer;
 mod parser;
 mod plan;

@@ -157,3 +157,8 @@ fn a_later_syntax_error_comes_first_then_the_constructs_outside_the_fragment() {
     let lines: Vec<u32> = e.diagnostics.iter().map(|d| d.line).collect();
     assert_eq!(lines, [1, 2]);
 }
+
+#[test]
+fn intervals_under_arithmetic_are_refused() {
+    assert!(error("p((1..3)+1).").message.contains("under arithmetic"));
+}
