@@ -55,7 +55,10 @@ fn build<F: FeatureMap>(
         .iter()
         .map(|(n, t)| (n.as_str(), t.as_str()))
         .collect();
-    Advisor::new(features, &refs, env.spec(), section.rho, mode).map_err(|e| anyhow!("{e}"))
+    let mut advisor =
+        Advisor::new(features, &refs, env.spec(), section.rho, mode).map_err(|e| anyhow!("{e}"))?;
+    advisor.set_memo(section.memo);
+    Ok(advisor)
 }
 
 /// The DoorKey rule sources: the configured files or the shipped defaults.

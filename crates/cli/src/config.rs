@@ -33,6 +33,7 @@
 //! policy = ["../rules/doorkey/policy.lp"]      # default: the paper's policy for the domain
 //! action_map = "../rules/doorkey/action_map.lp" # default: the shipped action map
 //! guide_warmup = true              # advise the random actions before learning_starts
+//! memo = true                      # memoise answers by (observation, episode memory)
 //! ```
 //!
 //! Rule paths are relative to the config file's folder (to the current folder for the
@@ -92,6 +93,8 @@ pub struct AdvisorSection {
     pub action_map: Option<PathBuf>,
     /// Advise the uniform warm-up actions before `learning_starts`.
     pub guide_warmup: bool,
+    /// Memoise answers by (observation, episode memory) (exact; off only to measure).
+    pub memo: bool,
 }
 
 impl Default for AdvisorSection {
@@ -102,6 +105,7 @@ impl Default for AdvisorSection {
             policy: None,
             action_map: None,
             guide_warmup: true,
+            memo: true,
         }
     }
 }
