@@ -32,6 +32,8 @@ enum Command {
     Explain(cmd::explain::ExplainArgs),
     /// Answer set of rule files in clingo's syntax (stratified normal programs).
     Reason(cmd::reason::ReasonArgs),
+    /// Plot learning curves of run folders (PNG or SVG).
+    Plot(cmd::plot::PlotArgs),
 }
 
 fn main() -> ExitCode {
@@ -42,6 +44,7 @@ fn main() -> ExitCode {
         Command::Eval(a) => cmd::eval::run(a),
         Command::Explain(a) => cmd::explain::run(a),
         Command::Reason(a) => cmd::reason::run(a),
+        Command::Plot(a) => cmd::plot::run(a),
     };
     match result {
         Ok(code) => code,
