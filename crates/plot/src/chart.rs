@@ -70,12 +70,12 @@ impl Band {
         }
     }
 
-    /// How the band is described in the chart's legend note.
+    /// How the band is described in the chart's note.
     fn note(self) -> &'static str {
         match self {
-            Band::Std => "line: mean over runs; band: ± std",
-            Band::MinMax => "line: mean over runs; band: min to max",
-            Band::None => "line: mean over runs",
+            Band::Std => "thick line: mean over runs; band: mean ± std over runs",
+            Band::MinMax => "thick line: mean over runs; band: min to max over runs",
+            Band::None => "thick line: mean over runs",
         }
     }
 }
@@ -95,6 +95,8 @@ pub struct ChartOptions {
     pub height: u32,
     /// The band drawn around each mean line.
     pub band: Band,
+    /// Also draw each run's own curve as a thin, light line.
+    pub show_runs: bool,
 }
 
 impl ChartOptions {
@@ -110,6 +112,7 @@ impl ChartOptions {
             width: 900,
             height: 540,
             band: Band::Std,
+            show_runs: false,
         }
     }
 }
@@ -148,7 +151,14 @@ pub fn draw_chart(
             options.width, options.height
         )));
     }
-    let drawn: Vec<&Series> = series.iter().filter(|s| !s.points.is_empty()).collect();
+    // Colours follow the position in `series`, so a curve keeps its colour across charts even
+    // when another curve has no data for one of them.
+    let drawn: Vec<(RGBColor, &Series)> = series
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| !s.points.is_empty())
+        .map(|(i, s)| (PALETTE[i % PALETTE.len()], s))
+        .collect();
     if drawn.is_empty() {
         return Err(PlotError::NoData {
             path: out.to_path_buf(),
@@ -231,7 +241,7 @@ fn format_steps(x: f64) -> String {
 }
 
 /// Which corner of the plot the mean lines leave most free, for the legend.
-fn legend_corner(series: &[&Series], x_max: f64, y: (f64, f64)) -> SeriesLabelPosition {
+fn legend_corner(series: &[(RGBColor, &Series)], x_max: f64, y: (f64, f64)) -> SeriesLabelPosition {
     let corners = [
         (SeriesLabelPosition::UpperLeft, false, true),
         (SeriesLabelPosition::LowerRight, true, false),
@@ -242,7 +252,7 @@ fn legend_corner(series: &[&Series], x_max: f64, y: (f64, f64)) -> SeriesLabelPo
     let count = |right: bool, upper: bool| {
         series
             .iter()
-            .flat_map(|s| s.points.iter())
+            .flat_map(|(_, s)| s.points.iter())
             .filter(|p| {
                 let fx = p.step / x_max;
                 let fy = (p.mean - y_lo) / (y_hi - y_lo);
@@ -261,7 +271,7 @@ fn legend_corner(series: &[&Series], x_max: f64, y: (f64, f64)) -> SeriesLabelPo
 
 fn render<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
-    series: &[&Series],
+    series: &[(RGBColor, &Series)],
     options: &ChartOptions,
 ) -> Result<(), String>
 where
@@ -270,14 +280,20 @@ where
     let e = |err: DrawingAreaErrorKind<DB::ErrorType>| err.to_string();
     let x_max = series
         .iter()
-        .flat_map(|s| s.points.iter().map(|p| p.step))
+        .flat_map(|(_, s)| s.points.iter().map(|p| p.step))
         .fold(0.0f64, f64::max)
         .max(1.0);
     let (mut y_lo, mut y_hi) = (0.0f64, 0.0f64);
-    for p in series.iter().flat_map(|s| s.points.iter()) {
+    for p in series.iter().flat_map(|(_, s)| s.points.iter()) {
         let (lo, hi) = options.band.bounds(p);
         y_lo = y_lo.min(lo.min(p.mean));
         y_hi = y_hi.max(hi.max(p.mean));
+    }
+    if options.show_runs {
+        for &(_, v) in series.iter().flat_map(|(_, s)| s.per_run.iter().flatten()) {
+            y_lo = y_lo.min(v);
+            y_hi = y_hi.max(v);
+        }
     }
     if y_hi - y_lo < 1e-9 {
         y_hi = y_lo + 1.0;
@@ -287,8 +303,13 @@ where
 
     root.fill(&WHITE).map_err(e)?;
     let (root, foot) = root.split_vertically(options.height.saturating_sub(22));
+    let note = if options.show_runs {
+        format!("{}; thin lines: single runs", options.band.note())
+    } else {
+        options.band.note().to_string()
+    };
     foot.draw(&Text::new(
-        options.band.note(),
+        note,
         (12, 2),
         (FAMILY, 13).into_font().color(&BLACK.mix(0.6)),
     ))
@@ -315,8 +336,7 @@ where
         .draw()
         .map_err(e)?;
 
-    for (i, s) in series.iter().enumerate() {
-        let color = PALETTE[i % PALETTE.len()];
+    for &(color, s) in series {
         if options.band != Band::None {
             let mut outline: Vec<(f64, f64)> = s
                 .points
@@ -337,8 +357,19 @@ where
                 .map_err(e)?;
         }
     }
-    for (i, s) in series.iter().enumerate() {
-        let color = PALETTE[i % PALETTE.len()];
+    if options.show_runs {
+        for &(color, s) in series {
+            for own in s.per_run.iter().filter(|r| !r.is_empty()) {
+                chart
+                    .draw_series(LineSeries::new(
+                        own.iter().copied(),
+                        color.mix(0.45).stroke_width(1),
+                    ))
+                    .map_err(e)?;
+            }
+        }
+    }
+    for &(color, s) in series {
         let runs = if s.runs == 1 { "run" } else { "runs" };
         chart
             .draw_series(LineSeries::new(

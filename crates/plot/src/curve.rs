@@ -129,6 +129,9 @@ pub struct Series {
     pub runs: usize,
     /// Points by increasing step; only steps where at least one run has a value.
     pub points: Vec<BandPoint>,
+    /// Each run's own (step, value) points by increasing step, in the curve's run order (empty
+    /// for a run without data for this metric).
+    pub per_run: Vec<Vec<(f64, f64)>>,
 }
 
 impl Series {
@@ -143,11 +146,13 @@ impl Series {
 /// last value.
 pub fn eval_series(curve: &Curve) -> Series {
     let mut by_step: BTreeMap<u64, Vec<f64>> = BTreeMap::new();
+    let mut per_run = Vec::with_capacity(curve.runs.len());
     for run in &curve.runs {
         let mut own: BTreeMap<u64, f64> = BTreeMap::new();
         for e in &run.evals {
             own.insert(e.step, e.mean_return);
         }
+        per_run.push(own.iter().map(|(&s, &v)| (s as f64, v)).collect());
         for (step, v) in own {
             by_step.entry(step).or_default().push(v);
         }
@@ -159,6 +164,7 @@ pub fn eval_series(curve: &Curve) -> Series {
             .into_iter()
             .filter_map(|(step, vs)| BandPoint::of(step as f64, &vs))
             .collect(),
+        per_run,
     }
 }
 
@@ -176,6 +182,7 @@ pub fn train_series(curve: &Curve, bins: usize) -> Series {
         .max()
         .unwrap_or(0);
     let mut points = Vec::new();
+    let mut per_run = vec![Vec::new(); curve.runs.len()];
     if max_step > 0 {
         let bin_of = |step: u64| -> usize {
             let s = step.max(1) - 1;
@@ -183,7 +190,8 @@ pub fn train_series(curve: &Curve, bins: usize) -> Series {
         };
         let mut per_bin: Vec<Vec<f64>> = vec![Vec::new(); bins];
         let mut sums = vec![(0.0f64, 0usize); bins];
-        for run in &curve.runs {
+        let width = max_step as f64 / bins as f64;
+        for (run, own) in curve.runs.iter().zip(&mut per_run) {
             sums.fill((0.0, 0));
             for e in &run.episodes {
                 let b = bin_of(e.step);
@@ -193,10 +201,10 @@ pub fn train_series(curve: &Curve, bins: usize) -> Series {
             for (b, &(sum, count)) in sums.iter().enumerate() {
                 if count > 0 {
                     per_bin[b].push(sum / count as f64);
+                    own.push(((b as f64 + 0.5) * width, sum / count as f64));
                 }
             }
         }
-        let width = max_step as f64 / bins as f64;
         points = per_bin
             .iter()
             .enumerate()
@@ -207,5 +215,6 @@ pub fn train_series(curve: &Curve, bins: usize) -> Series {
         label: curve.label.clone(),
         runs: curve.runs.len(),
         points,
+        per_run,
     }
 }

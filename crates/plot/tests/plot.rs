@@ -92,6 +92,9 @@ fn eval_mean_and_std_over_seeds() {
     assert!(close(q.mean, 4.0) && close(q.std, 1.0));
     // The last step that every run reached is step 10.
     assert_eq!(s.last_complete().map(|p| p.step), Some(10.0));
+    // Each run's own points are kept for thin per-run lines.
+    assert_eq!(s.per_run[0], [(10.0, 1.0), (20.0, 3.0)]);
+    assert_eq!(s.per_run[2], [(10.0, 5.0)]);
 }
 
 #[test]
@@ -148,6 +151,8 @@ fn training_returns_are_binned_per_run_then_averaged_over_runs() {
     assert_eq!((b1.step, b1.n), (75.0, 2));
     assert!(close(b1.mean, 4.0) && close(b1.std, 2.0));
     assert_eq!((b1.min, b1.max), (2.0, 6.0));
+    assert_eq!(s.per_run[0], [(25.0, 2.0), (75.0, 6.0)]);
+    assert_eq!(s.per_run[1], [(25.0, 0.0), (75.0, 2.0)]);
 }
 
 #[test]
@@ -243,6 +248,16 @@ fn svg_chart_has_legend_labels_and_axis_labels() {
     assert!(svg.contains("env steps"));
     assert!(svg.contains("greedy return"));
     assert!(svg.contains("band: min to max"));
+    assert!(!svg.contains("thin lines"));
+    // With single runs shown: one more line per run (three runs in all).
+    options.show_runs = true;
+    draw_chart(&series, &options, Metric::Eval, &out).unwrap();
+    let with_runs = fs::read_to_string(&out).unwrap();
+    assert!(with_runs.contains("thin lines: single runs"));
+    assert_eq!(
+        with_runs.matches("<polyline").count(),
+        svg.matches("<polyline").count() + 3
+    );
 }
 
 #[test]
@@ -423,4 +438,25 @@ fn curve_specs_list_paths_and_expand_prefixes() {
             "{bad}"
         );
     }
+}
+
+#[test]
+fn a_curve_keeps_its_colour_when_an_earlier_curve_has_no_data() {
+    let tmp = TempDir::new("colours");
+    let sb3 = write_sb3(tmp.path(), "sb3.csv", &[(10, 1.0)]);
+    let run = write_run(tmp.path(), "r", &[(10, 1.0)], &[(5, 1.0), (10, 0.5)]);
+    let curves = [
+        Curve::load("SB3", &[sb3]).unwrap(),
+        Curve::load("srdqn", &[run]).unwrap(),
+    ];
+    let svg_of = |metric: Metric| {
+        let series: Vec<_> = curves.iter().map(|c| metric.series(c, 10)).collect();
+        let out = tmp.path().join(format!("{}.svg", metric.name()));
+        draw_chart(&series, &ChartOptions::for_metric(metric), metric, &out).unwrap();
+        fs::read_to_string(out).unwrap().to_ascii_uppercase()
+    };
+    // The second palette colour (orange) in both charts; the first (blue) only where SB3 is drawn.
+    let (eval, train) = (svg_of(Metric::Eval), svg_of(Metric::Train));
+    assert!(eval.contains("#1F77B4") && eval.contains("#FF7F0E"));
+    assert!(!train.contains("#1F77B4") && train.contains("#FF7F0E"));
 }

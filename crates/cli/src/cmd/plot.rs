@@ -24,6 +24,9 @@ pub struct PlotArgs {
     /// Band around the mean over runs: ± population std, min to max, or none.
     #[arg(long, value_enum, default_value_t = BandArg::Std)]
     band: BandArg,
+    /// Also draw each run as a thin, light line.
+    #[arg(long)]
+    runs: bool,
     /// Number of step bins for training returns.
     #[arg(long, default_value_t = srdqn_plot::DEFAULT_BINS)]
     bins: usize,
@@ -83,6 +86,7 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
         let mut options = ChartOptions::for_metric(metric);
         options.width = args.width;
         options.height = args.height;
+        options.show_runs = args.runs;
         options.band = match args.band {
             BandArg::Std => Band::Std,
             BandArg::Minmax => Band::MinMax,
