@@ -130,28 +130,27 @@ pub trait FeatureMap {
 }
 
 /// Slots of the answer memo (a direct-mapped cache: a new answer evicts the slot's old one).
-const MEMO_SLOTS: usize = 1 << 14;
+const MEMO_SLOTS: usize = 1 << 13;
 
 /// A direct-mapped cache of A_π by (observation, feature-map memory). Each slot keeps the full
-/// key, so a hit is exact; nothing is allocated after construction.
+/// key, so a hit is exact; nothing is allocated after construction. A slot is one contiguous
+/// record — `[memory + 1: u64][answer: u64][observation]`, padded to 64-byte lines — so a
+/// lookup touches a few adjacent cache lines (the table is cold after each training round).
 struct Memo {
     obs_len: usize,
-    keys: Vec<u8>,
-    memory: Vec<u64>,
-    answers: Vec<u64>,
-    filled: Vec<bool>,
+    stride: usize,
+    records: Vec<u8>,
     hits: u64,
     misses: u64,
 }
 
 impl Memo {
     fn new(obs_len: usize) -> Memo {
+        let stride = (16 + obs_len).div_ceil(64) * 64;
         Memo {
             obs_len,
-            keys: vec![0; obs_len * MEMO_SLOTS],
-            memory: vec![0; MEMO_SLOTS],
-            answers: vec![0; MEMO_SLOTS],
-            filled: vec![false; MEMO_SLOTS],
+            stride,
+            records: vec![0; stride * MEMO_SLOTS],
             hits: 0,
             misses: 0,
         }
@@ -173,10 +172,11 @@ impl Memo {
     }
 
     fn get(&mut self, slot: usize, obs: &[u8], memory: u64) -> Option<u64> {
-        let key = &self.keys[slot * self.obs_len..(slot + 1) * self.obs_len];
-        if self.filled[slot] && self.memory[slot] == memory && key == obs {
+        let r = &self.records[slot * self.stride..][..16 + self.obs_len];
+        let tag = u64::from_le_bytes(r[..8].try_into().expect("8 bytes"));
+        if tag == memory.wrapping_add(1) && &r[16..] == obs {
             self.hits += 1;
-            Some(self.answers[slot])
+            Some(u64::from_le_bytes(r[8..16].try_into().expect("8 bytes")))
         } else {
             self.misses += 1;
             None
@@ -184,10 +184,10 @@ impl Memo {
     }
 
     fn put(&mut self, slot: usize, obs: &[u8], memory: u64, answer: u64) {
-        self.keys[slot * self.obs_len..(slot + 1) * self.obs_len].copy_from_slice(obs);
-        self.memory[slot] = memory;
-        self.answers[slot] = answer;
-        self.filled[slot] = true;
+        let r = &mut self.records[slot * self.stride..][..16 + self.obs_len];
+        r[..8].copy_from_slice(&memory.wrapping_add(1).to_le_bytes());
+        r[8..16].copy_from_slice(&answer.to_le_bytes());
+        r[16..].copy_from_slice(obs);
     }
 }
 
