@@ -208,3 +208,97 @@ fn env_replay_reproduces_minigrid_traces() {
     let bad = srdqn(&["env", "replay", "/nonexistent.jsonl"]);
     assert_eq!(bad.status.code(), Some(65));
 }
+
+#[test]
+fn sr_dqn_trains_deterministically_and_explains() {
+    let tmp = std::env::temp_dir().join(format!("srdqn-sr-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let rules = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../rules/officeworld");
+    let config = tmp.join("sr.toml");
+    std::fs::write(
+        &config,
+        format!(
+            "seed = 2\n[env]\nname = \"officeworld\"\n[budget]\ntotal_timesteps = 3000\n\
+             [eval]\nn_eval_episodes = 2\n[agent]\nlearning_starts = 500\nbuffer_size = 5000\n\
+             exploration_schedule = \"paper\"\n[advisor]\nrho = 0.8\n\
+             policy = [\"{}\"]\n",
+            rules.join("deliver_coffee.lp").display()
+        ),
+    )
+    .unwrap();
+    let c = config.to_str().unwrap();
+    let run = |name: &str| {
+        let out = tmp.join(name);
+        let o = srdqn(&[
+            "train",
+            "--config",
+            c,
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(String::from_utf8_lossy(&o.stderr).contains("SR-DQN"));
+        out
+    };
+    let (a, b) = (run("a"), run("b"));
+    assert_eq!(metrics(&a, "episodes.csv"), metrics(&b, "episodes.csv"));
+    // The advisor was consulted: some steps had advice, most of them followed it early on.
+    let text = std::fs::read_to_string(a.join("episodes.csv")).unwrap();
+    let advised: f64 = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(9).unwrap().parse::<f64>().unwrap())
+        .sum();
+    assert!(advised > 0.0);
+
+    let out = srdqn(&[
+        "explain",
+        "--config",
+        c,
+        "--checkpoint",
+        a.to_str().unwrap(),
+        "--max-steps",
+        "2",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    for needle in [
+        "facts: coffee(coffee",
+        "fired: goto(coffee",
+        "fired: do(",
+        "A_pi: {",
+        "rescaled:",
+        "chosen:",
+    ] {
+        assert!(text.contains(needle), "missing {needle:?} in\n{text}");
+    }
+
+    // A rule file with an error names file, line and column.
+    let bad = tmp.join("bad.lp");
+    std::fs::write(&bad, "goto(X) :- coffee(X), not hasCoffee\n").unwrap();
+    let bad_config = tmp.join("bad.toml");
+    std::fs::write(
+        &bad_config,
+        format!(
+            "[env]\nname = \"officeworld\"\n[advisor]\npolicy = [\"{}\"]\n",
+            bad.display()
+        ),
+    )
+    .unwrap();
+    let out = srdqn(&[
+        "train",
+        "--config",
+        bad_config.to_str().unwrap(),
+        "--out",
+        tmp.join("x").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(65));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.lp:2:"), "{err}");
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
