@@ -1,0 +1,101 @@
+//! The training loop allocates nothing per step once running: allocations are counted (global
+//! allocator, own test binary) between progress reports, which come every 1024 env steps.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use srdqn_dqn::{Budget, DqnConfig, NoGuidance, Observer, RunSpec, train};
+use srdqn_env::{DoorKey, DoorKeyConfig, OfficeWorld, OfficeWorldConfig};
+
+struct Counting;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards to the system allocator unchanged; only counts calls.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Records the allocation counter at every progress report.
+#[derive(Default)]
+struct Marks(Vec<(u64, usize)>);
+
+impl Observer for Marks {
+    fn progress(&mut self, step: u64, _episodes: u64) {
+        let n = ALLOCATIONS.load(Ordering::Relaxed);
+        if self.0.len() == self.0.capacity() {
+            return; // never grow while measuring
+        }
+        self.0.push((step, n));
+    }
+}
+
+fn check(marks: &Marks, what: &str) {
+    // After the first few reports (warm-up: buffers reach their working size), no allocation.
+    let steady: Vec<_> = marks.0.iter().skip(3).collect();
+    assert!(steady.len() > 5, "{what}: too few reports");
+    let (first, last) = (steady[0], steady[steady.len() - 1]);
+    assert_eq!(
+        last.1 - first.1,
+        0,
+        "{what}: allocations between steps {} and {}",
+        first.0,
+        last.0
+    );
+}
+
+#[test]
+fn training_steps_allocate_nothing() {
+    let config = DqnConfig {
+        learning_starts: 500,
+        buffer_size: 20_000,
+        ..DqnConfig::default()
+    };
+    let run = RunSpec {
+        budget: Budget::Timesteps(15_000),
+        n_eval_episodes: 0,
+        ..RunSpec::default()
+    };
+
+    let mut env = OfficeWorld::new(OfficeWorldConfig::default()).unwrap();
+    let mut ev = env.clone();
+    let mut marks = Marks(Vec::with_capacity(64));
+    train(
+        &mut env,
+        &mut ev,
+        &config,
+        &run,
+        &mut NoGuidance,
+        &mut marks,
+        None,
+    )
+    .unwrap();
+    check(&marks, "OfficeWorld");
+
+    let mut env = DoorKey::new(DoorKeyConfig::default()).unwrap();
+    let mut ev = env.clone();
+    let mut marks = Marks(Vec::with_capacity(64));
+    train(
+        &mut env,
+        &mut ev,
+        &config,
+        &run,
+        &mut NoGuidance,
+        &mut marks,
+        None,
+    )
+    .unwrap();
+    check(&marks, "DoorKey-8x8");
+}
