@@ -31,7 +31,11 @@ fn main() {
     let mut w = vec![0.0; 5];
     env.reset(Some(0), &mut obs);
     adv.on_reset(&obs);
+    let mut previous = obs.clone();
+    let mut same = 0u64;
     for _ in 0..500_000 {
+        same += (previous == obs) as u64;
+        previous.copy_from_slice(&obs);
         adv.advise(&obs);
         let a = if rng.random::<f64>() < 0.5 && adv.exploration_weights(&mut w) {
             (0..5).find(|&a| w[a] > 0.5).unwrap()
@@ -47,5 +51,9 @@ fn main() {
     println!(
         "memo hits {hits}, misses {misses}: hit rate {:.3}",
         hits as f64 / (hits + misses) as f64
+    );
+    println!(
+        "observation unchanged from the previous step: {:.3}",
+        same as f64 / 500_000.0
     );
 }

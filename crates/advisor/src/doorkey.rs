@@ -161,14 +161,12 @@ impl FeatureMap for DoorKeyFeatures {
         self.unlocked = false;
     }
 
-    fn memory(&mut self, obs: &[u8]) -> u64 {
-        // `unlocked` after this observation: it turns on when an open door is in view.
-        let open_door_in_view = obs
-            .chunks_exact(3)
-            .enumerate()
-            .any(|(k, c)| k != (VIEW / 2) * VIEW + VIEW - 1 && c[0] == DOOR && c[2] == OPEN);
-        self.unlocked |= open_door_in_view;
+    fn memory(&self) -> u64 {
         self.unlocked as u64
+    }
+
+    fn restore_memory(&mut self, memory: u64) {
+        self.unlocked = memory != 0;
     }
 
     fn write(&mut self, obs: &[u8], r: &mut Reasoner) -> Result<(), QueryError> {

@@ -68,6 +68,10 @@ pub enum Mode {
     Exploitation,
     /// Neither: plain DQN (the advisor is not consulted).
     None,
+    /// Consulted and logged (advised and followed shares, time) but never acted on: the agent
+    /// is plain DQN, step for step, so this measures the symbolic overhead alone and how often
+    /// DQN's own choices agree with the rules.
+    Observe,
 }
 
 impl Mode {
@@ -78,6 +82,7 @@ impl Mode {
             "exploration" => Some(Mode::Exploration),
             "exploitation" => Some(Mode::Exploitation),
             "none" => Some(Mode::None),
+            "observe" => Some(Mode::Observe),
             _ => None,
         }
     }
@@ -123,18 +128,26 @@ pub trait FeatureMap {
     fn reset(&mut self);
     /// Adds the facts of `obs` to the reasoner (its inputs were just cleared).
     fn write(&mut self, obs: &[u8], reasoner: &mut Reasoner) -> Result<(), QueryError>;
-    /// The episode memory that, besides `obs`, decides the facts `write` will give for `obs`
-    /// (DoorKey: whether a door has been seen open), as bits: the memo key is (obs, this).
-    /// Called before `write` with the same observation; it updates the memory as `write` would.
-    fn memory(&mut self, obs: &[u8]) -> u64;
+    /// The episode memory (DoorKey: whether a door has been seen open), as bits. With the
+    /// observation it decides the facts `write` gives, so the memo key is (observation, memory
+    /// before it) and the memo also records the memory after it.
+    fn memory(&self) -> u64;
+    /// Sets the episode memory to a value `memory` returned (a memo hit replays the update
+    /// `write` would have made). Seeing the same observation twice in a row must leave the
+    /// memory as once did: the advisor reuses the previous answer for an unchanged
+    /// observation without asking.
+    fn restore_memory(&mut self, memory: u64);
 }
 
 /// Slots of the answer memo (a direct-mapped cache: a new answer evicts the slot's old one).
 const MEMO_SLOTS: usize = 1 << 13;
+/// Bytes of a memo record before the observation.
+const HEADER: usize = 24;
 
 /// A direct-mapped cache of A_π by (observation, feature-map memory). Each slot keeps the full
 /// key, so a hit is exact; nothing is allocated after construction. A slot is one contiguous
-/// record — `[memory + 1: u64][answer: u64][observation]`, padded to 64-byte lines — so a
+/// record — `[memory before + 1: u64][answer: u64][memory after: u64][observation]`, padded
+/// to 64-byte lines — so a
 /// lookup touches a few adjacent cache lines (the table is cold after each training round).
 struct Memo {
     obs_len: usize,
@@ -146,7 +159,7 @@ struct Memo {
 
 impl Memo {
     fn new(obs_len: usize) -> Memo {
-        let stride = (16 + obs_len).div_ceil(64) * 64;
+        let stride = (HEADER + obs_len).div_ceil(64) * 64;
         Memo {
             obs_len,
             stride,
@@ -171,23 +184,25 @@ impl Memo {
         (h.wrapping_mul(0xbf58_476d_1ce4_e5b9) >> 40) as usize % MEMO_SLOTS
     }
 
-    fn get(&mut self, slot: usize, obs: &[u8], memory: u64) -> Option<u64> {
-        let r = &self.records[slot * self.stride..][..16 + self.obs_len];
-        let tag = u64::from_le_bytes(r[..8].try_into().expect("8 bytes"));
-        if tag == memory.wrapping_add(1) && &r[16..] == obs {
+    /// The (answer, memory after) recorded for (obs, memory before), if any.
+    fn get(&mut self, slot: usize, obs: &[u8], memory: u64) -> Option<(u64, u64)> {
+        let r = &self.records[slot * self.stride..][..HEADER + self.obs_len];
+        let word = |k: usize| u64::from_le_bytes(r[8 * k..8 * k + 8].try_into().expect("8 bytes"));
+        if word(0) == memory.wrapping_add(1) && &r[HEADER..] == obs {
             self.hits += 1;
-            Some(u64::from_le_bytes(r[8..16].try_into().expect("8 bytes")))
+            Some((word(1), word(2)))
         } else {
             self.misses += 1;
             None
         }
     }
 
-    fn put(&mut self, slot: usize, obs: &[u8], memory: u64, answer: u64) {
-        let r = &mut self.records[slot * self.stride..][..16 + self.obs_len];
+    fn put(&mut self, slot: usize, obs: &[u8], memory: u64, answer: u64, after: u64) {
+        let r = &mut self.records[slot * self.stride..][..HEADER + self.obs_len];
         r[..8].copy_from_slice(&memory.wrapping_add(1).to_le_bytes());
         r[8..16].copy_from_slice(&answer.to_le_bytes());
-        r[16..].copy_from_slice(obs);
+        r[16..24].copy_from_slice(&after.to_le_bytes());
+        r[HEADER..].copy_from_slice(obs);
     }
 }
 
@@ -207,6 +222,11 @@ pub struct Advisor<F: FeatureMap> {
     memo: Option<Memo>,
     /// Steps advised so far (for the sampled timing).
     calls: u64,
+    /// The observation last advised in this episode (`None` after a reset): an unchanged
+    /// observation — a bump into a wall, a toggle of nothing, about half of all steps —
+    /// gets the same answer, found with one comparison.
+    last_obs: Vec<u8>,
+    last_valid: bool,
 }
 
 /// One advised step in this many is timed (see [`Guidance::advise`] for `Advisor`).
@@ -257,11 +277,14 @@ impl<F: FeatureMap> Advisor<F> {
             stats: GuidanceStats::default(),
             memo: Some(Memo::new(spec.obs_len())),
             calls: 0,
+            last_obs: vec![0; spec.obs_len()],
+            last_valid: false,
         })
     }
 
-    /// Turns the answer memo on (the default) or off. Off, every step runs the reasoner, so
-    /// [`Advisor::reasoner`] always shows the last state's facts and answer (for `explain`).
+    /// Turns answer reuse on (the default) or off: the memo by (observation, memory) and the
+    /// reuse of the previous answer for an unchanged observation. Off, every step runs the
+    /// reasoner, so [`Advisor::reasoner`] always shows the last state's facts and answer.
     pub fn set_memo(&mut self, on: bool) {
         self.memo = on.then(|| Memo::new(self.memo_len()));
     }
@@ -324,6 +347,7 @@ impl<F: FeatureMap> Guidance for Advisor<F> {
 
     fn on_reset(&mut self, _obs: &[u8]) {
         self.features.reset();
+        self.last_valid = false;
     }
 
     fn advise(&mut self, obs: &[u8]) {
@@ -331,25 +355,33 @@ impl<F: FeatureMap> Guidance for Advisor<F> {
         // in TIME_EVERY and count it TIME_EVERY times (an unbiased estimate of the total).
         self.calls = self.calls.wrapping_add(1);
         let started = (self.calls % TIME_EVERY == 0).then(Instant::now);
-        let memory = self.features.memory(obs);
-        let cached = match &mut self.memo {
-            Some(memo) => {
-                let slot = Memo::slot(obs, memory);
-                memo.get(slot, obs, memory).ok_or(slot)
-            }
-            None => Err(usize::MAX),
-        };
-        match cached {
-            Ok(answer) => self.suggested = answer,
-            Err(slot) => {
-                // A refused query (more facts than the reasoner's limits) suggests nothing.
-                if self.query(obs).is_err() {
-                    self.suggested = 0;
+        if !(self.memo.is_some() && self.last_valid && self.last_obs == obs) {
+            let memory = self.features.memory();
+            let cached = match &mut self.memo {
+                Some(memo) => {
+                    let slot = Memo::slot(obs, memory);
+                    memo.get(slot, obs, memory).ok_or(slot)
                 }
-                if let Some(memo) = &mut self.memo {
-                    memo.put(slot, obs, memory, self.suggested);
+                None => Err(usize::MAX),
+            };
+            match cached {
+                Ok((answer, after)) => {
+                    self.suggested = answer;
+                    self.features.restore_memory(after);
+                }
+                Err(slot) => {
+                    // A refused query (more facts than the reasoner's limits) suggests nothing.
+                    if self.query(obs).is_err() {
+                        self.suggested = 0;
+                    }
+                    let after = self.features.memory();
+                    if let Some(memo) = &mut self.memo {
+                        memo.put(slot, obs, memory, self.suggested, after);
+                    }
                 }
             }
+            self.last_obs.copy_from_slice(obs);
+            self.last_valid = true;
         }
         if let Some(started) = started {
             self.stats.nanos += started.elapsed().as_nanos() as u64 * TIME_EVERY;

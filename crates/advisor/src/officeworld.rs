@@ -118,9 +118,11 @@ impl FeatureMap for OfficeFeatures {
 
     fn reset(&mut self) {}
 
-    fn memory(&mut self, _obs: &[u8]) -> u64 {
+    fn memory(&self) -> u64 {
         0 // the observation holds position and flags: no episode memory
     }
+
+    fn restore_memory(&mut self, _memory: u64) {}
 
     fn write(&mut self, obs: &[u8], r: &mut Reasoner) -> Result<(), QueryError> {
         let at = obs[..CELLS].iter().position(|&v| v != 0).unwrap_or(0);

@@ -28,7 +28,7 @@
 //! gamma = 0.95
 //!
 //! [advisor]                        # optional: SR-DQN; without it, plain DQN
-//! mode = "both"                    # both | exploration | exploitation | none
+//! mode = "both"                    # both | exploration | exploitation | observe | none
 //! rho = 0.8                        # weight of the suggested actions, in [0, 1)
 //! policy = ["../rules/doorkey/policy.lp"]      # default: the paper's policy for the domain
 //! action_map = "../rules/doorkey/action_map.lp" # default: the shipped action map
@@ -83,7 +83,7 @@ pub struct RunConfig {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct AdvisorSection {
-    /// `both`, `exploration`, `exploitation` or `none`.
+    /// `both`, `exploration`, `exploitation`, `observe` (consult and log only) or `none`.
     pub mode: String,
     /// ρ, the weight of suggested actions.
     pub rho: f64,
@@ -240,7 +240,7 @@ impl RunConfig {
         if let Some(a) = &self.advisor {
             if srdqn_advisor::Mode::from_name(&a.mode).is_none() {
                 bail!(
-                    "[advisor] mode: `{}` is not `both`, `exploration`, `exploitation` or `none`",
+                    "[advisor] mode: `{}` is not `both`, `exploration`, `exploitation`, `observe` or `none`",
                     a.mode
                 );
             }

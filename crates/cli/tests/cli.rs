@@ -302,3 +302,49 @@ fn sr_dqn_trains_deterministically_and_explains() {
     assert!(err.contains("bad.lp:2:"), "{err}");
     std::fs::remove_dir_all(&tmp).unwrap();
 }
+
+#[test]
+fn observe_mode_is_dqn_step_for_step() {
+    let tmp = std::env::temp_dir().join(format!("srdqn-obs-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let base = "seed = 4\n[env]\nname = \"doorkey\"\nsize = 6\nkeys = 2\nactions = \"paper\"\n\
+                [budget]\ntotal_timesteps = 4000\n[eval]\nn_eval_episodes = 2\n\
+                [agent]\nlearning_starts = 500\nbuffer_size = 5000\n";
+    let dqn = tmp.join("dqn.toml");
+    std::fs::write(&dqn, base).unwrap();
+    let observe = tmp.join("observe.toml");
+    std::fs::write(&observe, format!("{base}[advisor]\nmode = \"observe\"\n")).unwrap();
+    let run = |config: &Path, name: &str| {
+        let out = tmp.join(name);
+        let o = srdqn(&[
+            "train",
+            "--config",
+            config.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        out
+    };
+    let (a, b) = (run(&dqn, "dqn"), run(&observe, "observe"));
+    // The learning columns (all but advised/followed shares and the timings) are identical.
+    let learning = |dir: &Path| -> Vec<String> {
+        std::fs::read_to_string(dir.join("episodes.csv"))
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').take(9).collect::<Vec<_>>().join(","))
+            .collect()
+    };
+    assert_eq!(learning(&a), learning(&b));
+    assert_eq!(metrics(&a, "evals.csv"), metrics(&b, "evals.csv"));
+    let advised: f64 = std::fs::read_to_string(b.join("episodes.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(9).unwrap().parse::<f64>().unwrap())
+        .sum();
+    assert!(advised > 0.0, "the advisor was consulted");
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
