@@ -506,3 +506,33 @@ fn guided_exploration_follows_its_weights() {
     assert!(chi2 < 18.47, "chi2 {chi2:.2}, counts {:?}", env.taken);
     assert_eq!(env.taken.iter().sum::<u64>(), n);
 }
+
+#[test]
+fn divergence_stops_the_run_with_a_clear_error() {
+    // An absurd learning rate makes the weights overflow within a few hundred updates.
+    let config = DqnConfig {
+        learning_rate: 1e30,
+        ..small_config()
+    };
+    let (mut env, mut ev) = (Corridor::new(6), Corridor::new(6));
+    let run = RunSpec {
+        budget: Budget::Timesteps(20_000),
+        n_eval_episodes: 0,
+        ..RunSpec::default()
+    };
+    let err = train(
+        &mut env,
+        &mut ev,
+        &config,
+        &run,
+        &mut NoGuidance,
+        &mut Recorder::default(),
+        None,
+    )
+    .unwrap_err();
+    assert!(
+        matches!(err, srdqn_dqn::TrainError::NonFinite { .. }),
+        "{err}"
+    );
+    assert!(err.to_string().contains("NaN or infinite"), "{err}");
+}
