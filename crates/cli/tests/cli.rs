@@ -278,6 +278,22 @@ fn sr_dqn_trains_deterministically_and_explains() {
         assert!(text.contains(needle), "missing {needle:?} in\n{text}");
     }
 
+    // Guided evaluation: Q rescaled by the advice.
+    let out = srdqn(&[
+        "eval",
+        "--checkpoint",
+        a.to_str().unwrap(),
+        "--episodes",
+        "2",
+        "--guided",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("guided: Q rescaled with epsilon"));
+
     // A rule file with an error names file, line and column.
     let bad = tmp.join("bad.lp");
     std::fs::write(&bad, "goto(X) :- coffee(X), not hasCoffee\n").unwrap();

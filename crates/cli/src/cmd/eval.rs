@@ -6,10 +6,11 @@ use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 use clap::Args;
-use srdqn_dqn::{eval_seed, net_config};
+use srdqn_dqn::{Guidance, NoGuidance, eval_seed, net_config};
 use srdqn_env::{DoorKey, Environment, OfficeWorld};
-use srdqn_nn::QNetwork;
+use srdqn_nn::{QNetwork, argmax};
 
+use crate::advice;
 use crate::config::{EnvChoice, RunConfig};
 
 /// Arguments of `srdqn eval`.
@@ -25,6 +26,13 @@ pub struct EvalArgs {
     /// Draw every step of every episode.
     #[arg(long)]
     render: bool,
+    /// Act as SR-DQN's exploitation does: Q-values rescaled by the advisor, Q·(1 + ε·w),
+    /// before the argmax (the run's `[advisor]` section, or the domain's default rules).
+    #[arg(long)]
+    guided: bool,
+    /// ε of the guided rescaling; default: the run's final exploration rate.
+    #[arg(long, requires = "guided")]
+    epsilon: Option<f64>,
 }
 
 /// Runs `srdqn eval`.
@@ -33,23 +41,36 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
     let config = RunConfig::load(&config, &[])?;
     let bytes =
         std::fs::read(&model).with_context(|| format!("cannot read {}", model.display()))?;
+    let section = config.advisor.clone().unwrap_or_default();
     match config.env_choice()? {
-        EnvChoice::DoorKey(c) => evaluate(
-            DoorKey::new(c)?,
-            &config,
-            &bytes,
-            &model,
-            &args,
-            DoorKey::render,
-        ),
-        EnvChoice::Office(c) => evaluate(
-            OfficeWorld::new(c)?,
-            &config,
-            &bytes,
-            &model,
-            &args,
-            OfficeWorld::render,
-        ),
+        EnvChoice::DoorKey(c) => {
+            let env = DoorKey::new(c)?;
+            if args.guided {
+                let mut advisor = advice::doorkey(&section, &env)?;
+                evaluate(
+                    env,
+                    &config,
+                    &bytes,
+                    &model,
+                    &args,
+                    DoorKey::render,
+                    &mut advisor,
+                )
+            } else {
+                let draw = DoorKey::render;
+                evaluate(env, &config, &bytes, &model, &args, draw, &mut NoGuidance)
+            }
+        }
+        EnvChoice::Office(c) => {
+            let env = OfficeWorld::new(c)?;
+            let draw = OfficeWorld::render;
+            if args.guided {
+                let mut advisor = advice::office(&section, &env)?;
+                evaluate(env, &config, &bytes, &model, &args, draw, &mut advisor)
+            } else {
+                evaluate(env, &config, &bytes, &model, &args, draw, &mut NoGuidance)
+            }
+        }
     }
 }
 
@@ -69,25 +90,29 @@ fn locate(dir: &Path) -> anyhow::Result<(PathBuf, PathBuf)> {
     )
 }
 
-fn evaluate<E: Environment>(
+fn evaluate<E: Environment, G: Guidance>(
     mut env: E,
     config: &RunConfig,
     bytes: &[u8],
     model: &Path,
     args: &EvalArgs,
     draw: fn(&E) -> String,
+    guidance: &mut G,
 ) -> anyhow::Result<ExitCode> {
+    let epsilon = args.epsilon.unwrap_or(config.agent.exploration_final_eps);
     let net = net_config(&config.agent, env.spec())?;
     let mut online = QNetwork::zeroed(&net)?;
     srdqn_nn::decode_into(bytes, &mut online, None)
         .with_context(|| format!("{}: not a model of this config's network", model.display()))?;
     let names = env.spec().action_names.clone();
     let mut obs = vec![0u8; env.spec().obs_len()];
+    let mut q = vec![0f32; env.spec().num_actions()];
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     let (mut total, mut wins) = (0.0, 0u64);
     for k in 0..args.episodes {
         env.reset(Some(eval_seed(config.seed, k)), &mut obs);
+        guidance.on_reset(&obs);
         if args.render {
             writeln!(
                 out,
@@ -99,7 +124,13 @@ fn evaluate<E: Environment>(
         }
         let (mut ret, mut length) = (0.0, 0u64);
         loop {
-            let action = online.act_greedy(&obs)?;
+            // Greedy on Q, rescaled by the advice when guided (NoGuidance leaves Q as it is).
+            q.copy_from_slice(online.q_values_one(&obs)?);
+            if guidance.active() {
+                guidance.advise(&obs);
+                guidance.rescale_q(epsilon, &mut q);
+            }
+            let action = argmax(&q);
             let step = env.step(action, &mut obs);
             ret += step.reward;
             length += 1;
@@ -122,12 +153,17 @@ fn evaluate<E: Environment>(
     }
     writeln!(
         out,
-        "mean return {:.4}, success {}/{} over {} greedy episodes of {}",
+        "mean return {:.4}, success {}/{} over {} greedy episodes of {}{}",
         total / args.episodes.max(1) as f64,
         wins,
         args.episodes,
         args.episodes,
-        env.spec().name
+        env.spec().name,
+        if args.guided {
+            format!(" (guided: Q rescaled with epsilon {epsilon})")
+        } else {
+            String::new()
+        }
     )?;
     Ok(ExitCode::SUCCESS)
 }
