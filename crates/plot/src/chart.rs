@@ -106,6 +106,9 @@ impl ChartOptions {
             title: match metric {
                 Metric::Eval => "Greedy evaluation return".into(),
                 Metric::Train => "Training episode return (binned by step)".into(),
+                Metric::TrainDiscounted => {
+                    "Training episode discounted return (binned by step)".into()
+                }
             },
             x_label: "env steps".into(),
             y_label: metric.y_label().into(),

@@ -54,6 +54,9 @@ pub enum Metric {
     Eval,
     /// Training episode return (`episodes.csv`), mean per step bin.
     Train,
+    /// Training episode discounted return (`episodes.csv`, the run's γ), mean per step bin:
+    /// the paper's metric.
+    TrainDiscounted,
 }
 
 impl Metric {
@@ -62,6 +65,7 @@ impl Metric {
         match self {
             Metric::Eval => "eval",
             Metric::Train => "train",
+            Metric::TrainDiscounted => "train-discounted",
         }
     }
 
@@ -70,6 +74,7 @@ impl Metric {
         match self {
             Metric::Eval => "greedy return",
             Metric::Train => "training return",
+            Metric::TrainDiscounted => "training discounted return",
         }
     }
 
@@ -78,6 +83,7 @@ impl Metric {
         match self {
             Metric::Eval => eval_series(curve),
             Metric::Train => train_series(curve, bins),
+            Metric::TrainDiscounted => binned_series(curve, bins, |e| e.discounted_return),
         }
     }
 }
@@ -174,6 +180,15 @@ pub fn eval_series(curve: &Curve) -> Series {
 /// averaged over the runs that have episodes in it. Points sit at bin centres. Runs without
 /// episodes (SB3 CSVs) contribute nothing; `bins` of 0 is taken as 1.
 pub fn train_series(curve: &Curve, bins: usize) -> Series {
+    binned_series(curve, bins, |e| Some(e.episode_return))
+}
+
+/// As [`train_series`] for any per-episode value (episodes without one are skipped).
+pub fn binned_series(
+    curve: &Curve,
+    bins: usize,
+    value: impl Fn(&crate::run::EpisodePoint) -> Option<f64>,
+) -> Series {
     let bins = bins.max(1);
     let max_step = curve
         .runs
@@ -194,8 +209,9 @@ pub fn train_series(curve: &Curve, bins: usize) -> Series {
         for (run, own) in curve.runs.iter().zip(&mut per_run) {
             sums.fill((0.0, 0));
             for e in &run.episodes {
+                let Some(v) = value(e) else { continue };
                 let b = bin_of(e.step);
-                sums[b].0 += e.episode_return;
+                sums[b].0 += v;
                 sums[b].1 += 1;
             }
             for (b, &(sum, count)) in sums.iter().enumerate() {

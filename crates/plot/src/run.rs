@@ -27,6 +27,8 @@ pub struct EpisodePoint {
     pub step: u64,
     /// The episode's (undiscounted) return.
     pub episode_return: f64,
+    /// The episode's discounted return (the run's γ); `None` in files without the column.
+    pub discounted_return: Option<f64>,
 }
 
 /// One training run (one seed): its evaluations and, where known, its training episodes.
@@ -120,7 +122,17 @@ pub fn parse_evals(path: &Path, text: &str) -> Result<Vec<EvalPoint>, PlotError>
 
 /// Parses an `episodes.csv` of `srdqn train`; `path` names it in errors.
 pub fn parse_episodes(path: &Path, text: &str) -> Result<Vec<EpisodePoint>, PlotError> {
-    let table = Table::parse(path, text, &["step", "return"], || {
+    // The discounted return is read when the file has the column (every srdqn episodes.csv).
+    let has_discounted = text
+        .lines()
+        .next()
+        .is_some_and(|h| h.split(',').any(|c| c.trim() == "discounted_return"));
+    let columns: &[&str] = if has_discounted {
+        &["step", "return", "discounted_return"]
+    } else {
+        &["step", "return"]
+    };
+    let table = Table::parse(path, text, columns, || {
         "not an episodes.csv: expected a header with columns step and return".to_string()
     })?;
     table
@@ -130,6 +142,11 @@ pub fn parse_episodes(path: &Path, text: &str) -> Result<Vec<EpisodePoint>, Plot
             Ok(EpisodePoint {
                 step: row.step(0)?,
                 episode_return: row.number(1)?,
+                discounted_return: if has_discounted {
+                    Some(row.number(2)?)
+                } else {
+                    None
+                },
             })
         })
         .collect()

@@ -460,3 +460,18 @@ fn a_curve_keeps_its_colour_when_an_earlier_curve_has_no_data() {
     assert!(eval.contains("#1F77B4") && eval.contains("#FF7F0E"));
     assert!(!train.contains("#1F77B4") && train.contains("#FF7F0E"));
 }
+
+#[test]
+fn discounted_training_returns_come_from_their_own_column() {
+    let tmp = TempDir::new("train-discounted");
+    // write_run gives every episode discounted return 0.5 and the listed returns.
+    let r0 = write_run(tmp.path(), "r0", &[(100, 0.0)], &[(25, 1.0), (75, 7.0)]);
+    let curve = Curve::load("T", &[r0]).unwrap();
+    let s = srdqn_plot::Metric::TrainDiscounted.series(&curve, 2);
+    assert_eq!(s.points.len(), 2);
+    for p in &s.points {
+        assert!(close(p.mean, 0.5) && close(p.std, 0.0), "{p:?}");
+    }
+    let plain = train_series(&curve, 2);
+    assert!(close(plain.points[1].mean, 7.0));
+}

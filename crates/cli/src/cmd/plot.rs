@@ -47,7 +47,11 @@ pub struct PlotArgs {
 enum MetricArg {
     Eval,
     Train,
+    /// Training discounted return (the paper's metric).
+    TrainDiscounted,
     Both,
+    /// Eval, train and train-discounted.
+    All,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -71,7 +75,9 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
     let metrics: &[Metric] = match args.metric {
         MetricArg::Eval => &[Metric::Eval],
         MetricArg::Train => &[Metric::Train],
+        MetricArg::TrainDiscounted => &[Metric::TrainDiscounted],
         MetricArg::Both => &[Metric::Eval, Metric::Train],
+        MetricArg::All => &[Metric::Eval, Metric::Train, Metric::TrainDiscounted],
     };
     if let Some(parent) = args.out.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent)
@@ -97,6 +103,7 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
                 match metric {
                     Metric::Eval => format!("{title} (greedy evaluation)"),
                     Metric::Train => format!("{title} (training episodes)"),
+                    Metric::TrainDiscounted => format!("{title} (training, discounted)"),
                 }
             } else {
                 title.clone()
