@@ -1,33 +1,12 @@
 //! The advisor's per-step path (feature map, reasoning, exploration weights, rescaling)
 //! allocates nothing in steady state, counted by a global allocator in its own test binary.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use srdqn_advisor::{Advisor, DoorKeyFeatures, FeatureMap, Mode, OfficeFeatures, rules};
 use srdqn_dqn::Guidance;
 use srdqn_env::{ActionSet, DoorKey, DoorKeyConfig, Environment, OfficeWorld, OfficeWorldConfig};
 
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to the system allocator unchanged; only counts calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: srdqn_testkit::CountingAllocator = srdqn_testkit::CountingAllocator;
 
 /// Plays `steps` steps taking the first suggested action (else a fixed cycle), for `memo`
 /// on and off; returns the allocations of the second half (the first half warms up).
@@ -45,7 +24,7 @@ fn allocations<F: FeatureMap>(
     let mut before = 0;
     for t in 0..steps {
         if t == steps / 2 {
-            before = ALLOCATIONS.load(Ordering::Relaxed);
+            before = srdqn_testkit::allocations();
         }
         adv.advise(&obs);
         adv.rescale_q(0.3, &mut q);
@@ -61,7 +40,7 @@ fn allocations<F: FeatureMap>(
             adv.take_stats();
         }
     }
-    ALLOCATIONS.load(Ordering::Relaxed) - before
+    srdqn_testkit::allocations() - before
 }
 
 #[test]

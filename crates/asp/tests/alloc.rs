@@ -2,33 +2,9 @@
 //! only).
 
 use srdqn_asp::{Outcome, Program, Reasoner};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to the system allocator unchanged, only counting calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: srdqn_testkit::CountingAllocator = srdqn_testkit::CountingAllocator;
 
 const INPUTS: &[(&str, usize)] = &[
     ("door", 1),
@@ -114,12 +90,12 @@ fn steady_state_queries_do_not_allocate() {
     // Warm up: relations and symbols reach their sizes.
     let first = run(&mut r);
     assert_eq!(first, 3);
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = srdqn_testkit::allocations();
     for _ in 0..100 {
         assert_eq!(run(&mut r), first);
     }
     assert_eq!(
-        ALLOCS.load(Ordering::Relaxed) - before,
+        srdqn_testkit::allocations() - before,
         0,
         "allocations in 300 steady-state queries"
     );

@@ -1,32 +1,11 @@
 //! The training loop allocates nothing per step once running: allocations are counted (global
 //! allocator, own test binary) between progress reports, which come every 1024 env steps.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use srdqn_dqn::{Budget, DqnConfig, NoGuidance, Observer, RunSpec, train};
 use srdqn_env::{DoorKey, DoorKeyConfig, OfficeWorld, OfficeWorldConfig};
 
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to the system allocator unchanged; only counts calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: srdqn_testkit::CountingAllocator = srdqn_testkit::CountingAllocator;
 
 /// Records the allocation counter at every progress report.
 #[derive(Default)]
@@ -34,7 +13,7 @@ struct Marks(Vec<(u64, usize)>);
 
 impl Observer for Marks {
     fn progress(&mut self, step: u64, _episodes: u64) {
-        let n = ALLOCATIONS.load(Ordering::Relaxed);
+        let n = srdqn_testkit::allocations();
         if self.0.len() == self.0.capacity() {
             return; // never grow while measuring
         }

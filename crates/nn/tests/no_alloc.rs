@@ -3,45 +3,16 @@
 //! Skipped with the `matrixmultiply` feature, whose GEMM allocates on every call.
 #![cfg(not(feature = "matrixmultiply"))]
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 use srdqn_nn::{
     Adam, AdamConfig, NetConfig, QNetwork, ReplayBatch, ReplayBuffer, double_td_targets, td_targets,
 };
 
-struct Counting;
-
-thread_local! {
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-// SAFETY: forwards every call unchanged to the system allocator; the counter is a const-
-// initialised thread-local Cell, whose access does not allocate.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: srdqn_testkit::CountingAllocator = srdqn_testkit::CountingAllocator;
 
-fn allocations_in(f: impl FnOnce()) -> usize {
-    let before = ALLOCS.with(|c| c.get());
-    f();
-    ALLOCS.with(|c| c.get()) - before
-}
+use srdqn_testkit::allocations_in;
 
 #[test]
 fn the_counter_counts() {
