@@ -211,6 +211,9 @@ fn sample_weighted(rng: &mut Pcg64Mcg, weights: &[f64]) -> usize {
     weights.iter().rposition(|&w| w > 0.0).unwrap_or(0)
 }
 
+/// The largest replay buffer a run may ask for (this project's machines have 24 GiB).
+const MAX_BUFFER_BYTES: u64 = 20_000_000_000;
+
 /// A fresh run's state: networks initialised from the run seed, an empty buffer.
 pub fn initial_state(
     config: &DqnConfig,
@@ -232,6 +235,19 @@ pub fn initial_state(
         Budget::Timesteps(total) => config.buffer_size.min(total.max(1) as usize),
         Budget::Episodes(_) => config.buffer_size,
     };
+    // Refuse a buffer that could not be allocated, with a message instead of an abort.
+    let bytes = ReplayBuffer::footprint_bytes(spec.obs_len(), capacity);
+    if bytes as u64 > MAX_BUFFER_BYTES {
+        return Err(TrainError::Config {
+            key: "buffer_size",
+            message: format!(
+                "{capacity} transitions of {}-byte observations need {:.1} GB; at most {} GB",
+                spec.obs_len(),
+                bytes as f64 / 1e9,
+                MAX_BUFFER_BYTES / 1_000_000_000
+            ),
+        });
+    }
     Ok(TrainState {
         step: 0,
         episodes: 0,

@@ -328,6 +328,29 @@ fn bad_hyperparameters_name_the_key() {
         .unwrap_err();
         assert!(err.to_string().contains(key), "{err}");
     }
+    // A buffer that cannot be allocated is refused with its size, not an abort.
+    let huge = DqnConfig {
+        buffer_size: 1 << 40,
+        ..DqnConfig::default()
+    };
+    let episodes = RunSpec {
+        budget: Budget::Episodes(10),
+        ..RunSpec::default()
+    };
+    let err = train(
+        &mut env,
+        &mut ev,
+        &huge,
+        &episodes,
+        &mut NoGuidance,
+        &mut Recorder::default(),
+        None,
+    )
+    .unwrap_err();
+    assert!(
+        err.to_string().contains("buffer_size") && err.to_string().contains("GB"),
+        "{err}"
+    );
 }
 
 /// Keeps the first checkpoint's state and how many rows came before it.
