@@ -559,3 +559,34 @@ fn divergence_stops_the_run_with_a_clear_error() {
     );
     assert!(err.to_string().contains("NaN or infinite"), "{err}");
 }
+
+#[test]
+fn double_dqn_learns_the_corridor_too() {
+    let (mut env, mut ev) = (Corridor::new(6), Corridor::new(6));
+    let run = RunSpec {
+        budget: Budget::Timesteps(8_000),
+        eval_freq: 0,
+        n_eval_episodes: 5,
+        ..RunSpec::default()
+    };
+    let config = DqnConfig {
+        double_q: true,
+        ..small_config()
+    };
+    let summary = train(
+        &mut env,
+        &mut ev,
+        &config,
+        &run,
+        &mut NoGuidance,
+        &mut Recorder::default(),
+        None,
+    )
+    .unwrap();
+    let eval = summary.final_eval.unwrap();
+    assert_eq!(
+        (eval.success_rate, eval.mean_length),
+        (1.0, 5.0),
+        "{eval:?}"
+    );
+}
