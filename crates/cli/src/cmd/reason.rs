@@ -1,5 +1,6 @@
 //! `srdqn reason`: compute the answer set of rule files, printing it as clingo does.
 
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -44,15 +45,18 @@ pub fn run(args: ReasonArgs) -> anyhow::Result<ExitCode> {
     if args.explain {
         eprint!("{}", reasoner.explain());
     }
+    // Written through `?`, so a closed pipe (`srdqn reason ... | head`) is not a panic.
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
     match reasoner.solve() {
         Outcome::Satisfiable => {
-            println!("Answer: 1");
-            println!("{}", reasoner.shown_atoms().join(" "));
-            println!("SATISFIABLE");
+            writeln!(out, "Answer: 1")?;
+            writeln!(out, "{}", reasoner.shown_atoms().join(" "))?;
+            writeln!(out, "SATISFIABLE")?;
             Ok(ExitCode::from(EXIT_SAT))
         }
         Outcome::Unsatisfiable => {
-            println!("UNSATISFIABLE");
+            writeln!(out, "UNSATISFIABLE")?;
             Ok(ExitCode::from(EXIT_UNSAT))
         }
     }
