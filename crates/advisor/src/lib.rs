@@ -41,7 +41,8 @@
 //! advisor.on_reset(&obs);
 //! advisor.advise(&obs);
 //! let names: Vec<_> = advisor.suggested().map(|a| env.spec().action_names[a]).collect();
-//! assert!(names.len() <= 5);
+//! // Seed 1: the agent faces a wall; the matching key lies level with it, to its right.
+//! assert_eq!(names, ["right"]);
 //! ```
 #![deny(missing_docs)]
 
