@@ -142,7 +142,11 @@ fn open_door_unlocks_and_leads_to_the_goal() {
         Some(Cell::key(YELLOW)),
     );
     let through = advice(l);
-    assert_eq!(through, ["forward"], "the goal shows through the open door, ahead-right");
+    assert_eq!(
+        through,
+        ["forward"],
+        "the goal shows through the open door, ahead-right"
+    );
     // Goal in front: forward enters it.
     let l = layout((6, 5), 1, Cell::door(YELLOW, OPEN), &[], None);
     let mut env = DoorKey::from_layout(paper(), l).unwrap();
