@@ -15,11 +15,11 @@
 //!   level with the agent (`dy = 0`), or ahead while the cell ahead is blocked;
 //! * `blocked`: the cell ahead cannot be entered (wall, key, closed or locked door).
 
-use srdqn_asp::{PredId, QueryError, Reasoner, Sym};
+use srdqn_asp::{PredId, Reasoner, Sym};
 use srdqn_env::EnvSpec;
 use srdqn_env::minigrid::{COLOR_NAMES, Cell, DOOR, GOAL, KEY, LOCKED, OPEN, VIEW, VIEW_LEN};
 
-use crate::{AdvisorError, FeatureMap};
+use crate::{AdvisorError, Facts, FeatureMap};
 
 const INPUTS: &[(&str, usize)] = &[
     ("door", 1),
@@ -54,6 +54,15 @@ struct Preds {
     straight: Option<PredId>,
     blocked: Option<PredId>,
 }
+
+/// 1 for the object codes that name an object (key, door, goal), by code.
+const NAMED: [u8; 256] = {
+    let mut t = [0; 256];
+    t[KEY as usize] = 1;
+    t[DOOR as usize] = 1;
+    t[GOAL as usize] = 1;
+    t
+};
 
 /// An object in view: its name and offset.
 #[derive(Clone, Copy)]
@@ -101,13 +110,6 @@ impl DoorKeyFeatures {
             DOOR => self.doors[color as usize % 6],
             _ => self.goal,
         }
-    }
-}
-
-fn fact(r: &mut Reasoner, pred: Option<PredId>, args: &[Sym]) -> Result<(), QueryError> {
-    match pred {
-        Some(p) => r.add_fact(p, args),
-        None => Ok(()),
     }
 }
 
@@ -161,42 +163,42 @@ impl FeatureMap for DoorKeyFeatures {
         self.unlocked = false;
     }
 
-    fn memory(&self) -> u64 {
-        self.unlocked as u64
-    }
-
-    fn restore_memory(&mut self, memory: u64) {
-        self.unlocked = memory != 0;
-    }
-
-    fn write(&mut self, obs: &[u8], r: &mut Reasoner) -> Result<(), QueryError> {
-        debug_assert_eq!(obs.len(), VIEW_LEN, "checked by `check`");
+    fn write(&mut self, obs: &[u8], facts: &mut Facts) {
+        // A fixed-size view: the scan below needs no bounds checks.
+        let Ok(view) = <&[u8; VIEW_LEN]>::try_from(obs) else {
+            debug_assert!(false, "the observation's shape is checked by `check`");
+            return;
+        };
         let cell = |i: usize, j: usize| {
             let at = (i * VIEW + j) * 3;
-            Cell::new(obs[at], obs[at + 1], obs[at + 2])
+            Cell::new(view[at], view[at + 1], view[at + 2])
         };
         let me = (VIEW / 2, VIEW - 1);
         let front = cell(me.0, me.1 - 1);
         let blocked = !front.can_overlap();
+        const ME: usize = (VIEW / 2) * VIEW + VIEW - 1;
+        // First the cells that hold a key, a door or the goal, as a bit set (a branch-free
+        // pass with a table lookup per cell), then those cells.
+        let mut named = 0u64;
+        for k in 0..VIEW * VIEW {
+            named |= (NAMED[view[3 * k] as usize] as u64) << k;
+        }
+        named &= !(1 << ME);
         self.seen.clear();
-        for i in 0..VIEW {
-            for j in 0..VIEW {
-                if (i, j) == me {
-                    continue;
-                }
-                let c = cell(i, j);
-                if matches!(c.object, KEY | DOOR | GOAL) {
-                    if c.object == DOOR && c.state == OPEN {
-                        self.unlocked = true;
-                    }
-                    self.seen.push(Seen {
-                        object: c.object,
-                        color: c.color,
-                        dx: i as i8 - me.0 as i8,
-                        dy: me.1 as i8 - j as i8,
-                    });
-                }
+        while named != 0 {
+            let k = named.trailing_zeros() as usize;
+            named &= named - 1;
+            let (object, color, state) = (view[3 * k], view[3 * k + 1], view[3 * k + 2]);
+            if object == DOOR && state == OPEN {
+                self.unlocked = true;
             }
+            let (i, j) = (k / VIEW, k % VIEW);
+            self.seen.push(Seen {
+                object,
+                color,
+                dx: i as i8 - me.0 as i8,
+                dy: me.1 as i8 - j as i8,
+            });
         }
         let p = self.preds;
         let carried = cell(me.0, me.1);
@@ -204,16 +206,16 @@ impl FeatureMap for DoorKeyFeatures {
         match carried_key {
             Some(color) => {
                 let k = self.keys[color as usize % 6];
-                fact(r, p.carrying, &[k])?;
-                fact(r, p.key, &[k])?;
+                facts.add(p.carrying, &[k]);
+                facts.add(p.key, &[k]);
             }
-            None => fact(r, p.notcarrying, &[])?,
+            None => facts.add(p.notcarrying, &[]),
         }
         if self.unlocked {
-            fact(r, p.unlocked, &[])?;
+            facts.add(p.unlocked, &[]);
         }
         if blocked {
-            fact(r, p.blocked, &[])?;
+            facts.add(p.blocked, &[]);
         }
         for s in &self.seen {
             let x = self.name(s.object, s.color);
@@ -222,11 +224,11 @@ impl FeatureMap for DoorKeyFeatures {
                 DOOR => p.door,
                 _ => p.goal,
             };
-            fact(r, kind, &[x])?;
+            facts.add(kind, &[x]);
             if s.object == DOOR {
-                let state = obs[(((s.dx + 3) as usize) * VIEW + (6 - s.dy) as usize) * 3 + 2];
+                let state = view[(((s.dx + 3) as usize) * VIEW + (6 - s.dy) as usize) * 3 + 2];
                 if state == LOCKED {
-                    fact(r, p.locked, &[x])?;
+                    facts.add(p.locked, &[x]);
                 }
                 // samecolor with every key of its colour, in view or carried.
                 let same_in_view = self
@@ -237,24 +239,23 @@ impl FeatureMap for DoorKeyFeatures {
                 let carried_same = carried_key == Some(s.color);
                 if same_in_view > 0 || carried_same {
                     let k = self.keys[s.color as usize % 6];
-                    fact(r, p.samecolor, &[k, x])?;
-                    fact(r, p.samecolor, &[x, k])?;
+                    facts.add(p.samecolor, &[k, x]);
+                    facts.add(p.samecolor, &[x, k]);
                 }
             }
             let (dx, dy) = (s.dx, s.dy);
             if dx == 0 && dy == 1 {
-                fact(r, p.front, &[x])?;
+                facts.add(p.front, &[x]);
             } else if dy >= 1 {
-                fact(r, p.straight, &[x])?;
+                facts.add(p.straight, &[x]);
             }
             let turn = dy == 0 || (dy >= 1 && dx != 0 && blocked);
             if turn && dx < 0 {
-                fact(r, p.on_left, &[x])?;
+                facts.add(p.on_left, &[x]);
             }
             if turn && dx > 0 {
-                fact(r, p.on_right, &[x])?;
+                facts.add(p.on_right, &[x]);
             }
         }
-        Ok(())
     }
 }

@@ -127,83 +127,137 @@ pub trait FeatureMap {
     fn bind(&mut self, reasoner: &mut Reasoner) -> Result<(), AdvisorError>;
     /// A new episode starts (forget episode memory).
     fn reset(&mut self);
-    /// Adds the facts of `obs` to the reasoner (its inputs were just cleared).
-    fn write(&mut self, obs: &[u8], reasoner: &mut Reasoner) -> Result<(), QueryError>;
-    /// The episode memory (DoorKey: whether a door has been seen open), as bits. With the
-    /// observation it decides the facts `write` gives, so the memo key is (observation, memory
-    /// before it) and the memo also records the memory after it.
-    fn memory(&self) -> u64;
-    /// Sets the episode memory to a value `memory` returned (a memo hit replays the update
-    /// `write` would have made). Seeing the same observation twice in a row must leave the
-    /// memory as once did: the advisor reuses the previous answer for an unchanged
-    /// observation without asking.
-    fn restore_memory(&mut self, memory: u64);
+    /// Writes the facts of `obs` into `facts` (cleared before), updating any episode memory
+    /// (DoorKey: whether a door has been seen open). The answer is a function of these facts
+    /// alone. Seeing the same observation twice in a row must leave the memory as seeing it
+    /// once did: the advisor reuses the previous answer for an unchanged observation without
+    /// calling `write`.
+    fn write(&mut self, obs: &[u8], facts: &mut Facts);
+}
+
+/// The ground facts of one state, as a feature map writes them: one flat list of words, per
+/// fact a header (predicate id and arity) and then its arguments. It is what the answer memo
+/// is keyed by: the reasoner's answer depends on these facts and nothing else.
+#[derive(Clone, Debug, Default)]
+pub struct Facts {
+    words: Vec<Sym>,
+}
+
+/// Arity bits of a fact header (the predicate id takes the bits above).
+const ARITY_BITS: u32 = 8;
+
+impl Facts {
+    /// Adds `pred(args)`; nothing when `pred` is `None` (a predicate no rule mentions).
+    pub fn add(&mut self, pred: Option<PredId>, args: &[Sym]) {
+        if let Some(p) = pred {
+            debug_assert!(args.len() < 1 << ARITY_BITS);
+            self.words.push(Sym(p.0 << ARITY_BITS | args.len() as u32));
+            self.words.extend_from_slice(args);
+        }
+    }
+
+    /// Removes every fact.
+    pub fn clear(&mut self) {
+        self.words.clear();
+    }
+
+    /// The number of facts.
+    pub fn len(&self) -> usize {
+        self.iter().count()
+    }
+
+    /// Whether there are no facts.
+    pub fn is_empty(&self) -> bool {
+        self.words.is_empty()
+    }
+
+    /// The facts, in the order added: (predicate, arguments).
+    pub fn iter(&self) -> impl Iterator<Item = (PredId, &[Sym])> + '_ {
+        let mut at = 0;
+        std::iter::from_fn(move || {
+            let header = self.words.get(at)?.0;
+            let arity = (header & ((1 << ARITY_BITS) - 1)) as usize;
+            let args = &self.words[at + 1..at + 1 + arity];
+            at += 1 + arity;
+            Some((PredId(header >> ARITY_BITS), args))
+        })
+    }
+
+    /// FxHash-style mixing, two words at a time: a few cycles per fact.
+    fn hash(&self) -> u64 {
+        let mut h = self.words.len() as u64;
+        let mut pairs = self.words.chunks_exact(2);
+        for p in &mut pairs {
+            let w = p[0].0 as u64 | (p[1].0 as u64) << 32;
+            h = (h.rotate_left(5) ^ w).wrapping_mul(0x517c_c1b7_2722_0a95);
+        }
+        for w in pairs.remainder() {
+            h = (h.rotate_left(5) ^ w.0 as u64).wrapping_mul(0x517c_c1b7_2722_0a95);
+        }
+        (h ^ h >> 32).wrapping_mul(0x9e37_79b9_7f4a_7c15)
+    }
 }
 
 /// Slots of the answer memo (a direct-mapped cache: a new answer evicts the slot's old one).
-const MEMO_SLOTS: usize = 1 << 13;
-/// Bytes of a memo record before the observation.
-const HEADER: usize = 24;
+const MEMO_SLOTS: usize = 1 << MEMO_BITS;
+const MEMO_BITS: u32 = 12;
+/// Words of a memo record: `[key length + 1 (0: empty)][answer: 2 words][key]`, 128 bytes
+/// (DoorKey-8x8 keys take at most 28 words).
+const RECORD: usize = 32;
+/// The longest memoised key; states with more facts are always reasoned afresh.
+const MAX_KEY: usize = RECORD - 3;
 
-/// A direct-mapped cache of A_π by (observation, feature-map memory). Each slot keeps the full
-/// key, so a hit is exact; nothing is allocated after construction. A slot is one contiguous
-/// record — `[memory before + 1: u64][answer: u64][memory after: u64][observation]`, padded
-/// to 64-byte lines — so a
-/// lookup touches a few adjacent cache lines (the table is cold after each training round).
+/// A direct-mapped cache of A_π by the state's [`Facts`]. Each slot keeps the full key, so a
+/// hit is exact; nothing is allocated after construction. Far fewer fact sets than
+/// observations occur (objects out of reach and walls do not show in the facts), so a small
+/// table that stays in cache answers almost every step.
 struct Memo {
-    obs_len: usize,
-    stride: usize,
-    records: Vec<u8>,
+    records: Vec<u32>,
     hits: u64,
     misses: u64,
 }
 
 impl Memo {
-    fn new(obs_len: usize) -> Memo {
-        let stride = (HEADER + obs_len).div_ceil(64) * 64;
+    fn new() -> Memo {
         Memo {
-            obs_len,
-            stride,
-            records: vec![0; stride * MEMO_SLOTS],
+            records: vec![0; RECORD * MEMO_SLOTS],
             hits: 0,
             misses: 0,
         }
     }
 
-    /// FNV-1a over 8-byte words, then a final mix: fast for ~150-byte observations.
-    fn slot(obs: &[u8], memory: u64) -> usize {
-        let mut h = 0xcbf2_9ce4_8422_2325u64 ^ memory;
-        let mut chunks = obs.chunks_exact(8);
-        for c in &mut chunks {
-            h = (h ^ u64::from_le_bytes(c.try_into().expect("8 bytes")))
-                .wrapping_mul(0x100_0000_01b3);
-        }
-        for &b in chunks.remainder() {
-            h = (h ^ b as u64).wrapping_mul(0x100_0000_01b3);
-        }
-        h ^= h >> 29;
-        (h.wrapping_mul(0xbf58_476d_1ce4_e5b9) >> 40) as usize % MEMO_SLOTS
+    fn slot(facts: &Facts) -> usize {
+        // The top bits: a multiplicative hash mixes upwards.
+        (facts.hash() >> (64 - MEMO_BITS)) as usize
     }
 
-    /// The (answer, memory after) recorded for (obs, memory before), if any.
-    fn get(&mut self, slot: usize, obs: &[u8], memory: u64) -> Option<(u64, u64)> {
-        let r = &self.records[slot * self.stride..][..HEADER + self.obs_len];
-        let word = |k: usize| u64::from_le_bytes(r[8 * k..8 * k + 8].try_into().expect("8 bytes"));
-        if word(0) == memory.wrapping_add(1) && &r[HEADER..] == obs {
+    /// The answer recorded for `facts`, if any.
+    fn get(&mut self, slot: usize, facts: &Facts) -> Option<u64> {
+        let r = &self.records[slot * RECORD..][..RECORD];
+        let key = &facts.words;
+        let found = r[0] as usize == key.len() + 1
+            && r[3..3 + key.len()].iter().zip(key).all(|(a, b)| *a == b.0);
+        if found {
             self.hits += 1;
-            Some((word(1), word(2)))
+            Some(r[1] as u64 | (r[2] as u64) << 32)
         } else {
             self.misses += 1;
             None
         }
     }
 
-    fn put(&mut self, slot: usize, obs: &[u8], memory: u64, answer: u64, after: u64) {
-        let r = &mut self.records[slot * self.stride..][..HEADER + self.obs_len];
-        r[..8].copy_from_slice(&memory.wrapping_add(1).to_le_bytes());
-        r[8..16].copy_from_slice(&answer.to_le_bytes());
-        r[16..24].copy_from_slice(&after.to_le_bytes());
-        r[HEADER..].copy_from_slice(obs);
+    fn put(&mut self, slot: usize, facts: &Facts, answer: u64) {
+        let key = &facts.words;
+        if key.len() > MAX_KEY {
+            return;
+        }
+        let r = &mut self.records[slot * RECORD..][..RECORD];
+        r[0] = key.len() as u32 + 1;
+        r[1] = answer as u32;
+        r[2] = (answer >> 32) as u32;
+        for (a, b) in r[3..].iter_mut().zip(key) {
+            *a = b.0;
+        }
     }
 }
 
@@ -219,7 +273,9 @@ pub struct Advisor<F: FeatureMap> {
     /// A_π of the state last advised, as a bit set over action ids.
     suggested: u64,
     stats: GuidanceStats,
-    /// Answers by (observation, memory); `None` when memoisation is off.
+    /// The facts of the state last advised.
+    facts: Facts,
+    /// Answers by facts; `None` when memoisation is off.
     memo: Option<Memo>,
     /// Steps advised so far (for the sampled timing).
     calls: u64,
@@ -231,7 +287,7 @@ pub struct Advisor<F: FeatureMap> {
 }
 
 /// One advised step in this many is timed (see [`Guidance::advise`] for `Advisor`).
-const TIME_EVERY: u64 = 16;
+const TIME_EVERY: u64 = 64;
 
 impl<F: FeatureMap> Advisor<F> {
     /// Builds an advisor from rule `sources` (name, text), read as one program, for an
@@ -276,22 +332,19 @@ impl<F: FeatureMap> Advisor<F> {
             mode,
             suggested: 0,
             stats: GuidanceStats::default(),
-            memo: Some(Memo::new(spec.obs_len())),
+            facts: Facts::default(),
+            memo: Some(Memo::new()),
             calls: 0,
             last_obs: vec![0; spec.obs_len()],
             last_valid: false,
         })
     }
 
-    /// Turns answer reuse on (the default) or off: the memo by (observation, memory) and the
+    /// Turns answer reuse on (the default) or off: the memo by the state's facts and the
     /// reuse of the previous answer for an unchanged observation. Off, every step runs the
     /// reasoner, so [`Advisor::reasoner`] always shows the last state's facts and answer.
     pub fn set_memo(&mut self, on: bool) {
-        self.memo = on.then(|| Memo::new(self.memo_len()));
-    }
-
-    fn memo_len(&self) -> usize {
-        self.memo.as_ref().map_or(0, |m| m.obs_len)
+        self.memo = on.then(Memo::new);
     }
 
     /// Memo hits and misses so far.
@@ -309,6 +362,12 @@ impl<F: FeatureMap> Advisor<F> {
         &self.features
     }
 
+    /// The facts of the state last advised (unchanged when its observation repeated the
+    /// previous one).
+    pub fn facts(&self) -> &Facts {
+        &self.facts
+    }
+
     /// The reasoner, after the last query (its facts and answer set, for explanations).
     pub fn reasoner(&self) -> &Reasoner {
         &self.reasoner
@@ -323,11 +382,13 @@ impl<F: FeatureMap> Advisor<F> {
         }
     }
 
-    /// Computes A_π for `obs`; an unsatisfiable program suggests nothing.
-    fn query(&mut self, obs: &[u8]) -> Result<(), QueryError> {
-        self.reasoner.clear_inputs();
-        self.features.write(obs, &mut self.reasoner)?;
+    /// Computes A_π from the facts; an unsatisfiable program suggests nothing.
+    fn query(&mut self) -> Result<(), QueryError> {
         self.suggested = 0;
+        self.reasoner.clear_inputs();
+        for (pred, args) in self.facts.iter() {
+            self.reasoner.add_fact(pred, args)?;
+        }
         if self.reasoner.solve() == Outcome::Satisfiable
             && let Some(do_pred) = self.do_pred
         {
@@ -357,27 +418,24 @@ impl<F: FeatureMap> Guidance for Advisor<F> {
         self.calls = self.calls.wrapping_add(1);
         let started = (self.calls % TIME_EVERY == 0).then(Instant::now);
         if !(self.memo.is_some() && self.last_valid && self.last_obs == obs) {
-            let memory = self.features.memory();
+            self.facts.clear();
+            self.features.write(obs, &mut self.facts);
             let cached = match &mut self.memo {
                 Some(memo) => {
-                    let slot = Memo::slot(obs, memory);
-                    memo.get(slot, obs, memory).ok_or(slot)
+                    let slot = Memo::slot(&self.facts);
+                    memo.get(slot, &self.facts).ok_or(slot)
                 }
                 None => Err(usize::MAX),
             };
             match cached {
-                Ok((answer, after)) => {
-                    self.suggested = answer;
-                    self.features.restore_memory(after);
-                }
+                Ok(answer) => self.suggested = answer,
                 Err(slot) => {
                     // A refused query (more facts than the reasoner's limits) suggests nothing.
-                    if self.query(obs).is_err() {
+                    if self.query().is_err() {
                         self.suggested = 0;
                     }
-                    let after = self.features.memory();
                     if let Some(memo) = &mut self.memo {
-                        memo.put(slot, obs, memory, self.suggested, after);
+                        memo.put(slot, &self.facts, self.suggested);
                     }
                 }
             }

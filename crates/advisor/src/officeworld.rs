@@ -11,11 +11,11 @@
 //! only the nearest coffee is a `coffee(X)`: with both coffees named, the policy's
 //! `goto(X) :- coffee(X), not hasCoffee.` would point two ways at once.
 
-use srdqn_asp::{PredId, QueryError, Reasoner, Sym};
+use srdqn_asp::{PredId, Reasoner, Sym};
 use srdqn_env::EnvSpec;
 use srdqn_env::officeworld::{ACTION_NAMES, CELLS, OfficeMap, Pos, WIDTH, blocked, index};
 
-use crate::{AdvisorError, FeatureMap};
+use crate::{AdvisorError, Facts, FeatureMap};
 
 const INPUTS: &[(&str, usize)] = &[
     ("coffee", 1),
@@ -118,35 +118,26 @@ impl FeatureMap for OfficeFeatures {
 
     fn reset(&mut self) {}
 
-    fn memory(&self) -> u64 {
-        0 // the observation holds position and flags: no episode memory
-    }
-
-    fn restore_memory(&mut self, _memory: u64) {}
-
-    fn write(&mut self, obs: &[u8], r: &mut Reasoner) -> Result<(), QueryError> {
+    fn write(&mut self, obs: &[u8], facts: &mut Facts) {
         let at = obs[..CELLS].iter().position(|&v| v != 0).unwrap_or(0);
         let pos = (at % WIDTH, at / WIDTH);
         let flags = &obs[CELLS..CELLS + 6];
         let [coffee, has_coffee, has_mail, visited, towards, decoration] = self.preds;
-        let mut fact = |pred: Option<PredId>, args: &[Sym]| match pred {
-            Some(p) => r.add_fact(p, args),
-            None => Ok(()),
-        };
+        let mut fact = |pred: Option<PredId>, args: &[Sym]| facts.add(pred, args);
         // The nearest coffee (targets 0..n_coffees are the coffees, in map order).
         let n_coffees = self.map.coffees.len();
         if let Some(nearest) = (0..n_coffees).min_by_key(|&k| (self.distances[k][at], k)) {
-            fact(coffee, &[self.syms[nearest]])?;
+            fact(coffee, &[self.syms[nearest]]);
         }
         if flags[0] != 0 {
-            fact(has_coffee, &[])?;
+            fact(has_coffee, &[]);
         }
         if flags[1] != 0 {
-            fact(has_mail, &[])?;
+            fact(has_mail, &[]);
         }
         for k in 0..4 {
             if flags[2 + k] != 0 {
-                fact(visited, &[self.rooms[k]])?;
+                fact(visited, &[self.rooms[k]]);
             }
         }
         for d in 0..4 {
@@ -156,14 +147,13 @@ impl FeatureMap for OfficeFeatures {
             let (dx, dy) = srdqn_env::officeworld::ACTION_VEC[d];
             let next = index(((pos.0 as i32 + dx) as usize, (pos.1 as i32 + dy) as usize));
             if self.decoration_cells[next] {
-                fact(decoration, &[self.moves[d]])?;
+                fact(decoration, &[self.moves[d]]);
             }
             for (t, dist) in self.distances.iter().enumerate() {
                 if dist[next] < dist[at] {
-                    fact(towards, &[self.syms[t], self.moves[d]])?;
+                    fact(towards, &[self.syms[t], self.moves[d]]);
                 }
             }
         }
-        Ok(())
     }
 }

@@ -86,6 +86,65 @@ fn matching_key_in_front_is_picked_up() {
     assert_eq!(advice(l), ["pickup"]);
 }
 
+/// The facts the advisor wrote for its last state, as clingo would print them, sorted.
+fn facts_text(adv: &Advisor<DoorKeyFeatures>) -> Vec<String> {
+    let r = adv.reasoner();
+    let mut out: Vec<String> = adv
+        .facts()
+        .iter()
+        .map(|(p, args)| {
+            let (name, _) = r.signature(p);
+            let args: Vec<String> = args
+                .iter()
+                .map(|&s| r.symbols().display(s).to_string())
+                .collect();
+            if args.is_empty() {
+                name.to_string()
+            } else {
+                format!("{name}({})", args.join(","))
+            }
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+#[test]
+fn facts_of_a_hand_built_view() {
+    // As in `matching_key_in_front_is_picked_up`: the key in front, the locked door ahead to
+    // the right, the goal beyond the wall out of view.
+    let l = layout(
+        (2, 4),
+        3,
+        Cell::door(YELLOW, LOCKED),
+        &[((2, 3), Cell::key(YELLOW))],
+        None,
+    );
+    let mut env = DoorKey::from_layout(paper(), l).unwrap();
+    let mut adv = doorkey_advisor(&env, 0.8, Mode::Both);
+    let mut obs = vec![0u8; env.spec().obs_len()];
+    env.reset(None, &mut obs);
+    adv.on_reset(&obs);
+    adv.advise(&obs);
+    assert_eq!(
+        facts_text(&adv),
+        [
+            "blocked",
+            "door(door_yellow)",
+            "front(key_yellow)",
+            "key(key_yellow)",
+            "locked(door_yellow)",
+            "notcarrying",
+            // Ahead to the right with the cell ahead blocked: turning is the way to it.
+            "on_right(door_yellow)",
+            "samecolor(door_yellow,key_yellow)",
+            "samecolor(key_yellow,door_yellow)",
+            "straight(door_yellow)",
+        ]
+    );
+    assert_eq!(adv.facts().len(), 10);
+}
+
 #[test]
 fn key_of_the_wrong_colour_is_never_suggested() {
     let l = layout(

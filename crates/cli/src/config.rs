@@ -33,7 +33,7 @@
 //! policy = ["../rules/doorkey/policy.lp"]      # default: the paper's policy for the domain
 //! action_map = "../rules/doorkey/action_map.lp" # default: the shipped action map
 //! guide_warmup = true              # advise the random actions before learning_starts
-//! memo = true                      # memoise answers by (observation, episode memory)
+//! memo = true                      # memoise answers by the state's facts (exact)
 //! ```
 //!
 //! Rule paths are relative to the config file's folder (to the current folder for the
@@ -93,7 +93,7 @@ pub struct AdvisorSection {
     pub action_map: Option<PathBuf>,
     /// Advise the uniform warm-up actions before `learning_starts`.
     pub guide_warmup: bool,
-    /// Memoise answers by (observation, episode memory) (exact; off only to measure).
+    /// Memoise answers by the state's facts (exact; off only to measure).
     pub memo: bool,
 }
 
