@@ -64,15 +64,6 @@ const NAMED: [u8; 256] = {
     t
 };
 
-/// An object in view: its name and offset.
-#[derive(Clone, Copy)]
-struct Seen {
-    object: u8,
-    color: u8,
-    dx: i8,
-    dy: i8,
-}
-
 /// The DoorKey feature map (see the module documentation).
 #[derive(Clone)]
 pub struct DoorKeyFeatures {
@@ -81,8 +72,6 @@ pub struct DoorKeyFeatures {
     doors: [Sym; 6],
     goal: Sym,
     unlocked: bool,
-    /// Objects in view this step (at most 48; kept to avoid allocating).
-    seen: Vec<Seen>,
 }
 
 impl Default for DoorKeyFeatures {
@@ -100,15 +89,6 @@ impl DoorKeyFeatures {
             doors: [Sym::default(); 6],
             goal: Sym::default(),
             unlocked: false,
-            seen: Vec::with_capacity(VIEW * VIEW),
-        }
-    }
-
-    fn name(&self, object: u8, color: u8) -> Sym {
-        match object {
-            KEY => self.keys[color as usize % 6],
-            DOOR => self.doors[color as usize % 6],
-            _ => self.goal,
         }
     }
 }
@@ -184,30 +164,27 @@ impl FeatureMap for DoorKeyFeatures {
             named |= (NAMED[view[3 * k] as usize] as u64) << k;
         }
         named &= !(1 << ME);
-        self.seen.clear();
-        while named != 0 {
-            let k = named.trailing_zeros() as usize;
-            named &= named - 1;
-            let (object, color, state) = (view[3 * k], view[3 * k + 1], view[3 * k + 2]);
-            if object == DOOR && state == OPEN {
-                self.unlocked = true;
+        // The episode memory and the colours of the keys in view, before any fact.
+        let mut key_colors = 0u8;
+        let mut cells = named;
+        while cells != 0 {
+            let k = cells.trailing_zeros() as usize;
+            cells &= cells - 1;
+            match view[3 * k] {
+                DOOR if view[3 * k + 2] == OPEN => self.unlocked = true,
+                KEY => key_colors |= 1 << (view[3 * k + 1] % 6),
+                _ => {}
             }
-            let (i, j) = (k / VIEW, k % VIEW);
-            self.seen.push(Seen {
-                object,
-                color,
-                dx: i as i8 - me.0 as i8,
-                dy: me.1 as i8 - j as i8,
-            });
         }
         let p = self.preds;
         let carried = cell(me.0, me.1);
-        let carried_key = (carried.object == KEY).then_some(carried.color);
+        let carried_key = (carried.object == KEY).then_some(carried.color % 6);
         match carried_key {
             Some(color) => {
-                let k = self.keys[color as usize % 6];
+                let k = self.keys[color as usize];
                 facts.add(p.carrying, &[k]);
                 facts.add(p.key, &[k]);
+                key_colors |= 1 << color;
             }
             None => facts.add(p.notcarrying, &[]),
         }
@@ -217,33 +194,30 @@ impl FeatureMap for DoorKeyFeatures {
         if blocked {
             facts.add(p.blocked, &[]);
         }
-        for s in &self.seen {
-            let x = self.name(s.object, s.color);
-            let kind = match s.object {
-                KEY => p.key,
-                DOOR => p.door,
-                _ => p.goal,
+        while named != 0 {
+            let k = named.trailing_zeros() as usize;
+            named &= named - 1;
+            let (object, color, state) = (view[3 * k], view[3 * k + 1] % 6, view[3 * k + 2]);
+            let (x, kind) = match object {
+                KEY => (self.keys[color as usize], p.key),
+                DOOR => (self.doors[color as usize], p.door),
+                _ => (self.goal, p.goal),
             };
             facts.add(kind, &[x]);
-            if s.object == DOOR {
-                let state = view[(((s.dx + 3) as usize) * VIEW + (6 - s.dy) as usize) * 3 + 2];
+            if object == DOOR {
                 if state == LOCKED {
                     facts.add(p.locked, &[x]);
                 }
-                // samecolor with every key of its colour, in view or carried.
-                let same_in_view = self
-                    .seen
-                    .iter()
-                    .filter(|k| k.object == KEY && k.color == s.color)
-                    .count();
-                let carried_same = carried_key == Some(s.color);
-                if same_in_view > 0 || carried_same {
-                    let k = self.keys[s.color as usize % 6];
+                // samecolor with the key of its colour, in view or carried.
+                if key_colors >> color & 1 != 0 {
+                    let k = self.keys[color as usize];
                     facts.add(p.samecolor, &[k, x]);
                     facts.add(p.samecolor, &[x, k]);
                 }
             }
-            let (dx, dy) = (s.dx, s.dy);
+            // The offset: dx to the right, dy ahead.
+            let (i, j) = (k / VIEW, k % VIEW);
+            let (dx, dy) = (i as i8 - me.0 as i8, me.1 as i8 - j as i8);
             if dx == 0 && dy == 1 {
                 facts.add(p.front, &[x]);
             } else if dy >= 1 {

@@ -1,0 +1,326 @@
+//! `srdqn overhead`: the symbolic overhead of a configuration's advisor, measured inside one
+//! training run.
+//!
+//! The run is DQN with the advisor in `observe` mode (consulted, never acted on), so the agent
+//! takes the same steps whether or not the advisor is asked. The advisor is asked in
+//! alternate blocks of steps and left idle in the others, and each block is timed: DQN steps
+//! and DQN + advisor steps come from the same run, side by side, a few milliseconds apart, so
+//! the slow drifts of a shared machine's speed cancel out, and the cost includes what the
+//! advisor does to the caches of the network's code.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use clap::Args;
+use srdqn_dqn::{Guidance, GuidanceStats, Observer, train};
+use srdqn_env::{DoorKey, Environment, OfficeWorld};
+
+use crate::advice;
+use crate::config::{EnvChoice, RunConfig};
+
+/// Arguments of `srdqn overhead`.
+#[derive(Args)]
+pub struct OverheadArgs {
+    /// Run configuration (TOML) with an `[advisor]` section; its mode is replaced by `observe`.
+    #[arg(long)]
+    config: PathBuf,
+    /// Override a config key, e.g. `--set budget.total_timesteps=300000` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// Override the seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Env steps per block (a multiple of `train_freq` gives every block the same number of
+    /// gradient steps).
+    #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u64).range(1..))]
+    block: u64,
+    /// Print the figures as one JSON object.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs `srdqn overhead`.
+pub fn run(args: OverheadArgs) -> anyhow::Result<ExitCode> {
+    let mut config = RunConfig::load(&args.config, &args.sets)?;
+    if let Some(seed) = args.seed {
+        config.seed = seed;
+    }
+    let Some(section) = config.advisor.as_mut() else {
+        bail!(
+            "{}: no [advisor] section: there is no symbolic part to measure",
+            args.config.display()
+        );
+    };
+    section.mode = "observe".into();
+    let section = section.clone();
+    let mut run = config.run_spec()?;
+    run.n_eval_episodes = 0;
+    run.checkpoint_freq = 0;
+    // Measure from the first block boundary after learning starts: earlier blocks have no
+    // gradient steps and would not be alike.
+    let start = config.agent.learning_starts.div_ceil(args.block) * args.block;
+    let measured = match config.env_choice()? {
+        EnvChoice::DoorKey(c) => {
+            let env = DoorKey::new(c)?;
+            let advisor = advice::doorkey(&section, &env)?;
+            measure(
+                env,
+                &config,
+                &run,
+                Alternating::new(advisor, args.block, start),
+            )?
+        }
+        EnvChoice::Office(c) => {
+            let env = OfficeWorld::new(c)?;
+            let advisor = advice::office(&section, &env)?;
+            measure(
+                env,
+                &config,
+                &run,
+                Alternating::new(advisor, args.block, start),
+            )?
+        }
+    };
+    let Some(report) = measured else {
+        bail!(
+            "too few steps: no complete pair of {}-step blocks after learning_starts ({}); \
+             raise budget.total_timesteps or lower --block",
+            args.block,
+            config.agent.learning_starts
+        );
+    };
+    let machine = machine();
+    if args.json {
+        let json = serde_json::json!({
+            "config": args.config.display().to_string(),
+            "seed": config.seed,
+            "machine": machine,
+            "block": args.block,
+            "pairs": report.pairs,
+            "dqn_us_per_step": report.off_us,
+            "dqn_with_advisor_us_per_step": report.on_us,
+            "overhead": report.overhead,
+            "overhead_standard_error": report.overhead_se,
+            "advisor_ns_per_step": report.advisor_ns,
+            "advisor_share_of_dqn_step": report.advisor_ns / (1000.0 * report.off_us),
+        });
+        println!("{json}");
+    } else {
+        println!(
+            "{} (seed {}): the advisor in observe mode, asked in alternate blocks of {} steps",
+            args.config.display(),
+            config.seed,
+            args.block
+        );
+        println!("machine: {machine}");
+        println!(
+            "{} pairs of blocks after learning_starts ({} steps)",
+            report.pairs,
+            2 * report.pairs as u64 * args.block
+        );
+        println!("DQN steps:            {:.3} µs per step", report.off_us);
+        println!("DQN + advisor steps:  {:.3} µs per step", report.on_us);
+        println!(
+            "symbolic overhead:    {:+.2}% ± {:.2}% (standard error over the pairs)",
+            100.0 * report.overhead,
+            100.0 * report.overhead_se
+        );
+        println!(
+            "advisor's own time:   {:.0} ns per step ({:.2}% of a DQN step; sampled 1 step in 64)",
+            report.advisor_ns,
+            report.advisor_ns / (10.0 * report.off_us)
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The processor and core count, for the record.
+fn machine() -> String {
+    let model = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| std::env::consts::ARCH.to_string());
+    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
+    format!("{cores} cores, {model}")
+}
+
+fn measure<E: Environment + Clone, G: Guidance>(
+    mut env: E,
+    config: &RunConfig,
+    run: &srdqn_dqn::RunSpec,
+    mut guidance: Alternating<G>,
+) -> anyhow::Result<Option<Report>> {
+    let mut eval_env = env.clone();
+    eprintln!(
+        "measuring the symbolic overhead on {}, seed {} ...",
+        env.spec().name,
+        config.seed
+    );
+    train(
+        &mut env,
+        &mut eval_env,
+        &config.agent,
+        run,
+        &mut guidance,
+        &mut Discard,
+        None,
+    )
+    .context("training")?;
+    guidance.finish();
+    Ok(guidance.report())
+}
+
+/// An observer that keeps nothing: the measurement is the run's timing alone.
+struct Discard;
+
+impl Observer for Discard {}
+
+/// Guidance that passes steps to `inner` in alternate blocks from `start` and times every
+/// block. Blocks go in pairs, the advised one first in even pairs and second in odd ones
+/// (on, off, off, on, on, off, ...), so that a steady drift of the machine's speed favours
+/// neither. Before `start` every step is passed on (warming the advisor up).
+struct Alternating<G> {
+    inner: G,
+    block: u64,
+    start: u64,
+    /// Steps seen (one `advise` per env step).
+    step: u64,
+    /// Whether the current step goes to `inner`.
+    on: bool,
+    block_started: Option<Instant>,
+    /// Seconds of each complete block from `start`, in order.
+    blocks: Vec<f64>,
+    /// The advisor's own time, and the steps it was asked, since `start`.
+    advisor_nanos: u64,
+    advised: u64,
+}
+
+impl<G: Guidance> Alternating<G> {
+    fn new(inner: G, block: u64, start: u64) -> Self {
+        Alternating {
+            inner,
+            block,
+            start,
+            step: 0,
+            on: true,
+            block_started: None,
+            blocks: Vec::new(),
+            advisor_nanos: 0,
+            advised: 0,
+        }
+    }
+
+    /// Whether block `b` (counted from `start`) is advised.
+    fn advised_block(b: u64) -> bool {
+        (b % 2 == 0) == (b / 2 % 2 == 0)
+    }
+
+    /// Collects the advisor's time of the last, unfinished episode.
+    fn finish(&mut self) {
+        self.take_stats();
+    }
+
+    fn report(&self) -> Option<Report> {
+        let pairs = self.blocks.len() / 2;
+        if pairs == 0 {
+            return None;
+        }
+        let per_step = |secs: f64| 1e6 * secs / self.block as f64;
+        let (mut on, mut off) = (0.0, 0.0);
+        let logs: Vec<f64> = self.blocks[..2 * pairs]
+            .chunks_exact(2)
+            .enumerate()
+            .map(|(m, p)| {
+                let (a, b) = if m % 2 == 0 {
+                    (p[0], p[1])
+                } else {
+                    (p[1], p[0])
+                };
+                on += a;
+                off += b;
+                (a / b).ln()
+            })
+            .collect();
+        let n = pairs as f64;
+        let mean = logs.iter().sum::<f64>() / n;
+        let var = logs.iter().map(|l| (l - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+        let se = (var / n).sqrt();
+        Some(Report {
+            pairs,
+            on_us: per_step(on / n),
+            off_us: per_step(off / n),
+            overhead: mean.exp() - 1.0,
+            overhead_se: mean.exp() * se,
+            advisor_ns: self.advisor_nanos as f64 / self.advised.max(1) as f64,
+        })
+    }
+}
+
+/// The figures of a measurement.
+struct Report {
+    pairs: usize,
+    /// Mean time per step of the blocks with the advisor, and without, in µs.
+    on_us: f64,
+    off_us: f64,
+    /// exp(mean of ln(on / off) over the pairs) − 1, and its standard error.
+    overhead: f64,
+    overhead_se: f64,
+    /// The advisor's own time per advised step, in ns.
+    advisor_ns: f64,
+}
+
+impl<G: Guidance> Guidance for Alternating<G> {
+    fn active(&self) -> bool {
+        true
+    }
+
+    fn on_reset(&mut self, obs: &[u8]) {
+        // Always: the advisor's episode memory must start afresh with every episode.
+        self.inner.on_reset(obs);
+    }
+
+    fn advise(&mut self, obs: &[u8]) {
+        if self.step >= self.start && (self.step - self.start) % self.block == 0 {
+            let now = Instant::now();
+            match self.block_started {
+                Some(t) => self.blocks.push((now - t).as_secs_f64()),
+                // The warm-up's advice time is not part of the measurement.
+                None => drop(self.inner.take_stats()),
+            }
+            self.block_started = Some(now);
+            self.on = Self::advised_block((self.step - self.start) / self.block);
+        }
+        self.step += 1;
+        if self.on {
+            self.advised += self.block_started.is_some() as u64;
+            self.inner.advise(obs);
+        }
+    }
+
+    fn exploration_weights(&mut self, _weights: &mut [f64]) -> bool {
+        false // observe: the advice is never acted on
+    }
+
+    fn rescale_q(&mut self, _epsilon: f64, _q: &mut [f32]) {}
+
+    fn on_action(&mut self, action: usize, explored: bool) {
+        if self.on {
+            self.inner.on_action(action, explored);
+        }
+    }
+
+    fn take_stats(&mut self) -> GuidanceStats {
+        let stats = self.inner.take_stats();
+        if self.block_started.is_some() {
+            self.advisor_nanos += stats.nanos;
+        }
+        GuidanceStats::default()
+    }
+}
