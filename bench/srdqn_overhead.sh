@@ -1,52 +1,35 @@
 #!/usr/bin/env bash
-# The symbolic overhead (issue: SR-DQN, item 8) on DoorKey-8x8 with 2 keys, one run:
-# - DQN against DQN + the advisor in `observe` mode (consulted and logged, never acted on):
-#   the two take the very same steps, so their throughput ratio is the cost of the symbolic
-#   part alone (features, reasoning, memo), including its effect on the caches;
-# - full SR-DQN for reference (its trajectories differ: twice as many, shorter episodes);
-# - the advisor's own time per step, measured inside the loop.
-# Usage: bench/srdqn_overhead.sh [STEPS] [SEEDS]   (defaults 500000 and 3)
+# The symbolic overhead (issue: SR-DQN, item 8) on DoorKey-8x8 with 2 keys, measured inside
+# each run by `srdqn overhead`: DQN with the advisor in `observe` mode (consulted, never acted
+# on, so the agent takes the same steps either way), the advisor asked in alternate blocks of
+# 2000 steps and idle in the others, every block timed. Per seed: the overhead
+# exp(mean ln(advised block / idle block)) − 1 with its standard error over the block pairs,
+# and the advisor's own time per step (sampled in the loop, the clock's cost subtracted).
+# Then the mean over seeds with its standard error.
+# Usage: bench/srdqn_overhead.sh [SEEDS] [STEPS]   (defaults 5 and the config's 2,000,000:
+# ~35 s per seed here)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-steps=${1:-500000}
-seeds=${2:-3}
+seeds=${1:-5}
+steps=${2:-2000000}
 cargo build -q --release -p srdqn
-echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
-tmp=$(mktemp -d)
+tmp=$(mktemp)
 for seed in $(seq 0 $((seeds - 1))); do
-  for variant in dqn observe srdqn; do
-    case $variant in
-      dqn) config=configs/doorkey8_2keys_dqn.toml; extra=() ;;
-      observe) config=configs/doorkey8_2keys_srdqn.toml; extra=(--set advisor.mode=observe) ;;
-      srdqn) config=configs/doorkey8_2keys_srdqn.toml; extra=() ;;
-    esac
-    ./target/release/srdqn train --config "$config" --seed "$seed" "${extra[@]}" \
-      --set "budget.total_timesteps=$steps" --set eval.n_eval_episodes=0 \
-      --out "$tmp/$variant-seed$seed" --quiet >/dev/null 2>&1
-  done
+  ./target/release/srdqn overhead --config configs/doorkey8_2keys_srdqn.toml --seed "$seed" \
+    --set "budget.total_timesteps=$steps" --json 2>/dev/null >>"$tmp"
 done
-python3 - "$tmp" "$seeds" <<'PY'
-import csv, json, statistics, sys
-tmp, seeds = sys.argv[1], int(sys.argv[2])
-def sps(v):
-    return [json.load(open(f"{tmp}/{v}-seed{s}/summary.json"))["steps_per_second"] for s in range(seeds)]
-rates = {v: sps(v) for v in ("dqn", "observe", "srdqn")}
-for v, r in rates.items():
-    print(f"{v:<8} steps/s: " + ", ".join(f"{x:,.0f}" for x in r))
-med = {v: statistics.median(r) for v, r in rates.items()}
-print(f"symbolic overhead (same steps): observe/DQN = {med['observe'] / med['dqn']:.3f} "
-      f"({100 * (1 - med['observe'] / med['dqn']):.1f}% slower)")
-print(f"full SR-DQN/DQN = {med['srdqn'] / med['dqn']:.3f} (different trajectories)")
-for v in ("observe", "srdqn"):
-    ns, share = [], []
-    for k in range(seeds):
-        rows = list(csv.DictReader(open(f"{tmp}/{v}-seed{k}/episodes.csv")))
-        steps = sum(int(r["length"]) for r in rows)
-        ms = sum(float(r["advisor_ms"]) for r in rows)
-        secs = json.load(open(f"{tmp}/{v}-seed{k}/summary.json"))["seconds"]
-        ns.append(ms * 1e6 / steps)
-        share.append(100 * ms / 1000 / secs)
-    print(f"{v}: advisor time per step {statistics.median(ns):.0f} ns, "
-          f"{statistics.median(share):.2f}% of run time")
+python3 - "$tmp" <<'PY'
+import json, statistics, sys
+runs = [json.loads(l) for l in open(sys.argv[1])]
+print(f"machine: {runs[0]['machine']}; {runs[0]['config']}, blocks of {runs[0]['block']} steps")
+for r in runs:
+    print(f"seed {r['seed']}: overhead {100 * r['overhead']:+.2f}% ± {100 * r['overhead_standard_error']:.2f}% "
+          f"({r['pairs']} pairs), DQN {r['dqn_us_per_step']:.2f} µs/step, "
+          f"advisor {r['advisor_ns_per_step']:.0f} ns/step ({100 * r['advisor_share_of_dqn_step']:.2f}%)")
+o = [100 * r["overhead"] for r in runs]
+a = [r["advisor_ns_per_step"] for r in runs]
+se = statistics.stdev(o) / len(o) ** 0.5 if len(o) > 1 else float("nan")
+print(f"symbolic overhead, mean over {len(o)} seeds: {statistics.mean(o):+.2f}% ± {se:.2f}% "
+      f"(standard error); advisor's own time {statistics.mean(a):.0f} ns per step")
 PY
-rm -rf "$tmp"
+rm -f "$tmp"

@@ -364,3 +364,47 @@ fn observe_mode_is_dqn_step_for_step() {
     assert!(advised > 0.0, "the advisor was consulted");
     std::fs::remove_dir_all(&tmp).unwrap();
 }
+
+#[test]
+fn overhead_times_alternate_blocks_of_one_run() {
+    let tmp = std::env::temp_dir().join(format!("srdqn-overhead-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let base = "seed = 2\n[env]\nname = \"doorkey\"\nsize = 6\nkeys = 2\nactions = \"paper\"\n\
+                [budget]\ntotal_timesteps = 4000\n[agent]\nlearning_starts = 600\n\
+                buffer_size = 5000\n";
+    let with = tmp.join("srdqn.toml");
+    std::fs::write(&with, format!("{base}[advisor]\nmode = \"both\"\n")).unwrap();
+    let without = tmp.join("dqn.toml");
+    std::fs::write(&without, base).unwrap();
+    let run = |config: &Path, extra: &[&str]| {
+        let mut args = vec!["overhead", "--config", config.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        srdqn(&args)
+    };
+
+    // Blocks from the first boundary after learning_starts (1000): 1000..4000 is three pairs.
+    let o = run(&with, &["--block", "500", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(json["pairs"], 3);
+    assert_eq!(json["block"], 500);
+    assert!(json["dqn_us_per_step"].as_f64().unwrap() > 0.0);
+    assert!(json["dqn_with_advisor_us_per_step"].as_f64().unwrap() > 0.0);
+    assert!(json["advisor_ns_per_step"].as_f64().unwrap() >= 0.0);
+    assert!(json["overhead"].as_f64().unwrap().is_finite());
+
+    let o = run(&with, &["--block", "2000"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("too few steps"), "{err}");
+
+    let o = run(&without, &[]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("no [advisor] section"), "{err}");
+
+    let o = run(&with, &["--block", "0"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--block"));
+    std::fs::remove_dir_all(&tmp).unwrap();
+}

@@ -222,8 +222,14 @@ impl<G: Guidance> Alternating<G> {
         (b % 2 == 0) == (b / 2 % 2 == 0)
     }
 
-    /// Collects the advisor's time of the last, unfinished episode.
+    /// After the run: closes the last block if it is complete, and collects the advisor's
+    /// time of the last episode.
     fn finish(&mut self) {
+        if let Some(t) = self.block_started
+            && (self.step - self.start).is_multiple_of(self.block)
+        {
+            self.blocks.push(t.elapsed().as_secs_f64());
+        }
         self.take_stats();
     }
 
