@@ -127,6 +127,12 @@ pub trait FeatureMap {
     fn bind(&mut self, reasoner: &mut Reasoner) -> Result<(), AdvisorError>;
     /// A new episode starts (forget episode memory).
     fn reset(&mut self);
+    /// The most words the facts of one state take (a fact is one word plus one per
+    /// argument), or a bound that covers the usual states: the answer memo keeps the answers
+    /// of states up to this size, and reasons afresh for larger ones.
+    fn max_facts_words(&self) -> usize {
+        61
+    }
     /// Writes the facts of `obs` into `facts` (cleared before), updating any episode memory
     /// (DoorKey: whether a door has been seen open). The answer is a function of these facts
     /// alone. Seeing the same observation twice in a row must leave the memory as seeing it
@@ -203,30 +209,32 @@ impl Facts {
 /// Slots of the answer memo (a direct-mapped cache: a new answer evicts the slot's old one).
 const MEMO_SLOTS: usize = 1 << MEMO_BITS;
 const MEMO_BITS: u32 = 12;
-/// Words of a memo record: `[key length + 1 (0: empty)][answer: 2 words][key]`, 128 bytes
-/// (DoorKey-8x8 keys take at most 28 words).
-const RECORD: usize = 32;
-/// The longest memoised key; states with more facts are always reasoned afresh.
-const MAX_KEY: usize = RECORD - 3;
+/// Words before the key in a memo record: `[key length + 1 (0: empty)][answer: 2 words]`.
+const RECORD_HEADER: usize = 3;
 
 /// A direct-mapped cache of A_π by the state's [`Facts`]. Each slot keeps the full key, so a
 /// hit is exact; nothing is allocated after construction. Far fewer fact sets than
 /// observations occur (objects out of reach and walls do not show in the facts), so a small
 /// table that stays in cache answers almost every step.
 struct Memo {
+    /// Words per record, a multiple of 16 (64 bytes): the header and the longest key kept
+    /// ([`FeatureMap::max_facts_words`]). A lookup reads only the lines its key covers.
+    record: usize,
     records: Vec<u32>,
-    /// Where the records start in `records`: the first 64-byte boundary, so that a record
-    /// spans two cache lines, not three.
+    /// Where the records start in `records`: the first 64-byte boundary, so that a key of
+    /// up to 13 words lies in one cache line and one of up to 29 in two.
     base: usize,
     hits: u64,
     misses: u64,
 }
 
 impl Memo {
-    fn new() -> Memo {
-        let records = vec![0u32; RECORD * MEMO_SLOTS + 16];
+    fn new(max_key: usize) -> Memo {
+        let record = (RECORD_HEADER + max_key).next_multiple_of(16);
+        let records = vec![0u32; record * MEMO_SLOTS + 16];
         let base = (records.as_ptr() as usize).next_multiple_of(64) - records.as_ptr() as usize;
         Memo {
+            record,
             records,
             base: base / 4,
             hits: 0,
@@ -241,10 +249,14 @@ impl Memo {
 
     /// The answer recorded for `facts`, if any.
     fn get(&mut self, slot: usize, facts: &Facts) -> Option<u64> {
-        let r = &self.records[self.base + slot * RECORD..][..RECORD];
+        let r = &self.records[self.base + slot * self.record..][..self.record];
         let key = &facts.words;
         let found = r[0] as usize == key.len() + 1
-            && r[3..3 + key.len()].iter().zip(key).all(|(a, b)| *a == b.0);
+            && key.len() <= self.record - RECORD_HEADER
+            && r[RECORD_HEADER..RECORD_HEADER + key.len()]
+                .iter()
+                .zip(key)
+                .all(|(a, b)| *a == b.0);
         if found {
             self.hits += 1;
             Some(r[1] as u64 | (r[2] as u64) << 32)
@@ -256,14 +268,14 @@ impl Memo {
 
     fn put(&mut self, slot: usize, facts: &Facts, answer: u64) {
         let key = &facts.words;
-        if key.len() > MAX_KEY {
-            return;
+        if key.len() > self.record - RECORD_HEADER {
+            return; // too long to keep: such states are reasoned afresh
         }
-        let r = &mut self.records[self.base + slot * RECORD..][..RECORD];
+        let r = &mut self.records[self.base + slot * self.record..][..self.record];
         r[0] = key.len() as u32 + 1;
         r[1] = answer as u32;
         r[2] = (answer >> 32) as u32;
-        for (a, b) in r[3..].iter_mut().zip(key) {
+        for (a, b) in r[RECORD_HEADER..].iter_mut().zip(key) {
             *a = b.0;
         }
     }
@@ -322,6 +334,7 @@ impl<F: FeatureMap> Advisor<F> {
         mode: Mode,
     ) -> Result<Advisor<F>, AdvisorError> {
         features.check(spec)?;
+        let max_key = features.max_facts_words();
         let action_names = &spec.action_names;
         if !(0.0..1.0).contains(&rho) {
             return Err(AdvisorError::Config(format!(
@@ -356,7 +369,7 @@ impl<F: FeatureMap> Advisor<F> {
             stats: GuidanceStats::default(),
             nanos: 0,
             facts: Facts::default(),
-            memo: Some(Memo::new()),
+            memo: Some(Memo::new(max_key)),
             calls: 0,
             last_obs: vec![0; spec.obs_len()],
             last_valid: false,
@@ -367,7 +380,7 @@ impl<F: FeatureMap> Advisor<F> {
     /// reuse of the previous answer for an unchanged observation. Off, every step runs the
     /// reasoner, so [`Advisor::reasoner`] always shows the last state's facts and answer.
     pub fn set_memo(&mut self, on: bool) {
-        self.memo = on.then(Memo::new);
+        self.memo = on.then(|| Memo::new(self.features.max_facts_words()));
     }
 
     /// Memo hits and misses so far.

@@ -31,15 +31,26 @@ const ROOMS: [&str; 4] = ["a", "b", "c", "d"];
 /// The OfficeWorld feature map (see the module documentation).
 #[derive(Clone)]
 pub struct OfficeFeatures {
-    map: OfficeMap,
-    /// Target names and their distance tables: coffees, mail, office, rooms A–D.
+    /// Target names: coffees, mail, office, rooms A–D.
     names: Vec<String>,
-    distances: Vec<[u16; CELLS]>,
     syms: Vec<Sym>,
     rooms: [Sym; 4],
     moves: [Sym; 4],
-    decoration_cells: [bool; CELLS],
+    /// Per cell, what `write` needs, precomputed from the distances (see [`CellFacts`]).
+    cells: Vec<CellFacts>,
     preds: [Option<PredId>; 6],
+}
+
+/// The position-dependent facts of one cell, precomputed once per map.
+#[derive(Clone, Copy, Default)]
+struct CellFacts {
+    /// The nearest coffee (its target index), if a coffee is reachable.
+    nearest_coffee: Option<u8>,
+    /// Per move direction: whether it enters a decoration.
+    decoration: [bool; 4],
+    /// Per move direction: the targets it gets closer to, as a bit set over target indices
+    /// (empty for a blocked move; targets past the 64th are left out, see `check`).
+    towards: [u64; 4],
 }
 
 impl OfficeFeatures {
@@ -60,17 +71,44 @@ impl OfficeFeatures {
         for &d in &map.decorations {
             decoration_cells[index(d)] = true;
         }
+        let distances: Vec<[u16; CELLS]> = targets
+            .iter()
+            .map(|(_, p)| map.safe_distances_to(*p))
+            .collect();
+        let cells = (0..CELLS)
+            .map(|at| {
+                let pos = (at % WIDTH, at / WIDTH);
+                let mut cell = CellFacts {
+                    // The nearest coffee (targets 0..n are the coffees, in map order); ties go
+                    // to the first.
+                    nearest_coffee: (0..map.coffees.len())
+                        .min_by_key(|&k| (distances[k][at], k))
+                        .map(|k| k as u8),
+                    ..CellFacts::default()
+                };
+                for d in 0..4 {
+                    if blocked(pos, d) {
+                        continue;
+                    }
+                    let (dx, dy) = srdqn_env::officeworld::ACTION_VEC[d];
+                    let next =
+                        index(((pos.0 as i32 + dx) as usize, (pos.1 as i32 + dy) as usize));
+                    cell.decoration[d] = decoration_cells[next];
+                    for (t, dist) in distances.iter().enumerate().take(64) {
+                        if dist[next] < dist[at] {
+                            cell.towards[d] |= 1 << t;
+                        }
+                    }
+                }
+                cell
+            })
+            .collect();
         OfficeFeatures {
-            map: map.clone(),
-            distances: targets
-                .iter()
-                .map(|(_, p)| map.safe_distances_to(*p))
-                .collect(),
             names: targets.into_iter().map(|(n, _)| n).collect(),
             syms: Vec::new(),
             rooms: [Sym::default(); 4],
             moves: [Sym::default(); 4],
-            decoration_cells,
+            cells,
             preds: [None; 6],
         }
     }
@@ -99,6 +137,13 @@ impl FeatureMap for OfficeFeatures {
                 spec.obs_shape
             )));
         }
+        if self.names.len() > 64 {
+            return Err(AdvisorError::Config(format!(
+                "the OfficeWorld advisor names at most 64 targets; this map has {} \
+                 (coffees, mail, office and 4 rooms)",
+                self.names.len()
+            )));
+        }
         Ok(())
     }
 
@@ -118,41 +163,40 @@ impl FeatureMap for OfficeFeatures {
 
     fn reset(&mut self) {}
 
+    fn max_facts_words(&self) -> usize {
+        // coffee/1, hasCoffee, hasMail, visited/1 ×4, then per move decoration/1 and
+        // towards/2 for every target.
+        2 + 1 + 1 + 4 * 2 + 4 * (2 + 3 * self.names.len())
+    }
+
     fn write(&mut self, obs: &[u8], facts: &mut Facts) {
         let at = obs[..CELLS].iter().position(|&v| v != 0).unwrap_or(0);
-        let pos = (at % WIDTH, at / WIDTH);
+        let cell = &self.cells[at];
         let flags = &obs[CELLS..CELLS + 6];
         let [coffee, has_coffee, has_mail, visited, towards, decoration] = self.preds;
-        let mut fact = |pred: Option<PredId>, args: &[Sym]| facts.add(pred, args);
-        // The nearest coffee (targets 0..n_coffees are the coffees, in map order).
-        let n_coffees = self.map.coffees.len();
-        if let Some(nearest) = (0..n_coffees).min_by_key(|&k| (self.distances[k][at], k)) {
-            fact(coffee, &[self.syms[nearest]]);
+        if let Some(nearest) = cell.nearest_coffee {
+            facts.add(coffee, &[self.syms[nearest as usize]]);
         }
         if flags[0] != 0 {
-            fact(has_coffee, &[]);
+            facts.add(has_coffee, &[]);
         }
         if flags[1] != 0 {
-            fact(has_mail, &[]);
+            facts.add(has_mail, &[]);
         }
         for k in 0..4 {
             if flags[2 + k] != 0 {
-                fact(visited, &[self.rooms[k]]);
+                facts.add(visited, &[self.rooms[k]]);
             }
         }
         for d in 0..4 {
-            if blocked(pos, d) {
-                continue;
+            if cell.decoration[d] {
+                facts.add(decoration, &[self.moves[d]]);
             }
-            let (dx, dy) = srdqn_env::officeworld::ACTION_VEC[d];
-            let next = index(((pos.0 as i32 + dx) as usize, (pos.1 as i32 + dy) as usize));
-            if self.decoration_cells[next] {
-                fact(decoration, &[self.moves[d]]);
-            }
-            for (t, dist) in self.distances.iter().enumerate() {
-                if dist[next] < dist[at] {
-                    fact(towards, &[self.syms[t], self.moves[d]]);
-                }
+            let mut targets = cell.towards[d];
+            while targets != 0 {
+                let t = targets.trailing_zeros() as usize;
+                targets &= targets - 1;
+                facts.add(towards, &[self.syms[t], self.moves[d]]);
             }
         }
     }
