@@ -19,7 +19,7 @@ use srdqn_asp::{PredId, Reasoner, Sym};
 use srdqn_env::EnvSpec;
 use srdqn_env::minigrid::{COLOR_NAMES, Cell, DOOR, GOAL, KEY, LOCKED, OPEN, VIEW, VIEW_LEN};
 
-use crate::{AdvisorError, Facts, FeatureMap};
+use crate::{AdvisorError, Facts, FeatureMap, Signature};
 
 const INPUTS: &[(&str, usize)] = &[
     ("door", 1),
@@ -53,6 +53,19 @@ struct Preds {
     on_right: Option<PredId>,
     straight: Option<PredId>,
     blocked: Option<PredId>,
+}
+
+/// The agent's cell in the view (column 3, bottom row), as a cell index `i * VIEW + j`.
+const ME: usize = (VIEW / 2) * VIEW + VIEW - 1;
+
+/// The cells of the view, but the agent's, that hold a key, a door or the goal, as a bit set
+/// over cell indices: a branch-free pass with a table lookup per cell.
+fn named_cells(view: &[u8; VIEW_LEN]) -> u64 {
+    let mut named = 0u64;
+    for k in 0..VIEW * VIEW {
+        named |= (NAMED[view[3 * k] as usize] as u64) << k;
+    }
+    named & !(1 << ME)
 }
 
 /// 1 for the object codes that name an object (key, door, goal), by code.
@@ -143,8 +156,57 @@ impl FeatureMap for DoorKeyFeatures {
         self.unlocked = false;
     }
 
+    fn max_signature_words(&self) -> usize {
+        13 // up to 12 objects in view: every DoorKey state with up to 6 keys
+    }
+
+    /// The facts, compactly: the carried object, `blocked` and the memory after this view,
+    /// then per key, door or goal in view its kind, colour, whether locked, and which of
+    /// `front`, `straight`, `on_left`, `on_right` hold for it (`samecolor` follows from the
+    /// kinds and colours).
+    fn signature(&mut self, obs: &[u8], key: &mut Signature) -> bool {
+        let Ok(view) = <&[u8; VIEW_LEN]>::try_from(obs) else {
+            return false;
+        };
+        let named = named_cells(view);
+        let mut cells = named;
+        while cells != 0 {
+            let k = cells.trailing_zeros() as usize;
+            cells &= cells - 1;
+            if view[3 * k] == DOOR && view[3 * k + 2] == OPEN {
+                self.unlocked = true;
+            }
+        }
+        let front = 3 * (ME - 1);
+        let blocked = !Cell::new(view[front], view[front + 1], view[front + 2]).can_overlap();
+        let carried = if view[3 * ME] == KEY {
+            1 + view[3 * ME + 1] as u32
+        } else {
+            0
+        };
+        key.push(carried | (blocked as u32) << 16 | (self.unlocked as u32) << 17);
+        let mut cells = named;
+        while cells != 0 {
+            let k = cells.trailing_zeros() as usize;
+            cells &= cells - 1;
+            let (i, j) = (k / VIEW, k % VIEW);
+            let (dx, dy) = (i as i32 - 3, 6 - j as i32);
+            let turn = dy == 0 || (dy >= 1 && dx != 0 && blocked);
+            let spatial = (dx == 0 && dy == 1) as u32
+                | ((dy >= 1 && !(dx == 0 && dy == 1)) as u32) << 1
+                | ((turn && dx < 0) as u32) << 2
+                | ((turn && dx > 0) as u32) << 3;
+            key.push(
+                view[3 * k] as u32
+                    | (view[3 * k + 1] as u32) << 8
+                    | ((view[3 * k + 2] == LOCKED) as u32) << 16
+                    | spatial << 17,
+            );
+        }
+        true
+    }
+
     fn write(&mut self, obs: &[u8], facts: &mut Facts) {
-        // A fixed-size view: the scan below needs no bounds checks.
         let Ok(view) = <&[u8; VIEW_LEN]>::try_from(obs) else {
             debug_assert!(false, "the observation's shape is checked by `check`");
             return;
@@ -154,16 +216,8 @@ impl FeatureMap for DoorKeyFeatures {
             Cell::new(view[at], view[at + 1], view[at + 2])
         };
         let me = (VIEW / 2, VIEW - 1);
-        let front = cell(me.0, me.1 - 1);
-        let blocked = !front.can_overlap();
-        const ME: usize = (VIEW / 2) * VIEW + VIEW - 1;
-        // First the cells that hold a key, a door or the goal, as a bit set (a branch-free
-        // pass with a table lookup per cell), then those cells.
-        let mut named = 0u64;
-        for k in 0..VIEW * VIEW {
-            named |= (NAMED[view[3 * k] as usize] as u64) << k;
-        }
-        named &= !(1 << ME);
+        let blocked = !cell(me.0, me.1 - 1).can_overlap();
+        let mut named = named_cells(view);
         // The episode memory and the colours of the keys in view, before any fact.
         let mut key_colors = 0u8;
         let mut cells = named;

@@ -139,6 +139,74 @@ pub trait FeatureMap {
     /// once did: the advisor reuses the previous answer for an unchanged observation without
     /// calling `write`.
     fn write(&mut self, obs: &[u8], facts: &mut Facts);
+    /// Optionally, a short key that determines exactly the facts `write` would give for `obs`
+    /// (with the episode memory), written into `key` (cleared before) with the same update of
+    /// the memory as `write`. The answer memo is then keyed by it, and `write` runs only for
+    /// states not in the memo. `false` (the default): no signature, the facts are the key.
+    fn signature(&mut self, _obs: &[u8], _key: &mut Signature) -> bool {
+        false
+    }
+    /// The most words a [`FeatureMap::signature`] takes (0: no signatures); with signatures
+    /// the memo keeps keys up to this size (as `max_facts_words` without).
+    fn max_signature_words(&self) -> usize {
+        0
+    }
+}
+
+/// A feature map's short key of a state (see [`FeatureMap::signature`]).
+#[derive(Clone, Debug, Default)]
+pub struct Signature {
+    words: Vec<u32>,
+    hash: u64,
+}
+
+impl Signature {
+    /// Appends a word.
+    pub fn push(&mut self, word: u32) {
+        self.words.push(word);
+        self.hash = mix(self.hash, word as u64);
+    }
+
+    /// Removes every word.
+    pub fn clear(&mut self) {
+        self.words.clear();
+        self.hash = 0;
+    }
+}
+
+/// The longest memo key kept: signatures when the feature map gives them, else facts.
+fn memo_key_words(features: &impl FeatureMap) -> usize {
+    match features.max_signature_words() {
+        0 => features.max_facts_words(),
+        n => n,
+    }
+}
+
+/// One step of the memo keys' FxHash-style hash.
+fn mix(hash: u64, word: u64) -> u64 {
+    (hash.rotate_left(5) ^ word).wrapping_mul(0x517c_c1b7_2722_0a95)
+}
+
+/// The finished hash of a key: its top bits pick the memo slot.
+fn finish(hash: u64) -> u64 {
+    (hash ^ hash >> 32).wrapping_mul(0x9e37_79b9_7f4a_7c15)
+}
+
+/// A word of a memo key.
+trait KeyWord: Copy {
+    fn word(self) -> u32;
+}
+
+impl KeyWord for u32 {
+    fn word(self) -> u32 {
+        self
+    }
+}
+
+impl KeyWord for Sym {
+    fn word(self) -> u32 {
+        self.0
+    }
 }
 
 /// The ground facts of one state, as a feature map writes them: one flat list of words, per
@@ -168,7 +236,7 @@ impl Facts {
             for (k, a) in args.iter().enumerate() {
                 w ^= (a.0 as u64) << (21 * (k % 3) + 11);
             }
-            self.hash = (self.hash.rotate_left(5) ^ w).wrapping_mul(0x517c_c1b7_2722_0a95);
+            self.hash = mix(self.hash, w);
         }
     }
 
@@ -198,11 +266,6 @@ impl Facts {
             at += 1 + arity;
             Some((PredId(header >> ARITY_BITS), args))
         })
-    }
-
-    /// The hash of the facts, finished (the key words are compared in full on a hit).
-    fn hash(&self) -> u64 {
-        (self.hash ^ self.hash >> 32).wrapping_mul(0x9e37_79b9_7f4a_7c15)
     }
 }
 
@@ -242,21 +305,20 @@ impl Memo {
         }
     }
 
-    fn slot(facts: &Facts) -> usize {
+    fn slot(hash: u64) -> usize {
         // The top bits: a multiplicative hash mixes upwards.
-        (facts.hash() >> (64 - MEMO_BITS)) as usize
+        (finish(hash) >> (64 - MEMO_BITS)) as usize
     }
 
-    /// The answer recorded for `facts`, if any.
-    fn get(&mut self, slot: usize, facts: &Facts) -> Option<u64> {
+    /// The answer recorded for `key`, if any.
+    fn get<W: KeyWord>(&mut self, slot: usize, key: &[W]) -> Option<u64> {
         let r = &self.records[self.base + slot * self.record..][..self.record];
-        let key = &facts.words;
         let found = r[0] as usize == key.len() + 1
             && key.len() <= self.record - RECORD_HEADER
             && r[RECORD_HEADER..RECORD_HEADER + key.len()]
                 .iter()
                 .zip(key)
-                .all(|(a, b)| *a == b.0);
+                .all(|(a, b)| *a == b.word());
         if found {
             self.hits += 1;
             Some(r[1] as u64 | (r[2] as u64) << 32)
@@ -266,8 +328,7 @@ impl Memo {
         }
     }
 
-    fn put(&mut self, slot: usize, facts: &Facts, answer: u64) {
-        let key = &facts.words;
+    fn put<W: KeyWord>(&mut self, slot: usize, key: &[W], answer: u64) {
         if key.len() > self.record - RECORD_HEADER {
             return; // too long to keep: such states are reasoned afresh
         }
@@ -276,7 +337,7 @@ impl Memo {
         r[1] = answer as u32;
         r[2] = (answer >> 32) as u32;
         for (a, b) in r[RECORD_HEADER..].iter_mut().zip(key) {
-            *a = b.0;
+            *a = b.word();
         }
     }
 }
@@ -295,8 +356,10 @@ pub struct Advisor<F: FeatureMap> {
     stats: GuidanceStats,
     /// The advising time estimate not yet handed out by `take_stats` (see `advise`).
     nanos: i64,
-    /// The facts of the state last advised.
+    /// The facts of the state last reasoned about.
     facts: Facts,
+    /// The signature of the state last advised, when the feature map gives signatures.
+    signature: Signature,
     /// Answers by facts; `None` when memoisation is off.
     memo: Option<Memo>,
     /// Steps advised so far (for the sampled timing).
@@ -334,7 +397,7 @@ impl<F: FeatureMap> Advisor<F> {
         mode: Mode,
     ) -> Result<Advisor<F>, AdvisorError> {
         features.check(spec)?;
-        let max_key = features.max_facts_words();
+        let max_key = memo_key_words(&features);
         let action_names = &spec.action_names;
         if !(0.0..1.0).contains(&rho) {
             return Err(AdvisorError::Config(format!(
@@ -369,6 +432,7 @@ impl<F: FeatureMap> Advisor<F> {
             stats: GuidanceStats::default(),
             nanos: 0,
             facts: Facts::default(),
+            signature: Signature::default(),
             memo: Some(Memo::new(max_key)),
             calls: 0,
             last_obs: vec![0; spec.obs_len()],
@@ -380,7 +444,8 @@ impl<F: FeatureMap> Advisor<F> {
     /// reuse of the previous answer for an unchanged observation. Off, every step runs the
     /// reasoner, so [`Advisor::reasoner`] always shows the last state's facts and answer.
     pub fn set_memo(&mut self, on: bool) {
-        self.memo = on.then(|| Memo::new(self.features.max_facts_words()));
+        let max_key = memo_key_words(&self.features);
+        self.memo = on.then(|| Memo::new(max_key));
     }
 
     /// Memo hits and misses so far.
@@ -398,8 +463,8 @@ impl<F: FeatureMap> Advisor<F> {
         &self.features
     }
 
-    /// The facts of the state last advised (unchanged when its observation repeated the
-    /// previous one).
+    /// The facts of the state last reasoned about: with the memo off, the state last advised;
+    /// with it on, possibly an earlier one (a memoised state's facts need not be written).
     pub fn facts(&self) -> &Facts {
         &self.facts
     }
@@ -461,24 +526,40 @@ impl<F: FeatureMap> Guidance for Advisor<F> {
         }
         let started = (self.calls % TIME_EVERY == 0).then(Instant::now);
         if !(self.memo.is_some() && self.last_valid && same_bytes(&self.last_obs, obs)) {
-            self.facts.clear();
-            self.features.write(obs, &mut self.facts);
+            self.signature.clear();
+            let signed = self.memo.is_some() && self.features.signature(obs, &mut self.signature);
+            if !signed {
+                self.facts.clear();
+                self.features.write(obs, &mut self.facts);
+            }
             let cached = match &mut self.memo {
+                Some(memo) if signed => {
+                    let slot = Memo::slot(self.signature.hash);
+                    memo.get(slot, &self.signature.words).ok_or(slot)
+                }
                 Some(memo) => {
-                    let slot = Memo::slot(&self.facts);
-                    memo.get(slot, &self.facts).ok_or(slot)
+                    let slot = Memo::slot(self.facts.hash);
+                    memo.get(slot, &self.facts.words).ok_or(slot)
                 }
                 None => Err(usize::MAX),
             };
             match cached {
                 Ok(answer) => self.suggested = answer,
                 Err(slot) => {
+                    if signed {
+                        self.facts.clear();
+                        self.features.write(obs, &mut self.facts);
+                    }
                     // A refused query (more facts than the reasoner's limits) suggests nothing.
                     if self.query().is_err() {
                         self.suggested = 0;
                     }
                     if let Some(memo) = &mut self.memo {
-                        memo.put(slot, &self.facts, self.suggested);
+                        if signed {
+                            memo.put(slot, &self.signature.words, self.suggested);
+                        } else {
+                            memo.put(slot, &self.facts.words, self.suggested);
+                        }
                     }
                 }
             }

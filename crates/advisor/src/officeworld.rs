@@ -91,8 +91,7 @@ impl OfficeFeatures {
                         continue;
                     }
                     let (dx, dy) = srdqn_env::officeworld::ACTION_VEC[d];
-                    let next =
-                        index(((pos.0 as i32 + dx) as usize, (pos.1 as i32 + dy) as usize));
+                    let next = index(((pos.0 as i32 + dx) as usize, (pos.1 as i32 + dy) as usize));
                     cell.decoration[d] = decoration_cells[next];
                     for (t, dist) in distances.iter().enumerate().take(64) {
                         if dist[next] < dist[at] {
