@@ -172,6 +172,11 @@ impl Signature {
         self.words.clear();
         self.hash = 0;
     }
+
+    /// The words, in order.
+    pub fn words(&self) -> &[u32] {
+        &self.words
+    }
 }
 
 /// The longest memo key kept: signatures when the feature map gives them, else facts.

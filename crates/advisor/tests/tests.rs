@@ -2,7 +2,9 @@
 //! Eq. 3's rescaling, and agents that follow only the advice.
 
 use rand::{RngExt, SeedableRng};
-use srdqn_advisor::{Advisor, DoorKeyFeatures, Mode, OfficeFeatures, rules};
+use srdqn_advisor::{
+    Advisor, DoorKeyFeatures, Facts, FeatureMap, Mode, OfficeFeatures, Signature, rules,
+};
 use srdqn_dqn::Guidance;
 use srdqn_env::doorkey::Layout;
 use srdqn_env::minigrid::{Cell, LOCKED, OPEN, YELLOW};
@@ -387,4 +389,57 @@ fn memoised_answers_equal_fresh_ones() {
     }
     let (hits, misses) = memo.memo_stats();
     assert!(hits > misses, "hits {hits}, misses {misses}");
+}
+
+#[test]
+fn doorkey_signature_determines_the_facts() {
+    // The memo keys DoorKey answers by the signature: two states with one signature must have
+    // the same facts. Checked along a walk that follows the advice half the time.
+    let mut env = DoorKey::new(DoorKeyConfig {
+        size: 8,
+        n_keys: 2,
+        ..paper()
+    })
+    .unwrap();
+    let mut adv = doorkey_advisor(&env, 0.8, Mode::Both);
+    let (mut signer, mut writer) = (adv.features().clone(), adv.features().clone());
+    let (mut sig, mut facts) = (Signature::default(), Facts::default());
+    let mut seen: std::collections::HashMap<Vec<u32>, Vec<(u32, Vec<u32>)>> = Default::default();
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(4);
+    let mut obs = vec![0u8; env.spec().obs_len()];
+    let mut w = vec![0.0; 5];
+    env.reset(Some(8), &mut obs);
+    for f in [&mut signer, &mut writer] {
+        f.reset();
+    }
+    adv.on_reset(&obs);
+    for _ in 0..30_000 {
+        sig.clear();
+        assert!(signer.signature(&obs, &mut sig));
+        facts.clear();
+        writer.write(&obs, &mut facts);
+        let mut list: Vec<(u32, Vec<u32>)> = facts
+            .iter()
+            .map(|(p, a)| (p.0, a.iter().map(|s| s.0).collect()))
+            .collect();
+        list.sort();
+        let earlier = seen
+            .entry(sig.words().to_vec())
+            .or_insert_with(|| list.clone());
+        assert_eq!(*earlier, list, "signature {:?}", sig.words());
+        adv.advise(&obs);
+        let a = if rng.random::<f64>() < 0.5 && adv.exploration_weights(&mut w) {
+            (0..5).find(|&a| w[a] > 0.5).unwrap()
+        } else {
+            rng.random_range(0..5)
+        };
+        if env.step(a, &mut obs).done() {
+            env.reset(None, &mut obs);
+            signer.reset();
+            writer.reset();
+            adv.on_reset(&obs);
+        }
+    }
+    // Far fewer signatures than steps, and more than a handful: the check had material.
+    assert!((200..15_000).contains(&seen.len()), "{}", seen.len());
 }

@@ -226,7 +226,7 @@ impl<G: Guidance> Alternating<G> {
     /// time of the last episode.
     fn finish(&mut self) {
         if let Some(t) = self.block_started
-            && (self.step - self.start).is_multiple_of(self.block)
+            && (self.step - self.start) % self.block == 0
         {
             self.blocks.push(t.elapsed().as_secs_f64());
         }
