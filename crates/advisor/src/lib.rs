@@ -17,6 +17,13 @@
 //! **What it is not for.** It does not learn and does not parse configuration; the DQN loop
 //! and the command line own those. Rules are plain ASP that clingo also accepts.
 //!
+//! **Answer reuse (exact).** Asked every env step, the advisor must cost little next to a DQN
+//! step (~15 µs). An unchanged observation (about half of all steps) reuses the previous
+//! answer; otherwise a direct-mapped memo answers by a key that determines the facts — the
+//! feature map's [`FeatureMap::signature`] (DoorKey: one word per object in view) or the
+//! [`Facts`] themselves — and the reasoner runs only for keys not in it (about 1 step in 60
+//! on DoorKey-8x8 with 2 keys). [`Advisor::set_memo`] turns this off.
+//!
 //! **Choice and caveat (Eq. 3).** w_a is not normalised in exploitation, so with an empty A_π
 //! every Q-value is scaled by the same 1 + ε(1 − ρ) and the greedy action is unchanged. The
 //! rescaling multiplies: for a negative Q(a), a factor above 1 *lowers* the value, so advice
