@@ -15,7 +15,7 @@ use srdqn_asp::{PredId, Reasoner, Sym};
 use srdqn_env::EnvSpec;
 use srdqn_env::officeworld::{ACTION_NAMES, CELLS, OfficeMap, Pos, WIDTH, blocked, index};
 
-use crate::{AdvisorError, Facts, FeatureMap};
+use crate::{AdvisorError, Facts, FeatureMap, Signature};
 
 const INPUTS: &[(&str, usize)] = &[
     ("coffee", 1),
@@ -166,6 +166,21 @@ impl FeatureMap for OfficeFeatures {
         // coffee/1, hasCoffee, hasMail, visited/1 ×4, then per move decoration/1 and
         // towards/2 for every target.
         2 + 1 + 1 + 4 * 2 + 4 * (2 + 3 * self.names.len())
+    }
+
+    fn max_signature_words(&self) -> usize {
+        1
+    }
+
+    /// The facts are a function of the position and the six flags alone (no episode memory).
+    fn signature(&mut self, obs: &[u8], key: &mut Signature) -> bool {
+        let at = obs[..CELLS].iter().position(|&v| v != 0).unwrap_or(0);
+        let flags = obs[CELLS..CELLS + 6]
+            .iter()
+            .enumerate()
+            .fold(0u32, |bits, (k, &f)| bits | ((f != 0) as u32) << k);
+        key.push(at as u32 | flags << 8);
+        true
     }
 
     fn write(&mut self, obs: &[u8], facts: &mut Facts) {

@@ -443,3 +443,55 @@ fn doorkey_signature_determines_the_facts() {
     // Far fewer signatures than steps, and more than a handful: the check had material.
     assert!((200..15_000).contains(&seen.len()), "{}", seen.len());
 }
+
+#[test]
+fn officeworld_memoised_answers_equal_fresh_ones() {
+    // Patrol: rooms get visited, so the flags (part of the signature) change within episodes.
+    let mut env = OfficeWorld::new(OfficeWorldConfig {
+        task: OfficeTask::PatrolAB,
+        ..OfficeWorldConfig::default()
+    })
+    .unwrap();
+    let rules = [
+        ("p.lp", rules::OFFICE_VISIT_AB),
+        ("a.lp", rules::OFFICE_ACTION_MAP),
+    ];
+    let build = || {
+        Advisor::new(
+            OfficeFeatures::new(env.map()),
+            &rules,
+            env.spec(),
+            0.8,
+            Mode::Both,
+        )
+        .unwrap()
+    };
+    let (mut fresh, mut memo) = (build(), build());
+    fresh.set_memo(false);
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(2);
+    let mut obs = vec![0u8; env.spec().obs_len()];
+    let mut w = vec![0.0; 4];
+    env.reset(Some(1), &mut obs);
+    fresh.on_reset(&obs);
+    memo.on_reset(&obs);
+    for _ in 0..20_000 {
+        fresh.advise(&obs);
+        memo.advise(&obs);
+        assert_eq!(
+            fresh.suggested().collect::<Vec<_>>(),
+            memo.suggested().collect::<Vec<_>>()
+        );
+        let a = if rng.random::<f64>() < 0.7 && fresh.exploration_weights(&mut w) {
+            (0..4).find(|&a| w[a] > 0.5).unwrap()
+        } else {
+            rng.random_range(0..4)
+        };
+        if env.step(a, &mut obs).done() {
+            env.reset(None, &mut obs);
+            fresh.on_reset(&obs);
+            memo.on_reset(&obs);
+        }
+    }
+    let (hits, misses) = memo.memo_stats();
+    assert!(hits > 10 * misses, "hits {hits}, misses {misses}");
+}
