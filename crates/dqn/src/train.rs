@@ -101,7 +101,8 @@ pub struct Summary {
     pub gradient_steps: u64,
     /// The last evaluation, if any.
     pub final_eval: Option<EvalRow>,
-    /// Wall-clock seconds.
+    /// Wall-clock seconds of training (evaluations included; the final
+    /// [`Observer::finished`], which may write a checkpoint, not).
     pub seconds: f64,
 }
 
@@ -501,13 +502,15 @@ pub fn train<E: Environment, G: Guidance>(
     }
     (state.step, state.episodes, state.gradient_steps) = (step, episodes, gradient_steps);
     (state.epsilon, state.checkpointed) = (eps, checkpointed);
+    // Training time: before the final state is handed over (and perhaps written out).
+    let seconds = started.elapsed().as_secs_f64();
     observer.finished(&state)?;
     Ok(Summary {
         steps: step,
         episodes,
         gradient_steps,
         final_eval,
-        seconds: started.elapsed().as_secs_f64(),
+        seconds,
     })
 }
 

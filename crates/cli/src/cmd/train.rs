@@ -437,7 +437,9 @@ impl RunOutput {
 
     fn finish(&mut self, summary: &Summary, agent: &DqnConfig) -> anyhow::Result<()> {
         self.bar.finish_and_clear();
-        let seconds = self.started.elapsed().as_secs_f64();
+        // Throughput over training alone: the final checkpoint (the replay buffer, ~5% of a
+        // 300k-step run) is written after it.
+        let seconds = summary.seconds;
         let sps = summary.steps as f64 / seconds.max(1e-9);
         let final_eval = summary.final_eval.as_ref();
         let json = serde_json::json!({
@@ -446,6 +448,7 @@ impl RunOutput {
             "gradient_steps": summary.gradient_steps,
             "seconds": seconds,
             "steps_per_second": sps,
+            "wall_seconds": self.started.elapsed().as_secs_f64(),
             "final_eval_mean_return": final_eval.map(|e| e.mean_return),
             "final_eval_success_rate": final_eval.map(|e| e.success_rate),
             "gamma": agent.gamma,
