@@ -351,6 +351,45 @@ fn advisor_alone_solves_most_deliver_coffee_episodes() {
     assert!(rate > 0.5, "{rate}");
 }
 
+/// Walks `steps` steps, following the advice with probability `follow` (else uniform),
+/// asserting that the advisor with the memo suggests what the one without it does; returns
+/// the memo's (hits, misses).
+fn assert_memo_matches_fresh<E: Environment, F: FeatureMap>(
+    env: &mut E,
+    mut fresh: Advisor<F>,
+    mut memo: Advisor<F>,
+    steps: usize,
+    follow: f64,
+) -> (u64, u64) {
+    fresh.set_memo(false);
+    let n = env.spec().num_actions();
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(9);
+    let mut obs = vec![0u8; env.spec().obs_len()];
+    let mut w = vec![0.0; n];
+    env.reset(Some(3), &mut obs);
+    fresh.on_reset(&obs);
+    memo.on_reset(&obs);
+    for _ in 0..steps {
+        fresh.advise(&obs);
+        memo.advise(&obs);
+        assert_eq!(
+            fresh.suggested().collect::<Vec<_>>(),
+            memo.suggested().collect::<Vec<_>>()
+        );
+        let a = if rng.random::<f64>() < follow && fresh.exploration_weights(&mut w) {
+            (0..n).find(|&a| w[a] > 0.5).unwrap()
+        } else {
+            rng.random_range(0..n)
+        };
+        if env.step(a, &mut obs).done() {
+            env.reset(None, &mut obs);
+            fresh.on_reset(&obs);
+            memo.on_reset(&obs);
+        }
+    }
+    memo.memo_stats()
+}
+
 #[test]
 fn memoised_answers_equal_fresh_ones() {
     let mut env = DoorKey::new(DoorKeyConfig {
@@ -359,35 +398,10 @@ fn memoised_answers_equal_fresh_ones() {
         ..paper()
     })
     .unwrap();
-    let mut fresh = doorkey_advisor(&env, 0.8, Mode::Both);
-    fresh.set_memo(false);
-    let mut memo = doorkey_advisor(&env, 0.8, Mode::Both);
-    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(9);
-    let mut obs = vec![0u8; env.spec().obs_len()];
-    let mut w = vec![0.0; 5];
-    env.reset(Some(3), &mut obs);
-    fresh.on_reset(&obs);
-    memo.on_reset(&obs);
-    for _ in 0..20_000 {
-        fresh.advise(&obs);
-        memo.advise(&obs);
-        assert_eq!(
-            fresh.suggested().collect::<Vec<_>>(),
-            memo.suggested().collect::<Vec<_>>()
-        );
-        // Follow the advice half the time, so doors get opened and memory matters.
-        let a = if rng.random::<f64>() < 0.5 && fresh.exploration_weights(&mut w) {
-            (0..5).find(|&a| w[a] > 0.5).unwrap()
-        } else {
-            rng.random_range(0..5)
-        };
-        if env.step(a, &mut obs).done() {
-            env.reset(None, &mut obs);
-            fresh.on_reset(&obs);
-            memo.on_reset(&obs);
-        }
-    }
-    let (hits, misses) = memo.memo_stats();
+    let fresh = doorkey_advisor(&env, 0.8, Mode::Both);
+    let memo = doorkey_advisor(&env, 0.8, Mode::Both);
+    // Follow the advice half the time, so doors get opened and memory matters.
+    let (hits, misses) = assert_memo_matches_fresh(&mut env, fresh, memo, 20_000, 0.5);
     assert!(hits > misses, "hits {hits}, misses {misses}");
 }
 
@@ -456,42 +470,11 @@ fn officeworld_memoised_answers_equal_fresh_ones() {
         ("p.lp", rules::OFFICE_VISIT_AB),
         ("a.lp", rules::OFFICE_ACTION_MAP),
     ];
-    let build = || {
-        Advisor::new(
-            OfficeFeatures::new(env.map()),
-            &rules,
-            env.spec(),
-            0.8,
-            Mode::Both,
-        )
-        .unwrap()
+    let build = |env: &OfficeWorld| {
+        let features = OfficeFeatures::new(env.map());
+        Advisor::new(features, &rules, env.spec(), 0.8, Mode::Both).unwrap()
     };
-    let (mut fresh, mut memo) = (build(), build());
-    fresh.set_memo(false);
-    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(2);
-    let mut obs = vec![0u8; env.spec().obs_len()];
-    let mut w = vec![0.0; 4];
-    env.reset(Some(1), &mut obs);
-    fresh.on_reset(&obs);
-    memo.on_reset(&obs);
-    for _ in 0..20_000 {
-        fresh.advise(&obs);
-        memo.advise(&obs);
-        assert_eq!(
-            fresh.suggested().collect::<Vec<_>>(),
-            memo.suggested().collect::<Vec<_>>()
-        );
-        let a = if rng.random::<f64>() < 0.7 && fresh.exploration_weights(&mut w) {
-            (0..4).find(|&a| w[a] > 0.5).unwrap()
-        } else {
-            rng.random_range(0..4)
-        };
-        if env.step(a, &mut obs).done() {
-            env.reset(None, &mut obs);
-            fresh.on_reset(&obs);
-            memo.on_reset(&obs);
-        }
-    }
-    let (hits, misses) = memo.memo_stats();
+    let (fresh, memo) = (build(&env), build(&env));
+    let (hits, misses) = assert_memo_matches_fresh(&mut env, fresh, memo, 20_000, 0.7);
     assert!(hits > 10 * misses, "hits {hits}, misses {misses}");
 }
