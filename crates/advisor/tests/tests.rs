@@ -61,14 +61,21 @@ fn layout(
     }
 }
 
-/// The names of the actions the advisor suggests in `layout`.
-fn advice(layout: Layout) -> Vec<&'static str> {
+/// The world of `layout` and an advisor (ρ = 0.8, both mechanisms) that has advised its
+/// first state.
+fn advised(layout: Layout) -> (DoorKey, Advisor<DoorKeyFeatures>) {
     let mut env = DoorKey::from_layout(paper(), layout).unwrap();
     let mut adv = doorkey_advisor(&env, 0.8, Mode::Both);
     let mut obs = vec![0u8; env.spec().obs_len()];
     env.reset(None, &mut obs);
     adv.on_reset(&obs);
     adv.advise(&obs);
+    (env, adv)
+}
+
+/// The names of the actions the advisor suggests in `layout`.
+fn advice(layout: Layout) -> Vec<&'static str> {
+    let (env, adv) = advised(layout);
     adv.suggested()
         .map(|a| env.spec().action_names[a])
         .collect()
@@ -122,12 +129,7 @@ fn facts_of_a_hand_built_view() {
         &[((2, 3), Cell::key(YELLOW))],
         None,
     );
-    let mut env = DoorKey::from_layout(paper(), l).unwrap();
-    let mut adv = doorkey_advisor(&env, 0.8, Mode::Both);
-    let mut obs = vec![0u8; env.spec().obs_len()];
-    env.reset(None, &mut obs);
-    adv.on_reset(&obs);
-    adv.advise(&obs);
+    let (_, adv) = advised(l);
     assert_eq!(
         facts_text(&adv),
         [
