@@ -30,14 +30,16 @@
 //! [advisor]                        # optional: SR-DQN; without it, plain DQN
 //! mode = "both"                    # both | exploration | exploitation | observe | none
 //! rho = 0.8                        # weight of the suggested actions, in [0, 1)
-//! policy = ["../rules/doorkey/policy.lp"]      # default: the paper's policy for the domain
+//! policy = ["../rules/doorkey/policy.lp"]      # one file or a list; default: the paper's
 //! action_map = "../rules/doorkey/action_map.lp" # default: the shipped action map
 //! guide_warmup = true              # advise the random actions before learning_starts
 //! memo = true                      # memoise answers by the state's facts (exact)
 //! ```
 //!
-//! Rule paths are relative to the config file's folder (to the current folder for the
-//! built-in config); the run folder's `config.toml` records them as absolute paths.
+//! Rule paths in the file are relative to the config file's folder (to the current folder for
+//! the built-in config); rule paths given with `--set` are relative to the current folder, as
+//! any path typed on a command line. The run folder's `config.toml` records them as absolute
+//! paths.
 //!
 //! Unknown keys and ill-typed values are errors naming the key and its line.
 
@@ -87,7 +89,9 @@ pub struct AdvisorSection {
     pub mode: String,
     /// ρ, the weight of suggested actions.
     pub rho: f64,
-    /// Partial-policy rule files (default: the paper's policy for the domain and task).
+    /// Partial-policy rule files, one or a list (default: the paper's policy for the domain
+    /// and task).
+    #[serde(deserialize_with = "one_or_many_paths")]
     pub policy: Option<Vec<PathBuf>>,
     /// Action-map rule file (default: the domain's shipped one).
     pub action_map: Option<PathBuf>,
@@ -345,7 +349,39 @@ impl RunConfig {
     }
 }
 
-/// Sets `a.b.c = value` in `table`; the value is read as TOML, or taken as a string.
+/// `policy = "a.lp"` or `policy = ["a.lp", "b.lp"]`.
+fn one_or_many_paths<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<Option<Vec<PathBuf>>, D::Error> {
+    struct Paths;
+    impl<'de> serde::de::Visitor<'de> for Paths {
+        type Value = Vec<PathBuf>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a rule file path or a list of them")
+        }
+        fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Self::Value, E> {
+            Ok(vec![PathBuf::from(v)])
+        }
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(
+            self,
+            mut seq: A,
+        ) -> Result<Self::Value, A::Error> {
+            let mut out = Vec::new();
+            while let Some(p) = seq.next_element::<PathBuf>()? {
+                out.push(p);
+            }
+            Ok(out)
+        }
+    }
+    d.deserialize_any(Paths).map(Some)
+}
+
+/// The keys whose values are rule file paths.
+const PATH_KEYS: [&str; 2] = ["advisor.policy", "advisor.action_map"];
+
+/// Sets `a.b.c = value` in `table`; the value is read as TOML, or taken as a string. Rule
+/// paths ([`PATH_KEYS`]) are made absolute from the current folder: typed on a command line,
+/// they are relative to where the user stands, not to the config file.
 fn apply_set(table: &mut toml::Table, set: &str) -> anyhow::Result<()> {
     let (key, raw) = set
         .split_once('=')
@@ -356,6 +392,23 @@ fn apply_set(table: &mut toml::Table, set: &str) -> anyhow::Result<()> {
             .remove("v")
             .unwrap_or(toml::Value::String(raw.trim().into())),
         Err(_) => toml::Value::String(raw.trim().to_string()),
+    };
+    let value = if PATH_KEYS.contains(&key) {
+        let cwd = std::env::current_dir().context("--set: the current folder")?;
+        let absolute = |v: toml::Value| match v {
+            toml::Value::String(p) => {
+                toml::Value::String(cwd.join(p).to_string_lossy().into_owned())
+            }
+            other => other,
+        };
+        match value {
+            toml::Value::Array(items) => {
+                toml::Value::Array(items.into_iter().map(absolute).collect())
+            }
+            other => absolute(other),
+        }
+    } else {
+        value
     };
     let mut parts: Vec<&str> = key.split('.').collect();
     let last = parts

@@ -408,3 +408,65 @@ fn overhead_times_alternate_blocks_of_one_run() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--block"));
     std::fs::remove_dir_all(&tmp).unwrap();
 }
+
+#[test]
+fn rule_paths_follow_where_they_are_written() {
+    // In the file: relative to the file's folder. With --set: relative to the current folder.
+    let tmp = std::env::temp_dir().join(format!("srdqn-paths-{}", std::process::id()));
+    let (conf, rules) = (tmp.join("conf"), tmp.join("rules"));
+    std::fs::create_dir_all(&conf).unwrap();
+    std::fs::create_dir_all(&rules).unwrap();
+    let policy = "pickup(X) :- key(X), samecolor(X,Y), door(Y), notcarrying.\n";
+    std::fs::write(rules.join("mine.lp"), policy).unwrap();
+    let base = "[env]\nname = \"doorkey\"\nsize = 5\nactions = \"paper\"\n[budget]\n\
+                total_timesteps = 300\n[eval]\nn_eval_episodes = 0\n[agent]\n\
+                learning_starts = 100\nbuffer_size = 1000\n";
+    // A single file (not a list) in the config, relative to it.
+    std::fs::write(
+        conf.join("file.toml"),
+        format!("{base}[advisor]\npolicy = \"../rules/mine.lp\"\n"),
+    )
+    .unwrap();
+    std::fs::write(conf.join("bare.toml"), base).unwrap();
+    let run = |config: &str, extra: &[&str]| {
+        let out = tmp.join("out");
+        let mut args = vec!["train", "--config", config, "--quiet", "--force", "--out"];
+        args.push(out.to_str().unwrap());
+        args.extend_from_slice(extra);
+        let o = Command::new(env!("CARGO_BIN_EXE_srdqn"))
+            .args(&args)
+            .current_dir(&tmp)
+            .output()
+            .unwrap();
+        let written = std::fs::read_to_string(out.join("config.toml")).unwrap_or_default();
+        (o, written)
+    };
+    let want = std::fs::canonicalize(rules.join("mine.lp")).unwrap();
+    let recorded = format!("policy = [{:?}]", want.display().to_string());
+    let (o, written) = run("conf/file.toml", &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(written.contains(&recorded), "{written}");
+    let (o, written) = run("conf/bare.toml", &["--set", "advisor.policy=rules/mine.lp"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(written.contains(&recorded), "{written}");
+    // Relative to the config's folder it would not exist: the error names key and path.
+    let (o, _) = run("conf/bare.toml", &["--set", "advisor.policy=mine.lp"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("[advisor] policy") && err.contains("mine.lp"),
+        "{err}"
+    );
+    std::fs::write(
+        conf.join("bad.toml"),
+        format!("{base}[advisor]\npolicy = 5\n"),
+    )
+    .unwrap();
+    let (o, _) = run("conf/bad.toml", &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("rule file path or a list") && err.contains("line 13"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
