@@ -392,6 +392,14 @@ fn overhead_times_alternate_blocks_of_one_run() {
     assert!(json["dqn_with_advisor_us_per_step"].as_f64().unwrap() > 0.0);
     assert!(json["advisor_ns_per_step"].as_f64().unwrap() >= 0.0);
     assert!(json["overhead"].as_f64().unwrap().is_finite());
+    assert_eq!(json["mode"], "observe");
+    let o = run(&with, &["--block", "500", "--json", "--keep-mode"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        (json["mode"].as_str(), json["pairs"].as_u64()),
+        (Some("both"), Some(3))
+    );
 
     let o = run(&with, &["--block", "2000"]);
     assert!(!o.status.success());

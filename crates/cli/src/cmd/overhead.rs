@@ -7,6 +7,10 @@
 //! and DQN + advisor steps come from the same run, side by side, a few milliseconds apart, so
 //! the slow drifts of a shared machine's speed cancel out, and the cost includes what the
 //! advisor does to the caches of the network's code.
+//!
+//! With `--keep-mode` the config's mode is kept (SR-DQN: the advice is acted on in its
+//! blocks): the figure then also holds the cost of acting on the advice, and the blocks'
+//! trajectories differ (advised blocks end more episodes, for one).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -39,6 +43,11 @@ pub struct OverheadArgs {
     /// Print the figures as one JSON object.
     #[arg(long)]
     json: bool,
+    /// Keep the config's advisor mode instead of `observe`: in its blocks the advisor also
+    /// acts (SR-DQN), so the two kinds of blocks take different steps and the figure also
+    /// holds the cost of acting on the advice and the effect of the different trajectories.
+    #[arg(long)]
+    keep_mode: bool,
 }
 
 /// Runs `srdqn overhead`.
@@ -53,7 +62,9 @@ pub fn run(args: OverheadArgs) -> anyhow::Result<ExitCode> {
             args.config.display()
         );
     };
-    section.mode = "observe".into();
+    if !args.keep_mode {
+        section.mode = "observe".into();
+    }
     let section = section.clone();
     let mut run = config.run_spec()?;
     run.n_eval_episodes = 0;
@@ -95,6 +106,7 @@ pub fn run(args: OverheadArgs) -> anyhow::Result<ExitCode> {
     if args.json {
         let json = serde_json::json!({
             "config": args.config.display().to_string(),
+            "mode": section.mode,
             "seed": config.seed,
             "machine": machine,
             "block": args.block,
@@ -109,9 +121,10 @@ pub fn run(args: OverheadArgs) -> anyhow::Result<ExitCode> {
         println!("{json}");
     } else {
         println!(
-            "{} (seed {}): the advisor in observe mode, asked in alternate blocks of {} steps",
+            "{} (seed {}): the advisor in {} mode, asked in alternate blocks of {} steps",
             args.config.display(),
             config.seed,
+            section.mode,
             args.block
         );
         println!("machine: {machine}");
@@ -310,11 +323,16 @@ impl<G: Guidance> Guidance for Alternating<G> {
         }
     }
 
-    fn exploration_weights(&mut self, _weights: &mut [f64]) -> bool {
-        false // observe: the advice is never acted on
+    fn exploration_weights(&mut self, weights: &mut [f64]) -> bool {
+        // In observe mode the advisor itself declines.
+        self.on && self.inner.exploration_weights(weights)
     }
 
-    fn rescale_q(&mut self, _epsilon: f64, _q: &mut [f32]) {}
+    fn rescale_q(&mut self, epsilon: f64, q: &mut [f32]) {
+        if self.on {
+            self.inner.rescale_q(epsilon, q);
+        }
+    }
 
     fn on_action(&mut self, action: usize, explored: bool) {
         if self.on {
