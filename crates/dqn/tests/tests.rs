@@ -1,9 +1,23 @@
 //! DQN: ε schedules, determinism, learning a small task, and the guidance hooks.
 
 use srdqn_dqn::{
-    Budget, DqnConfig, ExplorationSchedule, Guidance, NoGuidance, Recorder, RunSpec, epsilon, train,
+    Budget, DqnConfig, ExplorationSchedule, Guidance, NoGuidance, Recorder, RunSpec, Summary,
+    TrainError, epsilon, train,
 };
 use srdqn_env::{EnvSpec, Environment, OfficeWorld, OfficeWorldConfig, Step};
+
+/// Trains `env` from scratch (evaluations on a copy of it), recording every row.
+fn train_recorded<E: Environment + Clone, G: Guidance>(
+    env: &mut E,
+    config: &DqnConfig,
+    run: &RunSpec,
+    guidance: &mut G,
+) -> Result<(Summary, Recorder), TrainError> {
+    let mut eval_env = env.clone();
+    let mut rec = Recorder::default();
+    let summary = train(env, &mut eval_env, config, run, guidance, &mut rec, None)?;
+    Ok((summary, rec))
+}
 
 /// A corridor of `n` cells: action 1 moves right, 0 left; reaching the right end pays 1.
 /// Counts how often each action was taken.
@@ -114,18 +128,8 @@ fn paper_schedule_changes_only_at_episode_ends() {
         n_eval_episodes: 0,
         ..RunSpec::default()
     };
-    let mut rec = Recorder::default();
-    let (mut env, mut ev) = (Corridor::new(6), Corridor::new(6));
-    train(
-        &mut env,
-        &mut ev,
-        &config,
-        &run,
-        &mut NoGuidance,
-        &mut rec,
-        None,
-    )
-    .unwrap();
+    let mut env = Corridor::new(6);
+    let (_, rec) = train_recorded(&mut env, &config, &run, &mut NoGuidance).unwrap();
     for row in &rec.episodes {
         assert_eq!(
             row.epsilon,
@@ -138,7 +142,6 @@ fn paper_schedule_changes_only_at_episode_ends() {
 fn same_seed_same_metrics_other_seed_other_metrics() {
     let run = |seed| {
         let mut env = OfficeWorld::new(OfficeWorldConfig::default()).unwrap();
-        let mut ev = env.clone();
         let config = DqnConfig {
             learning_starts: 300,
             buffer_size: 5_000,
@@ -151,17 +154,7 @@ fn same_seed_same_metrics_other_seed_other_metrics() {
             n_eval_episodes: 2,
             ..RunSpec::default()
         };
-        let mut rec = Recorder::default();
-        train(
-            &mut env,
-            &mut ev,
-            &config,
-            &spec,
-            &mut NoGuidance,
-            &mut rec,
-            None,
-        )
-        .unwrap();
+        let (_, rec) = train_recorded(&mut env, &config, &spec, &mut NoGuidance).unwrap();
         let rows: Vec<String> = rec
             .episodes
             .iter()
@@ -178,24 +171,14 @@ fn same_seed_same_metrics_other_seed_other_metrics() {
 
 #[test]
 fn learns_the_corridor() {
-    let (mut env, mut ev) = (Corridor::new(6), Corridor::new(6));
+    let mut env = Corridor::new(6);
     let run = RunSpec {
         budget: Budget::Timesteps(8_000),
         eval_freq: 0,
         n_eval_episodes: 5,
         ..RunSpec::default()
     };
-    let mut rec = Recorder::default();
-    let summary = train(
-        &mut env,
-        &mut ev,
-        &small_config(),
-        &run,
-        &mut NoGuidance,
-        &mut rec,
-        None,
-    )
-    .unwrap();
+    let (summary, rec) = train_recorded(&mut env, &small_config(), &run, &mut NoGuidance).unwrap();
     let eval = summary.final_eval.unwrap();
     assert_eq!(eval.success_rate, 1.0, "{eval:?}");
     assert_eq!(eval.mean_length, 5.0, "shortest path: {eval:?}");
@@ -233,32 +216,20 @@ fn guidance_steers_exploration_and_exploitation() {
         exploration_final_eps: 1.0,
         ..small_config()
     };
-    let (mut env, mut ev) = (Corridor::new(6), Corridor::new(6));
-    train(
-        &mut env,
-        &mut ev,
-        &config,
-        &run,
-        &mut AlwaysLeft { boost: false },
-        &mut Recorder::default(),
-        None,
-    )
-    .unwrap();
+    let mut env = Corridor::new(6);
+    train_recorded(&mut env, &config, &run, &mut AlwaysLeft { boost: false }).unwrap();
     assert_eq!(env.taken, [2_000, 0]);
     // Warm-up unguided when asked: right moves appear.
     let unguided = RunSpec {
         guide_warmup: false,
         ..run.clone()
     };
-    let (mut env, mut ev) = (Corridor::new(6), Corridor::new(6));
-    train(
+    let mut env = Corridor::new(6);
+    train_recorded(
         &mut env,
-        &mut ev,
         &config,
         &unguided,
         &mut AlwaysLeft { boost: false },
-        &mut Recorder::default(),
-        None,
     )
     .unwrap();
     assert!(env.taken[1] > 100, "{:?}", env.taken);
@@ -269,23 +240,14 @@ fn guidance_steers_exploration_and_exploitation() {
         learning_starts: 0,
         ..small_config()
     };
-    let (mut env, mut ev) = (Corridor::new(6), Corridor::new(6));
-    train(
-        &mut env,
-        &mut ev,
-        &greedy,
-        &run,
-        &mut AlwaysLeft { boost: true },
-        &mut Recorder::default(),
-        None,
-    )
-    .unwrap();
+    let mut env = Corridor::new(6);
+    train_recorded(&mut env, &greedy, &run, &mut AlwaysLeft { boost: true }).unwrap();
     assert_eq!(env.taken, [2_000, 0]);
 }
 
 #[test]
 fn bad_hyperparameters_name_the_key() {
-    let (mut env, mut ev) = (Corridor::new(6), Corridor::new(6));
+    let mut env = Corridor::new(6);
     for (config, key) in [
         (
             DqnConfig {
@@ -316,16 +278,8 @@ fn bad_hyperparameters_name_the_key() {
             "policy",
         ),
     ] {
-        let err = train(
-            &mut env,
-            &mut ev,
-            &config,
-            &RunSpec::default(),
-            &mut NoGuidance,
-            &mut Recorder::default(),
-            None,
-        )
-        .unwrap_err();
+        let err =
+            train_recorded(&mut env, &config, &RunSpec::default(), &mut NoGuidance).unwrap_err();
         assert!(err.to_string().contains(key), "{err}");
     }
     // A buffer that cannot be allocated is refused with its size, not an abort.
@@ -337,16 +291,7 @@ fn bad_hyperparameters_name_the_key() {
         budget: Budget::Episodes(10),
         ..RunSpec::default()
     };
-    let err = train(
-        &mut env,
-        &mut ev,
-        &huge,
-        &episodes,
-        &mut NoGuidance,
-        &mut Recorder::default(),
-        None,
-    )
-    .unwrap_err();
+    let err = train_recorded(&mut env, &huge, &episodes, &mut NoGuidance).unwrap_err();
     assert!(
         err.to_string().contains("buffer_size") && err.to_string().contains("GB"),
         "{err}"
@@ -491,7 +436,6 @@ fn guided_exploration_follows_its_weights() {
         t: 0,
         taken: [0; 5],
     };
-    let mut ev = env.clone();
     // ε = 1 throughout: every action is an exploration draw.
     let config = DqnConfig {
         exploration_final_eps: 1.0,
@@ -504,16 +448,7 @@ fn guided_exploration_follows_its_weights() {
         n_eval_episodes: 0,
         ..RunSpec::default()
     };
-    train(
-        &mut env,
-        &mut ev,
-        &config,
-        &run,
-        &mut Suggest { rho: 0.8 },
-        &mut Recorder::default(),
-        None,
-    )
-    .unwrap();
+    train_recorded(&mut env, &config, &run, &mut Suggest { rho: 0.8 }).unwrap();
     // Normalised: 0.8 / (2·0.8 + 3·0.2) for suggested, 0.2 / 2.2 for the others.
     let p = [0.2, 0.8, 0.2, 0.8, 0.2].map(|w| w / 2.2);
     let chi2: f64 = env
@@ -537,22 +472,13 @@ fn divergence_stops_the_run_with_a_clear_error() {
         learning_rate: 1e30,
         ..small_config()
     };
-    let (mut env, mut ev) = (Corridor::new(6), Corridor::new(6));
+    let mut env = Corridor::new(6);
     let run = RunSpec {
         budget: Budget::Timesteps(20_000),
         n_eval_episodes: 0,
         ..RunSpec::default()
     };
-    let err = train(
-        &mut env,
-        &mut ev,
-        &config,
-        &run,
-        &mut NoGuidance,
-        &mut Recorder::default(),
-        None,
-    )
-    .unwrap_err();
+    let err = train_recorded(&mut env, &config, &run, &mut NoGuidance).unwrap_err();
     assert!(
         matches!(err, srdqn_dqn::TrainError::NonFinite { .. }),
         "{err}"
@@ -562,7 +488,7 @@ fn divergence_stops_the_run_with_a_clear_error() {
 
 #[test]
 fn double_dqn_learns_the_corridor_too() {
-    let (mut env, mut ev) = (Corridor::new(6), Corridor::new(6));
+    let mut env = Corridor::new(6);
     let run = RunSpec {
         budget: Budget::Timesteps(8_000),
         eval_freq: 0,
@@ -573,16 +499,7 @@ fn double_dqn_learns_the_corridor_too() {
         double_q: true,
         ..small_config()
     };
-    let summary = train(
-        &mut env,
-        &mut ev,
-        &config,
-        &run,
-        &mut NoGuidance,
-        &mut Recorder::default(),
-        None,
-    )
-    .unwrap();
+    let (summary, _) = train_recorded(&mut env, &config, &run, &mut NoGuidance).unwrap();
     let eval = summary.final_eval.unwrap();
     assert_eq!(
         (eval.success_rate, eval.mean_length),
