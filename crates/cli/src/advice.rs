@@ -58,6 +58,21 @@ fn build<F: FeatureMap>(
     let mut advisor =
         Advisor::new(features, &refs, env.spec(), section.rho, mode).map_err(|e| anyhow!("{e}"))?;
     advisor.set_memo(section.memo);
+    // As clingo: a body atom nothing defines makes its rule dead — most often a typo, so say
+    // where, and what the feature map does write.
+    let infos = advisor.reasoner().infos();
+    for info in infos {
+        eprintln!("{info}");
+    }
+    if !infos.is_empty() {
+        let inputs: Vec<String> = advisor
+            .features()
+            .inputs()
+            .iter()
+            .map(|(name, arity)| format!("{name}/{arity}"))
+            .collect();
+        eprintln!("note: the feature map writes {}", inputs.join(", "));
+    }
     Ok(advisor)
 }
 

@@ -465,6 +465,24 @@ fn rule_paths_follow_where_they_are_written() {
         err.contains("[advisor] policy") && err.contains("mine.lp"),
         "{err}"
     );
+    // The shipped rules define every body atom: nothing to report.
+    let (o, _) = run("conf/bare.toml", &["--set", "advisor.mode=both"]);
+    assert!(o.status.success());
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("info:"));
+    // A typo in a body makes its rule dead: reported as clingo does, with the inputs.
+    std::fs::write(
+        rules.join("typo.lp"),
+        policy.replace("notcarrying", "notcarying"),
+    )
+    .unwrap();
+    let (o, _) = run("conf/bare.toml", &["--set", "advisor.policy=rules/typo.lp"]);
+    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("typo.lp:1:47: info: atom does not occur in any rule head: notcarying")
+            && err.contains("note: the feature map writes door/1, key/1"),
+        "{err}"
+    );
     std::fs::write(
         conf.join("bad.toml"),
         format!("{base}[advisor]\npolicy = 5\n"),
