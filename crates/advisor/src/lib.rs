@@ -61,7 +61,8 @@ use std::time::Instant;
 
 pub use doorkey::DoorKeyFeatures;
 pub use officeworld::OfficeFeatures;
-use srdqn_asp::{Outcome, PredId, Program, QueryError, Reasoner, Sym};
+use srdqn_asp::ast::{Statement, Term};
+use srdqn_asp::{Diagnostic, Outcome, Pos, PredId, Program, QueryError, Reasoner, Severity, Sym};
 use srdqn_dqn::{Guidance, GuidanceStats};
 
 /// Which of SR-DQN's two mechanisms are on (the paper's ablation).
@@ -381,6 +382,8 @@ pub struct Advisor<F: FeatureMap> {
     /// gets the same answer, found with one comparison.
     last_obs: Vec<u8>,
     last_valid: bool,
+    /// What the rules do that is likely a mistake (see [`Advisor::diagnostics`]).
+    notes: Vec<Diagnostic>,
 }
 
 /// `a == b`, in 8-byte words: inline, where a call to `memcmp` would touch one more page of
@@ -393,6 +396,56 @@ fn same_bytes(a: &[u8], b: &[u8]) -> bool {
     let tail = x.remainder().iter().zip(y.remainder()).all(|(p, q)| p == q);
     let word = |c: &[u8]| u64::from_le_bytes(c.try_into().expect("8 bytes"));
     tail && x.zip(y).all(|(p, q)| word(p) == word(q))
+}
+
+/// Infos for `do(c)` heads whose `c` names no action of the environment, and for a program
+/// without any `do/1` head (reported at the start of source `last`, the action map).
+fn action_notes(program: &Program, spec: &srdqn_env::EnvSpec, last: u32) -> Vec<Diagnostic> {
+    let mut notes = Vec::new();
+    let mut any = false;
+    for statement in &program.ast().statements {
+        let Statement::Rule(rule) = statement else {
+            continue;
+        };
+        let Some(head) = rule
+            .head
+            .as_ref()
+            .filter(|h| h.name == "do" && h.args.len() == 1)
+        else {
+            continue;
+        };
+        any = true;
+        let named = match &head.args[0] {
+            Term::Func(c, args) if args.is_empty() => Some(c.clone()),
+            Term::Int(v) => Some(v.to_string()),
+            Term::Str(v) => Some(format!("{v:?}")),
+            _ => None, // a variable or term: its values show only at run time
+        };
+        if let Some(c) = named.filter(|c| !spec.action_names.iter().any(|a| a == c)) {
+            notes.push(program.diag(
+                Severity::Info,
+                head.pos,
+                format!(
+                    "do({c}) names no action of {} ({}): it is never suggested",
+                    spec.name,
+                    spec.action_names.join(", ")
+                ),
+            ));
+        }
+    }
+    if !any {
+        let pos = Pos {
+            file: last,
+            line: 1,
+            col: 1,
+        };
+        notes.push(program.diag(
+            Severity::Info,
+            pos,
+            "no rule derives do/1: the advisor never suggests an action".into(),
+        ));
+    }
+    notes
 }
 
 /// One advised step in this many is timed (see [`Guidance::advise`] for `Advisor`).
@@ -428,6 +481,7 @@ impl<F: FeatureMap> Advisor<F> {
         let mut reasoner = Reasoner::new(&program, features.inputs())?;
         features.bind(&mut reasoner)?;
         let do_pred = reasoner.predicate("do", 1);
+        let notes = action_notes(&program, spec, sources.len().saturating_sub(1) as u32);
         let action_of = action_names
             .iter()
             .enumerate()
@@ -449,6 +503,7 @@ impl<F: FeatureMap> Advisor<F> {
             calls: 0,
             last_obs: vec![0; spec.obs_len()],
             last_valid: false,
+            notes,
         })
     }
 
@@ -468,6 +523,13 @@ impl<F: FeatureMap> Advisor<F> {
     /// A_π of the state last advised: the suggested action ids, ascending.
     pub fn suggested(&self) -> impl Iterator<Item = usize> + '_ {
         (0..64).filter(|a| self.suggested & (1 << a) != 0)
+    }
+
+    /// Infos on the rules, as clingo gives them: body atoms that nothing defines (neither a
+    /// rule nor the feature map: often a typo), `do(c)` heads that name no action, and a
+    /// program that derives no `do/1` at all. None of them stops the advisor.
+    pub fn diagnostics(&self) -> impl Iterator<Item = &Diagnostic> + '_ {
+        self.reasoner.infos().iter().chain(&self.notes)
     }
 
     /// The feature map.

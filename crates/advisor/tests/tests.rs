@@ -480,3 +480,49 @@ fn officeworld_memoised_answers_equal_fresh_ones() {
     let (hits, misses) = assert_memo_matches_fresh(&mut env, fresh, memo, 20_000, 0.7);
     assert!(hits > 10 * misses, "hits {hits}, misses {misses}");
 }
+
+#[test]
+fn rules_that_cannot_act_are_reported() {
+    let env = DoorKey::new(paper()).unwrap();
+    let notes = |sources: &[(&str, &str)]| -> Vec<String> {
+        Advisor::new(DoorKeyFeatures::new(), sources, env.spec(), 0.8, Mode::Both)
+            .unwrap()
+            .diagnostics()
+            .map(|d| d.to_string())
+            .collect()
+    };
+    let shipped = [
+        ("policy.lp", rules::DOORKEY_POLICY),
+        ("action_map.lp", rules::DOORKEY_ACTION_MAP),
+    ];
+    assert_eq!(notes(&shipped), Vec::<String>::new());
+    let typo = rules::DOORKEY_POLICY.replace("notcarrying.", "notcarying.");
+    let map = format!(
+        "do(jump) :- goto(X), goal(X).\n{}",
+        rules::DOORKEY_ACTION_MAP
+    );
+    let found = notes(&[("policy.lp", &typo), ("action_map.lp", &map)]);
+    assert!(
+        found
+            .iter()
+            .any(|n| n.contains("atom does not occur in any rule head: notcarying")),
+        "{found:?}"
+    );
+    assert!(
+        found.contains(
+            &"action_map.lp:1:1: info: do(jump) names no action of DoorKey-8x8 \
+                         (left, right, forward, pickup, toggle): it is never suggested"
+                .to_string()
+        ),
+        "{found:?}"
+    );
+    assert_eq!(found.len(), 2, "{found:?}");
+    let none = notes(&[
+        ("policy.lp", rules::DOORKEY_POLICY),
+        ("map.lp", "go :- goal(goal)."),
+    ]);
+    assert_eq!(
+        none,
+        ["map.lp:1:1: info: no rule derives do/1: the advisor never suggests an action"]
+    );
+}

@@ -59,12 +59,12 @@ fn build<F: FeatureMap>(
         Advisor::new(features, &refs, env.spec(), section.rho, mode).map_err(|e| anyhow!("{e}"))?;
     advisor.set_memo(section.memo);
     // As clingo: a body atom nothing defines makes its rule dead — most often a typo, so say
-    // where, and what the feature map does write.
-    let infos = advisor.reasoner().infos();
-    for info in infos {
+    // where, and what the feature map does write; likewise `do(c)` for no action `c`.
+    let undefined = advisor.reasoner().infos().len();
+    for info in advisor.diagnostics() {
         eprintln!("{info}");
     }
-    if !infos.is_empty() {
+    if undefined > 0 {
         let inputs: Vec<String> = advisor
             .features()
             .inputs()
