@@ -3,21 +3,7 @@
 use srdqn_asp::{PredId, Program, Reasoner, Sym};
 
 /// The per-step input predicates of the DoorKey rules.
-pub const INPUTS: &[(&str, usize)] = &[
-    ("door", 1),
-    ("key", 1),
-    ("goal", 1),
-    ("locked", 1),
-    ("unlocked", 0),
-    ("samecolor", 2),
-    ("carrying", 1),
-    ("notcarrying", 0),
-    ("front", 1),
-    ("on_left", 1),
-    ("on_right", 1),
-    ("straight", 1),
-    ("blocked", 0),
-];
+pub const INPUTS: &[(&str, usize)] = include!("../tests/data/doorkey_inputs.rs.in");
 
 /// One query's facts, interned, and the action predicate `do/1` to read.
 pub struct FactSet {

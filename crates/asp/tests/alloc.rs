@@ -6,21 +6,7 @@ use srdqn_asp::{Outcome, Program, Reasoner};
 #[global_allocator]
 static GLOBAL: srdqn_testkit::CountingAllocator = srdqn_testkit::CountingAllocator;
 
-const INPUTS: &[(&str, usize)] = &[
-    ("door", 1),
-    ("key", 1),
-    ("goal", 1),
-    ("locked", 1),
-    ("unlocked", 0),
-    ("samecolor", 2),
-    ("carrying", 1),
-    ("notcarrying", 0),
-    ("front", 1),
-    ("on_left", 1),
-    ("on_right", 1),
-    ("straight", 1),
-    ("blocked", 0),
-];
+const INPUTS: &[(&str, usize)] = include!("data/doorkey_inputs.rs.in");
 
 #[test]
 fn steady_state_queries_do_not_allocate() {

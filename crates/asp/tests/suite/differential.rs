@@ -183,21 +183,7 @@ fn check_fact_sets(
     }
 }
 
-pub const DOORKEY_INPUTS: &[(&str, usize)] = &[
-    ("door", 1),
-    ("key", 1),
-    ("goal", 1),
-    ("locked", 1),
-    ("unlocked", 0),
-    ("samecolor", 2),
-    ("carrying", 1),
-    ("notcarrying", 0),
-    ("front", 1),
-    ("on_left", 1),
-    ("on_right", 1),
-    ("straight", 1),
-    ("blocked", 0),
-];
+pub const DOORKEY_INPUTS: &[(&str, usize)] = include!("../data/doorkey_inputs.rs.in");
 
 pub const OFFICEWORLD_INPUTS: &[(&str, usize)] = &[
     ("coffee", 1),
