@@ -106,6 +106,62 @@ impl DoorKeyFeatures {
     }
 }
 
+/// What one pass over the view finds (see [`DoorKeyFeatures::scan`]).
+struct Scan {
+    /// Cells holding a key, a door or the goal ([`named_cells`]).
+    named: u64,
+    /// The cell ahead cannot be entered.
+    blocked: bool,
+    /// Colours of the keys in view, as a bit set.
+    key_colors: u8,
+}
+
+impl DoorKeyFeatures {
+    /// The named cells, `blocked` and the key colours of `view`, updating the episode memory
+    /// (a door seen open: `unlocked`). Shared by `signature` and `write`, and idempotent, so
+    /// that both may run on one view.
+    fn scan(&mut self, view: &[u8; VIEW_LEN]) -> Scan {
+        let named = named_cells(view);
+        let mut key_colors = 0u8;
+        let mut cells = named;
+        while cells != 0 {
+            let k = cells.trailing_zeros() as usize;
+            cells &= cells - 1;
+            match view[3 * k] {
+                DOOR if view[3 * k + 2] == OPEN => self.unlocked = true,
+                KEY => key_colors |= 1 << (view[3 * k + 1] % 6),
+                _ => {}
+            }
+        }
+        let front = 3 * (ME - 1);
+        let blocked = !Cell::new(view[front], view[front + 1], view[front + 2]).can_overlap();
+        Scan {
+            named,
+            blocked,
+            key_colors,
+        }
+    }
+}
+
+/// [`spatial`] bits: `front(X)`, `straight(X)`, `on_left(X)`, `on_right(X)`.
+const FRONT: u8 = 1;
+const STRAIGHT: u8 = 2;
+const LEFT: u8 = 4;
+const RIGHT: u8 = 8;
+
+/// Which spatial facts hold for an object in view cell `k` (see the module documentation),
+/// as [`FRONT`] | [`STRAIGHT`] | [`LEFT`] | [`RIGHT`] bits.
+fn spatial(k: usize, blocked: bool) -> u8 {
+    // The offset from the agent (column 3, bottom row): dx to the right, dy ahead.
+    let (dx, dy) = ((k / VIEW) as i32 - 3, (VIEW - 1) as i32 - (k % VIEW) as i32);
+    let front = dx == 0 && dy == 1;
+    let turn = dy == 0 || (dy >= 1 && dx != 0 && blocked);
+    (front as u8 * FRONT)
+        | ((dy >= 1 && !front) as u8 * STRAIGHT)
+        | ((turn && dx < 0) as u8 * LEFT)
+        | ((turn && dx > 0) as u8 * RIGHT)
+}
+
 impl FeatureMap for DoorKeyFeatures {
     fn inputs(&self) -> &'static [(&'static str, usize)] {
         INPUTS
@@ -161,46 +217,28 @@ impl FeatureMap for DoorKeyFeatures {
     }
 
     /// The facts, compactly: the carried object, `blocked` and the memory after this view,
-    /// then per key, door or goal in view its kind, colour, whether locked, and which of
-    /// `front`, `straight`, `on_left`, `on_right` hold for it (`samecolor` follows from the
-    /// kinds and colours).
+    /// then per key, door or goal in view its kind, colour, whether locked, and its
+    /// [`Spatial`] class (`samecolor` follows from the kinds and colours). It shares
+    /// [`DoorKeyFeatures::scan`] and [`spatial`] with `write`, so it determines the facts.
     fn signature(&mut self, obs: &[u8], key: &mut Signature) -> bool {
         let Ok(view) = <&[u8; VIEW_LEN]>::try_from(obs) else {
             return false;
         };
-        let named = named_cells(view);
-        let mut cells = named;
-        while cells != 0 {
-            let k = cells.trailing_zeros() as usize;
-            cells &= cells - 1;
-            if view[3 * k] == DOOR && view[3 * k + 2] == OPEN {
-                self.unlocked = true;
-            }
-        }
-        let front = 3 * (ME - 1);
-        let blocked = !Cell::new(view[front], view[front + 1], view[front + 2]).can_overlap();
-        let carried = if view[3 * ME] == KEY {
-            1 + view[3 * ME + 1] as u32
-        } else {
-            0
+        let scan = self.scan(view);
+        let carried = match view[3 * ME] {
+            KEY => 1 + view[3 * ME + 1] as u32,
+            _ => 0,
         };
-        key.push(carried | (blocked as u32) << 16 | (self.unlocked as u32) << 17);
-        let mut cells = named;
+        key.push(carried | (scan.blocked as u32) << 16 | (self.unlocked as u32) << 17);
+        let mut cells = scan.named;
         while cells != 0 {
             let k = cells.trailing_zeros() as usize;
             cells &= cells - 1;
-            let (i, j) = (k / VIEW, k % VIEW);
-            let (dx, dy) = (i as i32 - 3, 6 - j as i32);
-            let turn = dy == 0 || (dy >= 1 && dx != 0 && blocked);
-            let spatial = (dx == 0 && dy == 1) as u32
-                | ((dy >= 1 && !(dx == 0 && dy == 1)) as u32) << 1
-                | ((turn && dx < 0) as u32) << 2
-                | ((turn && dx > 0) as u32) << 3;
             key.push(
                 view[3 * k] as u32
                     | (view[3 * k + 1] as u32) << 8
                     | ((view[3 * k + 2] == LOCKED) as u32) << 16
-                    | spatial << 17,
+                    | (spatial(k, scan.blocked) as u32) << 17,
             );
         }
         true
@@ -211,28 +249,13 @@ impl FeatureMap for DoorKeyFeatures {
             debug_assert!(false, "the observation's shape is checked by `check`");
             return;
         };
-        let cell = |i: usize, j: usize| {
-            let at = (i * VIEW + j) * 3;
-            Cell::new(view[at], view[at + 1], view[at + 2])
-        };
-        let me = (VIEW / 2, VIEW - 1);
-        let blocked = !cell(me.0, me.1 - 1).can_overlap();
-        let mut named = named_cells(view);
-        // The episode memory and the colours of the keys in view, before any fact.
-        let mut key_colors = 0u8;
-        let mut cells = named;
-        while cells != 0 {
-            let k = cells.trailing_zeros() as usize;
-            cells &= cells - 1;
-            match view[3 * k] {
-                DOOR if view[3 * k + 2] == OPEN => self.unlocked = true,
-                KEY => key_colors |= 1 << (view[3 * k + 1] % 6),
-                _ => {}
-            }
-        }
+        let Scan {
+            mut named,
+            blocked,
+            mut key_colors,
+        } = self.scan(view);
         let p = self.preds;
-        let carried = cell(me.0, me.1);
-        let carried_key = (carried.object == KEY).then_some(carried.color % 6);
+        let carried_key = (view[3 * ME] == KEY).then_some(view[3 * ME + 1] % 6);
         match carried_key {
             Some(color) => {
                 let k = self.keys[color as usize];
@@ -269,20 +292,16 @@ impl FeatureMap for DoorKeyFeatures {
                     facts.add(p.samecolor, &[x, k]);
                 }
             }
-            // The offset: dx to the right, dy ahead.
-            let (i, j) = (k / VIEW, k % VIEW);
-            let (dx, dy) = (i as i8 - me.0 as i8, me.1 as i8 - j as i8);
-            if dx == 0 && dy == 1 {
-                facts.add(p.front, &[x]);
-            } else if dy >= 1 {
-                facts.add(p.straight, &[x]);
-            }
-            let turn = dy == 0 || (dy >= 1 && dx != 0 && blocked);
-            if turn && dx < 0 {
-                facts.add(p.on_left, &[x]);
-            }
-            if turn && dx > 0 {
-                facts.add(p.on_right, &[x]);
+            let class = spatial(k, blocked);
+            for (bit, pred) in [
+                (FRONT, p.front),
+                (STRAIGHT, p.straight),
+                (LEFT, p.on_left),
+                (RIGHT, p.on_right),
+            ] {
+                if class & bit != 0 {
+                    facts.add(pred, &[x]);
+                }
             }
         }
     }

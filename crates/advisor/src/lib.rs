@@ -150,7 +150,8 @@ pub trait FeatureMap {
     /// Optionally, a short key that determines exactly the facts `write` would give for `obs`
     /// (with the episode memory), written into `key` (cleared before) with the same update of
     /// the memory as `write`. The answer memo is then keyed by it, and `write` runs only for
-    /// states not in the memo. `false` (the default): no signature, the facts are the key.
+    /// states not in the memo, right after `signature` on the same observation (so the memory
+    /// update must be idempotent). `false` (the default): no signature, the facts are the key.
     fn signature(&mut self, _obs: &[u8], _key: &mut Signature) -> bool {
         false
     }
@@ -244,12 +245,10 @@ impl Facts {
             let header = p.0 << ARITY_BITS | args.len() as u32;
             self.words.push(Sym(header));
             self.words.extend_from_slice(args);
-            // FxHash-style, one step per fact: its header and arguments folded into a word.
-            let mut w = header as u64;
-            for (k, a) in args.iter().enumerate() {
-                w ^= (a.0 as u64) << (21 * (k % 3) + 11);
+            self.hash = mix(self.hash, header as u64);
+            for a in args {
+                self.hash = mix(self.hash, a.0 as u64);
             }
-            self.hash = mix(self.hash, w);
         }
     }
 
@@ -288,13 +287,14 @@ const MEMO_BITS: u32 = 12;
 /// Words before the key in a memo record: `[key length + 1 (0: empty)][answer: 2 words]`.
 const RECORD_HEADER: usize = 3;
 
-/// A direct-mapped cache of A_π by the state's [`Facts`]. Each slot keeps the full key, so a
-/// hit is exact; nothing is allocated after construction. Far fewer fact sets than
+/// A direct-mapped cache of A_π by a key that determines the state's facts: the feature map's
+/// [`Signature`], or the [`Facts`] themselves. Each slot keeps the full key, so a hit is exact;
+/// nothing is allocated after construction. Far fewer fact sets than
 /// observations occur (objects out of reach and walls do not show in the facts), so a small
 /// table that stays in cache answers almost every step.
 struct Memo {
     /// Words per record, a multiple of 16 (64 bytes): the header and the longest key kept
-    /// ([`FeatureMap::max_facts_words`]). A lookup reads only the lines its key covers.
+    /// (`memo_key_words`). A lookup reads only the lines its key covers.
     record: usize,
     records: Vec<u32>,
     /// Where the records start in `records`: the first 64-byte boundary, so that a key of
@@ -373,13 +373,13 @@ pub struct Advisor<F: FeatureMap> {
     facts: Facts,
     /// The signature of the state last advised, when the feature map gives signatures.
     signature: Signature,
-    /// Answers by facts; `None` when memoisation is off.
+    /// Answers by signature or facts; `None` when memoisation is off.
     memo: Option<Memo>,
     /// Steps advised so far (for the sampled timing).
     calls: u64,
-    /// The observation last advised in this episode (`None` after a reset): an unchanged
-    /// observation — a bump into a wall, a toggle of nothing, about half of all steps —
-    /// gets the same answer, found with one comparison.
+    /// The observation last advised in this episode, if `last_valid` (false after a reset):
+    /// an unchanged observation — a bump into a wall, a toggle of nothing, about half of all
+    /// steps — gets the same answer, found with one comparison.
     last_obs: Vec<u8>,
     last_valid: bool,
     /// What the rules do that is likely a mistake (see [`Advisor::diagnostics`]).
@@ -507,7 +507,7 @@ impl<F: FeatureMap> Advisor<F> {
         })
     }
 
-    /// Turns answer reuse on (the default) or off: the memo by the state's facts and the
+    /// Turns answer reuse on (the default) or off: the memo by signature or facts and the
     /// reuse of the previous answer for an unchanged observation. Off, every step runs the
     /// reasoner, so [`Advisor::reasoner`] always shows the last state's facts and answer.
     pub fn set_memo(&mut self, on: bool) {

@@ -2,7 +2,7 @@
 //! allocator, own test binary) between progress reports, which come every 1024 env steps.
 
 use srdqn_dqn::{Budget, DqnConfig, NoGuidance, Observer, RunSpec, train};
-use srdqn_env::{DoorKey, DoorKeyConfig, OfficeWorld, OfficeWorldConfig};
+use srdqn_env::{DoorKey, DoorKeyConfig, Environment, OfficeWorld, OfficeWorldConfig};
 
 #[global_allocator]
 static GLOBAL: srdqn_testkit::CountingAllocator = srdqn_testkit::CountingAllocator;
@@ -21,7 +21,21 @@ impl Observer for Marks {
     }
 }
 
-fn check(marks: &Marks, what: &str) {
+/// Trains on `env` and asserts that no allocation happens between the progress reports of
+/// the steady state.
+fn check<E: Environment + Clone>(mut env: E, config: &DqnConfig, run: &RunSpec, what: &str) {
+    let mut ev = env.clone();
+    let mut marks = Marks(Vec::with_capacity(64));
+    train(
+        &mut env,
+        &mut ev,
+        config,
+        run,
+        &mut NoGuidance,
+        &mut marks,
+        None,
+    )
+    .unwrap();
     // After the first few reports (warm-up: buffers reach their working size), no allocation.
     let steady: Vec<_> = marks.0.iter().skip(3).collect();
     assert!(steady.len() > 5, "{what}: too few reports");
@@ -48,33 +62,16 @@ fn training_steps_allocate_nothing() {
         ..RunSpec::default()
     };
 
-    let mut env = OfficeWorld::new(OfficeWorldConfig::default()).unwrap();
-    let mut ev = env.clone();
-    let mut marks = Marks(Vec::with_capacity(64));
-    train(
-        &mut env,
-        &mut ev,
+    check(
+        OfficeWorld::new(OfficeWorldConfig::default()).unwrap(),
         &config,
         &run,
-        &mut NoGuidance,
-        &mut marks,
-        None,
-    )
-    .unwrap();
-    check(&marks, "OfficeWorld");
-
-    let mut env = DoorKey::new(DoorKeyConfig::default()).unwrap();
-    let mut ev = env.clone();
-    let mut marks = Marks(Vec::with_capacity(64));
-    train(
-        &mut env,
-        &mut ev,
+        "OfficeWorld",
+    );
+    check(
+        DoorKey::new(DoorKeyConfig::default()).unwrap(),
         &config,
         &run,
-        &mut NoGuidance,
-        &mut marks,
-        None,
-    )
-    .unwrap();
-    check(&marks, "DoorKey-8x8");
+        "DoorKey-8x8",
+    );
 }

@@ -64,6 +64,11 @@ pub fn run(args: OverheadArgs) -> anyhow::Result<ExitCode> {
     };
     if !args.keep_mode {
         section.mode = "observe".into();
+    } else if section.mode == "none" {
+        bail!(
+            "{}: [advisor] mode = \"none\" with --keep-mode: the advisor would never be asked",
+            args.config.display()
+        );
     }
     let section = section.clone();
     let mut run = config.run_spec()?;
