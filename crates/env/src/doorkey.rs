@@ -34,7 +34,7 @@ use crate::minigrid::{
     self, Action, CLOSED, COLOR_NAMES, Cell, DIR_TO_VEC, DOOR, EMPTY, GOAL, KEY, LOCKED, OPEN,
     VIEW, VIEW_LEN, WALL, YELLOW, right_vec,
 };
-use crate::{EnvSpec, Environment, Step, seeded_rng};
+use crate::{EnvSpec, Environment, Labelled, Proposition, Step, label_bit, seeded_rng};
 
 /// Cells of wall padding around the stored grid, so that the view (up to 6 cells ahead and 3 to
 /// each side) reads outside the map without bounds checks: outside cells are walls, as
@@ -355,6 +355,9 @@ pub struct DoorKey {
     /// Scratch for the solvability check of multi-key layouts (kept to avoid allocating).
     queue: VecDeque<usize>,
     seen: Vec<bool>,
+    /// Padded-grid index of the door (the first in row-major order), `usize::MAX` if none: the
+    /// reference of the `k` and `o` labels.
+    door: usize,
 }
 
 impl DoorKey {
@@ -444,6 +447,7 @@ impl DoorKey {
             view_offsets,
             queue: VecDeque::with_capacity(width * height),
             seen: vec![false; width * height],
+            door: usize::MAX,
             config,
         }
     }
@@ -536,6 +540,9 @@ impl DoorKey {
         self.agent = layout.agent_pos;
         self.dir = layout.agent_dir;
         self.carrying = layout.carrying;
+        self.door = (0..self.width * self.height)
+            .find(|&i| layout.cells[i].object == DOOR)
+            .map_or(usize::MAX, |i| self.index(i % self.width, i / self.width));
         self.fixed = Some(layout);
     }
 
@@ -586,6 +593,7 @@ impl DoorKey {
                 self.rand_int(0, COLOR_NAMES.len()) as u8
             };
             self.set(split, door_y, Cell::door(color, LOCKED));
+            self.door = self.index(split, door_y);
             let key = self.place_left(split, Cell::key(color));
             if n_keys == 1 {
                 break;
@@ -857,6 +865,52 @@ impl Environment for DoorKey {
     fn step(&mut self, action: usize, obs: &mut [u8]) -> Step {
         let action = self.config.actions.actions()[action];
         self.step_minigrid(action, obs)
+    }
+}
+
+/// The propositions of [`DoorKey`], for reward machines (bit `i` = letter `'a' + i`).
+pub const PROPOSITIONS: [Proposition; 3] = [
+    Proposition {
+        letter: 'g',
+        meaning: "the agent stands on the goal",
+    },
+    Proposition {
+        letter: 'k',
+        meaning: "the agent carries the key that opens the door (its colour is the door's)",
+    },
+    Proposition {
+        letter: 'o',
+        meaning: "the door is open",
+    },
+];
+
+/// `k`: the agent carries the key of the door's colour — with several keys only that one
+/// counts, a key of another colour does not; `o`: the door is open (an unlocked door toggled
+/// shut is not); `g`: the agent is on the goal (the step that enters it, which terminates the
+/// episode). "The door" is the layout's door; an explicit layout with several doors uses the
+/// first in row-major order, one with none has neither `k` nor `o`.
+impl Labelled for DoorKey {
+    fn propositions(&self) -> &'static [Proposition] {
+        &PROPOSITIONS
+    }
+
+    fn labels(&self) -> u32 {
+        let mut labels = 0;
+        if self.grid[self.index(self.agent.0, self.agent.1)].object == GOAL {
+            labels |= label_bit('g');
+        }
+        if let Some(door) = self.grid.get(self.door) {
+            if self
+                .carrying
+                .is_some_and(|c| c.object == KEY && c.color == door.color)
+            {
+                labels |= label_bit('k');
+            }
+            if door.state == OPEN {
+                labels |= label_bit('o');
+            }
+        }
+        labels
     }
 }
 

@@ -21,6 +21,9 @@
 //! so the per-step path is allocation-free. Every environment can also be built from an explicit
 //! layout ([`doorkey::Layout`], [`officeworld::OfficeMap`]) for tests, replays and hand-made maps.
 //!
+//! Both environments also implement [`Labelled`]: the propositions that hold after each step,
+//! as a `u32` bit set (bit `i` = letter `'a' + i`), for reward machines (`srdqn-rm`).
+//!
 //! Randomness comes from a PCG generator seeded from the `u64` seed, so an episode is a pure
 //! function of its seed and actions. MiniGrid's numpy stream is not reproduced; its
 //! *distribution* over layouts is.
@@ -108,6 +111,43 @@ pub trait Environment {
     /// If `action` is out of range or `obs` has the wrong length: both are programming errors
     /// of the caller, not bad input.
     fn step(&mut self, action: usize, obs: &mut [u8]) -> Step;
+}
+
+/// One proposition an environment reports to reward machines: its letter and what it means.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Proposition {
+    /// The letter, in `a..z`.
+    pub letter: char,
+    /// What makes it true.
+    pub meaning: &'static str,
+}
+
+/// The bit of a proposition letter in a label set: **bit `i` is the letter `'a' + i`**
+/// (`a` = 1, `b` = 2, …, `z` = 1 << 25); 0 for anything but `a..z`. The same convention as
+/// `srdqn-rm`'s `Labels`, which this crate does not depend on.
+pub const fn label_bit(letter: char) -> u32 {
+    if letter.is_ascii_lowercase() {
+        1 << (letter as u32 - 'a' as u32)
+    } else {
+        0
+    }
+}
+
+/// An environment that reports which propositions hold, for reward machines.
+///
+/// [`Labelled::labels`] describes the state after the last [`Environment::reset`] or
+/// [`Environment::step`] (the reference's `get_true_propositions`, evaluated after each step)
+/// as a bit set with [`label_bit`]'s convention. It allocates nothing and changes nothing; a
+/// learner calls it after every step and hands the bits to the machine. It is valid after a
+/// reset too: an environment that picks up objects at reset (OfficeWorld when the start cell
+/// holds a coffee) is kept in step with its machine by stepping the machine once on the reset
+/// labels (the reference feeds the machine only after steps).
+pub trait Labelled {
+    /// The propositions this environment can make true, in alphabetical order.
+    fn propositions(&self) -> &'static [Proposition];
+
+    /// The propositions that hold now, as a bit set (bit `i` = letter `'a' + i`).
+    fn labels(&self) -> u32;
 }
 
 /// Builds the environment's generator from a seed. One place, so that every environment draws

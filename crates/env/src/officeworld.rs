@@ -36,7 +36,7 @@ use std::fmt;
 use rand::RngExt;
 use rand_pcg::Pcg64Mcg;
 
-use crate::{EnvSpec, Environment, Step, seeded_rng};
+use crate::{EnvSpec, Environment, Labelled, Proposition, Step, label_bit, seeded_rng};
 
 /// Map width.
 pub const WIDTH: usize = 12;
@@ -685,6 +685,76 @@ impl Environment for OfficeWorld {
             terminated,
             truncated: self.step_count >= self.config.max_steps,
         }
+    }
+}
+
+/// The propositions of [`OfficeWorld`], for reward machines (bit `i` = letter `'a' + i`): the
+/// reward-machines repository's letters, with this crate's room labels (ISA's paper map: B at
+/// (10,1), D at (1,7)) and `e` for the mail (ISA draws it `m`).
+pub const PROPOSITIONS: [Proposition; 8] = [
+    Proposition {
+        letter: 'a',
+        meaning: "the agent is in room A",
+    },
+    Proposition {
+        letter: 'b',
+        meaning: "the agent is in room B",
+    },
+    Proposition {
+        letter: 'c',
+        meaning: "the agent is in room C",
+    },
+    Proposition {
+        letter: 'd',
+        meaning: "the agent is in room D",
+    },
+    Proposition {
+        letter: 'e',
+        meaning: "the agent is at the mail",
+    },
+    Proposition {
+        letter: 'f',
+        meaning: "the agent is at a coffee machine",
+    },
+    Proposition {
+        letter: 'g',
+        meaning: "the agent is at the office",
+    },
+    Proposition {
+        letter: 'n',
+        meaning: "the agent is on a decoration",
+    },
+];
+
+/// The labels of the agent's cell, as the reference's `get_true_propositions` (several at
+/// once where a random map puts a coffee, the mail or a room on one cell). They describe where
+/// the agent stands, not task progress: the flags of the observation are the environment's own.
+impl Labelled for OfficeWorld {
+    fn propositions(&self) -> &'static [Proposition] {
+        &PROPOSITIONS
+    }
+
+    fn labels(&self) -> u32 {
+        let cell = self.labels[index(self.pos)];
+        let mut labels = 0;
+        if cell & COFFEE != 0 {
+            labels |= label_bit('f');
+        }
+        if cell & MAIL != 0 {
+            labels |= label_bit('e');
+        }
+        if cell & OFFICE != 0 {
+            labels |= label_bit('g');
+        }
+        if cell & DECORATION != 0 {
+            labels |= label_bit('n');
+        }
+        for r in 0..4 {
+            if cell & (ROOM << r) != 0 {
+                labels |= label_bit('a') << r;
+            }
+        }
+        labels
     }
 }
 
