@@ -84,16 +84,30 @@ pub enum Mode {
 }
 
 impl Mode {
-    /// The mode named `both`, `exploration`, `exploitation` or `none`.
-    pub fn from_name(name: &str) -> Option<Mode> {
-        match name {
-            "both" => Some(Mode::Both),
-            "exploration" => Some(Mode::Exploration),
-            "exploitation" => Some(Mode::Exploitation),
-            "none" => Some(Mode::None),
-            "observe" => Some(Mode::Observe),
-            _ => None,
+    /// Every mode, in the order configuration errors list them.
+    pub const ALL: [Mode; 5] = [
+        Mode::Both,
+        Mode::Exploration,
+        Mode::Exploitation,
+        Mode::None,
+        Mode::Observe,
+    ];
+
+    /// The mode's name in configuration files: `both`, `exploration`, `exploitation`, `none`
+    /// or `observe` (the one place these names are written).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Mode::Both => "both",
+            Mode::Exploration => "exploration",
+            Mode::Exploitation => "exploitation",
+            Mode::None => "none",
+            Mode::Observe => "observe",
         }
+    }
+
+    /// The mode called `name` ([`Mode::name`]).
+    pub fn from_name(name: &str) -> Option<Mode> {
+        Mode::ALL.into_iter().find(|m| m.name() == name)
     }
 
     fn explores(self) -> bool {
@@ -102,6 +116,26 @@ impl Mode {
 
     fn exploits(self) -> bool {
         matches!(self, Mode::Both | Mode::Exploitation)
+    }
+}
+
+impl serde::Serialize for Mode {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Mode {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Mode, D::Error> {
+        const NAMES: [&str; 5] = [
+            Mode::ALL[0].name(),
+            Mode::ALL[1].name(),
+            Mode::ALL[2].name(),
+            Mode::ALL[3].name(),
+            Mode::ALL[4].name(),
+        ];
+        let name = String::deserialize(d)?;
+        Mode::from_name(&name).ok_or_else(|| serde::de::Error::unknown_variant(&name, &NAMES))
     }
 }
 

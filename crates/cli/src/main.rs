@@ -4,9 +4,8 @@
 //! with clap and calls the library crates. Errors are `anyhow` here and nowhere else; `main`
 //! maps them to exit codes.
 
-mod advice;
 mod cmd;
-mod config;
+mod signals;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -36,6 +35,10 @@ enum Command {
     Reason(cmd::reason::ReasonArgs),
     /// Plot learning curves of run folders (PNG or SVG).
     Plot(cmd::plot::PlotArgs),
+    /// Run a grid of trainings from an experiment file: all cores, resumable, shardable.
+    Sweep(cmd::sweep::SweepArgs),
+    /// Compare run folders: learning curve by tenth of the run, evaluations, throughput.
+    Summary(cmd::summary::SummaryArgs),
 }
 
 fn main() -> ExitCode {
@@ -48,11 +51,23 @@ fn main() -> ExitCode {
         Command::Overhead(a) => cmd::overhead::run(a),
         Command::Reason(a) => cmd::reason::run(a),
         Command::Plot(a) => cmd::plot::run(a),
+        Command::Sweep(a) => cmd::sweep::run(a),
+        Command::Summary(a) => cmd::summary::run(a),
     };
     match result {
         Ok(code) => code,
         // A closed pipe (`srdqn ... | head`) is the reader's choice, not an error.
         Err(err) if is_broken_pipe(&err) => ExitCode::SUCCESS,
+        // Stopped by Ctrl-C or SIGTERM, with a checkpoint: not an input error.
+        Err(err)
+            if matches!(
+                err.downcast_ref::<srdqn_run::RunError>(),
+                Some(srdqn_run::RunError::Interrupted { .. })
+            ) =>
+        {
+            eprintln!("{err}");
+            ExitCode::from(130)
+        }
         Err(err) => {
             eprintln!("error: {err:#}");
             ExitCode::from(cmd::EXIT_INPUT_ERROR)

@@ -59,3 +59,38 @@ impl Guidance for NoGuidance {
         false
     }
 }
+
+/// Guidance that may be absent: `None` is plain DQN. Lets one code path train a run with or
+/// without an advisor while keeping static dispatch on the per-step path.
+impl<G: Guidance> Guidance for Option<G> {
+    fn active(&self) -> bool {
+        self.as_ref().is_some_and(G::active)
+    }
+    fn on_reset(&mut self, obs: &[u8]) {
+        if let Some(g) = self {
+            g.on_reset(obs);
+        }
+    }
+    fn advise(&mut self, obs: &[u8]) {
+        if let Some(g) = self {
+            g.advise(obs);
+        }
+    }
+    fn exploration_weights(&mut self, weights: &mut [f64]) -> bool {
+        self.as_mut()
+            .is_some_and(|g| g.exploration_weights(weights))
+    }
+    fn rescale_q(&mut self, epsilon: f64, q: &mut [f32]) {
+        if let Some(g) = self {
+            g.rescale_q(epsilon, q);
+        }
+    }
+    fn on_action(&mut self, action: usize, explored: bool) {
+        if let Some(g) = self {
+            g.on_action(action, explored);
+        }
+    }
+    fn take_stats(&mut self) -> GuidanceStats {
+        self.as_mut().map(G::take_stats).unwrap_or_default()
+    }
+}

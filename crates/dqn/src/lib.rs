@@ -70,6 +70,13 @@ pub enum TrainError {
     /// The replay buffer refused an operation.
     #[error(transparent)]
     Replay(#[from] srdqn_nn::ReplayError),
+    /// The observer asked to stop ([`Observer::stop_requested`]); the state at `step` was
+    /// handed to [`Observer::checkpoint`] first, so the run can resume from it.
+    #[error("stopped at step {step} as asked")]
+    Interrupted {
+        /// Env steps done.
+        step: u64,
+    },
     /// An observer could not record (for example, a write failed).
     #[error("recording results: {0}")]
     Output(String),
@@ -90,6 +97,11 @@ pub trait Observer {
     /// A checkpoint: the run's state at an episode boundary (see [`RunSpec::checkpoint_freq`]).
     fn checkpoint(&mut self, _state: &TrainState) -> Result<(), TrainError> {
         Ok(())
+    }
+    /// Asked at every episode end: true stops the run there, after handing its state to
+    /// [`Observer::checkpoint`] (then `train` returns [`TrainError::Interrupted`]).
+    fn stop_requested(&self) -> bool {
+        false
     }
     /// Training ended; its final state (not necessarily at an episode boundary).
     fn finished(&mut self, _state: &TrainState) -> Result<(), TrainError> {
@@ -114,62 +126,5 @@ impl Observer for Recorder {
     fn evaluation(&mut self, row: &EvalRow) -> Result<(), TrainError> {
         self.evaluations.push(row.clone());
         Ok(())
-    }
-}
-
-impl EpisodeRow {
-    /// The CSV header of [`EpisodeRow::csv`].
-    pub const CSV_HEADER: &'static str = "step,episode,return,discounted_return,length,epsilon,\
-        mean_loss,mean_max_q,terminated,advised_share,followed_share,advisor_ms,wall_time";
-
-    /// Number of trailing timing columns (`advisor_ms`, `wall_time`): everything before them is
-    /// byte-identical across runs of the same config and seed.
-    pub const TIMING_COLUMNS: usize = 2;
-
-    /// One CSV line (no newline). Floats print with Rust's shortest round-trip form, so the
-    /// file is byte-identical across runs; the timing columns come last, to cut off for
-    /// comparison.
-    pub fn csv(&self) -> String {
-        let opt = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
-        let share = |n: u64| n as f64 / self.length.max(1) as f64;
-        format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{:.3},{:.3}",
-            self.step,
-            self.episode,
-            self.ret,
-            self.discounted_return,
-            self.length,
-            self.epsilon,
-            opt(self.mean_loss),
-            opt(self.mean_max_q),
-            self.terminated as u8,
-            share(self.guidance.advised_steps),
-            share(self.guidance.followed_steps),
-            self.guidance.nanos as f64 / 1e6,
-            self.wall_time
-        )
-    }
-
-    /// [`EpisodeRow::csv`] without the timing columns.
-    pub fn csv_deterministic(&self) -> String {
-        let line = self.csv();
-        let mut end = line.len();
-        for _ in 0..Self::TIMING_COLUMNS {
-            end = line[..end].rfind(',').unwrap_or(0);
-        }
-        line[..end].to_string()
-    }
-}
-
-impl EvalRow {
-    /// The CSV header of [`EvalRow::csv`].
-    pub const CSV_HEADER: &'static str = "step,mean_return,std_return,mean_length,success_rate";
-
-    /// One CSV line (no newline).
-    pub fn csv(&self) -> String {
-        format!(
-            "{},{},{},{},{}",
-            self.step, self.mean_return, self.std_return, self.mean_length, self.success_rate
-        )
     }
 }

@@ -33,6 +33,10 @@ pub struct RunSpec {
     /// Hand a [`TrainState`] to [`Observer::checkpoint`] at the first episode end after every
     /// this many env steps (0: never; the final state always goes to [`Observer::finished`]).
     pub checkpoint_freq: u64,
+    /// Also hand one over at the first episode end after every this many seconds of
+    /// training (0: never). Which boundaries are checkpointed changes nothing that is learned
+    /// or recorded, so a wall-clock period keeps the run a pure function of its seed.
+    pub checkpoint_secs: f64,
 }
 
 impl Default for RunSpec {
@@ -44,6 +48,7 @@ impl Default for RunSpec {
             n_eval_episodes: 10,
             guide_warmup: true,
             checkpoint_freq: 0,
+            checkpoint_secs: 0.0,
         }
     }
 }
@@ -101,8 +106,8 @@ pub struct Summary {
     pub gradient_steps: u64,
     /// The last evaluation, if any.
     pub final_eval: Option<EvalRow>,
-    /// Wall-clock seconds of training (evaluations included; the final
-    /// [`Observer::finished`], which may write a checkpoint, not).
+    /// Wall-clock seconds of training over every piece of the run (evaluations included; the
+    /// final [`Observer::finished`], which may write a checkpoint, not).
     pub seconds: f64,
 }
 
@@ -119,6 +124,12 @@ pub struct TrainState {
     pub epsilon: f64,
     /// Env step of the last checkpoint (0: none).
     pub checkpointed: u64,
+    /// Seconds of training before this state was taken, over every earlier piece of the run
+    /// (a resumed run adds to it, so timing adds up over the pieces).
+    pub seconds: f64,
+    /// Sum and count of the Huber losses already taken towards the next episode's
+    /// `mean_loss` (a checkpoint falls after the training round of its step).
+    pub pending_loss: (f64, u64),
     /// The online network.
     pub online: QNetwork,
     /// The target network.
@@ -255,6 +266,8 @@ pub fn initial_state(
         gradient_steps: 0,
         epsilon: config.exploration_initial_eps,
         checkpointed: 0,
+        seconds: 0.0,
+        pending_loss: (0.0, 0),
         target: online.clone(),
         online,
         adam,
@@ -317,8 +330,12 @@ pub fn train<E: Environment, G: Guidance>(
     let (mut step, mut episodes) = (state.step, state.episodes);
     let (mut gradient_steps, mut eps) = (state.gradient_steps, state.epsilon);
     let mut checkpointed = state.checkpointed;
+    // Seconds of the earlier pieces of a resumed run, and when the last checkpoint was taken.
+    let earlier_seconds = state.seconds;
+    let mut last_checkpoint_secs = 0.0f64;
     let (mut ret, mut discounted, mut discount, mut length) = (0.0f64, 0.0f64, 1.0f64, 0u64);
-    let (mut loss_sum, mut loss_n, mut maxq_sum, mut maxq_n) = (0.0f64, 0u64, 0.0f64, 0u64);
+    let (mut loss_sum, mut loss_n) = state.pending_loss;
+    let (mut maxq_sum, mut maxq_n) = (0.0f64, 0u64);
     let mut final_eval = None;
     let mut need_reset = true;
 
@@ -425,7 +442,7 @@ pub fn train<E: Environment, G: Guidance>(
                 } else {
                     Default::default()
                 },
-                wall_time: started.elapsed().as_secs_f64(),
+                wall_time: earlier_seconds + started.elapsed().as_secs_f64(),
             })?;
             (ret, discounted, discount, length) = (0.0, 0.0, 1.0, 0);
             (loss_sum, loss_n, maxq_sum, maxq_n) = (0.0, 0, 0.0, 0);
@@ -486,12 +503,30 @@ pub fn train<E: Environment, G: Guidance>(
         }
 
         // --- 7. Checkpoint, at the first episode boundary after every `checkpoint_freq` steps.
-        let freq = run.checkpoint_freq;
-        if need_reset && freq > 0 && step / freq > checkpointed / freq {
-            checkpointed = step;
-            (state.step, state.episodes, state.gradient_steps) = (step, episodes, gradient_steps);
-            (state.epsilon, state.checkpointed) = (eps, checkpointed);
-            observer.checkpoint(&state)?;
+        // Or at the first boundary after every `checkpoint_secs` of training.
+        if need_reset {
+            let freq = run.checkpoint_freq;
+            let by_steps = freq > 0 && step / freq > checkpointed / freq;
+            let by_time = run.checkpoint_secs > 0.0 && {
+                let now = started.elapsed().as_secs_f64();
+                now - last_checkpoint_secs >= run.checkpoint_secs
+            };
+            // A stop asked for (Ctrl-C, a scheduler's SIGTERM) is honoured here, at the first
+            // episode boundary, where the state is exact: checkpoint, then stop.
+            let stop = observer.stop_requested();
+            if by_steps || by_time || stop {
+                checkpointed = step;
+                let now = started.elapsed().as_secs_f64();
+                last_checkpoint_secs = now;
+                (state.step, state.episodes, state.gradient_steps) =
+                    (step, episodes, gradient_steps);
+                (state.epsilon, state.checkpointed) = (eps, checkpointed);
+                (state.seconds, state.pending_loss) = (earlier_seconds + now, (loss_sum, loss_n));
+                observer.checkpoint(&state)?;
+                if stop {
+                    return Err(TrainError::Interrupted { step });
+                }
+            }
         }
     }
 
@@ -503,7 +538,8 @@ pub fn train<E: Environment, G: Guidance>(
     (state.step, state.episodes, state.gradient_steps) = (step, episodes, gradient_steps);
     (state.epsilon, state.checkpointed) = (eps, checkpointed);
     // Training time: before the final state is handed over (and perhaps written out).
-    let seconds = started.elapsed().as_secs_f64();
+    let seconds = earlier_seconds + started.elapsed().as_secs_f64();
+    (state.seconds, state.pending_loss) = (seconds, (loss_sum, loss_n));
     observer.finished(&state)?;
     Ok(Summary {
         steps: step,

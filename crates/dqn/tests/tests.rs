@@ -158,8 +158,8 @@ fn same_seed_same_metrics_other_seed_other_metrics() {
         let rows: Vec<String> = rec
             .episodes
             .iter()
-            .map(|r| r.csv_deterministic())
-            .chain(rec.evaluations.iter().map(|e| e.csv()))
+            .map(deterministic)
+            .chain(rec.evaluations.iter().map(|e| format!("{e:?}")))
             .collect();
         rows
     };
@@ -340,7 +340,7 @@ fn resuming_a_checkpoint_gives_the_uninterrupted_run() {
         ..RunSpec::default()
     };
     let strip = |rows: &[srdqn_dqn::EpisodeRow]| -> Vec<String> {
-        rows.iter().map(|r| r.csv_deterministic()).collect()
+        rows.iter().map(deterministic).collect()
     };
     let mut env = OfficeWorld::new(OfficeWorldConfig::default()).unwrap();
     let mut ev = env.clone();
@@ -506,4 +506,13 @@ fn double_dqn_learns_the_corridor_too() {
         (1.0, 5.0),
         "{eval:?}"
     );
+}
+
+/// A row without its timing fields (wall time, advisor time): what must be identical across
+/// runs of the same config and seed.
+fn deterministic(row: &srdqn_dqn::EpisodeRow) -> String {
+    let mut row = row.clone();
+    row.wall_time = 0.0;
+    row.guidance.nanos = 0;
+    format!("{row:?}")
 }

@@ -6,12 +6,10 @@ use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 use clap::Args;
-use srdqn_dqn::{Guidance, NoGuidance, eval_seed, net_config};
-use srdqn_env::{DoorKey, Environment, OfficeWorld};
+use srdqn_advisor::FeatureMap;
+use srdqn_dqn::{Guidance, eval_seed, net_config};
 use srdqn_nn::{QNetwork, argmax};
-
-use crate::advice;
-use crate::config::{EnvChoice, RunConfig};
+use srdqn_run::{AdvisorUse, Built, RunConfig, RunEnv, WithRun, build};
 
 /// Arguments of `srdqn eval`.
 #[derive(Args)]
@@ -37,44 +35,25 @@ pub struct EvalArgs {
 
 /// Runs `srdqn eval`.
 pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
-    let (config, model) = locate(&args.checkpoint)?;
-    let config = RunConfig::load(&config, &[])?;
+    let (config_path, model) = locate(&args.checkpoint)?;
+    let config = RunConfig::load(&config_path, &[])?;
     let bytes =
         std::fs::read(&model).with_context(|| format!("cannot read {}", model.display()))?;
-    let section = config.advisor.clone().unwrap_or_default();
-    match config.env_choice()? {
-        EnvChoice::DoorKey(c) => {
-            let env = DoorKey::new(c)?;
-            if args.guided {
-                let mut advisor = advice::doorkey(&section, &env)?;
-                evaluate(
-                    env,
-                    &config,
-                    &bytes,
-                    &model,
-                    &args,
-                    DoorKey::render,
-                    &mut advisor,
-                )
-            } else {
-                let draw = DoorKey::render;
-                evaluate(env, &config, &bytes, &model, &args, draw, &mut NoGuidance)
-            }
-        }
-        EnvChoice::Office(c) => {
-            let env = OfficeWorld::new(c)?;
-            let draw = OfficeWorld::render;
-            if args.guided {
-                let mut advisor = advice::office(&section, &env)?;
-                evaluate(env, &config, &bytes, &model, &args, draw, &mut advisor)
-            } else {
-                evaluate(env, &config, &bytes, &model, &args, draw, &mut NoGuidance)
-            }
-        }
-    }
+    let advisor = if args.guided {
+        AdvisorUse::Always(None)
+    } else {
+        AdvisorUse::Never
+    };
+    let job = Evaluate {
+        config: &config,
+        bytes: &bytes,
+        model: &model,
+        args: &args,
+    };
+    build(&config, advisor, job)?
 }
 
-/// The config and model files of a run folder or of a checkpoint folder inside one.
+/// The config and model files of a run folder, or of a checkpoint folder inside one.
 fn locate(dir: &Path) -> anyhow::Result<(PathBuf, PathBuf)> {
     for (config, model) in [
         (dir.join("config.toml"), dir.join("model.bin")),
@@ -85,24 +64,52 @@ fn locate(dir: &Path) -> anyhow::Result<(PathBuf, PathBuf)> {
         }
     }
     bail!(
-        "{} holds no trained model (expected config.toml and model.bin from `srdqn train`)",
+        "{} holds no trained model (expected config.toml and model.bin from `srdqn train`, or \
+         a checkpoint folder with online.bin inside a run folder)",
         dir.display()
     )
 }
 
-fn evaluate<E: Environment, G: Guidance>(
+struct Evaluate<'a> {
+    config: &'a RunConfig,
+    bytes: &'a [u8],
+    model: &'a Path,
+    args: &'a EvalArgs,
+}
+
+impl WithRun for Evaluate<'_> {
+    type Output = anyhow::Result<ExitCode>;
+
+    fn run<E: RunEnv, F: FeatureMap + Send + 'static>(self, built: Built<E, F>) -> Self::Output {
+        let Built {
+            env, mut advisor, ..
+        } = built;
+        evaluate(
+            env,
+            self.config,
+            self.bytes,
+            self.model,
+            self.args,
+            &mut advisor,
+        )
+    }
+}
+
+fn evaluate<E: RunEnv, G: Guidance>(
     mut env: E,
     config: &RunConfig,
     bytes: &[u8],
     model: &Path,
     args: &EvalArgs,
-    draw: fn(&E) -> String,
     guidance: &mut G,
 ) -> anyhow::Result<ExitCode> {
     let epsilon = args.epsilon.unwrap_or(config.agent.exploration_final_eps);
     let net = net_config(&config.agent, env.spec())?;
     let mut online = QNetwork::zeroed(&net)?;
-    srdqn_nn::decode_into(bytes, &mut online, None)
+    // A checkpoint's online.bin also holds the optimizer's state: read it and drop it.
+    let mut adam = srdqn_nn::Adam::new(online.num_params(), srdqn_nn::AdamConfig::default());
+    let optimizer = model.ends_with("online.bin").then_some(&mut adam);
+    srdqn_nn::decode_into(bytes, &mut online, optimizer)
         .with_context(|| format!("{}: not a model of this config's network", model.display()))?;
     let names = env.spec().action_names.clone();
     let mut obs = vec![0u8; env.spec().obs_len()];
@@ -119,7 +126,7 @@ fn evaluate<E: Environment, G: Guidance>(
                 "episode {} (seed {})\n{}",
                 k + 1,
                 eval_seed(config.seed, k),
-                draw(&env)
+                env.render()
             )?;
         }
         let (mut ret, mut length) = (0.0, 0u64);
@@ -140,7 +147,7 @@ fn evaluate<E: Environment, G: Guidance>(
                     "step {length}: {}  reward {:.4}\n{}",
                     names[action],
                     step.reward,
-                    draw(&env)
+                    env.render()
                 )?;
             }
             if step.done() {

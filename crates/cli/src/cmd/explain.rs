@@ -13,11 +13,8 @@ use srdqn_advisor::{Advisor, FeatureMap};
 use srdqn_asp::Program;
 use srdqn_asp::ast::{Literal, Statement, Term};
 use srdqn_dqn::{Guidance, eval_seed, net_config};
-use srdqn_env::{DoorKey, Environment, OfficeWorld};
 use srdqn_nn::{QNetwork, argmax};
-
-use crate::advice::{self, Sources};
-use crate::config::{AdvisorSection, EnvChoice, RunConfig};
+use srdqn_run::{AdvisorUse, Built, RunConfig, RunEnv, Sources, WithRun, build};
 
 /// Arguments of `srdqn explain`.
 #[derive(Args)]
@@ -42,36 +39,38 @@ pub struct ExplainArgs {
 /// Runs `srdqn explain`.
 pub fn run(args: ExplainArgs) -> anyhow::Result<ExitCode> {
     let config = RunConfig::load(&args.config, &[])?;
-    let section = config.advisor.clone().unwrap_or_default();
-    match config.env_choice()? {
-        EnvChoice::DoorKey(c) => {
-            let env = DoorKey::new(c)?;
-            let advisor = advice::doorkey(&section, &env)?;
-            let sources = advice::doorkey_sources(&section)?;
-            explain(
-                env,
-                advisor,
-                &sources,
-                &config,
-                &section,
-                &args,
-                DoorKey::render,
-            )
+    build(
+        &config,
+        AdvisorUse::Always(None),
+        Explain {
+            config: &config,
+            args: &args,
+        },
+    )?
+}
+
+struct Explain<'a> {
+    config: &'a RunConfig,
+    args: &'a ExplainArgs,
+}
+
+impl WithRun for Explain<'_> {
+    type Output = anyhow::Result<ExitCode>;
+
+    fn run<E: RunEnv, F: FeatureMap + Send + 'static>(self, built: Built<E, F>) -> Self::Output {
+        for note in &built.notes {
+            eprintln!("{note}");
         }
-        EnvChoice::Office(c) => {
-            let env = OfficeWorld::new(c)?;
-            let advisor = advice::office(&section, &env)?;
-            let sources = advice::office_sources(&section, env.task())?;
-            explain(
-                env,
-                advisor,
-                &sources,
-                &config,
-                &section,
-                &args,
-                OfficeWorld::render,
-            )
-        }
+        let advisor = built.advisor.expect("AdvisorUse::Always builds one");
+        let rho = self.config.advisor.clone().unwrap_or_default().rho;
+        explain(
+            built.env,
+            advisor,
+            &built.sources,
+            self.config,
+            rho,
+            self.args,
+        )
     }
 }
 
@@ -181,14 +180,13 @@ fn literal_text(lit: &Literal, b: &[(String, String)]) -> String {
     format!("{neg}{}", atom_text(&atom.name, &args))
 }
 
-fn explain<E: Environment, F: FeatureMap>(
+fn explain<E: RunEnv, F: FeatureMap>(
     mut env: E,
     mut advisor: Advisor<F>,
     sources: &Sources,
     config: &RunConfig,
-    section: &AdvisorSection,
+    rho: f64,
     args: &ExplainArgs,
-    draw: fn(&E) -> String,
 ) -> anyhow::Result<ExitCode> {
     advisor.set_memo(false); // so the reasoner holds every state's facts and answer
     let refs: Vec<(&str, &str)> = sources
@@ -227,7 +225,7 @@ fn explain<E: Environment, F: FeatureMap>(
         out,
         "{}: rho {}, epsilon {epsilon}, Q from {}",
         env.spec().name,
-        section.rho,
+        rho,
         args.checkpoint
             .as_ref()
             .map_or("an untrained network".into(), |d| d.display().to_string())
@@ -238,7 +236,7 @@ fn explain<E: Environment, F: FeatureMap>(
         advisor.on_reset(&obs);
         writeln!(out, "\n=== episode {} (seed {seed}) ===", k + 1)?;
         for t in 1..=args.max_steps {
-            writeln!(out, "\n--- step {t} ---\n{}", draw(&env))?;
+            writeln!(out, "\n--- step {t} ---\n{}", env.render())?;
             advisor.advise(&obs);
             let set = answer_set(&advisor);
             let inputs: Vec<String> = advisor

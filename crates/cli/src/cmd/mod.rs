@@ -6,6 +6,8 @@ pub mod explain;
 pub mod overhead;
 pub mod plot;
 pub mod reason;
+pub mod summary;
+pub mod sweep;
 pub mod train;
 
 /// Exit code for bad input (files, arguments), as clingo and sysexits' `EX_DATAERR`.

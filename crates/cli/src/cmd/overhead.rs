@@ -18,11 +18,9 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use clap::Args;
+use srdqn_advisor::{FeatureMap, Mode};
 use srdqn_dqn::{Guidance, GuidanceStats, Observer, train};
-use srdqn_env::{DoorKey, Environment, OfficeWorld};
-
-use crate::advice;
-use crate::config::{EnvChoice, RunConfig};
+use srdqn_run::{AdvisorUse, Built, RunConfig, RunEnv, WithRun, build};
 
 /// Arguments of `srdqn overhead`.
 #[derive(Args)]
@@ -63,42 +61,28 @@ pub fn run(args: OverheadArgs) -> anyhow::Result<ExitCode> {
         );
     };
     if !args.keep_mode {
-        section.mode = "observe".into();
-    } else if section.mode == "none" {
+        section.mode = Mode::Observe;
+    } else if section.mode == Mode::None {
         bail!(
             "{}: [advisor] mode = \"none\" with --keep-mode: the advisor would never be asked",
             args.config.display()
         );
     }
-    let section = section.clone();
+    let mode = section.mode;
     let mut run = config.run_spec()?;
     run.n_eval_episodes = 0;
     run.checkpoint_freq = 0;
+    run.checkpoint_secs = 0.0;
     // Measure from the first block boundary after learning starts: earlier blocks have no
     // gradient steps and would not be alike.
     let start = config.agent.learning_starts.div_ceil(args.block) * args.block;
-    let measured = match config.env_choice()? {
-        EnvChoice::DoorKey(c) => {
-            let env = DoorKey::new(c)?;
-            let advisor = advice::doorkey(&section, &env)?;
-            measure(
-                env,
-                &config,
-                &run,
-                Alternating::new(advisor, args.block, start),
-            )?
-        }
-        EnvChoice::Office(c) => {
-            let env = OfficeWorld::new(c)?;
-            let advisor = advice::office(&section, &env)?;
-            measure(
-                env,
-                &config,
-                &run,
-                Alternating::new(advisor, args.block, start),
-            )?
-        }
+    let measure = Measure {
+        config: &config,
+        run: &run,
+        block: args.block,
+        start,
     };
+    let measured = build(&config, AdvisorUse::Always(None), measure)??;
     let Some(report) = measured else {
         bail!(
             "too few steps: no complete pair of {}-step blocks after learning_starts ({}); \
@@ -111,7 +95,7 @@ pub fn run(args: OverheadArgs) -> anyhow::Result<ExitCode> {
     if args.json {
         let json = serde_json::json!({
             "config": args.config.display().to_string(),
-            "mode": section.mode,
+            "mode": mode.name(),
             "seed": config.seed,
             "machine": machine,
             "block": args.block,
@@ -129,7 +113,7 @@ pub fn run(args: OverheadArgs) -> anyhow::Result<ExitCode> {
             "{} (seed {}): the advisor in {} mode, asked in alternate blocks of {} steps",
             args.config.display(),
             config.seed,
-            section.mode,
+            mode.name(),
             args.block
         );
         println!("machine: {machine}");
@@ -169,30 +153,45 @@ fn machine() -> String {
     format!("{cores} cores, {model}")
 }
 
-fn measure<E: Environment + Clone, G: Guidance>(
-    mut env: E,
-    config: &RunConfig,
-    run: &srdqn_dqn::RunSpec,
-    mut guidance: Alternating<G>,
-) -> anyhow::Result<Option<Report>> {
-    let mut eval_env = env.clone();
-    eprintln!(
-        "measuring the symbolic overhead on {}, seed {} ...",
-        env.spec().name,
-        config.seed
-    );
-    train(
-        &mut env,
-        &mut eval_env,
-        &config.agent,
-        run,
-        &mut guidance,
-        &mut Discard,
-        None,
-    )
-    .context("training")?;
-    guidance.finish();
-    Ok(guidance.report())
+/// The measurement, given the built run.
+struct Measure<'a> {
+    config: &'a RunConfig,
+    run: &'a srdqn_dqn::RunSpec,
+    block: u64,
+    start: u64,
+}
+
+impl WithRun for Measure<'_> {
+    type Output = anyhow::Result<Option<Report>>;
+
+    fn run<E: RunEnv, F: FeatureMap + Send + 'static>(self, built: Built<E, F>) -> Self::Output {
+        for note in &built.notes {
+            eprintln!("{note}");
+        }
+        let Built {
+            mut env, advisor, ..
+        } = built;
+        let advisor = advisor.expect("AdvisorUse::Always builds one");
+        let mut guidance = Alternating::new(advisor, self.block, self.start);
+        let mut eval_env = env.clone();
+        eprintln!(
+            "measuring the symbolic overhead on {}, seed {} ...",
+            env.spec().name,
+            self.config.seed
+        );
+        train(
+            &mut env,
+            &mut eval_env,
+            &self.config.agent,
+            self.run,
+            &mut guidance,
+            &mut Discard,
+            None,
+        )
+        .context("training")?;
+        guidance.finish();
+        Ok(guidance.report())
+    }
 }
 
 /// An observer that keeps nothing: the measurement is the run's timing alone.

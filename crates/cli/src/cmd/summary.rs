@@ -1,0 +1,76 @@
+//! `srdqn summary`: run folders side by side — the training curve by tenth of the run (mean
+//! discounted return and return over seeds), greedy evaluations, final returns, throughput.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, bail};
+use clap::Args;
+use srdqn_run::report::{RunReport, compare};
+
+/// Arguments of `srdqn summary`.
+#[derive(Args)]
+pub struct SummaryArgs {
+    /// Groups of run folders: `LABEL=GLOB` (e.g. `SR-DQN=runs/x/srdqn/seed*`) or a folder
+    /// holding run folders (each of its run folders found below it, grouped by the path
+    /// above `seed<N>`).
+    #[arg(required = true)]
+    groups: Vec<String>,
+}
+
+/// Runs `srdqn summary`.
+pub fn run(args: SummaryArgs) -> anyhow::Result<ExitCode> {
+    let mut groups: Vec<(String, Vec<RunReport>)> = Vec::new();
+    for spec in &args.groups {
+        match spec.split_once('=') {
+            Some(_) => {
+                let parsed = srdqn_plot::CurveSpec::parse(spec)?;
+                let runs = parsed
+                    .paths
+                    .iter()
+                    .map(|d| RunReport::read(d))
+                    .collect::<Result<Vec<_>, _>>()?;
+                groups.push((parsed.label, runs));
+            }
+            None => {
+                // A sweep's folder: every run folder under it, grouped by its setting.
+                let root = PathBuf::from(spec);
+                let mut found = Vec::new();
+                find_runs(&root, &mut found).with_context(|| format!("reading {spec}"))?;
+                found.sort();
+                if found.is_empty() {
+                    bail!("{spec}: no run folders (with episodes.csv) below it");
+                }
+                for dir in found {
+                    let rel = dir.strip_prefix(&root).unwrap_or(&dir);
+                    let label = rel
+                        .parent()
+                        .map(|p| p.display().to_string())
+                        .filter(|p| !p.is_empty())
+                        .unwrap_or_else(|| rel.display().to_string());
+                    let report = RunReport::read(&dir)?;
+                    match groups.iter_mut().find(|(l, _)| *l == label) {
+                        Some((_, runs)) => runs.push(report),
+                        None => groups.push((label, vec![report])),
+                    }
+                }
+            }
+        }
+    }
+    print!("{}", compare(&groups));
+    Ok(ExitCode::SUCCESS)
+}
+
+fn find_runs(dir: &std::path::Path, found: &mut Vec<PathBuf>) -> std::io::Result<()> {
+    if dir.join("episodes.csv").is_file() {
+        found.push(dir.to_path_buf());
+        return Ok(());
+    }
+    for entry in std::fs::read_dir(dir)? {
+        let path = entry?.path();
+        if path.is_dir() {
+            find_runs(&path, found)?;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,233 @@
+//! One `build`: a configuration becomes the environment and the advisor it asks for. Every
+//! consumer (training, evaluation, explanation, the overhead measurement, sweeps) goes
+//! through [`build`] and none of them matches on environments again.
+//!
+//! The environment and the feature map stay concrete types, so the per-step path keeps static
+//! dispatch: [`build`] hands them to a [`WithRun`] visitor, generic over both.
+
+use std::path::PathBuf;
+
+use srdqn_advisor::{Advisor, DoorKeyFeatures, FeatureMap, Mode, OfficeFeatures, rules};
+use srdqn_env::{DoorKey, Environment, OfficeTask, OfficeWorld};
+
+use crate::RunError;
+use crate::config::{AdvisorSection, EnvConfig, RunConfig};
+
+/// Draws an environment's current state as text (MiniGrid-style letters).
+pub trait Render {
+    /// The state, one line per grid row.
+    fn render(&self) -> String;
+}
+
+impl Render for DoorKey {
+    fn render(&self) -> String {
+        DoorKey::render(self)
+    }
+}
+
+impl Render for OfficeWorld {
+    fn render(&self) -> String {
+        OfficeWorld::render(self)
+    }
+}
+
+/// What a built environment can do: step (Gymnasium's API), be cloned for evaluation, be
+/// drawn, and move to a worker thread of a sweep.
+pub trait RunEnv: Environment + Clone + Render + Send + 'static {}
+impl<E: Environment + Clone + Render + Send + 'static> RunEnv for E {}
+
+/// Rule sources: (name, text), in the order the advisor reads them.
+pub type Sources = Vec<(String, String)>;
+
+/// A built run: the environment and, when asked for, the advisor and its rule sources.
+pub struct Built<E, F: FeatureMap> {
+    /// The training environment (clone it for evaluation).
+    pub env: E,
+    /// The advisor (`None`: plain DQN).
+    pub advisor: Option<Advisor<F>>,
+    /// The rule sources the advisor was built from (empty without one).
+    pub sources: Sources,
+    /// Clingo-style notes on the rules (body atoms nothing defines, `do(c)` for no action):
+    /// the caller shows them.
+    pub notes: Vec<String>,
+}
+
+/// Receives a [`Built`] run with its concrete environment and feature map.
+pub trait WithRun {
+    /// What the visitor returns.
+    type Output;
+    /// Uses the built run.
+    fn run<E: RunEnv, F: FeatureMap + Send + 'static>(self, built: Built<E, F>) -> Self::Output;
+}
+
+/// Which advisor to build.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AdvisorUse {
+    /// None: plain DQN whatever the configuration says (greedy evaluation of the network).
+    Never,
+    /// The one the configuration asks for: none without `[advisor]` or with mode `none`.
+    AsConfigured,
+    /// Always one: the configuration's `[advisor]`, or the domain's defaults, with the mode
+    /// replaced if given (evaluation with advice, explanation, the overhead measurement).
+    Always(Option<Mode>),
+}
+
+/// Builds the environment and the advisor `config` asks for and hands them to `visitor`: the
+/// one place where environments and feature maps are matched.
+pub fn build<V: WithRun>(
+    config: &RunConfig,
+    advisor: AdvisorUse,
+    visitor: V,
+) -> Result<V::Output, RunError> {
+    let section = match advisor {
+        AdvisorUse::Never => None,
+        AdvisorUse::AsConfigured => config.advisor.clone().filter(|_| config.guided()),
+        AdvisorUse::Always(mode) => {
+            let mut s = config.advisor.clone().unwrap_or_default();
+            if let Some(mode) = mode {
+                s.mode = mode;
+            }
+            Some(s)
+        }
+    };
+    match config.env_config()? {
+        EnvConfig::DoorKey(c) => {
+            let env = DoorKey::new(c).map_err(|e| RunError::Config(format!("[env] {e}")))?;
+            let built = match &section {
+                Some(s) => {
+                    let sources = doorkey_sources(s)?;
+                    with_advisor(env, DoorKeyFeatures::new(), sources, s)?
+                }
+                None => without_advisor(env),
+            };
+            Ok(visitor.run(built))
+        }
+        EnvConfig::Office(c) => {
+            let env = OfficeWorld::new(c).map_err(|e| RunError::Config(format!("[env] {e}")))?;
+            let built = match &section {
+                Some(s) => {
+                    let sources = office_sources(s, env.task())?;
+                    let features = OfficeFeatures::new(env.map());
+                    with_advisor(env, features, sources, s)?
+                }
+                None => without_advisor::<_, OfficeFeatures>(env),
+            };
+            Ok(visitor.run(built))
+        }
+    }
+}
+
+fn without_advisor<E, F: FeatureMap>(env: E) -> Built<E, F> {
+    Built {
+        env,
+        advisor: None,
+        sources: Vec::new(),
+        notes: Vec::new(),
+    }
+}
+
+fn with_advisor<E: Environment, F: FeatureMap>(
+    env: E,
+    features: F,
+    sources: Sources,
+    section: &AdvisorSection,
+) -> Result<Built<E, F>, RunError> {
+    let refs: Vec<(&str, &str)> = sources
+        .iter()
+        .map(|(n, t)| (n.as_str(), t.as_str()))
+        .collect();
+    let mut advisor = Advisor::new(features, &refs, env.spec(), section.rho, section.mode)
+        .map_err(|e| RunError::Rules(e.to_string()))?;
+    advisor.set_memo(section.memo);
+    // As clingo: a body atom nothing defines makes its rule dead — most often a typo, so say
+    // where, and what the feature map does write; likewise `do(c)` for no action `c`.
+    let mut notes: Vec<String> = advisor.diagnostics().map(|d| d.to_string()).collect();
+    if !advisor.reasoner().infos().is_empty() {
+        let inputs: Vec<String> = advisor
+            .features()
+            .inputs()
+            .iter()
+            .map(|(name, arity)| format!("{name}/{arity}"))
+            .collect();
+        notes.push(format!(
+            "note: the feature map writes {}",
+            inputs.join(", ")
+        ));
+    }
+    Ok(Built {
+        env,
+        advisor: Some(advisor),
+        sources,
+        notes,
+    })
+}
+
+fn read(paths: &[PathBuf]) -> Result<Sources, RunError> {
+    paths
+        .iter()
+        .map(|p| {
+            let text = std::fs::read_to_string(p).map_err(|source| RunError::Io {
+                path: p.clone(),
+                action: "[advisor] cannot read",
+                source,
+            })?;
+            Ok((p.display().to_string(), text))
+        })
+        .collect()
+}
+
+fn builtin(name: &str, text: &str) -> (String, String) {
+    (format!("{name} (built in)"), text.to_string())
+}
+
+/// The policy and action-map sources: the configured files, or the shipped defaults.
+fn sources(
+    section: &AdvisorSection,
+    default_policy: Result<(String, String), RunError>,
+    default_map: (String, String),
+) -> Result<Sources, RunError> {
+    let mut all = match &section.policy {
+        Some(paths) => read(paths)?,
+        None => vec![default_policy?],
+    };
+    match &section.action_map {
+        Some(path) => all.extend(read(std::slice::from_ref(path))?),
+        None => all.push(default_map),
+    }
+    Ok(all)
+}
+
+/// The DoorKey rule sources: the configured files or the shipped defaults (the paper's
+/// policy, learned on 5x5 with one key).
+pub fn doorkey_sources(section: &AdvisorSection) -> Result<Sources, RunError> {
+    sources(
+        section,
+        Ok(builtin("rules/doorkey/policy.lp", rules::DOORKEY_POLICY)),
+        builtin("rules/doorkey/action_map.lp", rules::DOORKEY_ACTION_MAP),
+    )
+}
+
+/// The OfficeWorld rule sources for `task`: the configured files, or the shipped defaults —
+/// the paper's DeliverCoffee policy for the delivery tasks with coffee, VisitAB for PatrolAB
+/// and PatrolABC (the paper's transfers).
+pub fn office_sources(section: &AdvisorSection, task: OfficeTask) -> Result<Sources, RunError> {
+    let policy = match task {
+        OfficeTask::DeliverCoffee | OfficeTask::DeliverCoffeeAndMail => Ok(builtin(
+            "rules/officeworld/deliver_coffee.lp",
+            rules::OFFICE_DELIVER_COFFEE,
+        )),
+        OfficeTask::PatrolAB | OfficeTask::PatrolABC => Ok(builtin(
+            "rules/officeworld/visit_ab.lp",
+            rules::OFFICE_VISIT_AB,
+        )),
+        other => Err(RunError::Config(format!(
+            "[advisor] no shipped policy for {}: name one with `policy = [\"FILE.lp\"]`",
+            other.name()
+        ))),
+    };
+    sources(
+        section,
+        policy,
+        builtin("rules/officeworld/action_map.lp", rules::OFFICE_ACTION_MAP),
+    )
+}

@@ -1,0 +1,765 @@
+//! The run configuration file (TOML): environment, agent, budget, evaluation, advisor, seed.
+//!
+//! ```toml
+//! seed = 0
+//! out = "runs/doorkey5-dqn"        # optional; default runs/<config name>-seed<seed>
+//! checkpoint_freq = 100000         # optional: checkpoint every N env steps (0: by time only)
+//! checkpoint_secs = 60             # optional: and every N seconds of training (default 60)
+//! keep_final = "model"             # model (default): drop the checkpoint when complete | full
+//!
+//! [env]
+//! name = "doorkey"                 # doorkey | officeworld
+//! size = 5                         # doorkey: grid side (5 to 64)
+//! keys = 1                         # doorkey: number of keys (1 to 6)
+//! actions = "paper"                # doorkey: minigrid (7) | paper (5)
+//! observation = "partial"          # doorkey: partial (7x7 view) | full
+//! # task = "DeliverCoffee"         # officeworld task
+//! # map = "paper"                  # officeworld: paper | random:SEED
+//! # observation = "flags"          # officeworld: flags (position + task flags) | position
+//! # max_steps = 250                # both; default MiniGrid's 10·size², OfficeWorld 250
+//!
+//! [budget]
+//! total_timesteps = 100000         # or: episodes = 5000
+//!
+//! [eval]
+//! eval_freq = 10000                # greedy evaluation every N env steps
+//! n_eval_episodes = 20
+//!
+//! [agent]                          # DQN hyperparameters, Stable-Baselines3 names
+//! learning_starts = 1000
+//! gamma = 0.95
+//!
+//! [advisor]                        # optional: SR-DQN; without it, plain DQN
+//! mode = "both"                    # both | exploration | exploitation | observe | none
+//! rho = 0.8                        # weight of the suggested actions, in [0, 1)
+//! policy = ["../rules/doorkey/policy.lp"]      # one file or a list; default: the paper's
+//! action_map = "../rules/doorkey/action_map.lp" # default: the shipped action map
+//! guide_warmup = true              # advise the random actions before learning_starts
+//! memo = true                      # memoise answers by the state's facts (exact)
+//! ```
+//!
+//! Rule paths in the file are relative to the config file's folder (to the current folder for
+//! the built-in config); rule paths given with `--set` are relative to the current folder, as
+//! any path typed on a command line. The run folder's `config.toml` records them as absolute
+//! paths.
+//!
+//! Unknown keys and ill-typed values are errors naming the key and its line. Names (the
+//! environment, actions, observation, task, advisor mode) are serde enums, so a wrong one is
+//! reported with its line, column and the accepted names. `[env]` is one flat table whose keys
+//! are checked against the environment it names ([`EnvSection::build`]) rather than a serde
+//! tagged enum: a tagged enum buffers its content, and toml then loses the line and the key of
+//! an ill-typed value (measured: `size = "big"` was reported at `[env]` with no key).
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use srdqn_advisor::Mode;
+use srdqn_dqn::{Budget, DqnConfig, RunSpec};
+use srdqn_env::officeworld::{MapSource, OfficeObservation, OfficeTask};
+use srdqn_env::{ActionSet, DoorKeyConfig, Observation, OfficeWorldConfig};
+
+use crate::RunError;
+
+/// The largest DoorKey side accepted: the view, the grid and the replay buffer stay small,
+/// and a MiniGrid episode (10·size² steps) stays under 41k steps.
+pub const MAX_DOORKEY_SIZE: usize = 64;
+
+/// A whole run.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunConfig {
+    /// The run's seed.
+    #[serde(default)]
+    pub seed: u64,
+    /// Output folder.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub out: Option<PathBuf>,
+    /// Write a checkpoint at the first episode end after every this many env steps
+    /// (0: by time alone).
+    #[serde(default)]
+    pub checkpoint_freq: u64,
+    /// Also write one at the first episode end after every this many seconds of training
+    /// (0: never), so an interrupted run loses at most about this much.
+    #[serde(default = "default_checkpoint_secs")]
+    pub checkpoint_secs: f64,
+    /// What a completed run keeps.
+    #[serde(default)]
+    pub keep_final: KeepFinal,
+    /// The environment.
+    pub env: EnvSection,
+    /// How long to train.
+    #[serde(default)]
+    pub budget: BudgetSection,
+    /// Greedy evaluations.
+    #[serde(default)]
+    pub eval: EvalSection,
+    /// DQN hyperparameters.
+    #[serde(default)]
+    pub agent: DqnConfig,
+    /// The symbolic advisor (SR-DQN); absent: plain DQN.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub advisor: Option<AdvisorSection>,
+}
+
+fn default_checkpoint_secs() -> f64 {
+    60.0
+}
+
+/// What a completed run keeps in its folder.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum KeepFinal {
+    /// The model and the metrics (what `eval`, `explain` and `plot` read): the checkpoint
+    /// (the replay buffer, ~150 MB per million DoorKey transitions) is removed.
+    #[default]
+    Model,
+    /// Also the final checkpoint.
+    Full,
+}
+
+/// `[advisor]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AdvisorSection {
+    /// `both`, `exploration`, `exploitation`, `observe` (consult and log only) or `none`.
+    pub mode: Mode,
+    /// ρ, the weight of suggested actions.
+    pub rho: f64,
+    /// Partial-policy rule files, one or a list (default: the paper's policy for the domain
+    /// and task).
+    #[serde(
+        deserialize_with = "one_or_many_paths",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub policy: Option<Vec<PathBuf>>,
+    /// Action-map rule file (default: the domain's shipped one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub action_map: Option<PathBuf>,
+    /// Advise the uniform warm-up actions before `learning_starts`.
+    pub guide_warmup: bool,
+    /// Memoise answers by the state's facts (exact; off only to measure).
+    pub memo: bool,
+}
+
+impl Default for AdvisorSection {
+    fn default() -> Self {
+        AdvisorSection {
+            mode: Mode::Both,
+            rho: 0.8,
+            policy: None,
+            action_map: None,
+            guide_warmup: true,
+            memo: true,
+        }
+    }
+}
+
+/// `[env] name`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EnvName {
+    /// MiniGrid DoorKey.
+    Doorkey,
+    /// OfficeWorld.
+    Officeworld,
+}
+
+/// `[env] actions` (DoorKey).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ActionsName {
+    /// The paper's five actions.
+    Paper,
+    /// MiniGrid's seven.
+    Minigrid,
+}
+
+/// `[env] observation`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ObservationName {
+    /// DoorKey: the 7×7 egocentric view.
+    Partial,
+    /// DoorKey: the whole grid (`FullyObsWrapper`).
+    Full,
+    /// OfficeWorld: position and task flags.
+    Flags,
+    /// OfficeWorld: position alone.
+    Position,
+}
+
+/// `[env] task` (OfficeWorld), by [`OfficeTask::name`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TaskName(pub OfficeTask);
+
+impl Serialize for TaskName {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.0.name())
+    }
+}
+
+impl<'de> Deserialize<'de> for TaskName {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<TaskName, D::Error> {
+        const NAMES: [&str; 6] = [
+            OfficeTask::ALL[0].name(),
+            OfficeTask::ALL[1].name(),
+            OfficeTask::ALL[2].name(),
+            OfficeTask::ALL[3].name(),
+            OfficeTask::ALL[4].name(),
+            OfficeTask::ALL[5].name(),
+        ];
+        let name = String::deserialize(d)?;
+        OfficeTask::from_name(&name)
+            .map(TaskName)
+            .ok_or_else(|| serde::de::Error::unknown_variant(&name, &NAMES))
+    }
+}
+
+/// `[env] map` (OfficeWorld): `paper` or `random:SEED`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MapName {
+    /// The paper's map.
+    Paper,
+    /// A random map with ISA's rules, from this seed.
+    Random(u64),
+}
+
+impl Serialize for MapName {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            MapName::Paper => s.serialize_str("paper"),
+            MapName::Random(seed) => s.serialize_str(&format!("random:{seed}")),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for MapName {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<MapName, D::Error> {
+        let name = String::deserialize(d)?;
+        if name == "paper" {
+            return Ok(MapName::Paper);
+        }
+        match name.strip_prefix("random:").map(str::parse::<u64>) {
+            Some(Ok(seed)) => Ok(MapName::Random(seed)),
+            _ => Err(serde::de::Error::invalid_value(
+                serde::de::Unexpected::Str(&name),
+                &"`paper` or `random:SEED`",
+            )),
+        }
+    }
+}
+
+/// `[env]`: one table for both environments; [`EnvSection::build`] checks that each key given
+/// applies to the environment named.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvSection {
+    /// Which environment.
+    pub name: EnvName,
+    /// DoorKey grid side.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub size: Option<usize>,
+    /// DoorKey keys.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub keys: Option<usize>,
+    /// DoorKey action set.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub actions: Option<ActionsName>,
+    /// Observation kind.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub observation: Option<ObservationName>,
+    /// OfficeWorld task.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub task: Option<TaskName>,
+    /// OfficeWorld map.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub map: Option<MapName>,
+    /// Step limit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_steps: Option<u32>,
+}
+
+/// The environment a configuration builds: the one place its keys become an environment.
+#[derive(Clone, Debug)]
+pub enum EnvConfig {
+    /// DoorKey.
+    DoorKey(DoorKeyConfig),
+    /// OfficeWorld.
+    Office(OfficeWorldConfig),
+}
+
+impl EnvSection {
+    /// The checked environment configuration.
+    pub fn build(&self) -> Result<EnvConfig, String> {
+        let e = self;
+        let only = |key: &str, set: bool| -> Result<(), String> {
+            match set {
+                true => Err(format!(
+                    "[env] `{key}` does not apply to `{}`",
+                    match e.name {
+                        EnvName::Doorkey => "doorkey",
+                        EnvName::Officeworld => "officeworld",
+                    }
+                )),
+                false => Ok(()),
+            }
+        };
+        if e.max_steps == Some(0) {
+            return Err("[env] max_steps: must be at least 1".into());
+        }
+        match e.name {
+            EnvName::Doorkey => {
+                only("task", e.task.is_some())?;
+                only("map", e.map.is_some())?;
+                let observation = match e.observation {
+                    None | Some(ObservationName::Partial) => Observation::Partial,
+                    Some(ObservationName::Full) => Observation::Full,
+                    Some(other) => {
+                        return Err(format!(
+                            "[env] observation: `{}` is not `partial` or `full`",
+                            observation_name(other)
+                        ));
+                    }
+                };
+                let size = e.size.unwrap_or(8);
+                if size > MAX_DOORKEY_SIZE {
+                    return Err(format!(
+                        "[env] size: {size} is above the largest DoorKey side, {MAX_DOORKEY_SIZE}"
+                    ));
+                }
+                let config = DoorKeyConfig {
+                    size,
+                    n_keys: e.keys.unwrap_or(1),
+                    actions: match e.actions {
+                        None | Some(ActionsName::Paper) => ActionSet::Paper,
+                        Some(ActionsName::Minigrid) => ActionSet::Minigrid,
+                    },
+                    observation,
+                    max_steps: e.max_steps,
+                };
+                // Build once to check size and keys.
+                srdqn_env::DoorKey::new(config.clone()).map_err(|err| format!("[env] {err}"))?;
+                Ok(EnvConfig::DoorKey(config))
+            }
+            EnvName::Officeworld => {
+                only("size", e.size.is_some())?;
+                only("keys", e.keys.is_some())?;
+                only("actions", e.actions.is_some())?;
+                let observation = match e.observation {
+                    None | Some(ObservationName::Flags) => OfficeObservation::PositionAndFlags,
+                    Some(ObservationName::Position) => OfficeObservation::Position,
+                    Some(other) => {
+                        return Err(format!(
+                            "[env] observation: `{}` is not `flags` or `position`",
+                            observation_name(other)
+                        ));
+                    }
+                };
+                Ok(EnvConfig::Office(OfficeWorldConfig {
+                    task: e.task.map_or(OfficeTask::DeliverCoffee, |t| t.0),
+                    map: match e.map {
+                        None | Some(MapName::Paper) => MapSource::Paper,
+                        Some(MapName::Random(seed)) => MapSource::Random(seed),
+                    },
+                    observation,
+                    max_steps: e.max_steps.unwrap_or(250),
+                }))
+            }
+        }
+    }
+}
+
+fn observation_name(o: ObservationName) -> &'static str {
+    match o {
+        ObservationName::Partial => "partial",
+        ObservationName::Full => "full",
+        ObservationName::Flags => "flags",
+        ObservationName::Position => "position",
+    }
+}
+
+/// `[budget]`: exactly one of the two.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BudgetSection {
+    /// Env steps.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub total_timesteps: Option<u64>,
+    /// Episodes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub episodes: Option<u64>,
+}
+
+impl Default for BudgetSection {
+    fn default() -> Self {
+        BudgetSection {
+            total_timesteps: Some(100_000),
+            episodes: None,
+        }
+    }
+}
+
+/// `[eval]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EvalSection {
+    /// Evaluate every this many env steps (0: only at the end).
+    pub eval_freq: u64,
+    /// Episodes per evaluation (0: none).
+    pub n_eval_episodes: u64,
+}
+
+impl Default for EvalSection {
+    fn default() -> Self {
+        EvalSection {
+            eval_freq: 10_000,
+            n_eval_episodes: 20,
+        }
+    }
+}
+
+impl RunConfig {
+    /// Reads `path`, applies `key=value` overrides (dotted keys, TOML values; bare words are
+    /// strings), and checks the result. Rule paths in the file resolve against its folder.
+    pub fn load(path: &Path, sets: &[String]) -> Result<RunConfig, RunError> {
+        let text = std::fs::read_to_string(path).map_err(|source| RunError::Io {
+            path: path.to_path_buf(),
+            action: "cannot read",
+            source,
+        })?;
+        let name = path.display().to_string();
+        let mut config = Self::parse(&text, &name, sets)?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        config.resolve_paths(base)?;
+        Ok(config)
+    }
+
+    /// Makes the advisor's rule paths absolute, relative to `base`; they must exist.
+    pub fn resolve_paths(&mut self, base: &Path) -> Result<(), RunError> {
+        let Some(advisor) = &mut self.advisor else {
+            return Ok(());
+        };
+        let resolve = |p: &mut PathBuf, key: &str| -> Result<(), RunError> {
+            let joined = if p.is_absolute() {
+                p.clone()
+            } else {
+                base.join(&*p)
+            };
+            *p = std::fs::canonicalize(&joined).map_err(|e| {
+                RunError::Config(format!(
+                    "[advisor] {key}: cannot read {} ({e})",
+                    joined.display()
+                ))
+            })?;
+            Ok(())
+        };
+        for p in advisor.policy.iter_mut().flatten() {
+            resolve(p, "policy")?;
+        }
+        if let Some(p) = &mut advisor.action_map {
+            resolve(p, "action_map")?;
+        }
+        Ok(())
+    }
+
+    /// As [`RunConfig::load`], from text; `name` names the source in errors.
+    pub fn parse(text: &str, name: &str, sets: &[String]) -> Result<RunConfig, RunError> {
+        // Deserialise the file alone first, so errors carry its line and column.
+        let mut config: RunConfig = toml::from_str(text)
+            .map_err(|e| RunError::Config(format!("{name}: {}", e.to_string().trim_end())))?;
+        if !sets.is_empty() {
+            let mut table: toml::Table =
+                toml::from_str(text).map_err(|e| RunError::Config(format!("{name}: {e}")))?;
+            for set in sets {
+                apply_set(&mut table, set)?;
+            }
+            config = Self::from_table(table, &format!("{name} with --set"))?;
+        }
+        config
+            .validate()
+            .map_err(|e| RunError::Config(format!("{name}: {e}")))?;
+        Ok(config)
+    }
+
+    /// Deserialises an already merged table (no validation); `name` names it in errors.
+    pub fn from_table(table: toml::Table, name: &str) -> Result<RunConfig, RunError> {
+        RunConfig::deserialize(table)
+            .map_err(|e| RunError::Config(format!("{name}: {}", e.to_string().trim_end())))
+    }
+
+    /// Checks what serde cannot: the environment's keys, the budget, the agent, ρ.
+    pub fn validate(&self) -> Result<(), String> {
+        self.env.build()?;
+        self.budget()?;
+        self.agent.validate().map_err(|e| format!("[agent] {e}"))?;
+        if !(self.checkpoint_secs >= 0.0) {
+            return Err(format!(
+                "checkpoint_secs: {} is not a number of seconds ≥ 0",
+                self.checkpoint_secs
+            ));
+        }
+        if let Some(a) = &self.advisor
+            && !(0.0..1.0).contains(&a.rho)
+        {
+            return Err(format!("[advisor] rho: {} is not in [0, 1)", a.rho));
+        }
+        Ok(())
+    }
+
+    /// The budget.
+    pub fn budget(&self) -> Result<Budget, String> {
+        match (self.budget.total_timesteps, self.budget.episodes) {
+            (Some(t), None) if t > 0 => Ok(Budget::Timesteps(t)),
+            (None, Some(e)) if e > 0 => Ok(Budget::Episodes(e)),
+            (Some(_), Some(_)) => {
+                Err("[budget]: give `total_timesteps` or `episodes`, not both".into())
+            }
+            (None, None) => Err("[budget]: give `total_timesteps` or `episodes`".into()),
+            _ => Err("[budget]: the budget must be positive".into()),
+        }
+    }
+
+    /// The run specification for the trainer.
+    pub fn run_spec(&self) -> Result<RunSpec, RunError> {
+        Ok(RunSpec {
+            seed: self.seed,
+            budget: self.budget().map_err(RunError::Config)?,
+            eval_freq: self.eval.eval_freq,
+            n_eval_episodes: self.eval.n_eval_episodes,
+            checkpoint_freq: self.checkpoint_freq,
+            checkpoint_secs: self.checkpoint_secs,
+            guide_warmup: self.advisor.as_ref().is_none_or(|a| a.guide_warmup),
+        })
+    }
+
+    /// The environment to build, checked.
+    pub fn env_config(&self) -> Result<EnvConfig, RunError> {
+        self.env.build().map_err(RunError::Config)
+    }
+
+    /// Whether the run is guided: an `[advisor]` whose mode is not `none`.
+    pub fn guided(&self) -> bool {
+        self.advisor.as_ref().is_some_and(|a| a.mode != Mode::None)
+    }
+
+    /// The method's name for messages: `SR-DQN` or `DQN`.
+    pub fn method(&self) -> &'static str {
+        if self.guided() { "SR-DQN" } else { "DQN" }
+    }
+
+    /// The configuration as `config.toml` records it.
+    pub fn to_toml(&self) -> Result<String, RunError> {
+        toml::to_string(self).map_err(|e| RunError::Config(format!("cannot print the config: {e}")))
+    }
+}
+
+/// `policy = "a.lp"` or `policy = ["a.lp", "b.lp"]`.
+fn one_or_many_paths<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<Option<Vec<PathBuf>>, D::Error> {
+    struct Paths;
+    impl<'de> serde::de::Visitor<'de> for Paths {
+        type Value = Vec<PathBuf>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a rule file path or a list of them")
+        }
+        fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Self::Value, E> {
+            Ok(vec![PathBuf::from(v)])
+        }
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(
+            self,
+            mut seq: A,
+        ) -> Result<Self::Value, A::Error> {
+            let mut out = Vec::new();
+            while let Some(p) = seq.next_element::<PathBuf>()? {
+                out.push(p);
+            }
+            Ok(out)
+        }
+    }
+    d.deserialize_any(Paths).map(Some)
+}
+
+/// The keys whose values are rule file paths.
+pub const PATH_KEYS: [&str; 2] = ["advisor.policy", "advisor.action_map"];
+
+/// Reads the value of a `key=value` override: TOML if it parses, else the bare string.
+pub fn parse_value(raw: &str) -> toml::Value {
+    match toml::from_str::<toml::Table>(&format!("v = {}", raw.trim())) {
+        Ok(mut t) => t
+            .remove("v")
+            .unwrap_or(toml::Value::String(raw.trim().into())),
+        Err(_) => toml::Value::String(raw.trim().to_string()),
+    }
+}
+
+/// Sets `a.b.c = value` in `table`; the value is read as TOML, or taken as a string. Rule
+/// paths ([`PATH_KEYS`]) are made absolute from the current folder: typed on a command line,
+/// they are relative to where the user stands, not to the config file.
+pub fn apply_set(table: &mut toml::Table, set: &str) -> Result<(), RunError> {
+    let (key, raw) = set
+        .split_once('=')
+        .ok_or_else(|| RunError::Config(format!("--set `{set}`: expected key=value")))?;
+    let cwd = std::env::current_dir().map_err(|source| RunError::Io {
+        path: ".".into(),
+        action: "cannot read the current folder",
+        source,
+    })?;
+    set_key(table, key.trim(), parse_value(raw), &cwd)
+        .map_err(|e| RunError::Config(format!("--set `{set}`: {e}")))
+}
+
+/// Sets the dotted `key` to `value` in `table`; rule paths ([`PATH_KEYS`]) that are relative
+/// are joined to `base`.
+pub fn set_key(
+    table: &mut toml::Table,
+    key: &str,
+    value: toml::Value,
+    base: &Path,
+) -> Result<(), String> {
+    let value = if PATH_KEYS.contains(&key) {
+        let absolute = |v: toml::Value| match v {
+            toml::Value::String(p) => {
+                toml::Value::String(base.join(p).to_string_lossy().into_owned())
+            }
+            other => other,
+        };
+        match value {
+            toml::Value::Array(items) => {
+                toml::Value::Array(items.into_iter().map(absolute).collect())
+            }
+            other => absolute(other),
+        }
+    } else {
+        value
+    };
+    let mut parts: Vec<&str> = key.split('.').collect();
+    let last = parts
+        .pop()
+        .filter(|k| !k.is_empty())
+        .ok_or_else(|| "empty key".to_string())?;
+    let mut node = table;
+    for part in parts {
+        let entry = node
+            .entry(part.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        node = entry
+            .as_table_mut()
+            .ok_or_else(|| format!("`{part}` is not a table"))?;
+    }
+    node.insert(last.to_string(), value);
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = "seed = 3\n[env]\nname = \"doorkey\"\nsize = 5\n[agent]\ngamma = 0.95\n";
+
+    fn err(text: &str) -> String {
+        RunConfig::parse(text, "t.toml", &[])
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn parses_and_overrides() {
+        let c = RunConfig::parse(GOOD, "t.toml", &[]).unwrap();
+        assert_eq!((c.seed, c.agent.gamma), (3, 0.95));
+        assert_eq!(c.agent.batch_size, 32, "SB3 default");
+        let sets = ["agent.gamma=0.9".to_string(), "env.keys=2".to_string()];
+        let c = RunConfig::parse(GOOD, "t.toml", &sets).unwrap();
+        assert_eq!((c.agent.gamma, c.env.keys), (0.9, Some(2)));
+    }
+
+    #[test]
+    fn unknown_and_ill_typed_keys_name_key_and_line() {
+        let e = err("seed = 3\n[env]\nname = \"doorkey\"\n[agent]\ngama = 0.95\n");
+        assert!(
+            e.contains("t.toml") && e.contains("line 5") && e.contains("gama"),
+            "{e}"
+        );
+        let e = err("[env]\nname = \"doorkey\"\nsize = \"big\"\n");
+        assert!(e.contains("line 3") && e.contains("size"), "{e}");
+        let e = RunConfig::parse(GOOD, "t.toml", &["agent.gama=1".into()]).unwrap_err();
+        assert!(e.to_string().contains("gama"), "{e}");
+    }
+
+    #[test]
+    fn names_are_checked_where_they_are_written() {
+        let cases = [
+            ("[env]\nname = \"grid\"\n", "line 2", "doorkey"),
+            (
+                "[env]\nname = \"doorkey\"\nactions = \"all\"\n",
+                "line 3",
+                "minigrid",
+            ),
+            (
+                "[env]\nname = \"officeworld\"\ntask = \"Coffee\"\n",
+                "line 3",
+                "PatrolAB",
+            ),
+            (
+                "[env]\nname = \"officeworld\"\nmap = \"rand\"\n",
+                "line 3",
+                "random:SEED",
+            ),
+            (
+                "[env]\nname = \"doorkey\"\n[advisor]\nmode = \"all\"\n",
+                "line 4",
+                "exploitation",
+            ),
+            (
+                "keep_final = \"some\"\n[env]\nname = \"doorkey\"\n",
+                "line 1",
+                "full",
+            ),
+        ];
+        for (text, line, expected) in cases {
+            let e = err(text);
+            assert!(e.contains(line) && e.contains(expected), "{text}: {e}");
+        }
+    }
+
+    #[test]
+    fn semantic_errors_name_the_key() {
+        let cases = [
+            ("[env]\nname = \"doorkey\"\nsize = 5\nkeys = 3\n", "keys"),
+            (
+                "[env]\nname = \"doorkey\"\ntask = \"DeliverCoffee\"\n",
+                "task",
+            ),
+            ("[env]\nname = \"officeworld\"\nsize = 5\n", "size"),
+            (
+                "[env]\nname = \"doorkey\"\nobservation = \"flags\"\n",
+                "observation",
+            ),
+            ("[env]\nname = \"doorkey\"\nsize = 100000\n", "size"),
+            ("[env]\nname = \"doorkey\"\nmax_steps = 0\n", "max_steps"),
+            ("[env]\nname = \"doorkey\"\n[agent]\ngamma = 2.0\n", "gamma"),
+            ("[env]\nname = \"doorkey\"\n[advisor]\nrho = 1.0\n", "rho"),
+            (
+                "[env]\nname = \"doorkey\"\n[budget]\nepisodes = 5\ntotal_timesteps = 5\n",
+                "budget",
+            ),
+        ];
+        for (text, key) in cases {
+            let e = err(text);
+            assert!(e.contains(key), "{text}: {e}");
+        }
+    }
+
+    #[test]
+    fn the_recorded_config_reads_back_the_same() {
+        let text = "seed = 2\nkeep_final = \"full\"\n[env]\nname = \"officeworld\"\ntask = \
+                    \"PatrolAB\"\nmap = \"random:7\"\n[advisor]\nmode = \"exploration\"\n";
+        let c = RunConfig::parse(text, "t.toml", &[]).unwrap();
+        let again = RunConfig::parse(&c.to_toml().unwrap(), "config.toml", &[]).unwrap();
+        assert_eq!(c.to_toml().unwrap(), again.to_toml().unwrap());
+        assert_eq!(again.env.task, Some(TaskName(OfficeTask::PatrolAB)));
+        assert_eq!(again.env.map, Some(MapName::Random(7)));
+        assert_eq!(again.advisor.unwrap().mode, Mode::Exploration);
+        assert_eq!(again.keep_final, KeepFinal::Full);
+    }
+}

@@ -1,0 +1,752 @@
+//! The run folder: one documented format, written and read here alone.
+//!
+//! | file | what it holds |
+//! |---|---|
+//! | `config.toml` | the resolved configuration ([`RunConfig`], rule paths absolute) |
+//! | `episodes.csv` | one row per training episode, columns [`EPISODE_COLUMNS`] |
+//! | `evals.csv` | one row per greedy evaluation, columns [`EVAL_COLUMNS`] |
+//! | `summary.json` | written last, when the run is complete ([`SUMMARY_FIELDS`]) |
+//! | `model.bin` | the final online network (`srdqn_nn::encode`, no optimizer) |
+//! | `checkpoint/` | the state at an episode boundary: `state.json` (counters, CSV row counts, a checksum of every file), `online.bin` (with Adam), `target.bin`, `replay.bin` |
+//! | `run.log` | what the run said (advisor notes, resume messages, errors), appended |
+//! | `.lock` | held exclusively by the process writing the run |
+//!
+//! Readers (`srdqn-plot`, scripts) find CSV columns by name in the header; new columns are
+//! only ever appended. Every column of `episodes.csv` is a pure function of the config and
+//! seed except the timing columns [`TIMING_COLUMNS`] (`advisor_ms`, `wall_time`, last);
+//! `evals.csv`, `model.bin` and `config.toml` are byte-identical across reruns; in
+//! `summary.json`, `seconds`, `steps_per_second` and `wall_seconds` are timing.
+//!
+//! **Crash safety.** Files are written to a temporary name and renamed. A checkpoint is built
+//! in `checkpoint.tmp/` (`state.json` last, with a CRC-32 and length of each file), then
+//! swapped in by two renames (`checkpoint` → `checkpoint.old`, `checkpoint.tmp` →
+//! `checkpoint`); [`RunFolder::read_checkpoint`] recovers from a kill at any point of that
+//! swap. The CSV files are appended as the run goes and cut back to the checkpoint's row
+//! counts on resume, so a resumed run's files equal an uninterrupted run's.
+
+use std::fs::{self, File};
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use srdqn_dqn::{DqnConfig, EpisodeRow, EvalRow, Summary, TrainState, net_config};
+use srdqn_nn::{Adam, AdamConfig, QNetwork, ReplayBuffer};
+
+use crate::RunError;
+use crate::config::{KeepFinal, RunConfig};
+
+/// The resolved configuration.
+pub const CONFIG_FILE: &str = "config.toml";
+/// Training episodes.
+pub const EPISODES_FILE: &str = "episodes.csv";
+/// Greedy evaluations.
+pub const EVALS_FILE: &str = "evals.csv";
+/// Written last: the run is complete.
+pub const SUMMARY_FILE: &str = "summary.json";
+/// The final network.
+pub const MODEL_FILE: &str = "model.bin";
+/// The latest checkpoint.
+pub const CHECKPOINT_DIR: &str = "checkpoint";
+/// What the run said.
+pub const LOG_FILE: &str = "run.log";
+/// The writer's lock.
+pub const LOCK_FILE: &str = ".lock";
+
+/// Columns of `episodes.csv`, in order, with their meaning.
+pub const EPISODE_COLUMNS: [(&str, &str); 13] = [
+    ("step", "env steps done when the episode ended"),
+    ("episode", "episode number, from 1"),
+    ("return", "sum of the environment's rewards"),
+    (
+        "discounted_return",
+        "Σ γᵗ·rₜ with the run's γ (the paper's metric)",
+    ),
+    ("length", "steps in the episode"),
+    ("epsilon", "exploration rate at the episode's end"),
+    (
+        "mean_loss",
+        "mean Huber loss of the gradient steps during the episode (empty: none)",
+    ),
+    (
+        "mean_max_q",
+        "mean max_a Q over the episode's greedy steps (empty: none)",
+    ),
+    (
+        "terminated",
+        "1 if the episode ended by termination, 0 if truncated",
+    ),
+    (
+        "advised_share",
+        "share of steps with a non-empty advice A_π",
+    ),
+    (
+        "followed_share",
+        "share of steps whose action was among those advised",
+    ),
+    ("advisor_ms", "time spent advising, milliseconds (timing)"),
+    (
+        "wall_time",
+        "seconds of training when the episode ended (timing)",
+    ),
+];
+
+/// Number of trailing timing columns of `episodes.csv` (`advisor_ms`, `wall_time`).
+pub const TIMING_COLUMNS: usize = 2;
+
+/// Columns of `evals.csv`, in order, with their meaning.
+pub const EVAL_COLUMNS: [(&str, &str); 5] = [
+    ("step", "env steps of training done"),
+    (
+        "mean_return",
+        "mean return of the greedy episodes (fixed evaluation seeds)",
+    ),
+    ("std_return", "standard deviation of their returns"),
+    ("mean_length", "mean episode length"),
+    ("success_rate", "share of episodes with a positive return"),
+];
+
+/// Fields of `summary.json`.
+pub const SUMMARY_FIELDS: [(&str, &str); 10] = [
+    ("steps", "env steps done"),
+    ("episodes", "episodes finished"),
+    ("gradient_steps", "gradient steps taken"),
+    (
+        "seconds",
+        "seconds of training, over every piece of a resumed run (timing)",
+    ),
+    ("steps_per_second", "steps / seconds (timing)"),
+    (
+        "wall_seconds",
+        "seconds including writing the final files, this piece (timing)",
+    ),
+    (
+        "final_eval_mean_return",
+        "mean return of the last greedy evaluation",
+    ),
+    ("final_eval_success_rate", "its success rate"),
+    ("gamma", "the run's γ"),
+    ("method", "SR-DQN or DQN"),
+];
+
+/// The header line of a table with `columns`.
+pub fn header(columns: &[(&str, &str)]) -> String {
+    columns
+        .iter()
+        .map(|(n, _)| *n)
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+/// One `episodes.csv` line (no newline). Floats print in Rust's shortest round-trip form, so
+/// the file is byte-identical across runs; the timing columns come last.
+pub fn episode_line(row: &EpisodeRow) -> String {
+    let opt = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
+    let share = |n: u64| n as f64 / row.length.max(1) as f64;
+    format!(
+        "{},{},{},{},{},{},{},{},{},{},{},{:.3},{:.3}",
+        row.step,
+        row.episode,
+        row.ret,
+        row.discounted_return,
+        row.length,
+        row.epsilon,
+        opt(row.mean_loss),
+        opt(row.mean_max_q),
+        row.terminated as u8,
+        share(row.guidance.advised_steps),
+        share(row.guidance.followed_steps),
+        row.guidance.nanos as f64 / 1e6,
+        row.wall_time
+    )
+}
+
+/// One `evals.csv` line (no newline).
+pub fn eval_line(row: &EvalRow) -> String {
+    format!(
+        "{},{},{},{},{}",
+        row.step, row.mean_return, row.std_return, row.mean_length, row.success_rate
+    )
+}
+
+/// Writes `bytes` to `path` through a temporary file and a rename, so a reader never sees a
+/// half-written file and an earlier version survives a failure.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RunError> {
+    let tmp = path.with_extension("tmp");
+    let io = |action: &'static str, p: &Path| {
+        let p = p.to_path_buf();
+        move |source| RunError::Io {
+            path: p,
+            action,
+            source,
+        }
+    };
+    fs::write(&tmp, bytes).map_err(io("cannot write", &tmp))?;
+    fs::rename(&tmp, path).map_err(io("cannot write", path))?;
+    Ok(())
+}
+
+fn io_err(action: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> RunError {
+    let path = path.to_path_buf();
+    move |source| RunError::Io {
+        path,
+        action,
+        source,
+    }
+}
+
+/// Where a run folder stands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// No run has started here.
+    Empty,
+    /// A run started but has no usable checkpoint yet (it restarts from scratch).
+    Started,
+    /// A run with a checkpoint to resume from.
+    Checkpointed,
+    /// A complete run (`summary.json` exists).
+    Complete,
+}
+
+/// Counters of `checkpoint/state.json`.
+#[derive(Serialize, Deserialize)]
+struct CheckpointMeta {
+    /// Format version.
+    format: u32,
+    /// CRC-32 of the `config.toml` the run was started with: a checkpoint belongs to one.
+    config_crc32: u32,
+    step: u64,
+    episodes: u64,
+    gradient_steps: u64,
+    /// Floats as their bits: JSON's decimal form need not read back to the same double.
+    epsilon_bits: u64,
+    checkpointed: u64,
+    seconds_bits: u64,
+    pending_loss_sum_bits: u64,
+    pending_loss_count: u64,
+    /// Rows of episodes.csv and evals.csv (after the header) written when it was taken.
+    episode_rows: u64,
+    eval_rows: u64,
+    /// Length and CRC-32 of every other file of the checkpoint.
+    files: Vec<FileSum>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct FileSum {
+    name: String,
+    bytes: u64,
+    crc32: u32,
+}
+
+const CHECKPOINT_FORMAT: u32 = 2;
+
+/// A run folder, locked for writing.
+pub struct RunFolder {
+    dir: PathBuf,
+    /// Held for the folder's life; the OS releases it when the process dies.
+    _lock: File,
+}
+
+impl RunFolder {
+    /// Opens (creating it if needed) the folder `dir` and takes its exclusive lock, so no
+    /// second process writes the same run.
+    pub fn lock(dir: &Path) -> Result<RunFolder, RunError> {
+        fs::create_dir_all(dir).map_err(io_err("cannot create", dir))?;
+        let path = dir.join(LOCK_FILE);
+        let file = fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&path)
+            .map_err(io_err("cannot open", &path))?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(fs::TryLockError::WouldBlock) => {
+                return Err(RunError::Locked {
+                    dir: dir.to_path_buf(),
+                });
+            }
+            Err(fs::TryLockError::Error(source)) => {
+                return Err(RunError::Io {
+                    path,
+                    action: "cannot lock",
+                    source,
+                });
+            }
+        }
+        Ok(RunFolder {
+            dir: dir.to_path_buf(),
+            _lock: file,
+        })
+    }
+
+    /// The folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// A file of the folder.
+    pub fn path(&self, name: &str) -> PathBuf {
+        self.dir.join(name)
+    }
+
+    /// Where the run in this folder stands.
+    pub fn status(&self) -> Status {
+        if self.path(SUMMARY_FILE).is_file() {
+            Status::Complete
+        } else if [CHECKPOINT_DIR, "checkpoint.tmp", "checkpoint.old"]
+            .iter()
+            .any(|d| self.path(d).join("state.json").is_file())
+            && self.path(CONFIG_FILE).is_file()
+        {
+            Status::Checkpointed
+        } else if self.path(CONFIG_FILE).exists() || self.path(EPISODES_FILE).exists() {
+            Status::Started
+        } else {
+            Status::Empty
+        }
+    }
+
+    /// Removes every file of an earlier run (the lock and the log stay).
+    pub fn clear(&self) -> Result<(), RunError> {
+        for name in [
+            CONFIG_FILE,
+            EPISODES_FILE,
+            EVALS_FILE,
+            SUMMARY_FILE,
+            MODEL_FILE,
+            "config.tmp",
+            "summary.tmp",
+            "model.tmp",
+        ] {
+            let p = self.path(name);
+            match fs::remove_file(&p) {
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(source) => {
+                    return Err(RunError::Io {
+                        path: p,
+                        action: "cannot remove",
+                        source,
+                    });
+                }
+            }
+        }
+        for name in [CHECKPOINT_DIR, "checkpoint.tmp", "checkpoint.old"] {
+            remove_dir(&self.path(name))?;
+        }
+        Ok(())
+    }
+
+    /// Writes `config.toml`.
+    pub fn write_config(&self, config: &RunConfig) -> Result<(), RunError> {
+        write_atomic(&self.path(CONFIG_FILE), config.to_toml()?.as_bytes())
+    }
+
+    /// Reads `config.toml`.
+    pub fn read_config(&self) -> Result<RunConfig, RunError> {
+        RunConfig::load(&self.path(CONFIG_FILE), &[])
+    }
+
+    fn config_crc(&self) -> Result<u32, RunError> {
+        let path = self.path(CONFIG_FILE);
+        let bytes = fs::read(&path).map_err(io_err("cannot read", &path))?;
+        Ok(crc32fast::hash(&bytes))
+    }
+
+    /// Creates `episodes.csv` and `evals.csv` with their headers.
+    pub fn create_tables(&self) -> Result<Tables, RunError> {
+        let open = |name: &str, header: String| -> Result<BufWriter<File>, RunError> {
+            let path = self.path(name);
+            let mut w =
+                BufWriter::new(File::create(&path).map_err(io_err("cannot create", &path))?);
+            writeln!(w, "{header}").map_err(io_err("cannot write", &path))?;
+            Ok(w)
+        };
+        Ok(Tables {
+            episodes: open(EPISODES_FILE, header(&EPISODE_COLUMNS))?,
+            evals: open(EVALS_FILE, header(&EVAL_COLUMNS))?,
+            rows: (0, 0),
+            dir: self.dir.clone(),
+        })
+    }
+
+    /// Reopens the tables of a checkpointed run, cut back to the checkpoint's `rows`.
+    pub fn reopen_tables(&self, rows: (u64, u64)) -> Result<Tables, RunError> {
+        Ok(Tables {
+            episodes: truncate_csv(&self.path(EPISODES_FILE), rows.0)?,
+            evals: truncate_csv(&self.path(EVALS_FILE), rows.1)?,
+            rows,
+            dir: self.dir.clone(),
+        })
+    }
+
+    /// Writes `state` as `checkpoint/`, with the tables' row counts: built in
+    /// `checkpoint.tmp/`, then swapped in by renames, so a crash at any point leaves a
+    /// checkpoint that [`RunFolder::read_checkpoint`] finds.
+    pub fn write_checkpoint(&self, state: &TrainState, rows: (u64, u64)) -> Result<(), RunError> {
+        let tmp = self.path("checkpoint.tmp");
+        remove_dir(&tmp)?;
+        fs::create_dir_all(&tmp).map_err(io_err("cannot create", &tmp))?;
+        let mut files = Vec::new();
+        let mut put = |name: &str, bytes: &[u8]| -> Result<(), RunError> {
+            let path = tmp.join(name);
+            let mut f = File::create(&path).map_err(io_err("cannot create", &path))?;
+            f.write_all(bytes).map_err(io_err("cannot write", &path))?;
+            f.sync_all().map_err(io_err("cannot write", &path))?;
+            files.push(FileSum {
+                name: name.to_string(),
+                bytes: bytes.len() as u64,
+                crc32: crc32fast::hash(bytes),
+            });
+            Ok(())
+        };
+        put(
+            "online.bin",
+            &srdqn_nn::encode(&state.online, Some(&state.adam)),
+        )?;
+        put("target.bin", &srdqn_nn::encode(&state.target, None))?;
+        // The replay buffer (the bulk) is streamed, hashed on the way.
+        let path = tmp.join("replay.bin");
+        let file = File::create(&path).map_err(io_err("cannot create", &path))?;
+        let mut w = Hashing {
+            inner: BufWriter::with_capacity(1 << 20, file),
+            crc: crc32fast::Hasher::new(),
+            bytes: 0,
+        };
+        state
+            .buffer
+            .write_to(&mut w)
+            .and_then(|()| w.inner.flush())
+            .map_err(io_err("cannot write", &path))?;
+        w.inner
+            .get_ref()
+            .sync_all()
+            .map_err(io_err("cannot write", &path))?;
+        files.push(FileSum {
+            name: "replay.bin".into(),
+            bytes: w.bytes,
+            crc32: w.crc.finalize(),
+        });
+        let meta = CheckpointMeta {
+            format: CHECKPOINT_FORMAT,
+            config_crc32: self.config_crc()?,
+            step: state.step,
+            episodes: state.episodes,
+            gradient_steps: state.gradient_steps,
+            epsilon_bits: state.epsilon.to_bits(),
+            checkpointed: state.checkpointed,
+            seconds_bits: state.seconds.to_bits(),
+            pending_loss_sum_bits: state.pending_loss.0.to_bits(),
+            pending_loss_count: state.pending_loss.1,
+            episode_rows: rows.0,
+            eval_rows: rows.1,
+            files,
+        };
+        let json = serde_json::to_vec_pretty(&meta).expect("plain data");
+        let path = tmp.join("state.json");
+        let mut f = File::create(&path).map_err(io_err("cannot create", &path))?;
+        f.write_all(&json).map_err(io_err("cannot write", &path))?;
+        f.sync_all().map_err(io_err("cannot write", &path))?;
+        failpoint("checkpoint-written");
+        let live = self.path(CHECKPOINT_DIR);
+        let old = self.path("checkpoint.old");
+        remove_dir(&old)?;
+        if live.exists() {
+            fs::rename(&live, &old).map_err(io_err("cannot rename", &live))?;
+        }
+        failpoint("checkpoint-swapped-out");
+        fs::rename(&tmp, &live).map_err(io_err("cannot rename", &tmp))?;
+        failpoint("checkpoint-swapped-in");
+        remove_dir(&old)?;
+        Ok(())
+    }
+
+    /// Reads the checkpoint back into a state for `config` on an environment with `spec`,
+    /// with the tables' row counts it recorded; `None` if the folder has none. Recovers from a
+    /// kill during [`RunFolder::write_checkpoint`]: with no `checkpoint/`, a complete
+    /// `checkpoint.tmp/` (newer) or `checkpoint.old/` is moved into place. A damaged
+    /// checkpoint (a file whose length or checksum differs from `state.json`'s) or one made
+    /// for another configuration is refused, naming the file.
+    pub fn read_checkpoint(
+        &self,
+        agent: &DqnConfig,
+        spec: &srdqn_env::EnvSpec,
+    ) -> Result<Option<(TrainState, (u64, u64))>, RunError> {
+        let live = self.path(CHECKPOINT_DIR);
+        if !live.join("state.json").is_file() {
+            let mut recovered = false;
+            for candidate in ["checkpoint.tmp", "checkpoint.old"] {
+                let dir = self.path(candidate);
+                if dir.join("state.json").is_file() && verify(&dir).is_ok() {
+                    remove_dir(&live)?;
+                    fs::rename(&dir, &live).map_err(io_err("cannot rename", &dir))?;
+                    recovered = true;
+                    break;
+                }
+            }
+            if !recovered {
+                return Ok(None);
+            }
+        }
+        let meta = verify(&live)?;
+        if meta.config_crc32 != self.config_crc()? {
+            return Err(RunError::Checkpoint {
+                path: live.join("state.json"),
+                message: format!(
+                    "made for another configuration than {} (it was started with other \
+                     settings); start the run afresh with --force",
+                    self.path(CONFIG_FILE).display()
+                ),
+            });
+        }
+        let read = |name: &str| -> Result<Vec<u8>, RunError> {
+            let path = live.join(name);
+            fs::read(&path).map_err(io_err("cannot read", &path))
+        };
+        let bad = |name: &str, e: &dyn std::fmt::Display| RunError::Checkpoint {
+            path: live.join(name),
+            message: e.to_string(),
+        };
+        let net = net_config(agent, spec).map_err(|e| bad("online.bin", &e))?;
+        let mut online = QNetwork::zeroed(&net).map_err(|e| bad("online.bin", &e))?;
+        let mut adam = Adam::new(
+            online.num_params(),
+            AdamConfig {
+                lr: agent.learning_rate,
+                ..AdamConfig::default()
+            },
+        );
+        srdqn_nn::decode_into(&read("online.bin")?, &mut online, Some(&mut adam))
+            .map_err(|e| bad("online.bin", &e))?;
+        let mut target = QNetwork::zeroed(&net).map_err(|e| bad("target.bin", &e))?;
+        srdqn_nn::decode_into(&read("target.bin")?, &mut target, None)
+            .map_err(|e| bad("target.bin", &e))?;
+        let buffer = ReplayBuffer::read_from(&mut read("replay.bin")?.as_slice())
+            .map_err(|e| bad("replay.bin", &e))?;
+        let state = TrainState {
+            step: meta.step,
+            episodes: meta.episodes,
+            gradient_steps: meta.gradient_steps,
+            epsilon: f64::from_bits(meta.epsilon_bits),
+            checkpointed: meta.checkpointed,
+            seconds: f64::from_bits(meta.seconds_bits),
+            pending_loss: (
+                f64::from_bits(meta.pending_loss_sum_bits),
+                meta.pending_loss_count,
+            ),
+            online,
+            target,
+            adam,
+            buffer,
+        };
+        Ok(Some((state, (meta.episode_rows, meta.eval_rows))))
+    }
+
+    /// Writes the final files: `model.bin`, the checkpoint if `keep` is [`KeepFinal::Full`],
+    /// then `summary.json` (last: the run is complete once it exists); with
+    /// [`KeepFinal::Model`] the checkpoint is then removed.
+    pub fn finish(
+        &self,
+        state: &TrainState,
+        rows: (u64, u64),
+        summary: &serde_json::Value,
+        keep: KeepFinal,
+    ) -> Result<(), RunError> {
+        write_atomic(
+            &self.path(MODEL_FILE),
+            &srdqn_nn::encode(&state.online, None),
+        )?;
+        if keep == KeepFinal::Full {
+            self.write_checkpoint(state, rows)?;
+        }
+        let text = serde_json::to_string_pretty(summary).expect("plain data");
+        write_atomic(&self.path(SUMMARY_FILE), text.as_bytes())?;
+        if keep == KeepFinal::Model {
+            self.drop_checkpoint()?;
+        }
+        Ok(())
+    }
+
+    /// Removes the checkpoint folders (a complete run kept as [`KeepFinal::Model`]).
+    pub fn drop_checkpoint(&self) -> Result<(), RunError> {
+        for name in [CHECKPOINT_DIR, "checkpoint.tmp", "checkpoint.old"] {
+            remove_dir(&self.path(name))?;
+        }
+        Ok(())
+    }
+
+    /// Appends `text` and a newline to `run.log`.
+    pub fn log(&self, text: &str) -> Result<(), RunError> {
+        append_log(&self.dir, text)
+    }
+}
+
+/// Appends `text` and a newline to `dir/run.log` without taking the folder's lock (a
+/// sweep's note that a run failed, after the run let go of its folder).
+pub fn append_log(dir: &Path, text: &str) -> Result<(), RunError> {
+    fs::create_dir_all(dir).map_err(io_err("cannot create", dir))?;
+    let path = dir.join(LOG_FILE);
+    let mut f = fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .map_err(io_err("cannot open", &path))?;
+    writeln!(f, "{text}").map_err(io_err("cannot write", &path))
+}
+
+/// `summary.json` of a finished run.
+pub fn summary_json(summary: &Summary, wall_seconds: f64, config: &RunConfig) -> serde_json::Value {
+    let final_eval = summary.final_eval.as_ref();
+    serde_json::json!({
+        "steps": summary.steps,
+        "episodes": summary.episodes,
+        "gradient_steps": summary.gradient_steps,
+        "seconds": summary.seconds,
+        "steps_per_second": summary.steps as f64 / summary.seconds.max(1e-9),
+        "wall_seconds": wall_seconds,
+        "final_eval_mean_return": final_eval.map(|e| e.mean_return),
+        "final_eval_success_rate": final_eval.map(|e| e.success_rate),
+        "gamma": config.agent.gamma,
+        "method": config.method(),
+    })
+}
+
+/// Checks every file of the checkpoint folder `dir` against its `state.json`.
+fn verify(dir: &Path) -> Result<CheckpointMeta, RunError> {
+    let path = dir.join("state.json");
+    let bytes = fs::read(&path).map_err(io_err("cannot read", &path))?;
+    let meta: CheckpointMeta =
+        serde_json::from_slice(&bytes).map_err(|e| RunError::Checkpoint {
+            path: path.clone(),
+            message: format!("not a checkpoint of this version ({e})"),
+        })?;
+    if meta.format != CHECKPOINT_FORMAT {
+        return Err(RunError::Checkpoint {
+            path,
+            message: format!(
+                "format {} (this srdqn reads {CHECKPOINT_FORMAT})",
+                meta.format
+            ),
+        });
+    }
+    for f in &meta.files {
+        let p = dir.join(&f.name);
+        let data = fs::read(&p).map_err(io_err("cannot read", &p))?;
+        if data.len() as u64 != f.bytes || crc32fast::hash(&data) != f.crc32 {
+            return Err(RunError::Checkpoint {
+                path: p,
+                message: format!(
+                    "damaged: {} bytes with CRC-32 {:08x}, state.json recorded {} bytes with \
+                     {:08x}",
+                    data.len(),
+                    crc32fast::hash(&data),
+                    f.bytes,
+                    f.crc32
+                ),
+            });
+        }
+    }
+    Ok(meta)
+}
+
+fn remove_dir(path: &Path) -> Result<(), RunError> {
+    match fs::remove_dir_all(path) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(source) => Err(RunError::Io {
+            path: path.to_path_buf(),
+            action: "cannot remove",
+            source,
+        }),
+    }
+}
+
+/// Testing aid: with `SRDQN_FAILPOINT=<name>` in the environment, the process aborts at the
+/// point called `name`, as a kill would stop it (no destructor, no flush).
+fn failpoint(name: &str) {
+    if std::env::var_os("SRDQN_FAILPOINT").is_some_and(|v| v == name) {
+        std::process::abort();
+    }
+}
+
+/// Keeps the header and the first `rows` lines of a CSV file (dropping anything after, such
+/// as a half-written line), and opens it for appending.
+fn truncate_csv(path: &Path, rows: u64) -> Result<BufWriter<File>, RunError> {
+    let text = fs::read_to_string(path).map_err(io_err("cannot read", path))?;
+    let kept: Vec<&str> = text.split_inclusive('\n').take(rows as usize + 1).collect();
+    if kept.len() != rows as usize + 1 || !kept.last().is_some_and(|l| l.ends_with('\n')) {
+        return Err(RunError::Checkpoint {
+            path: path.to_path_buf(),
+            message: format!(
+                "has {} complete rows, fewer than the checkpoint's {rows}",
+                kept.len().saturating_sub(1)
+            ),
+        });
+    }
+    write_atomic(path, kept.concat().as_bytes())?;
+    let file = fs::OpenOptions::new()
+        .append(true)
+        .open(path)
+        .map_err(io_err("cannot open", path))?;
+    Ok(BufWriter::new(file))
+}
+
+/// The two tables of a run being written, and their row counts.
+pub struct Tables {
+    episodes: BufWriter<File>,
+    evals: BufWriter<File>,
+    rows: (u64, u64),
+    dir: PathBuf,
+}
+
+impl Tables {
+    /// Appends a training episode.
+    pub fn episode(&mut self, row: &EpisodeRow) -> Result<(), RunError> {
+        writeln!(self.episodes, "{}", episode_line(row))
+            .map_err(io_err("cannot write", &self.dir.join(EPISODES_FILE)))?;
+        self.rows.0 += 1;
+        Ok(())
+    }
+
+    /// Appends an evaluation (and flushes both tables, so a reader sees the run's progress).
+    pub fn evaluation(&mut self, row: &EvalRow) -> Result<(), RunError> {
+        writeln!(self.evals, "{}", eval_line(row))
+            .map_err(io_err("cannot write", &self.dir.join(EVALS_FILE)))?;
+        self.rows.1 += 1;
+        self.flush()
+    }
+
+    /// Flushes both tables.
+    pub fn flush(&mut self) -> Result<(), RunError> {
+        self.episodes
+            .flush()
+            .map_err(io_err("cannot write", &self.dir.join(EPISODES_FILE)))?;
+        self.evals
+            .flush()
+            .map_err(io_err("cannot write", &self.dir.join(EVALS_FILE)))
+    }
+
+    /// Rows written (after the headers): episodes, evaluations.
+    pub fn rows(&self) -> (u64, u64) {
+        self.rows
+    }
+}
+
+/// A writer that hashes what passes through it.
+struct Hashing<W: Write> {
+    inner: W,
+    crc: crc32fast::Hasher,
+    bytes: u64,
+}
+
+impl<W: Write> Write for Hashing<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.crc.update(&buf[..n]);
+        self.bytes += n as u64;
+        Ok(n)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}

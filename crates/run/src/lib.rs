@@ -1,0 +1,143 @@
+//! A training run as a library value: its typed configuration, the one [`build`] that turns
+//! it into an environment and an advisor, the run folder it writes, and sweeps of many runs.
+//!
+//! **What it is for.** Everything that trains, evaluates or explains a configured run — the
+//! `srdqn` binary, sweeps, a Python binding — goes through this crate, so a run means the same
+//! everywhere:
+//! * [`RunConfig`] ([`config`]): the TOML file, typed (serde enums for every name), with
+//!   errors naming the file, line and key;
+//! * [`build`] ([`build`](mod@build)): configuration → environment (and evaluation copy) and
+//!   advisor, handed to a [`WithRun`] visitor with their concrete types (static dispatch on
+//!   the per-step path); the only place environments are matched;
+//! * [`RunFolder`] ([`folder`]): the documented run-folder format (files, CSV columns,
+//!   checkpoints with checksums, the writer's lock), written and read there alone;
+//! * [`train`] ([`runner`]): one run into its folder — fresh, resumed exactly, or whatever the
+//!   folder calls for — stoppable at an episode boundary with a checkpoint;
+//! * [`sweep`]: experiment files (a base config, variants, axes, seeds) expanded to runs with
+//!   deterministic folders, run on N threads, sharded for a cluster, resumable after a kill;
+//! * [`report`]: per-run and per-group summaries of run folders (the learning curve by tenth
+//!   of the run, final evaluations, throughput).
+//!
+//! **What it is not for.** It prints nothing (the binary owns the console: progress comes
+//! through [`Progress`]); it has no learning or reasoning of its own (`srdqn-dqn`,
+//! `srdqn-advisor`).
+//!
+//! # Example
+//!
+//! ```
+//! use srdqn_run::{RunConfig, Silent, Start, TrainOptions, Trained, train};
+//!
+//! let text = "[env]\nname = \"officeworld\"\n[budget]\ntotal_timesteps = 2000\n\
+//!             [eval]\neval_freq = 1000\nn_eval_episodes = 2\n[agent]\nlearning_starts = 500\n";
+//! let config = RunConfig::parse(text, "example.toml", &[]).unwrap();
+//! let dir = std::env::temp_dir().join(format!("srdqn-run-doc-{}", std::process::id()));
+//! let options = TrainOptions { start: Start::Fresh { force: true }, ..TrainOptions::default() };
+//! let Trained::Finished(summary) = train(&config, &dir, options, &mut Silent).unwrap() else {
+//!     panic!("a fresh run trains")
+//! };
+//! assert_eq!(summary.steps, 2000);
+//! assert!(dir.join("summary.json").is_file() && !dir.join("checkpoint").exists());
+//! std::fs::remove_dir_all(&dir).unwrap();
+//! ```
+#![deny(missing_docs)]
+#![forbid(unsafe_code)]
+
+pub mod build;
+pub mod config;
+pub mod folder;
+pub mod report;
+pub mod runner;
+pub mod sweep;
+
+use std::path::PathBuf;
+
+pub use build::{AdvisorUse, Built, Render, RunEnv, Sources, WithRun, build};
+pub use config::{EnvConfig, KeepFinal, RunConfig};
+pub use folder::{RunFolder, Status};
+pub use runner::{Progress, Silent, Start, TrainOptions, Trained, train};
+
+/// Why a run could not be configured, built, trained or read.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RunError {
+    /// A configuration or experiment file is wrong; the message names the file, line, key.
+    #[error("{0}")]
+    Config(String),
+    /// The rules could not be read as a program (the message has file:line:col).
+    #[error("{0}")]
+    Rules(String),
+    /// A file could not be read or written.
+    #[error("{action} {}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What was being done.
+        action: &'static str,
+        /// The error.
+        source: std::io::Error,
+    },
+    /// Another process is writing this run.
+    #[error(
+        "{}: another srdqn process is writing this run (its lock file .lock is held); wait \
+         for it, or stop it",
+        dir.display()
+    )]
+    Locked {
+        /// The run folder.
+        dir: PathBuf,
+    },
+    /// A fresh run was asked for in a folder that holds one.
+    #[error("{} already holds a run; choose another --out or pass --force", dir.display())]
+    Exists {
+        /// The run folder.
+        dir: PathBuf,
+    },
+    /// A resume was asked for a complete run.
+    #[error("{}: the run is already complete", dir.display())]
+    Complete {
+        /// The run folder.
+        dir: PathBuf,
+    },
+    /// A resume was asked for a folder with no checkpoint.
+    #[error(
+        "{}: {}",
+        dir.display(),
+        if *started {
+            "the run has no checkpoint yet (it is written at the first episode end after \
+             `checkpoint_secs` seconds or `checkpoint_freq` steps); start it afresh with --force"
+        } else {
+            "no run to resume here (no config.toml and checkpoint/)"
+        }
+    )]
+    NoCheckpoint {
+        /// The run folder.
+        dir: PathBuf,
+        /// Whether a run had started there.
+        started: bool,
+    },
+    /// A checkpoint is damaged or belongs to another run.
+    #[error("{}: {message}", path.display())]
+    Checkpoint {
+        /// The file at fault.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// The run was asked to stop and did, with a checkpoint.
+    #[error(
+        "stopped at step {step} with a checkpoint; continue with `srdqn train --resume --out {}`",
+        dir.display()
+    )]
+    Interrupted {
+        /// The run folder.
+        dir: PathBuf,
+        /// Env steps done.
+        step: u64,
+    },
+    /// Results could not be recorded.
+    #[error("{0}")]
+    Output(String),
+    /// Training failed.
+    #[error(transparent)]
+    Train(#[from] srdqn_dqn::TrainError),
+}

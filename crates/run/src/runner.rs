@@ -1,0 +1,344 @@
+//! Training one run into its folder: fresh, resumed, or whichever the folder calls for.
+
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use srdqn_advisor::FeatureMap;
+use srdqn_dqn::{Budget, EpisodeRow, EvalRow, Observer, Summary, TrainError, TrainState};
+
+use crate::RunError;
+use crate::build::{AdvisorUse, Built, RunEnv, WithRun, build};
+use crate::config::RunConfig;
+use crate::folder::{RunFolder, Status, Tables, summary_json};
+
+/// How to start.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Start {
+    /// A new run; an earlier run in the folder is an error unless `force`, which removes
+    /// every file of it first.
+    Fresh {
+        /// Replace an earlier run.
+        force: bool,
+    },
+    /// Continue the folder's run from its checkpoint (its own `config.toml`).
+    Resume,
+    /// What a sweep does: a complete run is left as it is, a checkpointed one resumed, any
+    /// other started afresh.
+    Auto,
+}
+
+/// Receives what a run reports as it goes (the console, a sweep's display). Called on the
+/// training thread.
+pub trait Progress {
+    /// Training starts (or resumes) at `done` of `total` (env steps, or episodes when
+    /// `episodes` is true).
+    fn start(&mut self, _total: u64, _done: u64, _episodes: bool) {}
+    /// Every 1024 env steps: steps and episodes done, mean return of the last 100 episodes.
+    fn update(&mut self, _step: u64, _episodes: u64, _recent_return: Option<f64>) {}
+    /// A line for the user (also in the run's `run.log`).
+    fn message(&mut self, _text: &str) {}
+    /// Training is over (the final files follow).
+    fn finish(&mut self) {}
+}
+
+/// A [`Progress`] that shows nothing.
+pub struct Silent;
+impl Progress for Silent {}
+
+/// Options of [`train`].
+#[derive(Clone, Copy)]
+pub struct TrainOptions<'a> {
+    /// How to start.
+    pub start: Start,
+    /// Set from another thread or a signal handler: the run checkpoints at its next episode
+    /// end and stops with [`RunError::Interrupted`].
+    pub stop: Option<&'a AtomicBool>,
+    /// Testing aid: stop as a crash would, right after writing checkpoint N.
+    pub stop_after_checkpoint: Option<u64>,
+}
+
+impl Default for TrainOptions<'_> {
+    fn default() -> Self {
+        TrainOptions {
+            start: Start::Fresh { force: false },
+            stop: None,
+            stop_after_checkpoint: None,
+        }
+    }
+}
+
+/// What [`train`] did.
+#[derive(Clone, Debug)]
+pub enum Trained {
+    /// The run was trained (fully, or from its checkpoint) to the end.
+    Finished(Summary),
+    /// The folder already held the complete run ([`Start::Auto`]).
+    AlreadyComplete,
+}
+
+/// Trains `config` into the folder `dir`. With [`Start::Resume`] the folder's own
+/// `config.toml` is used and `config` is ignored.
+pub fn train(
+    config: &RunConfig,
+    dir: &Path,
+    options: TrainOptions,
+    progress: &mut dyn Progress,
+) -> Result<Trained, RunError> {
+    let folder = RunFolder::lock(dir)?;
+    let status = folder.status();
+    let (config, resume) = match options.start {
+        Start::Fresh { force } => {
+            if status != Status::Empty && !force {
+                return Err(RunError::Exists {
+                    dir: dir.to_path_buf(),
+                });
+            }
+            (config.clone(), false)
+        }
+        Start::Resume => match status {
+            Status::Complete => {
+                return Err(RunError::Complete {
+                    dir: dir.to_path_buf(),
+                });
+            }
+            Status::Checkpointed => (folder.read_config()?, true),
+            Status::Empty | Status::Started => {
+                return Err(RunError::NoCheckpoint {
+                    dir: dir.to_path_buf(),
+                    started: status == Status::Started,
+                });
+            }
+        },
+        Start::Auto => match status {
+            Status::Complete => {
+                // A kill after `summary.json` may have left the checkpoint behind.
+                if folder.read_config()?.keep_final == crate::KeepFinal::Model {
+                    folder.drop_checkpoint()?;
+                }
+                return Ok(Trained::AlreadyComplete);
+            }
+            Status::Checkpointed if folder.read_config()?.to_toml()? == config.to_toml()? => {
+                (config.clone(), true)
+            }
+            _ => (config.clone(), false),
+        },
+    };
+    let job = Job {
+        config: &config,
+        folder: &folder,
+        resume,
+        options,
+        progress,
+    };
+    build(&config, AdvisorUse::AsConfigured, job)?.map(Trained::Finished)
+}
+
+struct Job<'a, 'p> {
+    config: &'a RunConfig,
+    folder: &'a RunFolder,
+    resume: bool,
+    options: TrainOptions<'a>,
+    progress: &'p mut dyn Progress,
+}
+
+impl WithRun for Job<'_, '_> {
+    type Output = Result<Summary, RunError>;
+
+    fn run<E: RunEnv, F: FeatureMap + Send + 'static>(self, built: Built<E, F>) -> Self::Output {
+        let Job {
+            config,
+            folder,
+            resume,
+            options,
+            progress,
+        } = self;
+        let started = Instant::now();
+        let Built {
+            mut env,
+            advisor: mut guidance,
+            notes,
+            ..
+        } = built;
+        let mut eval_env = env.clone();
+        let run = config.run_spec()?;
+        let name = env.spec().name.clone();
+        let say = |progress: &mut dyn Progress, text: &str| -> Result<(), RunError> {
+            progress.message(text);
+            folder.log(text)
+        };
+        let (tables, state) = if resume {
+            let Some((state, rows)) = folder.read_checkpoint(&config.agent, env.spec())? else {
+                return Err(RunError::NoCheckpoint {
+                    dir: folder.dir().to_path_buf(),
+                    started: true,
+                });
+            };
+            let tables = folder.reopen_tables(rows)?;
+            say(
+                progress,
+                &format!(
+                    "resuming {} on {name} at step {} (episode {}) -> {}",
+                    config.method(),
+                    state.step,
+                    state.episodes,
+                    folder.dir().display()
+                ),
+            )?;
+            (tables, Some(state))
+        } else {
+            folder.clear()?;
+            folder.write_config(config)?;
+            let tables = folder.create_tables()?;
+            say(
+                progress,
+                &format!(
+                    "training {} on {name}, seed {}, {} -> {}",
+                    config.method(),
+                    config.seed,
+                    describe(run.budget),
+                    folder.dir().display()
+                ),
+            )?;
+            (tables, None)
+        };
+        for note in &notes {
+            say(progress, note)?;
+        }
+        let total = match run.budget {
+            Budget::Timesteps(t) | Budget::Episodes(t) => t,
+        };
+        let done = state.as_ref().map_or(0, |s| match run.budget {
+            Budget::Timesteps(_) => s.step,
+            Budget::Episodes(_) => s.episodes,
+        });
+        progress.start(total, done, matches!(run.budget, Budget::Episodes(_)));
+        let mut recorder = Recorder {
+            folder,
+            tables,
+            progress: &mut *progress,
+            recent: std::collections::VecDeque::with_capacity(100),
+            checkpoints: 0,
+            options,
+            config,
+            started,
+            last_eval: None,
+        };
+        let result = srdqn_dqn::train(
+            &mut env,
+            &mut eval_env,
+            &config.agent,
+            &run,
+            &mut guidance,
+            &mut recorder,
+            state,
+        );
+        drop(recorder);
+        progress.finish();
+        let summary = match result {
+            Ok(summary) => summary,
+            Err(TrainError::Interrupted { step }) => {
+                let text = format!(
+                    "stopped at step {step} with a checkpoint; continue with `srdqn train \
+                     --resume --out {}`",
+                    folder.dir().display()
+                );
+                folder.log(&text)?;
+                return Err(RunError::Interrupted {
+                    dir: folder.dir().to_path_buf(),
+                    step,
+                });
+            }
+            Err(TrainError::Output(message)) => {
+                folder.log(&format!("error: {message}"))?;
+                return Err(RunError::Output(message));
+            }
+            Err(other) => {
+                folder.log(&format!("error: {other}"))?;
+                return Err(RunError::Train(other));
+            }
+        };
+        Ok(summary)
+    }
+}
+
+fn describe(budget: Budget) -> String {
+    match budget {
+        Budget::Timesteps(t) => format!("{t} env steps"),
+        Budget::Episodes(e) => format!("{e} episodes"),
+    }
+}
+
+/// The observer that writes the run's folder and reports progress.
+struct Recorder<'a, 'p> {
+    folder: &'a RunFolder,
+    tables: Tables,
+    progress: &'p mut dyn Progress,
+    recent: std::collections::VecDeque<f64>,
+    checkpoints: u64,
+    options: TrainOptions<'a>,
+    config: &'a RunConfig,
+    started: Instant,
+    last_eval: Option<EvalRow>,
+}
+
+fn output(e: RunError) -> TrainError {
+    TrainError::Output(e.to_string())
+}
+
+impl Observer for Recorder<'_, '_> {
+    fn episode(&mut self, row: &EpisodeRow) -> Result<(), TrainError> {
+        self.tables.episode(row).map_err(output)?;
+        if self.recent.len() == 100 {
+            self.recent.pop_front();
+        }
+        self.recent.push_back(row.ret);
+        Ok(())
+    }
+
+    fn evaluation(&mut self, row: &EvalRow) -> Result<(), TrainError> {
+        self.last_eval = Some(row.clone());
+        self.tables.evaluation(row).map_err(output)
+    }
+
+    fn progress(&mut self, step: u64, episodes: u64) {
+        let recent = (!self.recent.is_empty())
+            .then(|| self.recent.iter().sum::<f64>() / self.recent.len() as f64);
+        self.progress.update(step, episodes, recent);
+    }
+
+    fn stop_requested(&self) -> bool {
+        self.options.stop.is_some_and(|s| s.load(Ordering::Relaxed))
+    }
+
+    fn checkpoint(&mut self, state: &TrainState) -> Result<(), TrainError> {
+        self.tables.flush().map_err(output)?;
+        self.folder
+            .write_checkpoint(state, self.tables.rows())
+            .map_err(output)?;
+        self.checkpoints += 1;
+        if self.options.stop_after_checkpoint == Some(self.checkpoints) {
+            return Err(TrainError::Output(format!(
+                "stopped after checkpoint {} at step {} (--stop-at-checkpoint)",
+                self.checkpoints, state.step
+            )));
+        }
+        Ok(())
+    }
+
+    /// The final files: model, (checkpoint,) and `summary.json` last.
+    fn finished(&mut self, state: &TrainState) -> Result<(), TrainError> {
+        self.tables.flush().map_err(output)?;
+        let summary = Summary {
+            steps: state.step,
+            episodes: state.episodes,
+            gradient_steps: state.gradient_steps,
+            final_eval: self.last_eval.clone(),
+            seconds: state.seconds,
+        };
+        let json = summary_json(&summary, self.started.elapsed().as_secs_f64(), self.config);
+        self.folder
+            .finish(state, self.tables.rows(), &json, self.config.keep_final)
+            .map_err(output)
+    }
+}
