@@ -47,3 +47,31 @@ fn step_and_reset_allocate_nothing() {
         assert_eq!(allocations_while_playing(env.as_mut(), 20_000), 0, "{name}");
     }
 }
+
+#[test]
+fn labels_allocate_nothing() {
+    use srdqn_env::Labelled;
+    let mut doorkey = DoorKey::new(DoorKeyConfig {
+        n_keys: 3,
+        ..DoorKeyConfig::default()
+    })
+    .unwrap();
+    let mut office = OfficeWorld::new(OfficeWorldConfig::default()).unwrap();
+    let mut obs = vec![0u8; doorkey.spec().obs_len()];
+    let mut office_obs = vec![0u8; office.spec().obs_len()];
+    doorkey.reset(Some(3), &mut obs);
+    office.reset(None, &mut office_obs);
+    let before = srdqn_testkit::allocations();
+    let mut seen = 0u32;
+    for i in 0..5_000usize {
+        if doorkey.step(i * 7 % 6, &mut obs).done() {
+            doorkey.reset(None, &mut obs);
+        }
+        if office.step(i * 5 % 4, &mut office_obs).done() {
+            office.reset(None, &mut office_obs);
+        }
+        seen |= doorkey.labels() | office.labels();
+    }
+    assert_eq!(srdqn_testkit::allocations() - before, 0);
+    assert_ne!(seen, 0, "the play passes labelled cells");
+}

@@ -2,6 +2,8 @@
 
 #[path = "suite/doorkey.rs"]
 mod doorkey;
+#[path = "suite/labels.rs"]
+mod labels;
 #[path = "suite/officeworld.rs"]
 mod officeworld;
 #[path = "suite/traces.rs"]
