@@ -661,10 +661,29 @@ fn remove_dir(path: &Path) -> Result<(), RunError> {
     }
 }
 
-/// Testing aid: with `SRDQN_FAILPOINT=<name>` in the environment, the process aborts at the
-/// point called `name`, as a kill would stop it (no destructor, no flush).
-fn failpoint(name: &str) {
-    if std::env::var_os("SRDQN_FAILPOINT").is_some_and(|v| v == name) {
+/// Testing aid (fault injection): with `SRDQN_FAILPOINT=<name>:<n>` in the environment the
+/// process aborts the `n`-th time (default 1, counted over all threads) it passes the point
+/// called `name`, as a kill would stop it: no destructor, no flush. Points: `episode` (after
+/// an episode row is buffered), `checkpoint-written` (the new checkpoint complete in
+/// `checkpoint.tmp/`), `checkpoint-swapped-out` (the old one moved to `checkpoint.old/`),
+/// `checkpoint-swapped-in` (the new one in place, the old not yet removed).
+pub fn failpoint(name: &str) {
+    use std::sync::OnceLock;
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static ARMED: OnceLock<Option<(String, u64)>> = OnceLock::new();
+    static HITS: AtomicU64 = AtomicU64::new(0);
+    let armed = ARMED.get_or_init(|| {
+        let v = std::env::var("SRDQN_FAILPOINT").ok()?;
+        let (point, n) = match v.split_once(':') {
+            Some((p, n)) => (p.to_string(), n.parse().ok()?),
+            None => (v, 1),
+        };
+        Some((point, n))
+    });
+    if let Some((point, n)) = armed
+        && point == name
+        && HITS.fetch_add(1, Ordering::SeqCst) + 1 == *n
+    {
         std::process::abort();
     }
 }
@@ -705,6 +724,7 @@ impl Tables {
         writeln!(self.episodes, "{}", episode_line(row))
             .map_err(io_err("cannot write", &self.dir.join(EPISODES_FILE)))?;
         self.rows.0 += 1;
+        failpoint("episode");
         Ok(())
     }
 

@@ -1,0 +1,256 @@
+//! The run library end to end: exact resume from every checkpoint, `--force` semantics,
+//! foreign and damaged checkpoints refused by name, the writer's lock, sweeps' plans.
+
+use std::path::{Path, PathBuf};
+
+use srdqn_run::sweep::{Experiment, plan, shard};
+use srdqn_run::{RunConfig, RunError, RunFolder, Silent, Start, TrainOptions, Trained, train};
+
+const CONFIG: &str = "
+seed = 5
+checkpoint_freq = 700
+checkpoint_secs = 0
+[env]
+name = \"officeworld\"
+task = \"DeliverCoffee\"
+[budget]
+total_timesteps = 5000
+[eval]
+eval_freq = 2000
+n_eval_episodes = 2
+[agent]
+learning_starts = 300
+buffer_size = 10000
+train_freq = 4
+";
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("srdqn-run-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn config(sets: &[&str]) -> RunConfig {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    RunConfig::parse(CONFIG, "test.toml", &sets).unwrap()
+}
+
+fn fresh(force: bool) -> TrainOptions<'static> {
+    TrainOptions {
+        start: Start::Fresh { force },
+        ..TrainOptions::default()
+    }
+}
+
+/// Everything of a run folder that must be identical across reruns: config, model, evals,
+/// and episodes.csv without its two timing columns.
+fn learning_record(dir: &Path) -> Vec<String> {
+    let read = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap();
+    let episodes: Vec<String> = read("episodes.csv")
+        .lines()
+        .map(|l| l.rsplitn(3, ',').nth(2).unwrap().to_string())
+        .collect();
+    let model = std::fs::read(dir.join("model.bin")).unwrap();
+    vec![
+        read("config.toml"),
+        read("evals.csv"),
+        episodes.join("\n"),
+        format!("model of {} bytes, crc {:08x}", model.len(), crc(&model)),
+    ]
+}
+
+fn crc(bytes: &[u8]) -> u32 {
+    // FNV-1a, enough to compare two files here.
+    bytes.iter().fold(0x811c_9dc5u32, |h, &b| {
+        (h ^ b as u32).wrapping_mul(0x0100_0193)
+    })
+}
+
+fn stop_after(n: u64) -> TrainOptions<'static> {
+    TrainOptions {
+        start: Start::Fresh { force: true },
+        stop_after_checkpoint: Some(n),
+        ..TrainOptions::default()
+    }
+}
+
+fn resume() -> TrainOptions<'static> {
+    TrainOptions {
+        start: Start::Resume,
+        ..TrainOptions::default()
+    }
+}
+
+#[test]
+fn a_run_resumed_from_any_checkpoint_equals_the_uninterrupted_one() {
+    let dir = tmp("resume");
+    let c = config(&[]);
+    let whole = dir.join("whole");
+    train(&c, &whole, fresh(false), &mut Silent).unwrap();
+    let expected = learning_record(&whole);
+    let episodes_with_loss = expected[2].lines().filter(|l| l.contains('.')).count();
+    assert!(episodes_with_loss > 10);
+    // Checkpoints fall at every kind of episode boundary, on training rounds or not: the
+    // pending loss of the next episode must survive the resume (the first episode's
+    // `mean_loss` differed before).
+    for k in 1..=6 {
+        let piece = dir.join(format!("piece{k}"));
+        let err = train(&c, &piece, stop_after(k), &mut Silent).unwrap_err();
+        assert!(err.to_string().contains("--stop-at-checkpoint"), "{err}");
+        let Trained::Finished(summary) = train(&c, &piece, resume(), &mut Silent).unwrap() else {
+            panic!("resume trains")
+        };
+        assert_eq!(summary.steps, 5000);
+        assert_eq!(
+            learning_record(&piece),
+            expected,
+            "resumed after checkpoint {k}"
+        );
+        // Timing adds up over the pieces: the resumed wall_time column goes on increasing.
+        let text = std::fs::read_to_string(piece.join("episodes.csv")).unwrap();
+        let times: Vec<f64> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+            .collect();
+        assert!(times.windows(2).all(|w| w[0] <= w[1]), "wall_time restarts");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn force_removes_every_file_of_the_old_run() {
+    let dir = tmp("force");
+    let run = dir.join("run");
+    // Seed 0 stopped with a checkpoint, then seed 1 forced into the same folder and stopped
+    // before its first checkpoint: there is nothing of seed 0's left to resume.
+    train(&config(&["seed=0"]), &run, stop_after(2), &mut Silent).unwrap_err();
+    assert!(run.join("checkpoint").is_dir());
+    let stop = std::sync::atomic::AtomicBool::new(true);
+    let options = TrainOptions {
+        start: Start::Fresh { force: true },
+        stop: Some(&stop),
+        ..TrainOptions::default()
+    };
+    // Asked to stop at once: it checkpoints at its first episode end, from seed 1's config.
+    let err = train(&config(&["seed=1"]), &run, options, &mut Silent).unwrap_err();
+    assert!(matches!(err, RunError::Interrupted { .. }), "{err}");
+    train(&config(&[]), &run, resume(), &mut Silent).unwrap();
+    let whole = dir.join("whole");
+    train(&config(&["seed=1"]), &whole, fresh(false), &mut Silent).unwrap();
+    assert_eq!(learning_record(&run), learning_record(&whole));
+    // A complete run: --force and a stop before any checkpoint leave no old model behind.
+    train(&config(&["seed=2"]), &run, stop_after(1), &mut Silent).unwrap_err();
+    assert!(!run.join("model.bin").exists() && !run.join("summary.json").exists());
+    // Without --force an existing run is refused.
+    let err = train(&config(&[]), &run, fresh(false), &mut Silent).unwrap_err();
+    assert!(err.to_string().contains("--force"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn foreign_and_damaged_checkpoints_are_refused_by_name() {
+    let dir = tmp("damaged");
+    let run = dir.join("run");
+    train(&config(&[]), &run, stop_after(2), &mut Silent).unwrap_err();
+    let keep = std::fs::read(run.join("checkpoint/replay.bin")).unwrap();
+    // One flipped byte in the replay buffer.
+    let mut bytes = keep.clone();
+    let middle = bytes.len() / 2;
+    bytes[middle] ^= 0x10;
+    std::fs::write(run.join("checkpoint/replay.bin"), &bytes).unwrap();
+    let err = train(&config(&[]), &run, resume(), &mut Silent)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("replay.bin") && err.contains("damaged"),
+        "{err}"
+    );
+    std::fs::write(run.join("checkpoint/replay.bin"), &keep).unwrap();
+    // The folder's config.toml changed under the checkpoint.
+    let path = run.join("config.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::write(&path, text.replace("gamma = 0.99", "gamma = 0.9")).unwrap();
+    let err = train(&config(&[]), &run, resume(), &mut Silent)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("state.json") && err.contains("another configuration"),
+        "{err}"
+    );
+    std::fs::write(&path, text).unwrap();
+    // Restored, it resumes.
+    train(&config(&[]), &run, resume(), &mut Silent).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_second_writer_is_refused() {
+    let dir = tmp("lock");
+    let run = dir.join("run");
+    let held = RunFolder::lock(&run).unwrap();
+    let err = train(&config(&[]), &run, fresh(false), &mut Silent).unwrap_err();
+    assert!(matches!(err, RunError::Locked { .. }), "{err}");
+    assert!(err.to_string().contains("another srdqn process"));
+    drop(held);
+    train(&config(&[]), &run, fresh(false), &mut Silent).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn an_experiment_expands_to_deterministic_disjoint_shards() {
+    let dir = tmp("plan");
+    std::fs::write(dir.join("base.toml"), CONFIG).unwrap();
+    std::fs::write(
+        dir.join("exp.toml"),
+        "base = \"base.toml\"\nseeds = [3, 4]\n[set]\n\"budget.total_timesteps\" = 1000\n\
+         [variants.dqn]\n[variants.srdqn]\nadvisor.mode = \"both\"\n[axes]\n\
+         \"agent.gamma\" = [0.9, 0.99]\n\"env.task\" = [\"DeliverCoffee\", \"PatrolAB\"]\n",
+    )
+    .unwrap();
+    let exp = Experiment::load(&dir.join("exp.toml")).unwrap();
+    let runs = plan(&exp, Path::new("OUT")).unwrap();
+    assert_eq!(runs.len(), 2 * 2 * 2 * 2);
+    assert_eq!(
+        runs[0].id,
+        "dqn/agent.gamma=0.9,env.task=DeliverCoffee/seed3"
+    );
+    assert_eq!(
+        runs[15].id,
+        "srdqn/agent.gamma=0.99,env.task=PatrolAB/seed4"
+    );
+    assert_eq!(runs[15].dir, Path::new("OUT").join(&runs[15].id));
+    assert!(runs[15].config.guided() && !runs[0].config.guided());
+    assert_eq!(runs[15].config.agent.gamma, 0.99);
+    assert_eq!(runs[15].config.budget.total_timesteps, Some(1000));
+    assert_eq!(runs[15].config.seed, 4);
+    let mut ids: Vec<String> = Vec::new();
+    for i in 0..3 {
+        ids.extend(shard(runs.clone(), i, 3).into_iter().map(|r| r.id));
+    }
+    ids.sort();
+    let mut all: Vec<String> = runs.iter().map(|r| r.id.clone()).collect();
+    all.sort();
+    assert_eq!(ids, all, "shards are disjoint and complete");
+    // Errors name the experiment file and the key.
+    std::fs::write(
+        dir.join("bad.toml"),
+        "base = \"base.toml\"\nseeds = 2\n[axes]\n\"agent.gama\" = [1]\n",
+    )
+    .unwrap();
+    let exp = Experiment::load(&dir.join("bad.toml")).unwrap();
+    let err = plan(&exp, Path::new("OUT")).unwrap_err().to_string();
+    assert!(err.contains("bad.toml") && err.contains("gama"), "{err}");
+    std::fs::write(dir.join("bad.toml"), "base = \"base.toml\"\nseeds = 0\n").unwrap();
+    let err = Experiment::load(&dir.join("bad.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("seeds"), "{err}");
+    std::fs::write(dir.join("bad.toml"), "base = \"base.toml\"\nseed = 2\n").unwrap();
+    let err = Experiment::load(&dir.join("bad.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("line 2") && err.contains("seed"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
