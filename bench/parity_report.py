@@ -24,8 +24,8 @@ def table(name, runs):
 
 
 sb3 = [evals(f"{out}/sb3-doorkey5-seed{s}.csv") for s in range(seeds)]
-ours = [evals(f"{out}/srdqn-doorkey5-seed{s}/evals.csv") for s in range(seeds)]
-office = [evals(f"{out}/srdqn-office-seed{s}/evals.csv") for s in range(seeds)]
+ours = [evals(f"{out}/doorkey5/srdqn_dqn/seed{s}/evals.csv") for s in range(seeds)]
+office = [evals(f"{out}/officeworld/tuned/seed{s}/evals.csv") for s in range(seeds)]
 f_sb3 = table("SB3 2.9.2 DQN, DoorKey-5x5", sb3)
 f_ours = table("srdqn DQN, DoorKey-5x5", ours)
 lo, hi = min(f_sb3), max(f_sb3)

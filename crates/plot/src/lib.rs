@@ -47,6 +47,6 @@ pub use curve::{
 };
 pub use error::PlotError;
 pub use run::{
-    EVALS_HEADER, EpisodePoint, EvalPoint, Run, SB3_HEADER, parse_episodes, parse_evals,
+    EpisodePoint, EvalPoint, Run, parse_episodes, parse_evals,
 };
 pub use spec::CurveSpec;

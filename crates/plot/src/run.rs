@@ -6,10 +6,8 @@ use std::path::{Path, PathBuf};
 
 use crate::PlotError;
 
-/// Header of `evals.csv` in a run folder written by `srdqn train`.
-pub const EVALS_HEADER: &str = "step,mean_return,std_return,mean_length,success_rate";
-/// Header of the evaluation CSV written by `bench/sb3_dqn.py`.
-pub const SB3_HEADER: &str = "step,mean_return,success_rate";
+// The run-folder format is documented in `srdqn_run::folder` (and docs/run-folder.md): this
+// crate reads its tables by column name and copies no header, so appended columns are fine.
 
 /// One greedy evaluation: the mean return of the evaluation episodes after `step` env steps.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -104,8 +102,8 @@ fn read_evals(path: &Path) -> Result<Vec<EvalPoint>, PlotError> {
 pub fn parse_evals(path: &Path, text: &str) -> Result<Vec<EvalPoint>, PlotError> {
     let table = Table::parse(path, text, &["step", "mean_return"], || {
         format!(
-            "not an evaluation CSV: expected a header with columns step and mean_return, \
-             such as {EVALS_HEADER:?} (srdqn) or {SB3_HEADER:?} (SB3)"
+            "not an evaluation CSV: expected a header with the columns step and mean_return \
+             (a run folder's evals.csv, or the CSV of bench/sb3_dqn.py)"
         )
     })?;
     table

@@ -5,9 +5,13 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use srdqn_plot::{
-    Band, ChartOptions, Curve, CurveSpec, EVALS_HEADER, Metric, PlotError, Run, SB3_HEADER,
+    Band, ChartOptions, Curve, CurveSpec, Metric, PlotError, Run,
     draw_chart, eval_series, group_by_label, train_series,
 };
+
+/// Test data: the headers of a run folder's evals.csv and of bench/sb3_dqn.py's CSV.
+const EVALS_HEADER: &str = "step,mean_return,std_return,mean_length,success_rate";
+const SB3_HEADER: &str = "step,mean_return,success_rate";
 
 const EPISODES_HEADER: &str = "step,episode,return,discounted_return,length,epsilon,mean_loss,\
 mean_max_q,terminated,advised_share,followed_share,advisor_ms,wall_time";
