@@ -632,7 +632,7 @@ impl<F: FeatureMap> Guidance for Advisor<F> {
             let empty = Instant::now().elapsed().as_nanos() as i64;
             self.nanos -= empty * TIME_EVERY as i64;
         }
-        let started = (self.calls % TIME_EVERY == 0).then(Instant::now);
+        let started = self.calls.is_multiple_of(TIME_EVERY).then(Instant::now);
         if !(self.memo.is_some() && self.last_valid && same_bytes(&self.last_obs, obs)) {
             self.signature.clear();
             let signed = self.memo.is_some() && self.features.signature(obs, &mut self.signature);

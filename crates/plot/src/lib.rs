@@ -46,7 +46,5 @@ pub use curve::{
     BandPoint, Curve, DEFAULT_BINS, Metric, Series, eval_series, group_by_label, train_series,
 };
 pub use error::PlotError;
-pub use run::{
-    EpisodePoint, EvalPoint, Run, parse_episodes, parse_evals,
-};
+pub use run::{EpisodePoint, EvalPoint, Run, parse_episodes, parse_evals};
 pub use spec::CurveSpec;

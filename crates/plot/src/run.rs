@@ -101,10 +101,9 @@ fn read_evals(path: &Path) -> Result<Vec<EvalPoint>, PlotError> {
 /// Parses an evaluation table (`evals.csv` or an SB3 evaluation CSV); `path` names it in errors.
 pub fn parse_evals(path: &Path, text: &str) -> Result<Vec<EvalPoint>, PlotError> {
     let table = Table::parse(path, text, &["step", "mean_return"], || {
-        format!(
-            "not an evaluation CSV: expected a header with the columns step and mean_return \
-             (a run folder's evals.csv, or the CSV of bench/sb3_dqn.py)"
-        )
+        "not an evaluation CSV: expected a header with the columns step and mean_return \
+         (a run folder's evals.csv, or the CSV of bench/sb3_dqn.py)"
+            .to_string()
     })?;
     table
         .rows()

@@ -5,8 +5,8 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use srdqn_plot::{
-    Band, ChartOptions, Curve, CurveSpec, Metric, PlotError, Run,
-    draw_chart, eval_series, group_by_label, train_series,
+    Band, ChartOptions, Curve, CurveSpec, Metric, PlotError, Run, draw_chart, eval_series,
+    group_by_label, train_series,
 };
 
 /// Test data: the headers of a run folder's evals.csv and of bench/sb3_dqn.py's CSV.

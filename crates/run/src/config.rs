@@ -492,7 +492,7 @@ impl RunConfig {
         self.env.build()?;
         self.budget()?;
         self.agent.validate().map_err(|e| format!("[agent] {e}"))?;
-        if !(self.checkpoint_secs >= 0.0) {
+        if self.checkpoint_secs.is_nan() || self.checkpoint_secs < 0.0 {
             return Err(format!(
                 "checkpoint_secs: {} is not a number of seconds ≥ 0",
                 self.checkpoint_secs

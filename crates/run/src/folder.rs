@@ -239,6 +239,10 @@ struct FileSum {
 
 const CHECKPOINT_FORMAT: u32 = 2;
 
+/// A checkpoint read back: the state, and the rows of `episodes.csv` and `evals.csv` written
+/// when it was taken.
+pub type Resumed = (TrainState, (u64, u64));
+
 /// A run folder, locked for writing.
 pub struct RunFolder {
     dir: PathBuf,
@@ -471,7 +475,7 @@ impl RunFolder {
         &self,
         agent: &DqnConfig,
         spec: &srdqn_env::EnvSpec,
-    ) -> Result<Option<(TrainState, (u64, u64))>, RunError> {
+    ) -> Result<Option<Resumed>, RunError> {
         let live = self.path(CHECKPOINT_DIR);
         if !live.join("state.json").is_file() {
             let mut recovered = false;

@@ -432,16 +432,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn shards_are_disjoint_and_complete() {
-        for n in 1..6 {
-            let mut seen = vec![0u32; 17];
-            for i in 0..n {
-                for r in (0..17).filter(|r| r % n == i) {
-                    seen[r] += 1;
-                }
-            }
-            assert!(seen.iter().all(|&c| c == 1));
-        }
+    fn shard_arguments_are_checked() {
         assert_eq!(parse_shard("1/4"), Ok((1, 4)));
         for bad in ["4/4", "1", "a/2", "0/0", "-1/3"] {
             assert!(parse_shard(bad).is_err(), "{bad}");

@@ -67,10 +67,10 @@ proptest! {
     #[test]
     fn parser_never_panics_on_token_soup(toks in prop::collection::vec(prop::sample::select(VOCAB), 0..40)) {
         let s = toks.concat();
-        if let Ok(p) = Program::parse_str("x.lp", &s) {
-            if let Ok(mut r) = srdqn_asp::Reasoner::new(&p, &[]) {
-                let _ = r.solve();
-            }
+        if let Ok(p) = Program::parse_str("x.lp", &s)
+            && let Ok(mut r) = srdqn_asp::Reasoner::new(&p, &[])
+        {
+            let _ = r.solve();
         }
     }
 

@@ -236,14 +236,14 @@ impl<G: Guidance> Alternating<G> {
 
     /// Whether block `b` (counted from `start`) is advised.
     fn advised_block(b: u64) -> bool {
-        (b % 2 == 0) == (b / 2 % 2 == 0)
+        b.is_multiple_of(2) == (b / 2).is_multiple_of(2)
     }
 
     /// After the run: closes the last block if it is complete, and collects the advisor's
     /// time of the last episode.
     fn finish(&mut self) {
         if let Some(t) = self.block_started
-            && (self.step - self.start) % self.block == 0
+            && (self.step - self.start).is_multiple_of(self.block)
         {
             self.blocks.push(t.elapsed().as_secs_f64());
         }
@@ -310,7 +310,7 @@ impl<G: Guidance> Guidance for Alternating<G> {
     }
 
     fn advise(&mut self, obs: &[u8]) {
-        if self.step >= self.start && (self.step - self.start) % self.block == 0 {
+        if self.step >= self.start && (self.step - self.start).is_multiple_of(self.block) {
             let now = Instant::now();
             match self.block_started {
                 Some(t) => self.blocks.push((now - t).as_secs_f64()),
