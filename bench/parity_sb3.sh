@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Learning parity (issue: DQN): DoorKey-5x5 with SB3's defaults, 200k steps, 5 seeds, SB3 2.9.2
+# Learning parity: DoorKey-5x5 with SB3's defaults, 200k steps, 5 seeds, SB3 2.9.2
 # and srdqn; then srdqn alone on OfficeWorld DeliverCoffee with SB3 defaults, 250k steps, 5 seeds.
 # Greedy evaluations every 20k steps (50 episodes). Results under runs/parity/.
 # Usage: bench/parity_sb3.sh [SEEDS]   (about 25 minutes on one core for 5 seeds)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The symbolic overhead (issue: SR-DQN, item 8) on DoorKey-8x8 with 2 keys, measured inside
+# The symbolic overhead on DoorKey-8x8 with 2 keys, measured inside
 # each run by `srdqn overhead`: DQN with the advisor in `observe` mode (consulted, never acted
 # on, so the agent takes the same steps either way), the advisor asked in alternate blocks of
 # 2000 steps and idle in the others, every block timed. Per seed: the overhead

@@ -254,3 +254,50 @@ fn an_experiment_expands_to_deterministic_disjoint_shards() {
     assert!(err.contains("line 2") && err.contains("seed"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_documented_run_folder_format_is_the_one_written() {
+    use srdqn_run::folder::{EPISODE_COLUMNS, EVAL_COLUMNS, SUMMARY_FIELDS, header};
+    let doc = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/run-folder.md"),
+    )
+    .unwrap();
+    // Every column is documented, in the order written.
+    for columns in [&EPISODE_COLUMNS[..], &EVAL_COLUMNS[..]] {
+        let mut at = 0;
+        for (name, _) in columns {
+            let found = doc[at..].find(&format!("| `{name}` |"));
+            assert!(found.is_some(), "docs/run-folder.md lacks column {name} in order");
+            at += found.unwrap();
+        }
+    }
+    for (name, _) in SUMMARY_FIELDS {
+        assert!(doc.contains(&format!("`{name}`")), "docs/run-folder.md lacks {name}");
+    }
+    // And the files hold exactly those columns and fields.
+    let dir = tmp("format");
+    let run = dir.join("run");
+    train(&config(&[]), &run, fresh(false), &mut Silent).unwrap();
+    let first = |f: &str| {
+        let text = std::fs::read_to_string(run.join(f)).unwrap();
+        let mut lines = text.lines();
+        let head = lines.next().unwrap().to_string();
+        let row = lines.next().unwrap().to_string();
+        (head, row)
+    };
+    let (head, row) = first("episodes.csv");
+    assert_eq!(head, header(&EPISODE_COLUMNS));
+    assert_eq!(row.split(',').count(), EPISODE_COLUMNS.len());
+    let (head, row) = first("evals.csv");
+    assert_eq!(head, header(&EVAL_COLUMNS));
+    assert_eq!(row.split(',').count(), EVAL_COLUMNS.len());
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(run.join("summary.json")).unwrap()).unwrap();
+    let keys: Vec<&str> = summary.as_object().unwrap().keys().map(String::as_str).collect();
+    let mut documented: Vec<&str> = SUMMARY_FIELDS.iter().map(|(n, _)| *n).collect();
+    documented.sort();
+    let mut keys = keys;
+    keys.sort();
+    assert_eq!(keys, documented);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
