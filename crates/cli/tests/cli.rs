@@ -501,3 +501,130 @@ fn rule_paths_follow_where_they_are_written() {
     );
     std::fs::remove_dir_all(&tmp).unwrap();
 }
+
+#[test]
+fn bad_sizes_are_errors_not_aborts() {
+    let show = srdqn(&["env", "show", "--size", "100000"]);
+    assert_eq!(show.status.code(), Some(65));
+    let err = String::from_utf8_lossy(&show.stderr);
+    assert!(err.contains("at most 64x64"), "{err}");
+    let train = srdqn(&[
+        "train",
+        "--set",
+        "env.size=1000",
+        "--quiet",
+        "--out",
+        "/nonexistent/x",
+    ]);
+    assert_eq!(train.status.code(), Some(65));
+    let err = String::from_utf8_lossy(&train.stderr);
+    assert!(err.contains("size") && err.contains("64"), "{err}");
+    let train = srdqn(&[
+        "train",
+        "--set",
+        "env.max_steps=0",
+        "--quiet",
+        "--out",
+        "/nonexistent/x",
+    ]);
+    assert!(String::from_utf8_lossy(&train.stderr).contains("max_steps"));
+    let plot = srdqn(&[
+        "plot",
+        "--bins",
+        "0",
+        "--out",
+        "/nonexistent/x.png",
+        "A=/nonexistent",
+    ]);
+    assert!(!plot.status.success());
+    assert!(String::from_utf8_lossy(&plot.stderr).contains("at least 1"));
+}
+
+#[test]
+fn sigterm_checkpoints_and_the_run_resumes_exactly() {
+    use std::io::{BufRead, BufReader};
+    let tmp = std::env::temp_dir().join(format!("srdqn-term-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).unwrap();
+    let config = tmp.join("run.toml");
+    let text = CONFIG
+        .replace("total_timesteps = 6000", "total_timesteps = 40000")
+        .replace("checkpoint_freq = 1500", "keep_final = \"full\"");
+    std::fs::write(&config, text).unwrap();
+    let c = config.to_str().unwrap();
+    let out = tmp.join("stopped");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_srdqn"))
+        .args([
+            "train",
+            "--config",
+            c,
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // The run has started (its handler is installed before this line is printed): stop it as
+    // a batch scheduler would.
+    let mut stderr = BufReader::new(child.stderr.take().unwrap());
+    let mut line = String::new();
+    while stderr.read_line(&mut line).unwrap() > 0 && !line.contains("training DQN") {
+        line.clear();
+    }
+    assert!(line.contains("training DQN"), "{line}");
+    let kill = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut stderr, &mut rest).unwrap();
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "{rest}");
+    assert!(rest.contains("--resume --out"), "{rest}");
+    assert!(out.join("checkpoint/state.json").is_file());
+    assert!(!out.join("summary.json").exists());
+    let resumed = srdqn(&[
+        "train",
+        "--resume",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    let whole = tmp.join("whole");
+    let w = srdqn(&[
+        "train",
+        "--config",
+        c,
+        "--quiet",
+        "--out",
+        whole.to_str().unwrap(),
+    ]);
+    assert!(w.status.success());
+    for f in ["episodes.csv", "evals.csv"] {
+        assert_eq!(metrics(&whole, f), metrics(&out, f), "{f}");
+    }
+    // keep_final = "full": the final checkpoint stays, and eval reads it as well as the run.
+    for dir in [whole.clone(), whole.join("checkpoint")] {
+        let eval = srdqn(&[
+            "eval",
+            "--checkpoint",
+            dir.to_str().unwrap(),
+            "--episodes",
+            "2",
+        ]);
+        assert!(
+            eval.status.success(),
+            "{}",
+            String::from_utf8_lossy(&eval.stderr)
+        );
+    }
+    std::fs::remove_dir_all(&tmp).unwrap();
+}

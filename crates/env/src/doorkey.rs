@@ -112,6 +112,10 @@ impl Default for DoorKeyConfig {
     }
 }
 
+/// The largest grid side: a MiniGrid episode lasts up to 10·size² steps (40,960 at 64), and
+/// the grid, the view and a replay buffer of full observations stay small.
+pub const MAX_SIZE: usize = 64;
+
 /// Why a DoorKey configuration or layout was rejected.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 #[non_exhaustive]
@@ -119,6 +123,14 @@ pub enum DoorKeyError {
     /// The grid is smaller than 5×5.
     #[error("grid is {width}x{height}: DoorKey needs at least 5x5")]
     TooSmall {
+        /// Width given.
+        width: usize,
+        /// Height given.
+        height: usize,
+    },
+    /// The grid is larger than [`MAX_SIZE`] on a side.
+    #[error("grid is {width}x{height}: DoorKey is at most {MAX_SIZE}x{MAX_SIZE}")]
+    TooLarge {
         /// Width given.
         width: usize,
         /// Height given.
@@ -247,6 +259,9 @@ impl Layout {
         if width < 5 || height < 5 {
             return Err(DoorKeyError::TooSmall { width, height });
         }
+        if width > MAX_SIZE || height > MAX_SIZE {
+            return Err(DoorKeyError::TooLarge { width, height });
+        }
         if self.cells.len() != width * height {
             return Err(DoorKeyError::CellCount {
                 got: self.cells.len(),
@@ -366,6 +381,12 @@ impl DoorKey {
         let size = config.size;
         if size < 5 {
             return Err(DoorKeyError::TooSmall {
+                width: size,
+                height: size,
+            });
+        }
+        if size > MAX_SIZE {
+            return Err(DoorKeyError::TooLarge {
                 width: size,
                 height: size,
             });
@@ -806,7 +827,9 @@ impl DoorKey {
     }
 
     /// Draws the world as text, one row per line: `##` wall, `G ` goal, `K`/`D` key/door
-    /// followed by the colour's initial (`D` locked, `d` closed, `_` open), the agent as an arrow.
+    /// followed by the colour's letter (`D` locked, `d` closed, `_` open), the agent as an arrow.
+    /// Colour letters: `r`ed, `g`reen, `b`lue, `p`urple, `y`ellow and gr`a`y — grey is `a`, so
+    /// that it differs from green (MiniGrid's own text rendering gives both `G`).
     pub fn render(&self) -> String {
         let mut out = String::new();
         for y in 0..self.height {
@@ -816,10 +839,8 @@ impl DoorKey {
                     continue;
                 }
                 let cell = self.grid[self.index(x, y)];
-                let initial = COLOR_NAMES[cell.color as usize % 6]
-                    .chars()
-                    .next()
-                    .unwrap_or('?');
+                // One letter per colour, in COLOR_NAMES' order (grey: `a`, not green's `g`).
+                let initial = ['r', 'g', 'b', 'p', 'y', 'a'][cell.color as usize % 6];
                 match cell.object {
                     WALL => out.push_str("##"),
                     GOAL => out.push_str("G "),

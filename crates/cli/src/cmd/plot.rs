@@ -27,8 +27,8 @@ pub struct PlotArgs {
     /// Also draw each run as a thin, light line.
     #[arg(long)]
     runs: bool,
-    /// Number of step bins for training returns.
-    #[arg(long, default_value_t = srdqn_plot::DEFAULT_BINS)]
+    /// Number of step bins for training returns (at least 1).
+    #[arg(long, default_value_t = srdqn_plot::DEFAULT_BINS, value_parser = at_least_one)]
     bins: usize,
     /// Chart width in pixels.
     #[arg(long, default_value_t = 900)]
@@ -154,4 +154,13 @@ fn summary(curve: &Curve, s: &srdqn_plot::Series, metric: Metric) -> String {
         best.mean,
         best.step
     )
+}
+
+/// `--bins`: a whole number of at least 1.
+fn at_least_one(text: &str) -> Result<usize, String> {
+    match text.parse::<usize>() {
+        Ok(0) => Err("must be at least 1".into()),
+        Ok(n) => Ok(n),
+        Err(e) => Err(e.to_string()),
+    }
 }

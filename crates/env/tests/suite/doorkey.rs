@@ -592,3 +592,23 @@ fn multikey_layouts_are_solvable_without_other_keys() {
         }
     }
 }
+
+#[test]
+fn render_gives_every_key_colour_its_own_letter() {
+    // Six keys: all of MiniGrid's colours, green and grey among them.
+    let mut env = doorkey(16, 6);
+    let mut obs = vec![0u8; env.spec().obs_len()];
+    env.reset(Some(3), &mut obs);
+    let text = env.render();
+    let mut keys: Vec<&str> = text
+        .lines()
+        .flat_map(|l| {
+            (0..l.len() / 2)
+                .map(move |i| &l[2 * i..2 * i + 2])
+                .filter(|t| t.starts_with('K'))
+        })
+        .collect();
+    keys.sort();
+    keys.dedup();
+    assert_eq!(keys, ["Ka", "Kb", "Kg", "Kp", "Kr", "Ky"], "{text}");
+}
