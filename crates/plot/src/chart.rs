@@ -62,9 +62,12 @@ pub enum Band {
 }
 
 impl Band {
-    fn bounds(self, p: &crate::BandPoint) -> (f64, f64) {
+    /// The band at `p`. The ± std band is clipped to the runs' own range [min, max]: a mean
+    /// ± std can leave the values' range (below 0 for returns that never are), and a band
+    /// there would show returns no run had.
+    pub fn bounds(self, p: &crate::BandPoint) -> (f64, f64) {
         match self {
-            Band::Std => (p.mean - p.std, p.mean + p.std),
+            Band::Std => ((p.mean - p.std).max(p.min), (p.mean + p.std).min(p.max)),
             Band::MinMax => (p.min, p.max),
             Band::None => (p.mean, p.mean),
         }
@@ -73,7 +76,7 @@ impl Band {
     /// How the band is described in the chart's note.
     fn note(self) -> &'static str {
         match self {
-            Band::Std => "thick line: mean over runs; band: mean ± std over runs",
+            Band::Std => "thick line: mean over runs; band: mean ± std over runs, within their min and max",
             Band::MinMax => "thick line: mean over runs; band: min to max over runs",
             Band::None => "thick line: mean over runs",
         }

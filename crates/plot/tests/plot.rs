@@ -479,3 +479,13 @@ fn discounted_training_returns_come_from_their_own_column() {
     let plain = train_series(&curve, 2);
     assert!(close(plain.points[1].mean, 7.0));
 }
+
+#[test]
+fn the_std_band_stays_within_the_runs_values() {
+    // Returns 0, 0, 0, 1: mean 0.25, std 0.433 — an unclipped band would reach −0.18.
+    let p = srdqn_plot::BandPoint::of(1.0, &[0.0, 0.0, 0.0, 1.0]).unwrap();
+    let (lo, hi) = Band::Std.bounds(&p);
+    assert_eq!(lo, 0.0);
+    assert!((hi - (0.25 + 0.75f64.sqrt() / 2.0)).abs() < 1e-12, "{hi}");
+    assert_eq!(Band::MinMax.bounds(&p), (0.0, 1.0));
+}
