@@ -30,12 +30,16 @@
 //! ```
 #![deny(missing_docs)]
 
+mod augment;
 mod config;
 mod guidance;
+pub mod reward_machine;
 mod train;
 
+pub use augment::{Augmentation, Extra};
 pub use config::{Budget, DqnConfig, ExplorationSchedule, Policy, epsilon};
 pub use guidance::{Guidance, GuidanceStats, NoGuidance};
+pub use reward_machine::{RewardMachineEnv, RmEnvError, RmOptions};
 pub use train::{
     EpisodeRow, EvalRow, RunSpec, Summary, TrainState, episode_seed, eval_seed, evaluate,
     initial_state, net_config, train,

@@ -6,12 +6,12 @@ use std::time::Instant;
 
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
-use srdqn_env::Environment;
 use srdqn_nn::{
     Adam, AdamConfig, Arch, NetConfig, QNetwork, ReplayBatch, ReplayBuffer, argmax,
     double_td_targets, td_targets,
 };
 
+use crate::augment::Augmentation;
 use crate::config::{Budget, DqnConfig, ExplorationSchedule, Policy, epsilon};
 use crate::guidance::Guidance;
 use crate::{Observer, TrainError};
@@ -60,9 +60,9 @@ pub struct EpisodeRow {
     pub step: u64,
     /// Episode number, from 1.
     pub episode: u64,
-    /// Sum of rewards.
+    /// Sum of the environment's rewards (without what a wrapper added: see `added_return`).
     pub ret: f64,
-    /// Σ γᵗ·rₜ with the config's γ.
+    /// Σ γᵗ·rₜ of the environment's rewards with the config's γ.
     pub discounted_return: f64,
     /// Steps in the episode.
     pub length: u64,
@@ -78,6 +78,9 @@ pub struct EpisodeRow {
     pub guidance: crate::GuidanceStats,
     /// Seconds since training started (not part of the deterministic record).
     pub wall_time: f64,
+    /// Sum of the reward a wrapper added to the learning reward (RM-DQN: the machine's
+    /// transition rewards and shaping; 0 for a plain environment).
+    pub added_return: f64,
 }
 
 /// One greedy evaluation.
@@ -85,7 +88,7 @@ pub struct EpisodeRow {
 pub struct EvalRow {
     /// Env steps of training done.
     pub step: u64,
-    /// Mean return over the evaluation episodes.
+    /// Mean return over the evaluation episodes (the environment's reward alone).
     pub mean_return: f64,
     /// Standard deviation of the returns.
     pub std_return: f64,
@@ -226,13 +229,16 @@ fn sample_weighted(rng: &mut Pcg64Mcg, weights: &[f64]) -> usize {
 /// The largest replay buffer a run may ask for (this project's machines have 24 GiB).
 const MAX_BUFFER_BYTES: u64 = 20_000_000_000;
 
-/// A fresh run's state: networks initialised from the run seed, an empty buffer.
-pub fn initial_state(
+/// A fresh run's state: networks initialised from the run seed, an empty buffer (with the
+/// environment's state slots, and room for its experiences per step).
+pub fn initial_state<E: Augmentation>(
     config: &DqnConfig,
     run: &RunSpec,
-    spec: &srdqn_env::EnvSpec,
+    env: &E,
 ) -> Result<TrainState, TrainError> {
     config.validate()?;
+    let spec = env.spec();
+    let (slots, per_step) = (env.state_slots(), env.experiences_per_step().max(1));
     let net = net_config(config, spec)?;
     let online = QNetwork::new(&net, derive_seed(run.seed, Stream::Network))?;
     let adam = Adam::new(
@@ -243,12 +249,16 @@ pub fn initial_state(
         },
     );
     // A buffer larger than the whole run never wraps: cap it to save memory.
+    // `buffer_size` counts experiences; with several per step (CRM) the frames are shared.
     let capacity = match run.budget {
-        Budget::Timesteps(total) => config.buffer_size.min(total.max(1) as usize),
+        Budget::Timesteps(total) => config
+            .buffer_size
+            .min((total.max(1) as usize).saturating_mul(per_step)),
         Budget::Episodes(_) => config.buffer_size,
     };
+    let frames = ReplayBuffer::default_frames(capacity.div_ceil(per_step));
     // Refuse a buffer that could not be allocated, with a message instead of an abort.
-    let bytes = ReplayBuffer::footprint_bytes(spec.obs_len(), capacity);
+    let bytes = ReplayBuffer::footprint_bytes_with(spec.obs_len(), slots, capacity, frames);
     if bytes as u64 > MAX_BUFFER_BYTES {
         return Err(TrainError::Config {
             key: "buffer_size",
@@ -271,7 +281,7 @@ pub fn initial_state(
         target: online.clone(),
         online,
         adam,
-        buffer: ReplayBuffer::new(spec.obs_len(), capacity)?,
+        buffer: ReplayBuffer::with_state_slots(spec.obs_len(), slots, capacity, frames)?,
     })
 }
 
@@ -279,7 +289,7 @@ pub fn initial_state(
 /// selection, reporting to `observer`; continues from `resume` (a checkpointed state) if
 /// given. A pure function of its arguments and `run.seed` (wall-time fields aside): resuming
 /// from a checkpoint gives exactly the rows of the uninterrupted run.
-pub fn train<E: Environment, G: Guidance>(
+pub fn train<E: Augmentation, G: Guidance>(
     env: &mut E,
     eval_env: &mut E,
     config: &DqnConfig,
@@ -298,9 +308,12 @@ pub fn train<E: Environment, G: Guidance>(
     let (obs_len, n_actions) = (spec.obs_len(), spec.num_actions());
     let mut state = match resume {
         Some(state) => state,
-        None => initial_state(config, run, &spec)?,
+        None => initial_state(config, run, env)?,
     };
-    if state.buffer.obs_len() != obs_len || state.online.n_actions() != n_actions {
+    if state.buffer.obs_len() != obs_len
+        || state.buffer.state_slots() != env.state_slots()
+        || state.online.n_actions() != n_actions
+    {
         return Err(TrainError::Config {
             key: "env",
             message: "the checkpoint was made on another environment".into(),
@@ -334,6 +347,8 @@ pub fn train<E: Environment, G: Guidance>(
     let earlier_seconds = state.seconds;
     let mut last_checkpoint_secs = 0.0f64;
     let (mut ret, mut discounted, mut discount, mut length) = (0.0f64, 0.0f64, 1.0f64, 0u64);
+    let mut added = 0.0f64;
+    let extras = env.experiences_per_step().max(1) - 1;
     let (mut loss_sum, mut loss_n) = state.pending_loss;
     let (mut maxq_sum, mut maxq_n) = (0.0f64, 0u64);
     let mut final_eval = None;
@@ -399,8 +414,19 @@ pub fn train<E: Environment, G: Guidance>(
             outcome.terminated,
             outcome.truncated,
         )?;
-        ret += outcome.reward;
-        discounted += discount * outcome.reward;
+        // CRM: the other experiences of this step, on the same frames.
+        for i in 0..extras {
+            let Some(x) = env.extra(i) else { break };
+            let (r, t) = (x.reward as f32, x.terminated);
+            state
+                .buffer
+                .push_extra(action, r, x.state, x.next_state, t)?;
+        }
+        // Results count the environment's reward; what a wrapper added is kept apart.
+        let (env_reward, added_reward) = env.split_reward(&outcome);
+        ret += env_reward;
+        added += added_reward;
+        discounted += discount * env_reward;
         discount *= gamma;
         length += 1;
         std::mem::swap(&mut obs, &mut next_obs); // obs = next_obs
@@ -443,8 +469,9 @@ pub fn train<E: Environment, G: Guidance>(
                     Default::default()
                 },
                 wall_time: earlier_seconds + started.elapsed().as_secs_f64(),
+                added_return: added,
             })?;
-            (ret, discounted, discount, length) = (0.0, 0.0, 1.0, 0);
+            (ret, discounted, discount, length, added) = (0.0, 0.0, 1.0, 0, 0.0);
             (loss_sum, loss_n, maxq_sum, maxq_n) = (0.0, 0, 0.0, 0);
             need_reset = true;
         }
@@ -551,8 +578,9 @@ pub fn train<E: Environment, G: Guidance>(
 }
 
 /// `run.n_eval_episodes` greedy episodes (ε = 0, so SR-Exploitation's rescaling is the
-/// identity and guidance plays no part) on the fixed evaluation seeds.
-pub fn evaluate<E: Environment>(
+/// identity and guidance plays no part) on the fixed evaluation seeds. Returns count the
+/// environment's reward alone ([`Augmentation::split_reward`]).
+pub fn evaluate<E: Augmentation>(
     env: &mut E,
     online: &mut QNetwork,
     run: &RunSpec,
@@ -567,7 +595,7 @@ pub fn evaluate<E: Environment>(
         loop {
             let action = online.act_greedy(&obs)?;
             let outcome = env.step(action, &mut obs);
-            ret += outcome.reward;
+            ret += env.split_reward(&outcome).0;
             length += 1;
             if outcome.done() {
                 break;

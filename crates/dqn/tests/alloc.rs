@@ -2,7 +2,9 @@
 //! allocator, own test binary) between progress reports, which come every 1024 env steps.
 
 use srdqn_dqn::{Budget, DqnConfig, NoGuidance, Observer, RunSpec, train};
-use srdqn_env::{DoorKey, DoorKeyConfig, Environment, OfficeWorld, OfficeWorldConfig};
+use srdqn_dqn::{RewardMachineEnv, RmOptions};
+use srdqn_env::{DoorKey, DoorKeyConfig, OfficeWorld, OfficeWorldConfig};
+use srdqn_rm::RewardMachine;
 
 #[global_allocator]
 static GLOBAL: srdqn_testkit::CountingAllocator = srdqn_testkit::CountingAllocator;
@@ -23,7 +25,12 @@ impl Observer for Marks {
 
 /// Trains on `env` and asserts that no allocation happens between the progress reports of
 /// the steady state.
-fn check<E: Environment + Clone>(mut env: E, config: &DqnConfig, run: &RunSpec, what: &str) {
+fn check<E: srdqn_dqn::Augmentation + Clone>(
+    mut env: E,
+    config: &DqnConfig,
+    run: &RunSpec,
+    what: &str,
+) {
     let mut ev = env.clone();
     let mut marks = Marks(Vec::with_capacity(64));
     train(
@@ -73,5 +80,35 @@ fn training_steps_allocate_nothing() {
         &config,
         &run,
         "DoorKey-8x8",
+    );
+    // RM-DQN, with CRM and shaping: the wrapper's step and the extra experiences too.
+    let machine = |text: &str| RewardMachine::parse("m.txt", text).unwrap();
+    let options = RmOptions {
+        crm: true,
+        shaping: Some(0.9),
+    };
+    check(
+        RewardMachineEnv::new(
+            OfficeWorld::new(OfficeWorldConfig::default()).unwrap(),
+            machine(include_str!(
+                "../../../machines/officeworld/deliver_coffee.txt"
+            )),
+            options,
+        )
+        .unwrap(),
+        &config,
+        &run,
+        "OfficeWorld+RM",
+    );
+    check(
+        RewardMachineEnv::new(
+            DoorKey::new(DoorKeyConfig::default()).unwrap(),
+            machine(include_str!("../../../machines/doorkey/key_door_goal.txt")),
+            options,
+        )
+        .unwrap(),
+        &config,
+        &run,
+        "DoorKey-8x8+RM",
     );
 }

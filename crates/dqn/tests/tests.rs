@@ -7,7 +7,7 @@ use srdqn_dqn::{
 use srdqn_env::{EnvSpec, Environment, OfficeWorld, OfficeWorldConfig, Step};
 
 /// Trains `env` from scratch (evaluations on a copy of it), recording every row.
-fn train_recorded<E: Environment + Clone, G: Guidance>(
+fn train_recorded<E: srdqn_dqn::Augmentation + Clone, G: Guidance>(
     env: &mut E,
     config: &DqnConfig,
     run: &RunSpec,
@@ -48,6 +48,8 @@ impl Corridor {
         obs[self.pos] = 1;
     }
 }
+
+impl srdqn_dqn::Augmentation for Corridor {}
 
 impl Environment for Corridor {
     fn spec(&self) -> &EnvSpec {
@@ -385,6 +387,8 @@ struct Counter {
     taken: [u64; 5],
 }
 
+impl srdqn_dqn::Augmentation for Counter {}
+
 impl Environment for Counter {
     fn spec(&self) -> &EnvSpec {
         &self.spec
@@ -516,3 +520,6 @@ fn deterministic(row: &srdqn_dqn::EpisodeRow) -> String {
     row.guidance.nanos = 0;
     format!("{row:?}")
 }
+
+#[path = "suite/rm.rs"]
+mod rm;

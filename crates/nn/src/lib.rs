@@ -76,5 +76,5 @@ pub use gemm::kernel_name;
 pub use loss::{argmax, double_td_targets, huber, huber_grad, td_huber_loss, td_targets};
 pub use network::{ParamInfo, QNetwork, TrainStats};
 pub use optim::{Adam, AdamConfig, DEFAULT_MAX_GRAD_NORM, clip_grad_norm, grad_norm, polyak};
-pub use replay::{ReplayBatch, ReplayBuffer, ReplayError, Transition};
+pub use replay::{NO_STATE, ReplayBatch, ReplayBuffer, ReplayError, Transition};
 pub use serialize::{decode_into, encode};

@@ -25,6 +25,19 @@
 //!
 //! A 1M-transition buffer of 147-byte DoorKey observations takes
 //! 1,062,502 × 147 + 1,000,000 × 11 bytes ≈ 167.2 MB ([`ReplayBuffer::footprint_bytes`]).
+//!
+//! # Machine-state slots (reward machines, CRM)
+//!
+//! [`ReplayBuffer::with_state_slots`] makes a buffer for observations whose last `slots` bytes
+//! one-hot encode a small state (RM-DQN's machine state; all zeros: none, e.g. a terminal
+//! machine state). Frames then hold only the observation before the slots, and every
+//! transition records its state and next state as one byte each ([`NO_STATE`] for all zeros);
+//! [`ReplayBuffer::sample`] and [`ReplayBuffer::get`] rebuild the one-hot. That lets one real
+//! step carry several transitions on the same pair of frames
+//! ([`ReplayBuffer::push_extra`]: CRM's counterfactual experiences, one per machine state)
+//! without storing the observation once per experience. The next observation of every
+//! transition is still the frame after its own, so nothing else changes; a frame may start
+//! several transitions, all evicted together when it is overwritten.
 
 use rand::{Rng, RngExt};
 
@@ -58,7 +71,14 @@ pub enum ReplayError {
     /// Sampling from a buffer that holds no transition.
     #[error("cannot sample from an empty replay buffer")]
     Empty,
+    /// `push_extra` on a buffer without state slots, with a state out of range, or before
+    /// any `push`.
+    #[error("push_extra: {0}")]
+    Extra(String),
 }
+
+/// The state byte of "no state": its one-hot slots are all zero.
+pub const NO_STATE: u8 = u8::MAX;
 
 impl From<crate::NnError> for ReplayError {
     fn from(e: crate::NnError) -> Self {
@@ -81,6 +101,8 @@ impl From<crate::NnError> for ReplayError {
 #[derive(Debug, Clone)]
 pub struct ReplayBuffer {
     obs_len: usize,
+    /// Trailing one-hot state bytes of each observation, not stored in frames (0: none).
+    slots: usize,
     n_frames: usize,
     capacity: usize,
     frames: Vec<u8>,
@@ -89,6 +111,10 @@ pub struct ReplayBuffer {
     tr_reward: Vec<f32>,
     tr_action: Vec<u16>,
     tr_terminated: Vec<bool>,
+    /// With state slots: each transition's state and next state (else empty).
+    tr_state: Vec<[u8; 2]>,
+    /// With state slots: the state of the current observation.
+    current_state: u8,
     /// Next frame to write.
     write: usize,
     /// Frames written so far (saturates at n_frames).
@@ -104,7 +130,7 @@ pub struct ReplayBuffer {
 /// One stored transition, borrowed from the buffer.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transition<'a> {
-    /// Observation.
+    /// Observation (with state slots: the part before them).
     pub obs: &'a [u8],
     /// Action taken.
     pub action: usize,
@@ -114,6 +140,8 @@ pub struct Transition<'a> {
     pub next_obs: &'a [u8],
     /// True if the episode terminated here (false on truncation).
     pub terminated: bool,
+    /// With state slots: the state and next state ([`NO_STATE`]: none); else `None`.
+    pub states: Option<[u8; 2]>,
 }
 
 /// Preallocated buffers that [`ReplayBuffer::sample`] fills.
@@ -179,6 +207,25 @@ impl ReplayBuffer {
         capacity: usize,
         n_frames: usize,
     ) -> Result<Self, ReplayError> {
+        Self::with_state_slots(obs_len, 0, capacity, n_frames)
+    }
+
+    /// A buffer for `obs_len`-byte observations whose last `slots` bytes one-hot encode a state
+    /// (see the module documentation; `slots` below 255, and 0 for none), for `capacity`
+    /// transitions over `n_frames` frames of `obs_len - slots` bytes.
+    pub fn with_state_slots(
+        obs_len: usize,
+        slots: usize,
+        capacity: usize,
+        n_frames: usize,
+    ) -> Result<Self, ReplayError> {
+        if slots >= NO_STATE as usize || (slots > 0 && slots >= obs_len) {
+            return Err(ReplayError::InvalidSize(format!(
+                "{slots} state slots for {obs_len}-byte observations: at most 254, and fewer \
+                 than the observation's bytes"
+            )));
+        }
+        let frame_len = obs_len - slots;
         if obs_len == 0 || capacity == 0 {
             return Err(ReplayError::InvalidSize(format!(
                 "obs_len ({obs_len}) and capacity ({capacity}) must be positive"
@@ -189,11 +236,12 @@ impl ReplayBuffer {
                 "n_frames must be in 2..=2^32-1, got {n_frames}"
             )));
         }
-        let bytes = n_frames.checked_mul(obs_len).ok_or_else(|| {
-            ReplayError::InvalidSize(format!("{n_frames} frames × {obs_len} bytes overflows"))
+        let bytes = n_frames.checked_mul(frame_len).ok_or_else(|| {
+            ReplayError::InvalidSize(format!("{n_frames} frames × {frame_len} bytes overflows"))
         })?;
         Ok(ReplayBuffer {
             obs_len,
+            slots,
             n_frames,
             capacity,
             frames: vec![0; bytes],
@@ -201,6 +249,8 @@ impl ReplayBuffer {
             tr_reward: vec![0.0; capacity],
             tr_action: vec![0; capacity],
             tr_terminated: vec![false; capacity],
+            tr_state: vec![[NO_STATE; 2]; if slots > 0 { capacity } else { 0 }],
+            current_state: NO_STATE,
             write: 0,
             filled: 0,
             current: None,
@@ -214,6 +264,17 @@ impl ReplayBuffer {
         Self::default_frames(capacity) * obs_len + capacity * PER_TRANSITION
     }
 
+    /// Heap bytes of a buffer made by [`ReplayBuffer::with_state_slots`].
+    pub fn footprint_bytes_with(
+        obs_len: usize,
+        slots: usize,
+        capacity: usize,
+        n_frames: usize,
+    ) -> usize {
+        let state = if slots > 0 { 2 } else { 0 };
+        n_frames * obs_len.saturating_sub(slots) + capacity * (PER_TRANSITION + state)
+    }
+
     /// Heap bytes this buffer holds allocated (capacities of its vectors).
     pub fn heap_bytes(&self) -> usize {
         self.frames.capacity()
@@ -221,6 +282,24 @@ impl ReplayBuffer {
             + self.tr_reward.capacity() * 4
             + self.tr_action.capacity() * 2
             + self.tr_terminated.capacity()
+            + self.tr_state.capacity() * 2
+    }
+
+    /// The trailing one-hot state bytes of each observation (0: none).
+    pub fn state_slots(&self) -> usize {
+        self.slots
+    }
+
+    fn frame_len(&self) -> usize {
+        self.obs_len - self.slots
+    }
+
+    /// The state a one-hot tail encodes: its first non-zero byte, [`NO_STATE`] if none.
+    fn decode_state(&self, obs: &[u8]) -> u8 {
+        obs[self.frame_len()..]
+            .iter()
+            .position(|&b| b != 0)
+            .map_or(NO_STATE, |i| i as u8)
     }
 
     /// Observation length in bytes.
@@ -260,13 +339,15 @@ impl ReplayBuffer {
 
     fn write_frame(&mut self, obs: &[u8]) -> usize {
         let f = self.write;
-        // The frame's old content is lost: drop the oldest transition if it starts there.
-        if self.lo < self.next_seq
+        // The frame's old content is lost: drop the oldest transitions that start there (one
+        // at most without `push_extra`).
+        while self.lo < self.next_seq
             && self.tr_frame[(self.lo % self.capacity as u64) as usize] as usize == f
         {
             self.lo += 1;
         }
-        self.frames[f * self.obs_len..(f + 1) * self.obs_len].copy_from_slice(obs);
+        let fl = self.frame_len();
+        self.frames[f * fl..(f + 1) * fl].copy_from_slice(&obs[..fl]);
         self.write = (f + 1) % self.n_frames;
         self.filled = (self.filled + 1).min(self.n_frames);
         f
@@ -278,6 +359,9 @@ impl ReplayBuffer {
         check_len("obs", self.obs_len, obs.len())?;
         let f = self.write_frame(obs);
         self.current = Some(f);
+        if self.slots > 0 {
+            self.current_state = self.decode_state(obs);
+        }
         Ok(())
     }
 
@@ -302,15 +386,61 @@ impl ReplayBuffer {
         self.tr_reward[slot] = reward;
         self.tr_action[slot] = action16;
         self.tr_terminated[slot] = terminated;
-        self.next_seq += 1;
-        if self.next_seq - self.lo > self.capacity as u64 {
-            self.lo = self.next_seq - self.capacity as u64;
+        if self.slots > 0 {
+            let next_state = self.decode_state(next_obs);
+            self.tr_state[slot] = [self.current_state, next_state];
+            self.current_state = next_state;
         }
+        self.advance();
         self.current = if terminated || truncated {
             None
         } else {
             Some(next)
         };
+        Ok(())
+    }
+
+    fn advance(&mut self) {
+        self.next_seq += 1;
+        if self.next_seq - self.lo > self.capacity as u64 {
+            self.lo = self.next_seq - self.capacity as u64;
+        }
+    }
+
+    /// Records one more transition on the observation and next observation of the last
+    /// [`ReplayBuffer::push`] (CRM's counterfactual experiences), with its own states
+    /// (`state`, `next_state` below [`ReplayBuffer::state_slots`], or [`NO_STATE`]), reward and
+    /// termination. Only for a buffer with state slots; allocates nothing.
+    pub fn push_extra(
+        &mut self,
+        action: usize,
+        reward: f32,
+        state: u8,
+        next_state: u8,
+        terminated: bool,
+    ) -> Result<(), ReplayError> {
+        if self.slots == 0 {
+            return Err(ReplayError::Extra("the buffer has no state slots".into()));
+        }
+        let in_range = |s: u8| s == NO_STATE || (s as usize) < self.slots;
+        if !in_range(state) || !in_range(next_state) {
+            return Err(ReplayError::Extra(format!(
+                "states {state} -> {next_state} out of range ({} slots)",
+                self.slots
+            )));
+        }
+        let action16 = u16::try_from(action).map_err(|_| ReplayError::ActionTooLarge(action))?;
+        if self.next_seq == self.lo {
+            return Err(ReplayError::Extra("no transition pushed yet".into()));
+        }
+        let frame = self.tr_frame[((self.next_seq - 1) % self.capacity as u64) as usize];
+        let slot = (self.next_seq % self.capacity as u64) as usize;
+        self.tr_frame[slot] = frame;
+        self.tr_reward[slot] = reward;
+        self.tr_action[slot] = action16;
+        self.tr_terminated[slot] = terminated;
+        self.tr_state[slot] = [state, next_state];
+        self.advance();
         Ok(())
     }
 
@@ -322,12 +452,14 @@ impl ReplayBuffer {
         let slot = (seq % self.capacity as u64) as usize;
         let f = self.tr_frame[slot] as usize;
         let nf = (f + 1) % self.n_frames;
+        let fl = self.frame_len();
         Some(Transition {
-            obs: &self.frames[f * self.obs_len..(f + 1) * self.obs_len],
+            obs: &self.frames[f * fl..(f + 1) * fl],
             action: self.tr_action[slot] as usize,
             reward: self.tr_reward[slot],
-            next_obs: &self.frames[nf * self.obs_len..(nf + 1) * self.obs_len],
+            next_obs: &self.frames[nf * fl..(nf + 1) * fl],
             terminated: self.tr_terminated[slot],
+            states: (self.slots > 0).then(|| self.tr_state[slot]),
         })
     }
 
@@ -348,12 +480,26 @@ impl ReplayBuffer {
         if len == 0 {
             return Err(ReplayError::Empty);
         }
-        let ol = self.obs_len;
+        let (ol, fl) = (self.obs_len, self.frame_len());
+        let one_hot = |out: &mut [u8], state: u8| {
+            out.fill(0);
+            if let Some(b) = out.get_mut(state as usize) {
+                *b = 1;
+            }
+        };
         for b in 0..n {
             let seq = self.lo + rng.random_range(0..len);
             let t = self.get(seq).expect("seq is in the held range");
-            batch.obs[b * ol..(b + 1) * ol].copy_from_slice(t.obs);
-            batch.next_obs[b * ol..(b + 1) * ol].copy_from_slice(t.next_obs);
+            let (obs, next) = (
+                &mut batch.obs[b * ol..(b + 1) * ol],
+                &mut batch.next_obs[b * ol..(b + 1) * ol],
+            );
+            obs[..fl].copy_from_slice(t.obs);
+            next[..fl].copy_from_slice(t.next_obs);
+            if let Some([u, v]) = t.states {
+                one_hot(&mut obs[fl..], u);
+                one_hot(&mut next[fl..], v);
+            }
             batch.actions[b] = t.action;
             batch.rewards[b] = t.reward;
             batch.terminated[b] = t.terminated;

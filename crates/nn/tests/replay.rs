@@ -290,3 +290,144 @@ fn one_million_doorkey_transitions_fit_in_170_mb() {
     assert_eq!(buf.heap_bytes(), computed);
     assert_eq!(buf.capacity(), 1_000_000);
 }
+
+/// `obs` followed by the one-hot of `state` over `slots` bytes (`NO_STATE`: zeros).
+fn with_state(obs: &[u8], slots: usize, state: u8) -> Vec<u8> {
+    let mut v = obs.to_vec();
+    v.extend((0..slots).map(|i| (i == state as usize) as u8));
+    v
+}
+
+#[test]
+fn state_slots_store_the_frame_once_and_rebuild_the_one_hot() {
+    use srdqn_nn::NO_STATE;
+    let (env_len, slots) = (4, 3);
+    let len = env_len + slots;
+    let mut buf = ReplayBuffer::with_state_slots(len, slots, 12, 8).unwrap();
+    // Frames hold the env part only: 8 frames × 4 bytes, plus 2 state bytes per transition.
+    assert_eq!(
+        ReplayBuffer::footprint_bytes_with(len, slots, 12, 8),
+        8 * 4 + 12 * (11 + 2)
+    );
+    assert!(
+        buf.push_extra(0, 0.0, 0, 1, false).is_err(),
+        "nothing pushed yet"
+    );
+    buf.start_episode(&with_state(&ob(env_len, 0, 0), slots, 0))
+        .unwrap();
+    buf.push(
+        2,
+        0.5,
+        &with_state(&ob(env_len, 0, 1), slots, 1),
+        false,
+        false,
+    )
+    .unwrap();
+    // Two counterfactuals of that step: from state 1 (to the terminal, done) and state 2.
+    buf.push_extra(2, 1.5, 1, NO_STATE, true).unwrap();
+    buf.push_extra(2, 0.25, 2, 2, false).unwrap();
+    assert!(
+        buf.push_extra(2, 0.0, 3, 0, false).is_err(),
+        "state 3 of 3 slots"
+    );
+    buf.push(
+        4,
+        0.0,
+        &with_state(&ob(env_len, 0, 2), slots, NO_STATE),
+        true,
+        false,
+    )
+    .unwrap();
+    assert_eq!(buf.len(), 4);
+    let t: Vec<_> = (0..4).map(|s| buf.get(s).unwrap()).collect();
+    for x in &t[..3] {
+        assert_eq!(
+            (x.obs, x.next_obs),
+            (&ob(env_len, 0, 0)[..], &ob(env_len, 0, 1)[..])
+        );
+        assert_eq!(x.action, 2);
+    }
+    assert_eq!(t[0].states, Some([0, 1]));
+    assert_eq!(
+        (t[1].states, t[1].reward, t[1].terminated),
+        (Some([1, NO_STATE]), 1.5, true)
+    );
+    assert_eq!(
+        (t[2].states, t[2].reward, t[2].terminated),
+        (Some([2, 2]), 0.25, false)
+    );
+    assert_eq!(
+        (t[3].obs, t[3].states),
+        (&ob(env_len, 0, 1)[..], Some([1, NO_STATE]))
+    );
+    // Sampling rebuilds the full observations.
+    let mut batch = ReplayBatch::new(64, len);
+    buf.sample(&mut Pcg64Mcg::seed_from_u64(3), &mut batch)
+        .unwrap();
+    for b in 0..64 {
+        let x = buf.get(batch.seq[b]).unwrap();
+        let [u, v] = x.states.unwrap();
+        assert_eq!(
+            &batch.obs[b * len..(b + 1) * len],
+            &with_state(x.obs, slots, u)[..]
+        );
+        assert_eq!(
+            &batch.next_obs[b * len..(b + 1) * len],
+            &with_state(x.next_obs, slots, v)[..]
+        );
+        assert_eq!(
+            (batch.rewards[b], batch.terminated[b]),
+            (x.reward, x.terminated)
+        );
+    }
+    // Round trip through the checkpoint bytes.
+    let mut bytes = Vec::new();
+    buf.write_to(&mut bytes).unwrap();
+    let back = ReplayBuffer::read_from(&mut bytes.as_slice()).unwrap();
+    for s in 0..4 {
+        assert_eq!(back.get(s), buf.get(s));
+    }
+    for cut in [8, 16, 17, bytes.len() - 1] {
+        assert!(
+            ReplayBuffer::read_from(&mut &bytes[..cut]).is_err(),
+            "cut {cut}"
+        );
+    }
+    let mut bad = bytes.clone();
+    let last = bad.len() - 1;
+    bad[last] = 7; // a state beyond the slots
+    assert!(ReplayBuffer::read_from(&mut bad.as_slice()).is_err());
+    // A plain buffer refuses extras.
+    let mut plain = ReplayBuffer::new(len, 4).unwrap();
+    plain.start_episode(&ob(len, 0, 0)).unwrap();
+    plain.push(0, 0.0, &ob(len, 0, 1), false, false).unwrap();
+    assert!(plain.push_extra(0, 0.0, 0, 0, false).is_err());
+}
+
+#[test]
+fn overwriting_a_frame_evicts_every_transition_that_starts_there() {
+    let (env_len, slots) = (2, 3);
+    let len = env_len + slots;
+    // 4 frames, room for 100 transitions: frames decide.
+    let mut buf = ReplayBuffer::with_state_slots(len, slots, 100, 4).unwrap();
+    buf.start_episode(&with_state(&ob(env_len, 0, 0), slots, 0))
+        .unwrap();
+    for t in 1..=6 {
+        buf.push(
+            0,
+            t as f32,
+            &with_state(&ob(env_len, 0, t), slots, 0),
+            false,
+            false,
+        )
+        .unwrap();
+        buf.push_extra(0, t as f32, 1, 1, false).unwrap();
+        buf.push_extra(0, t as f32, 2, 2, false).unwrap();
+        // Held: the steps whose two frames are both still in the ring (the last 3).
+        let steps = t.min(3);
+        assert_eq!(buf.len(), 3 * steps, "after step {t}");
+        let first = buf.get(buf.total_pushed() - buf.len() as u64).unwrap();
+        assert_eq!(first.reward, (t + 1 - steps) as f32);
+        assert_eq!(first.states, Some([0, 0]));
+    }
+}

@@ -8,10 +8,101 @@
 use std::path::PathBuf;
 
 use srdqn_advisor::{Advisor, DoorKeyFeatures, FeatureMap, Mode, OfficeFeatures, rules};
-use srdqn_env::{DoorKey, Environment, OfficeTask, OfficeWorld};
+use srdqn_dqn::{Augmentation, RewardMachineEnv, RmOptions};
+use srdqn_env::{DoorKey, Environment, Labelled, OfficeTask, OfficeWorld};
+use srdqn_rm::RewardMachine;
 
 use crate::RunError;
-use crate::config::{AdvisorSection, EnvConfig, RunConfig};
+use crate::config::{AdvisorSection, EnvConfig, RewardMachineSection, RunConfig};
+
+/// The shipped reward machines of `machines/`, embedded: (path, text).
+pub mod machines {
+    /// DoorKey: key → door → goal.
+    pub const DOORKEY: (&str, &str) = (
+        "machines/doorkey/key_door_goal.txt",
+        include_str!("../../../machines/doorkey/key_door_goal.txt"),
+    );
+    /// OfficeWorld DeliverCoffee.
+    pub const OFFICE_DELIVER_COFFEE: (&str, &str) = (
+        "machines/officeworld/deliver_coffee.txt",
+        include_str!("../../../machines/officeworld/deliver_coffee.txt"),
+    );
+    /// OfficeWorld DeliverMail.
+    pub const OFFICE_DELIVER_MAIL: (&str, &str) = (
+        "machines/officeworld/deliver_mail.txt",
+        include_str!("../../../machines/officeworld/deliver_mail.txt"),
+    );
+    /// OfficeWorld DeliverCoffeeAndMail.
+    pub const OFFICE_DELIVER_COFFEE_AND_MAIL: (&str, &str) = (
+        "machines/officeworld/deliver_coffee_and_mail.txt",
+        include_str!("../../../machines/officeworld/deliver_coffee_and_mail.txt"),
+    );
+    /// OfficeWorld PatrolAB.
+    pub const OFFICE_PATROL_AB: (&str, &str) = (
+        "machines/officeworld/patrol_ab.txt",
+        include_str!("../../../machines/officeworld/patrol_ab.txt"),
+    );
+    /// OfficeWorld PatrolABC.
+    pub const OFFICE_PATROL_ABC: (&str, &str) = (
+        "machines/officeworld/patrol_abc.txt",
+        include_str!("../../../machines/officeworld/patrol_abc.txt"),
+    );
+    /// OfficeWorld PatrolABCD.
+    pub const OFFICE_PATROL_ABCD: (&str, &str) = (
+        "machines/officeworld/patrol_abcd.txt",
+        include_str!("../../../machines/officeworld/patrol_abcd.txt"),
+    );
+}
+
+/// The shipped machine of an OfficeWorld task.
+pub fn office_machine(task: OfficeTask) -> (&'static str, &'static str) {
+    match task {
+        OfficeTask::DeliverCoffee => machines::OFFICE_DELIVER_COFFEE,
+        OfficeTask::DeliverMail => machines::OFFICE_DELIVER_MAIL,
+        OfficeTask::DeliverCoffeeAndMail => machines::OFFICE_DELIVER_COFFEE_AND_MAIL,
+        OfficeTask::PatrolAB => machines::OFFICE_PATROL_AB,
+        OfficeTask::PatrolABC => machines::OFFICE_PATROL_ABC,
+        OfficeTask::PatrolABCD => machines::OFFICE_PATROL_ABCD,
+    }
+}
+
+/// The machine a `[reward_machine]` section asks for: its file, or `default` (shipped).
+pub fn load_machine(
+    section: &RewardMachineSection,
+    default: (&str, &str),
+) -> Result<RewardMachine, RunError> {
+    let machine = match &section.file {
+        Some(path) => RewardMachine::from_file(path),
+        None => RewardMachine::parse(&format!("{} (built in)", default.0), default.1)
+            .map_err(Into::into),
+    };
+    machine.map_err(|e| RunError::Config(format!("[reward_machine] {e}")))
+}
+
+/// Wraps `env` in its reward machine.
+fn with_machine<E: Environment + Labelled>(
+    env: E,
+    section: &RewardMachineSection,
+    default: (&str, &str),
+) -> Result<RewardMachineEnv<E>, RunError> {
+    let machine = load_machine(section, default)?;
+    let options = RmOptions {
+        crm: section.crm,
+        shaping: section.shaping.then_some(section.rs_gamma),
+    };
+    RewardMachineEnv::new(env, machine, options)
+        .map_err(|e| RunError::Config(format!("[reward_machine] {e}")))
+}
+
+impl<E: Render> Render for RewardMachineEnv<E> {
+    fn render(&self) -> String {
+        let u = match self.state() {
+            Some(u) => self.machine().state_number(u).to_string(),
+            None => "fell off".to_string(),
+        };
+        format!("{}machine state: {u}\n", self.inner().render())
+    }
+}
 
 /// Draws an environment's current state as text (MiniGrid-style letters).
 pub trait Render {
@@ -31,10 +122,11 @@ impl Render for OfficeWorld {
     }
 }
 
-/// What a built environment can do: step (Gymnasium's API), be cloned for evaluation, be
-/// drawn, and move to a worker thread of a sweep.
-pub trait RunEnv: Environment + Clone + Render + Send + 'static {}
-impl<E: Environment + Clone + Render + Send + 'static> RunEnv for E {}
+/// What a built environment can do: step (Gymnasium's API, with what a reward machine adds:
+/// [`Augmentation`]), be cloned for evaluation, be drawn, and move to a worker thread of a
+/// sweep.
+pub trait RunEnv: Augmentation + Clone + Render + Send + 'static {}
+impl<E: Augmentation + Clone + Render + Send + 'static> RunEnv for E {}
 
 /// Rule sources: (name, text), in the order the advisor reads them.
 pub type Sources = Vec<(String, String)>;
@@ -90,6 +182,27 @@ pub fn build<V: WithRun>(
             Some(s)
         }
     };
+    if let Some(rm) = &config.reward_machine {
+        if section.is_some() {
+            return Err(RunError::Config(
+                "[reward_machine]: an RM-DQN run has no advisor".into(),
+            ));
+        }
+        return match config.env_config()? {
+            EnvConfig::DoorKey(c) => {
+                let env = DoorKey::new(c).map_err(|e| RunError::Config(format!("[env] {e}")))?;
+                let env = with_machine(env, rm, machines::DOORKEY)?;
+                Ok(visitor.run(without_advisor::<_, DoorKeyFeatures>(env)))
+            }
+            EnvConfig::Office(c) => {
+                let env =
+                    OfficeWorld::new(c).map_err(|e| RunError::Config(format!("[env] {e}")))?;
+                let default = office_machine(env.task());
+                let env = with_machine(env, rm, default)?;
+                Ok(visitor.run(without_advisor::<_, OfficeFeatures>(env)))
+            }
+        };
+    }
     match config.env_config()? {
         EnvConfig::DoorKey(c) => {
             let env = DoorKey::new(c).map_err(|e| RunError::Config(format!("[env] {e}")))?;

@@ -36,7 +36,17 @@
 //! action_map = "../rules/doorkey/action_map.lp" # default: the shipped action map
 //! guide_warmup = true              # advise the random actions before learning_starts
 //! memo = true                      # memoise answers by the state's facts (exact)
+//!
+//! [reward_machine]                 # optional: RM-DQN (not with a guided [advisor])
+//! file = "../machines/doorkey/key_door_goal.txt" # default: the shipped one for env/task
+//! crm = false                      # counterfactual experiences, one per machine state
+//! shaping = false                  # potential-based shaping, Φ = −V on the machine
+//! rs_gamma = 0.9                   # the shaping's discount (the reference's default)
 //! ```
+//!
+//! The machine's intermediate rewards are parameters of its file: copy a shipped machine and
+//! edit its `ConstantRewardFunction(…)` (`machines/README.md`). RM-DQN needs `MlpPolicy` (the
+//! observation is the environment's followed by the one-hot machine state, flat).
 //!
 //! Rule paths in the file are relative to the config file's folder (to the current folder for
 //! the built-in config); rule paths given with `--set` are relative to the current folder, as
@@ -99,6 +109,36 @@ pub struct RunConfig {
     /// The symbolic advisor (SR-DQN); absent: plain DQN.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub advisor: Option<AdvisorSection>,
+    /// A reward machine (RM-DQN); absent: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reward_machine: Option<RewardMachineSection>,
+}
+
+/// `[reward_machine]`: RM-DQN.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RewardMachineSection {
+    /// The machine file (reference text format); default: the shipped machine for the
+    /// environment and task (`machines/`, embedded).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub file: Option<PathBuf>,
+    /// Counterfactual experiences (CRM): one per non-terminal machine state per step.
+    pub crm: bool,
+    /// Potential-based shaping γ·Φ(u′) − Φ(u), Φ = −V by value iteration on the machine.
+    pub shaping: bool,
+    /// The discount of that value iteration and shaping term.
+    pub rs_gamma: f64,
+}
+
+impl Default for RewardMachineSection {
+    fn default() -> Self {
+        RewardMachineSection {
+            file: None,
+            crm: false,
+            shaping: false,
+            rs_gamma: 0.9,
+        }
+    }
 }
 
 fn default_checkpoint_secs() -> f64 {
@@ -436,9 +476,6 @@ impl RunConfig {
 
     /// Makes the advisor's rule paths absolute, relative to `base`; they must exist.
     pub fn resolve_paths(&mut self, base: &Path) -> Result<(), RunError> {
-        let Some(advisor) = &mut self.advisor else {
-            return Ok(());
-        };
         let resolve = |p: &mut PathBuf, key: &str| -> Result<(), RunError> {
             let joined = if p.is_absolute() {
                 p.clone()
@@ -446,18 +483,23 @@ impl RunConfig {
                 base.join(&*p)
             };
             *p = std::fs::canonicalize(&joined).map_err(|e| {
-                RunError::Config(format!(
-                    "[advisor] {key}: cannot read {} ({e})",
-                    joined.display()
-                ))
+                RunError::Config(format!("{key}: cannot read {} ({e})", joined.display()))
             })?;
             Ok(())
         };
+        if let Some(rm) = &mut self.reward_machine
+            && let Some(p) = &mut rm.file
+        {
+            resolve(p, "[reward_machine] file")?;
+        }
+        let Some(advisor) = &mut self.advisor else {
+            return Ok(());
+        };
         for p in advisor.policy.iter_mut().flatten() {
-            resolve(p, "policy")?;
+            resolve(p, "[advisor] policy")?;
         }
         if let Some(p) = &mut advisor.action_map {
-            resolve(p, "action_map")?;
+            resolve(p, "[advisor] action_map")?;
         }
         Ok(())
     }
@@ -503,6 +545,29 @@ impl RunConfig {
         {
             return Err(format!("[advisor] rho: {} is not in [0, 1)", a.rho));
         }
+        if let Some(rm) = &self.reward_machine {
+            if !(0.0..=1.0).contains(&rm.rs_gamma) {
+                return Err(format!(
+                    "[reward_machine] rs_gamma: {} is not in [0, 1]",
+                    rm.rs_gamma
+                ));
+            }
+            if self.guided() {
+                return Err(
+                    "[reward_machine]: RM-DQN and SR-DQN are separate methods; drop \
+                            [advisor] (or set its mode to none)"
+                        .into(),
+                );
+            }
+            if self.agent.policy == srdqn_dqn::Policy::CnnPolicy {
+                return Err(
+                    "[reward_machine]: the observation is the environment's followed \
+                            by the one-hot machine state, flat: use [agent] policy = \
+                            \"MlpPolicy\""
+                        .into(),
+                );
+            }
+        }
         Ok(())
     }
 
@@ -542,9 +607,15 @@ impl RunConfig {
         self.advisor.as_ref().is_some_and(|a| a.mode != Mode::None)
     }
 
-    /// The method's name for messages: `SR-DQN` or `DQN`.
+    /// The method's name for messages: `RM-DQN` (with `[reward_machine]`), `SR-DQN` or `DQN`.
     pub fn method(&self) -> &'static str {
-        if self.guided() { "SR-DQN" } else { "DQN" }
+        if self.reward_machine.is_some() {
+            "RM-DQN"
+        } else if self.guided() {
+            "SR-DQN"
+        } else {
+            "DQN"
+        }
     }
 
     /// The configuration as `config.toml` records it.
@@ -581,7 +652,11 @@ fn one_or_many_paths<'de, D: serde::Deserializer<'de>>(
 }
 
 /// The keys whose values are rule file paths.
-pub const PATH_KEYS: [&str; 2] = ["advisor.policy", "advisor.action_map"];
+pub const PATH_KEYS: [&str; 3] = [
+    "advisor.policy",
+    "advisor.action_map",
+    "reward_machine.file",
+];
 
 /// Reads the value of a `key=value` override: TOML if it parses, else the bare string.
 pub fn parse_value(raw: &str) -> toml::Value {
@@ -748,6 +823,37 @@ mod tests {
             let e = err(text);
             assert!(e.contains(key), "{text}: {e}");
         }
+    }
+
+    #[test]
+    fn reward_machine_section_errors_name_key_and_line() {
+        let base = "[env]\nname = \"doorkey\"\n[reward_machine]\n";
+        let e = err(&format!("{base}crm = true\nshapng = true\n"));
+        assert!(e.contains("line 5") && e.contains("shapng"), "{e}");
+        let e = err(&format!("{base}crm = \"yes\"\n"));
+        assert!(e.contains("line 4") && e.contains("crm"), "{e}");
+        let e = err(&format!("{base}rs_gamma = 1.5\n"));
+        assert!(e.contains("rs_gamma"), "{e}");
+        let e = err(&format!("{base}[agent]\npolicy = \"CnnPolicy\"\n"));
+        assert!(e.contains("MlpPolicy"), "{e}");
+        let e = err(&format!("{base}[advisor]\nmode = \"both\"\n"));
+        assert!(e.contains("[advisor]"), "{e}");
+        let c = RunConfig::parse(&format!("{base}crm = true\n"), "t.toml", &[]).unwrap();
+        assert_eq!(c.method(), "RM-DQN");
+        let rm = c.reward_machine.as_ref().unwrap();
+        assert_eq!((rm.crm, rm.shaping, rm.rs_gamma), (true, false, 0.9));
+        let again = RunConfig::parse(&c.to_toml().unwrap(), "config.toml", &[]).unwrap();
+        assert_eq!(c.to_toml().unwrap(), again.to_toml().unwrap());
+        let mut missing = c.clone();
+        missing.reward_machine.as_mut().unwrap().file = Some("no/such.txt".into());
+        let e = missing
+            .resolve_paths(Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("[reward_machine] file") && e.contains("no/such.txt"),
+            "{e}"
+        );
     }
 
     #[test]

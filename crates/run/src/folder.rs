@@ -12,8 +12,13 @@
 //! | `.lock` | held exclusively by the process writing the run |
 //!
 //! Readers (`srdqn-plot`, scripts) find CSV columns by name in the header; new columns are
-//! only ever appended. Every column of `episodes.csv` is a pure function of the config and
-//! seed except the timing columns [`TIMING_COLUMNS`] (`advisor_ms`, `wall_time`, last);
+//! only ever added after the existing learning columns and before the timing columns, which
+//! stay last: a learning column never moves, and "all but the last [`TIMING_COLUMNS`]" is the
+//! deterministic record (`rm_reward` was added so; it moved `advisor_ms` and `wall_time` one
+//! place right). Every column of `episodes.csv` is a pure function of the config and seed
+//! except the timing columns (`advisor_ms`, `wall_time`, last); `return` and
+//! `discounted_return` are always the environment's reward alone, and what a reward machine
+//! adds is `rm_reward`;
 //! `evals.csv`, `model.bin` and `config.toml` are byte-identical across reruns; in
 //! `summary.json`, `seconds`, `steps_per_second` and `wall_seconds` are timing.
 //!
@@ -53,7 +58,7 @@ pub const LOG_FILE: &str = "run.log";
 pub const LOCK_FILE: &str = ".lock";
 
 /// Columns of `episodes.csv`, in order, with their meaning.
-pub const EPISODE_COLUMNS: [(&str, &str); 13] = [
+pub const EPISODE_COLUMNS: [(&str, &str); 14] = [
     ("step", "env steps done when the episode ended"),
     ("episode", "episode number, from 1"),
     ("return", "sum of the environment's rewards"),
@@ -82,6 +87,11 @@ pub const EPISODE_COLUMNS: [(&str, &str); 13] = [
     (
         "followed_share",
         "share of steps whose action was among those advised",
+    ),
+    (
+        "rm_reward",
+        "RM-DQN: sum of the reward the machine added to the learning reward (transition \
+         rewards, plus shaping when on); 0 without a reward machine",
     ),
     ("advisor_ms", "time spent advising, milliseconds (timing)"),
     (
@@ -125,7 +135,7 @@ pub const SUMMARY_FIELDS: [(&str, &str); 10] = [
     ),
     ("final_eval_success_rate", "its success rate"),
     ("gamma", "the run's γ"),
-    ("method", "SR-DQN or DQN"),
+    ("method", "RM-DQN, SR-DQN or DQN"),
 ];
 
 /// The header line of a table with `columns`.
@@ -143,7 +153,7 @@ pub fn episode_line(row: &EpisodeRow) -> String {
     let opt = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
     let share = |n: u64| n as f64 / row.length.max(1) as f64;
     format!(
-        "{},{},{},{},{},{},{},{},{},{},{},{:.3},{:.3}",
+        "{},{},{},{},{},{},{},{},{},{},{},{},{:.3},{:.3}",
         row.step,
         row.episode,
         row.ret,
@@ -155,6 +165,7 @@ pub fn episode_line(row: &EpisodeRow) -> String {
         row.terminated as u8,
         share(row.guidance.advised_steps),
         share(row.guidance.followed_steps),
+        row.added_return,
         row.guidance.nanos as f64 / 1e6,
         row.wall_time
     )

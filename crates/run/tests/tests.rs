@@ -120,6 +120,52 @@ fn a_run_resumed_from_any_checkpoint_equals_the_uninterrupted_one() {
 }
 
 #[test]
+fn an_rm_dqn_run_resumed_from_a_checkpoint_equals_the_uninterrupted_one() {
+    let dir = tmp("resume-rm");
+    for (name, sets) in [
+        (
+            "crm",
+            &["reward_machine.crm=true", "reward_machine.shaping=true"][..],
+        ),
+        ("plain", &["reward_machine.crm=false"][..]),
+    ] {
+        let c = config(sets);
+        assert_eq!(c.method(), "RM-DQN");
+        let whole = dir.join(format!("{name}-whole"));
+        train(&c, &whole, fresh(false), &mut Silent).unwrap();
+        let expected = learning_record(&whole);
+        // The machine's reward is recorded apart: the shaped runs add non-zero rewards.
+        let text = std::fs::read_to_string(whole.join("episodes.csv")).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let col = header.iter().position(|&h| h == "rm_reward").unwrap();
+        let added: f64 = text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(col).unwrap().parse::<f64>().unwrap())
+            .sum();
+        // Shaping adds γ·Φ(u′) − Φ(u) = 0.1 at every self-loop of state 0.
+        if name == "crm" {
+            assert!(added > 0.0, "{name}: no machine reward recorded");
+        }
+        // Same seed, same record.
+        let again = dir.join(format!("{name}-again"));
+        train(&c, &again, fresh(false), &mut Silent).unwrap();
+        assert_eq!(learning_record(&again), expected, "{name}: rerun");
+        for k in [1, 3] {
+            let piece = dir.join(format!("{name}-piece{k}"));
+            train(&c, &piece, stop_after(k), &mut Silent).unwrap_err();
+            train(&c, &piece, resume(), &mut Silent).unwrap();
+            assert_eq!(
+                learning_record(&piece),
+                expected,
+                "{name}: resumed after {k}"
+            );
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn force_removes_every_file_of_the_old_run() {
     let dir = tmp("force");
     let run = dir.join("run");
@@ -267,12 +313,18 @@ fn the_documented_run_folder_format_is_the_one_written() {
         let mut at = 0;
         for (name, _) in columns {
             let found = doc[at..].find(&format!("| `{name}` |"));
-            assert!(found.is_some(), "docs/run-folder.md lacks column {name} in order");
+            assert!(
+                found.is_some(),
+                "docs/run-folder.md lacks column {name} in order"
+            );
             at += found.unwrap();
         }
     }
     for (name, _) in SUMMARY_FIELDS {
-        assert!(doc.contains(&format!("`{name}`")), "docs/run-folder.md lacks {name}");
+        assert!(
+            doc.contains(&format!("`{name}`")),
+            "docs/run-folder.md lacks {name}"
+        );
     }
     // And the files hold exactly those columns and fields.
     let dir = tmp("format");
@@ -293,7 +345,12 @@ fn the_documented_run_folder_format_is_the_one_written() {
     assert_eq!(row.split(',').count(), EVAL_COLUMNS.len());
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(run.join("summary.json")).unwrap()).unwrap();
-    let keys: Vec<&str> = summary.as_object().unwrap().keys().map(String::as_str).collect();
+    let keys: Vec<&str> = summary
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(String::as_str)
+        .collect();
     let mut documented: Vec<&str> = SUMMARY_FIELDS.iter().map(|(n, _)| *n).collect();
     documented.sort();
     let mut keys = keys;

@@ -1,5 +1,7 @@
 //! Byte serialisation of a [`ReplayBuffer`], for checkpoints: a header of sizes and cursors,
-//! then the rings as little-endian arrays. Decoding checks every size and cursor, so bad bytes
+//! then the rings as little-endian arrays. A buffer without state slots is written as it
+//! always was (`SRDQNRB1`); one with them (`SRDQNRB2`) adds the slot count and the current
+//! state after the header and the transitions' states after the rings. Decoding checks every size and cursor, so bad bytes
 //! give an error, never a panic or a buffer that breaks later.
 
 use std::io::{Read, Write};
@@ -7,6 +9,7 @@ use std::io::{Read, Write};
 use super::{ReplayBuffer, ReplayError};
 
 const MAGIC: &[u8; 8] = b"SRDQNRB1";
+const MAGIC_SLOTS: &[u8; 8] = b"SRDQNRB2";
 
 fn bad(why: impl Into<String>) -> ReplayError {
     ReplayError::InvalidSize(format!("replay checkpoint: {}", why.into()))
@@ -15,7 +18,11 @@ fn bad(why: impl Into<String>) -> ReplayError {
 impl ReplayBuffer {
     /// Writes the whole buffer (contents and cursors) to `w`.
     pub fn write_to(&self, w: &mut dyn Write) -> std::io::Result<()> {
-        w.write_all(MAGIC)?;
+        w.write_all(if self.slots > 0 { MAGIC_SLOTS } else { MAGIC })?;
+        if self.slots > 0 {
+            w.write_all(&(self.slots as u64).to_le_bytes())?;
+            w.write_all(&[self.current_state])?;
+        }
         let current = self.current.map_or(u64::MAX, |c| c as u64);
         for v in [
             self.obs_len as u64,
@@ -41,6 +48,9 @@ impl ReplayBuffer {
         w.write_all(&scratch)?;
         scratch.clear();
         scratch.extend(self.tr_terminated.iter().map(|&t| t as u8));
+        w.write_all(&scratch)?;
+        scratch.clear();
+        scratch.extend(self.tr_state.iter().flatten());
         w.write_all(&scratch)
     }
 
@@ -52,9 +62,19 @@ impl ReplayBuffer {
                 .map_err(|e| bad(format!("truncated ({e})")))?;
             Ok(buf)
         };
-        if read(8)?.as_slice() != MAGIC {
+        let magic = read(8)?;
+        let (slots, current_state) = if magic.as_slice() == MAGIC {
+            (0, super::NO_STATE)
+        } else if magic.as_slice() == MAGIC_SLOTS {
+            let slots = u64::from_le_bytes(read(8)?.try_into().expect("8 bytes"));
+            let state = read(1)?[0];
+            if slots == 0 || slots >= super::NO_STATE as u64 {
+                return Err(bad(format!("{slots} state slots")));
+            }
+            (slots as usize, state)
+        } else {
             return Err(bad("not a replay buffer (bad magic)"));
-        }
+        };
         let mut header = [0u64; 8];
         for h in &mut header {
             *h = u64::from_le_bytes(read(8)?.try_into().expect("8 bytes"));
@@ -81,7 +101,11 @@ impl ReplayBuffer {
         if obs_len.checked_mul(n_frames).is_none_or(|b| b > 1 << 40) || capacity > 1 << 36 {
             return Err(bad("sizes out of range"));
         }
-        let mut buffer = ReplayBuffer::with_frames(obs_len, capacity, n_frames)?;
+        let mut buffer = ReplayBuffer::with_state_slots(obs_len, slots, capacity, n_frames)?;
+        let in_range = |s: u8| s == super::NO_STATE || (s as usize) < slots;
+        if !in_range(current_state) {
+            return Err(bad("current state out of range"));
+        }
         let write = size(write, "write cursor")?;
         let filled = size(filled, "filled")?;
         if write >= n_frames
@@ -99,7 +123,7 @@ impl ReplayBuffer {
         if current.is_none() && header[5] != u64::MAX {
             return Err(bad("current frame out of range"));
         }
-        buffer.frames = read(obs_len * n_frames)?;
+        buffer.frames = read((obs_len - slots) * n_frames)?;
         let frames: Vec<u32> = read(capacity * 4)?
             .chunks_exact(4)
             .map(|c| u32::from_le_bytes(c.try_into().expect("4 bytes")))
@@ -117,6 +141,16 @@ impl ReplayBuffer {
             .map(|c| u16::from_le_bytes(c.try_into().expect("2 bytes")))
             .collect();
         buffer.tr_terminated = read(capacity)?.into_iter().map(|b| b != 0).collect();
+        if slots > 0 {
+            buffer.tr_state = read(capacity * 2)?
+                .chunks_exact(2)
+                .map(|c| [c[0], c[1]])
+                .collect();
+            if buffer.tr_state.iter().flatten().any(|&s| !in_range(s)) {
+                return Err(bad("transition state out of range"));
+            }
+            buffer.current_state = current_state;
+        }
         buffer.write = write;
         buffer.filled = filled;
         buffer.current = current;
