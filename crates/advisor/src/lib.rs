@@ -559,6 +559,13 @@ impl<F: FeatureMap> Advisor<F> {
         (0..64).filter(|a| self.suggested & (1 << a) != 0)
     }
 
+    /// The ground rules that fired for the state last reasoned over, with their bindings
+    /// (the reasoner's own record: [`srdqn_asp::Reasoner::fired`]). With the memo on, that
+    /// may be an earlier state (see [`Advisor::set_memo`]). Allocates: for explanations.
+    pub fn fired_rules(&mut self) -> Vec<srdqn_asp::FiredRule> {
+        self.reasoner.fired()
+    }
+
     /// Infos on the rules, as clingo gives them: body atoms that nothing defines (neither a
     /// rule nor the feature map: often a typo), `do(c)` heads that name no action, and a
     /// program that derives no `do/1` at all. None of them stops the advisor.

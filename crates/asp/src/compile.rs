@@ -24,6 +24,8 @@ pub(crate) struct PredInfo {
 pub(crate) struct CompiledRule {
     /// The rule as written (after `#const` substitution).
     pub text: String,
+    /// Where the rule is written.
+    pub pos: crate::Pos,
     pub once: Plan,
     pub variants: Vec<Plan>,
 }
@@ -183,6 +185,7 @@ pub(crate) fn compile(program: &Program, inputs: &[(&str, usize)]) -> Result<Com
                     .collect();
                 let cr = CompiledRule {
                     text: r.to_string(),
+                    pos: r.pos,
                     once,
                     variants,
                 };

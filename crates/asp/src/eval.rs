@@ -220,6 +220,9 @@ pub(crate) struct Exec<'a> {
     pub symbols: &'a mut Symbols,
     pub vars: &'a mut Vec<Sym>,
     pub stack: &'a mut Vec<Sym>,
+    /// Provenance mode: instead of deriving heads, record every match as (head arguments,
+    /// variable slots) — run over a solved program's relations, the ground rules that fired.
+    pub fired: Option<&'a mut Vec<(Vec<Sym>, Vec<Sym>)>>,
 }
 
 impl Exec<'_> {
@@ -387,7 +390,15 @@ impl Exec<'_> {
                 }
             }
         }
-        self.rels[*pred as usize].insert(&self.stack[base..]);
+        match &mut self.fired {
+            Some(fired) => fired.push((
+                self.stack[base..].to_vec(),
+                self.vars[..plan.nslots.min(self.vars.len())].to_vec(),
+            )),
+            None => {
+                self.rels[*pred as usize].insert(&self.stack[base..]);
+            }
+        }
         self.stack.truncate(base);
         false
     }

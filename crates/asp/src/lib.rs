@@ -73,5 +73,5 @@ mod symbol;
 pub use error::{Diagnostic, Error, QueryError, Severity};
 pub use pos::Pos;
 pub use program::Program;
-pub use reasoner::{DisplayAtom, Outcome, PredId, Reasoner};
+pub use reasoner::{DisplayAtom, FiredRule, Outcome, PredId, Reasoner};
 pub use symbol::{DisplaySym, Sym, SymbolRef, Symbols};

@@ -189,6 +189,7 @@ impl Reasoner {
             symbols: &mut self.symbols,
             vars: &mut self.vars,
             stack: &mut self.stack,
+            fired: None,
         };
         for s in &self.strata {
             run_stratum(&mut exec, s);
@@ -244,6 +245,56 @@ impl Reasoner {
         }
     }
 
+    /// Provenance of the last satisfiable [`solve`](Self::solve): every ground instance of a
+    /// rule whose body holds in the answer set, with its variable bindings — found by the
+    /// reasoner's own evaluation (joins, comparisons, arithmetic, negation), in program order
+    /// of the strata. Allocates: for explanations, not for the per-step path.
+    pub fn fired(&mut self) -> Vec<FiredRule> {
+        let mut out = Vec::new();
+        let rules: Vec<_> = self
+            .static_strata
+            .iter()
+            .chain(self.strata.iter())
+            .flat_map(|s| s.rules.iter())
+            .cloned()
+            .collect();
+        for rule in &rules {
+            let mut fired = Vec::new();
+            let mut exec = Exec {
+                rels: &mut self.rels,
+                symbols: &mut self.symbols,
+                vars: &mut self.vars,
+                stack: &mut self.stack,
+                fired: Some(&mut fired),
+            };
+            if exec.vars.len() < rule.once.nslots {
+                exec.vars.resize(rule.once.nslots, Sym::default());
+            }
+            exec.run(&rule.once);
+            let Some((pred, _)) = &rule.once.head else {
+                continue;
+            };
+            let pred = PredId(*pred);
+            for (head, vars) in fired {
+                let bindings = rule
+                    .once
+                    .slot_names
+                    .iter()
+                    .zip(&vars)
+                    .filter(|(name, _)| !name.starts_with('#') && !name.starts_with('_'))
+                    .map(|(name, v)| (name.to_string(), self.symbols.display(*v).to_string()))
+                    .collect();
+                out.push(FiredRule {
+                    rule: rule.text.clone(),
+                    pos: rule.pos,
+                    head: self.display_atom(pred, &head).to_string(),
+                    bindings,
+                });
+            }
+        }
+        out
+    }
+
     /// Each compiled rule with its join plan, in a readable form (for debugging rule files).
     pub fn explain(&self) -> String {
         let mut out = String::new();
@@ -290,6 +341,19 @@ impl Reasoner {
         }
         out
     }
+}
+
+/// A ground rule that fired: [`Reasoner::fired`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FiredRule {
+    /// The rule as written (after `#const` substitution).
+    pub rule: String,
+    /// Where it is written.
+    pub pos: crate::Pos,
+    /// The ground head, as clingo prints atoms.
+    pub head: String,
+    /// Each named variable of the rule and its value, in the rule's slot order.
+    pub bindings: Vec<(String, String)>,
 }
 
 /// Evaluates one stratum to its fixpoint (see [`Relation`] for the lifecycle).

@@ -8,6 +8,8 @@ mod differential;
 mod errors;
 #[path = "suite/per_query.rs"]
 mod per_query;
+#[path = "suite/provenance.rs"]
+mod provenance;
 #[path = "suite/roundtrip.rs"]
 mod roundtrip;
 

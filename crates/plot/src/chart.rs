@@ -76,7 +76,9 @@ impl Band {
     /// How the band is described in the chart's note.
     fn note(self) -> &'static str {
         match self {
-            Band::Std => "thick line: mean over runs; band: mean ± std over runs, within their min and max",
+            Band::Std => {
+                "thick line: mean over runs; band: mean ± std over runs, within their min and max"
+            }
             Band::MinMax => "thick line: mean over runs; band: min to max over runs",
             Band::None => "thick line: mean over runs",
         }

@@ -72,7 +72,7 @@ use crate::RunError;
 
 /// The largest DoorKey side accepted: the view, the grid and the replay buffer stay small,
 /// and a MiniGrid episode (10·size² steps) stays under 41k steps.
-pub const MAX_DOORKEY_SIZE: usize = 64;
+pub const MAX_DOORKEY_SIZE: usize = srdqn_env::doorkey::MAX_SIZE;
 
 /// A whole run.
 #[derive(Clone, Debug, Serialize, Deserialize)]

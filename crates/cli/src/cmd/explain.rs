@@ -7,14 +7,12 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::{Context, anyhow};
+use anyhow::Context;
 use clap::Args;
 use srdqn_advisor::{Advisor, FeatureMap};
-use srdqn_asp::Program;
-use srdqn_asp::ast::{Literal, Statement, Term};
 use srdqn_dqn::{Guidance, eval_seed, net_config};
 use srdqn_nn::{QNetwork, argmax};
-use srdqn_run::{AdvisorUse, Built, RunConfig, RunEnv, Sources, WithRun, build};
+use srdqn_run::{AdvisorUse, Built, RunConfig, RunEnv, WithRun, build};
 
 /// Arguments of `srdqn explain`.
 #[derive(Args)]
@@ -63,146 +61,33 @@ impl WithRun for Explain<'_> {
         }
         let advisor = built.advisor.expect("AdvisorUse::Always builds one");
         let rho = self.config.advisor.clone().unwrap_or_default().rho;
-        explain(
-            built.env,
-            advisor,
-            &built.sources,
-            self.config,
-            rho,
-            self.args,
-        )
+        explain(built.env, advisor, self.config, rho, self.args)
     }
 }
 
-/// The answer set as strings: predicate name → argument lists.
-type AnswerSet = HashMap<String, Vec<Vec<String>>>;
-
-fn answer_set<F: FeatureMap>(advisor: &Advisor<F>) -> AnswerSet {
+/// The atoms of the answer set as clingo prints them, by predicate name.
+fn answer_set<F: FeatureMap>(advisor: &Advisor<F>) -> HashMap<String, Vec<String>> {
     let r = advisor.reasoner();
-    let mut set: AnswerSet = HashMap::new();
+    let mut set: HashMap<String, Vec<String>> = HashMap::new();
     for p in r.predicates() {
         let (name, _) = r.signature(p);
         for atom in r.atoms(p) {
-            let args = atom
-                .iter()
-                .map(|s| r.symbols().display(*s).to_string())
-                .collect();
-            set.entry(name.to_string()).or_default().push(args);
+            set.entry(name.to_string())
+                .or_default()
+                .push(r.display_atom(p, atom).to_string());
         }
     }
     set
 }
 
-fn atom_text(name: &str, args: &[String]) -> String {
-    if args.is_empty() {
-        name.to_string()
-    } else {
-        format!("{name}({})", args.join(","))
-    }
-}
-
-/// Matches `term` against the value `v` under `binding`; `None` for terms this explainer does
-/// not ground (arithmetic, intervals, nested functions).
-fn unify(term: &Term, v: &str, binding: &mut Vec<(String, String)>) -> Option<bool> {
-    match term {
-        Term::Var(name, _) => match binding.iter().find(|(n, _)| n == name) {
-            Some((_, bound)) => Some(bound == v),
-            None => {
-                binding.push((name.clone(), v.to_string()));
-                Some(true)
-            }
-        },
-        Term::Anon(_) => Some(true),
-        Term::Int(i) => Some(i.to_string() == v),
-        Term::Str(s) => Some(format!("{s:?}") == v),
-        Term::Func(name, args) if args.is_empty() => Some(name == v),
-        _ => None,
-    }
-}
-
-fn ground(term: &Term, binding: &[(String, String)]) -> String {
-    match term {
-        Term::Var(name, _) => binding
-            .iter()
-            .find(|(n, _)| n == name)
-            .map_or(name.clone(), |(_, v)| v.clone()),
-        Term::Anon(_) => "_".into(),
-        Term::Int(i) => i.to_string(),
-        Term::Str(s) => format!("{s:?}"),
-        Term::Func(name, args) if args.is_empty() => name.clone(),
-        other => format!("{other:?}"),
-    }
-}
-
-/// Every grounding of `body` true in `set` (positive literals joined left to right, negative
-/// ones checked once bound).
-fn groundings(body: &[Literal], set: &AnswerSet) -> Option<Vec<Vec<(String, String)>>> {
-    let mut partial = vec![Vec::new()];
-    for lit in body {
-        let Literal::Pos(atom) = lit else { continue };
-        let mut next = Vec::new();
-        for binding in &partial {
-            for args in set.get(&atom.name).into_iter().flatten() {
-                if args.len() != atom.args.len() {
-                    continue;
-                }
-                let mut b = binding.clone();
-                let mut ok = true;
-                for (t, v) in atom.args.iter().zip(args) {
-                    ok &= unify(t, v, &mut b)?;
-                }
-                if ok {
-                    next.push(b);
-                }
-            }
-        }
-        partial = next;
-    }
-    let negatives_hold = |b: &Vec<(String, String)>| {
-        body.iter().all(|lit| match lit {
-            Literal::Neg(atom) => {
-                let args: Vec<String> = atom.args.iter().map(|t| ground(t, b)).collect();
-                !set.get(&atom.name).is_some_and(|all| all.contains(&args))
-            }
-            _ => true,
-        })
-    };
-    Some(partial.into_iter().filter(negatives_hold).collect())
-}
-
-fn literal_text(lit: &Literal, b: &[(String, String)]) -> String {
-    let (neg, atom) = match lit {
-        Literal::Pos(a) => ("", a),
-        Literal::Neg(a) => ("not ", a),
-        other => return format!("{other:?}"),
-    };
-    let args: Vec<String> = atom.args.iter().map(|t| ground(t, b)).collect();
-    format!("{neg}{}", atom_text(&atom.name, &args))
-}
-
 fn explain<E: RunEnv, F: FeatureMap>(
     mut env: E,
     mut advisor: Advisor<F>,
-    sources: &Sources,
     config: &RunConfig,
     rho: f64,
     args: &ExplainArgs,
 ) -> anyhow::Result<ExitCode> {
     advisor.set_memo(false); // so the reasoner holds every state's facts and answer
-    let refs: Vec<(&str, &str)> = sources
-        .iter()
-        .map(|(n, t)| (n.as_str(), t.as_str()))
-        .collect();
-    let program = Program::parse(&refs).map_err(|e| anyhow!("{e}"))?;
-    let rules: Vec<_> = program
-        .ast()
-        .statements
-        .iter()
-        .filter_map(|s| match s {
-            Statement::Rule(r) if r.head.is_some() && !r.body.is_empty() => Some(r),
-            _ => None,
-        })
-        .collect();
     let net = net_config(&config.agent, env.spec())?;
     let mut online = match &args.checkpoint {
         Some(dir) => {
@@ -243,31 +128,14 @@ fn explain<E: RunEnv, F: FeatureMap>(
                 .features()
                 .inputs()
                 .iter()
-                .flat_map(|(p, _)| {
-                    set.get(*p)
-                        .into_iter()
-                        .flatten()
-                        .map(move |a| atom_text(p, a))
-                })
+                .flat_map(|(p, _)| set.get(*p).into_iter().flatten().cloned())
                 .collect();
             writeln!(out, "facts: {}", inputs.join(" "))?;
-            for rule in &rules {
-                let head = rule.head.as_ref().expect("filtered");
-                match groundings(&rule.body, &set) {
-                    Some(all) => {
-                        for b in all {
-                            let h: Vec<String> = head.args.iter().map(|t| ground(t, &b)).collect();
-                            let body: Vec<String> =
-                                rule.body.iter().map(|l| literal_text(l, &b)).collect();
-                            writeln!(
-                                out,
-                                "fired: {} :- {}.",
-                                atom_text(&head.name, &h),
-                                body.join(", ")
-                            )?;
-                        }
-                    }
-                    None => writeln!(out, "rule at {:?} not grounded by explain", rule.pos)?,
+            // The reasoner's own record of the ground rules that fired (rules with a body;
+            // the feature map's static facts are not rules of the policy).
+            for f in advisor.fired_rules() {
+                if f.rule.contains(":-") {
+                    writeln!(out, "{}", crate::cmd::reason::fired_line(&f))?;
                 }
             }
             let suggested: Vec<&str> = advisor.suggested().map(|a| names[a]).collect();

@@ -21,7 +21,8 @@ pub struct ReasonArgs {
     /// Files of facts added to the program (may be repeated).
     #[arg(long)]
     facts: Vec<PathBuf>,
-    /// Also print each compiled rule's join plan to standard error.
+    /// Also print to standard error each compiled rule's join plan and, after solving, every
+    /// ground rule that fired with its variable bindings.
     #[arg(long)]
     explain: bool,
 }
@@ -48,7 +49,13 @@ pub fn run(args: ReasonArgs) -> anyhow::Result<ExitCode> {
     // Written through `?`, so a closed pipe (`srdqn reason ... | head`) is not a panic.
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
-    match reasoner.solve() {
+    let outcome = reasoner.solve();
+    if args.explain && outcome == Outcome::Satisfiable {
+        for f in reasoner.fired() {
+            eprintln!("{}", fired_line(&f));
+        }
+    }
+    match outcome {
         Outcome::Satisfiable => {
             writeln!(out, "Answer: 1")?;
             writeln!(out, "{}", reasoner.shown_atoms().join(" "))?;
@@ -60,4 +67,18 @@ pub fn run(args: ReasonArgs) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::from(EXIT_UNSAT))
         }
     }
+}
+
+/// `fired: HEAD  by RULE  with X=v, Y=w` (file:line of the rule).
+pub fn fired_line(f: &srdqn_asp::FiredRule) -> String {
+    let with = if f.bindings.is_empty() {
+        String::new()
+    } else {
+        let b: Vec<String> = f.bindings.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        format!("  with {}", b.join(", "))
+    };
+    format!(
+        "fired: {}  by `{}` (line {}){with}",
+        f.head, f.rule, f.pos.line
+    )
 }
