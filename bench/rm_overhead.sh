@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# RM-DQN's cost per env step against DQN on DoorKey-8x8 (1 key), issue 11 item 6: the three
+# RM-DQN's cost per env step against DQN on DoorKey-8x8 (1 key): the three
 # variants (DQN, RM-DQN, RM-DQN with CRM) are trained in alternation, ROUNDS times each, with
 # the same config and seed, so slow drifts of the machine hit all of them alike. Prints the
 # steps per second (summary.json, training time only) of every run and the mean of each
