@@ -289,10 +289,16 @@ pub fn compare(groups: &[(String, Vec<RunReport>)]) -> String {
         let sps: Vec<f64> = runs.iter().filter_map(|r| r.steps_per_second).collect();
         let adv: Vec<f64> = runs.iter().filter_map(|r| r.advisor_share).collect();
         let done = runs.iter().filter(|r| r.complete).count();
+        // The advisor's share only where an advisor ran.
+        let advisor = if adv.iter().any(|&a| a > 0.0) {
+            format!("; advisor {:.2}% of run time", 100.0 * mean(&adv))
+        } else {
+            String::new()
+        };
         let _ = writeln!(
             s,
             "{label}: {done}/{} runs complete; final greedy return per run {}; mean {:.3}; \
-             median throughput {:.0} steps/s; advisor {:.2}% of run time",
+             median throughput {:.0} steps/s{advisor}",
             runs.len(),
             finals
                 .iter()
@@ -301,7 +307,6 @@ pub fn compare(groups: &[(String, Vec<RunReport>)]) -> String {
                 .join(", "),
             mean(&finals),
             median(&sps),
-            100.0 * mean(&adv)
         );
     }
     s

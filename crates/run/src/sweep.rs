@@ -17,11 +17,16 @@
 //!
 //! [axes]                                  # any config key → the values to try
 //! "agent.gamma" = [0.95, 0.99]
+//!
+//! [axes."reward_machine.file"]            # or named values: the names label the folders
+//! plain = "../machines/doorkey/key_door_goal.txt"
+//! r0.1 = "rm_rewards/doorkey_key_door_goal_r0.1.txt"
 //! ```
 //!
 //! The runs are the cross product variants × axis values × seeds, in that order (variants and
 //! axes sorted by name, values and seeds as written). A run's id and folder are
-//! `OUT/<variant>/<key=value,...>/seed<N>/` (`OUT/<variant>/seed<N>/` without axes), so the
+//! `OUT/<variant>/<key=value,...>/seed<N>/` (`OUT/<variant>/seed<N>/` without axes; a named
+//! value appears as its name, and named values go in name order), so the
 //! same file always gives the same folders. [`shard`] `I/N` takes every N-th run from the
 //! I-th: shards are disjoint, together complete, and — each run being a pure function of its
 //! config and seed — shards run apart and gathered give the folders of one sweep.
@@ -60,8 +65,9 @@ pub struct Experiment {
     pub set: Vec<(String, toml::Value)>,
     /// Named variants (methods), each a list of overrides; sorted by name.
     pub variants: Vec<(String, Vec<(String, toml::Value)>)>,
-    /// Axes: a config key and its values; sorted by key.
-    pub axes: Vec<(String, Vec<toml::Value>)>,
+    /// Axes: a config key and its values, each with the label its folders carry; sorted by
+    /// key.
+    pub axes: Vec<(String, Vec<(String, toml::Value)>)>,
 }
 
 #[derive(Deserialize)]
@@ -146,17 +152,30 @@ impl Experiment {
         }
         let mut axes = Vec::new();
         for (key, values) in &file.axes {
-            let toml::Value::Array(values) = values else {
-                return Err(RunError::Config(format!(
-                    "{name}: axes.\"{key}\": expected a list of values"
-                )));
+            let labelled: Vec<(String, toml::Value)> = match values {
+                toml::Value::Array(values) => values
+                    .iter()
+                    .map(|v| (folder_value(v), v.clone()))
+                    .collect(),
+                toml::Value::Table(named) => {
+                    for label in named.keys() {
+                        check_name(&name, &format!("axes.\"{key}\""), label)?;
+                    }
+                    named.iter().map(|(l, v)| (l.clone(), v.clone())).collect()
+                }
+                _ => {
+                    return Err(RunError::Config(format!(
+                        "{name}: axes.\"{key}\": expected a list of values or a table of named \
+                         values"
+                    )));
+                }
             };
-            if values.is_empty() {
+            if labelled.is_empty() {
                 return Err(RunError::Config(format!(
-                    "{name}: axes.\"{key}\": the list is empty"
+                    "{name}: axes.\"{key}\": no values"
                 )));
             }
-            axes.push((key.clone(), values.clone()));
+            axes.push((key.clone(), labelled));
         }
         let stem = path
             .file_stem()
@@ -243,11 +262,13 @@ pub fn plan(exp: &Experiment, out: &Path) -> Result<Vec<PlannedRun>, RunError> {
                 .axes
                 .iter()
                 .zip(combo)
-                .map(|((k, vs), &i)| (k.as_str(), &vs[i]))
+                .map(|((k, vs), &i)| (k.as_str(), &vs[i].1))
                 .collect();
-            let setting = axis_values
+            let setting = exp
+                .axes
                 .iter()
-                .map(|(k, v)| format!("{k}={}", folder_value(v)))
+                .zip(combo)
+                .map(|((k, vs), &i)| format!("{k}={}", vs[i].0))
                 .collect::<Vec<_>>()
                 .join(",");
             for &seed in &exp.seeds {

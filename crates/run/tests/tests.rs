@@ -279,6 +279,40 @@ fn an_experiment_expands_to_deterministic_disjoint_shards() {
     let mut all: Vec<String> = runs.iter().map(|r| r.id.clone()).collect();
     all.sort();
     assert_eq!(ids, all, "shards are disjoint and complete");
+    // Named axis values label the folders with their names, in name order.
+    std::fs::write(
+        dir.join("named.toml"),
+        "base = \"base.toml\"\nseeds = 1\n[axes.\"agent.gamma\"]\nshort = 0.9\nlong = 0.99\n",
+    )
+    .unwrap();
+    let named = plan(
+        &Experiment::load(&dir.join("named.toml")).unwrap(),
+        Path::new("O"),
+    )
+    .unwrap();
+    let ids: Vec<(&str, f64)> = named
+        .iter()
+        .map(|r| (r.id.as_str(), r.config.agent.gamma))
+        .collect();
+    assert_eq!(
+        ids,
+        [
+            ("run/agent.gamma=long/seed0", 0.99),
+            ("run/agent.gamma=short/seed0", 0.9)
+        ]
+    );
+    std::fs::write(
+        dir.join("named.toml"),
+        "base = \"base.toml\"\nseeds = 1\n[axes.\"agent.gamma\"]\n\"a/b\" = 0.9\n",
+    )
+    .unwrap();
+    let err = Experiment::load(&dir.join("named.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("a/b") && err.contains("names a folder"),
+        "{err}"
+    );
     // Errors name the experiment file and the key.
     std::fs::write(
         dir.join("bad.toml"),
