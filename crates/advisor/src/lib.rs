@@ -51,7 +51,8 @@
 //! // Seed 1: the agent faces a wall; the matching key lies level with it, to its right.
 //! assert_eq!(names, ["right"]);
 //! ```
-#![deny(missing_docs)]
+
+#![forbid(unsafe_code)]
 
 mod doorkey;
 mod officeworld;

@@ -7,7 +7,9 @@ pub const INPUTS: &[(&str, usize)] = include!("../tests/data/doorkey_inputs.rs.i
 
 /// One query's facts, interned, and the action predicate `do/1` to read.
 pub struct FactSet {
+    /// The facts: predicate and arguments.
     pub facts: Vec<(PredId, Vec<Sym>)>,
+    /// The action predicate `do/1`.
     pub action: PredId,
 }
 

@@ -51,7 +51,8 @@
 //! assert_eq!(actions, ["left"]);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
-#![deny(missing_docs)]
+
+#![forbid(unsafe_code)]
 
 pub mod ast;
 mod compile;

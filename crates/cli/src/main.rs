@@ -4,6 +4,8 @@
 //! with clap and calls the library crates. Errors are `anyhow` here and nowhere else; `main`
 //! maps them to exit codes.
 
+#![forbid(unsafe_code)]
+
 mod cmd;
 mod signals;
 

@@ -28,7 +28,8 @@
 //! assert_eq!(summary.steps, 1_000);
 //! assert!(!record.episodes.is_empty());
 //! ```
-#![deny(missing_docs)]
+
+#![forbid(unsafe_code)]
 
 mod augment;
 mod config;

@@ -289,6 +289,10 @@ pub fn initial_state<E: Augmentation>(
 /// selection, reporting to `observer`; continues from `resume` (a checkpointed state) if
 /// given. A pure function of its arguments and `run.seed` (wall-time fields aside): resuming
 /// from a checkpoint gives exactly the rows of the uninterrupted run.
+///
+/// Flushes denormal floats to zero on the calling thread while it runs (see
+/// [`srdqn_nn::FlushDenormals`]) and restores the thread's previous setting when it returns,
+/// with a result or an error.
 pub fn train<E: Augmentation, G: Guidance>(
     env: &mut E,
     eval_env: &mut E,
@@ -300,8 +304,9 @@ pub fn train<E: Augmentation, G: Guidance>(
 ) -> Result<Summary, TrainError> {
     config.validate()?;
     let started = Instant::now();
-    // Denormal Adam moments made a measured step 5x slower; flushing them is per thread.
-    srdqn_nn::flush_denormals();
+    // Denormal Adam moments made a measured step 5x slower; flushing them is per thread, and
+    // the guard gives the thread back its own setting however `train` returns.
+    let _flush = srdqn_nn::FlushDenormals::new();
 
     // --- Environment, networks, buffer (fresh, or from the checkpoint).
     let spec = env.spec().clone();

@@ -523,3 +523,59 @@ fn deterministic(row: &srdqn_dqn::EpisodeRow) -> String {
 
 #[path = "suite/rm.rs"]
 mod rm;
+
+/// Stops the run at its first episode end (`train` then returns an error).
+struct StopAtOnce;
+
+impl srdqn_dqn::Observer for StopAtOnce {
+    fn stop_requested(&self) -> bool {
+        true
+    }
+}
+
+#[test]
+fn train_gives_the_thread_back_its_denormal_setting() {
+    // MXCSR is per thread: a fresh thread, so that no other test's setting is seen.
+    std::thread::spawn(|| {
+        let config = small_config();
+        let run = RunSpec {
+            budget: Budget::Timesteps(600),
+            n_eval_episodes: 0,
+            ..RunSpec::default()
+        };
+        let cpu_flushes = srdqn_nn::flush_denormals(); // false where there is no MXCSR
+        for before in [false, true] {
+            srdqn_nn::set_flush_denormals(before);
+            assert_eq!(srdqn_nn::denormals_flushed(), before && cpu_flushes);
+            // A run that ends normally...
+            let mut env = Corridor::new(6);
+            train_recorded(&mut env, &config, &run, &mut NoGuidance).unwrap();
+            assert_eq!(
+                srdqn_nn::denormals_flushed(),
+                before && cpu_flushes,
+                "after a completed run (before: {before})"
+            );
+            // ...and one that returns an error.
+            let mut env = Corridor::new(6);
+            let mut eval_env = env.clone();
+            let err = train(
+                &mut env,
+                &mut eval_env,
+                &config,
+                &run,
+                &mut NoGuidance,
+                &mut StopAtOnce,
+                None,
+            )
+            .unwrap_err();
+            assert!(matches!(err, TrainError::Interrupted { .. }), "{err}");
+            assert_eq!(
+                srdqn_nn::denormals_flushed(),
+                before && cpu_flushes,
+                "after an interrupted run (before: {before})"
+            );
+        }
+    })
+    .join()
+    .unwrap();
+}

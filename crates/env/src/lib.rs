@@ -41,7 +41,8 @@
 //! let step = env.step(2, &mut obs); // forward
 //! assert!(!step.truncated);
 //! ```
-#![deny(missing_docs)]
+
+#![forbid(unsafe_code)]
 
 pub mod doorkey;
 pub mod minigrid;

@@ -250,7 +250,8 @@ fn tile_avx512<const MR: usize, const NV: usize>(
         }
         let pc = p * g.csa;
         for r in 0..MR {
-            // SAFETY: ro[r] + p·csa ≤ (m−1)·rsa + (k−1)·csa < a.len() (check_bounds).
+            // SAFETY: ro[r] + p·csa ≤ (m−1)·rsa + (k−1)·csa < a.len() (check_bounds; rows
+            // past `rows` reread row i0, also in bounds).
             let s = _mm512_set1_ps(unsafe { *ap.add(ro[r] + pc) });
             for v in 0..NV {
                 acc[r][v] = _mm512_fmadd_ps(s, bv[v], acc[r][v]);
@@ -346,6 +347,8 @@ fn block_avx2<const MR: usize>(g: &Args, i0: usize, rows: usize, c: &mut [f32]) 
             };
             let pc = p * g.csa;
             for r in 0..MR {
+                // SAFETY: ro[r] + p·csa ≤ (m−1)·rsa + (k−1)·csa < a.len() (check_bounds; rows
+                // past `rows` reread row i0, also in bounds).
                 let s = _mm256_set1_ps(unsafe { *ap.add(ro[r] + pc) });
                 acc[r][0] = _mm256_fmadd_ps(s, b0, acc[r][0]);
                 acc[r][1] = _mm256_fmadd_ps(s, b1, acc[r][1]);

@@ -20,7 +20,8 @@
 //! * [`Adam`] / [`AdamConfig`]; [`clip_grad_norm`] ([`DEFAULT_MAX_GRAD_NORM`] = 10), [`polyak`].
 //! * [`td_huber_loss`], [`td_targets`], [`double_td_targets`].
 //! * [`ReplayBuffer`] / [`ReplayBatch`] (module [`replay`]).
-//! * [`flush_denormals`]: call once per training thread.
+//! * [`FlushDenormals`]: flush denormals on this thread while the guard lives (a training loop
+//!   holds one; [`flush_denormals`] switches it on for good).
 //! * Layer kernels on plain row-major slices: module [`layers`] (with [`layers::matmul`], the
 //!   crate's allocation-free GEMM; [`kernel_name`] tells which variant runs).
 //!
@@ -30,7 +31,7 @@
 //! use rand::SeedableRng;
 //! use srdqn_nn::{Adam, AdamConfig, NetConfig, QNetwork, ReplayBatch, ReplayBuffer, td_targets};
 //!
-//! srdqn_nn::flush_denormals();
+//! let _flush = srdqn_nn::FlushDenormals::new(); // restored when `_flush` is dropped
 //! let cfg = NetConfig::mlp(147, 7); // SB3 MlpPolicy: 147 → 64 → 64 → 7
 //! let mut online = QNetwork::new(&cfg, 0).unwrap();
 //! let mut target = online.clone();
@@ -56,7 +57,6 @@
 //! target.polyak_update(&online, 1.0).unwrap(); // τ = 1: hard copy
 //! assert_eq!(target.params(), online.params());
 //! ```
-#![deny(missing_docs)]
 
 mod config;
 mod denormal;
@@ -70,7 +70,7 @@ pub mod replay;
 mod serialize;
 
 pub use config::{Arch, NetConfig};
-pub use denormal::{denormals_flushed, flush_denormals, set_flush_denormals};
+pub use denormal::{FlushDenormals, denormals_flushed, flush_denormals, set_flush_denormals};
 pub use error::NnError;
 pub use gemm::kernel_name;
 pub use loss::{argmax, double_td_targets, huber, huber_grad, td_huber_loss, td_targets};

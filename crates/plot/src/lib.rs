@@ -33,7 +33,8 @@
 //! # Ok(())
 //! # }
 //! ```
-#![deny(missing_docs)]
+
+#![forbid(unsafe_code)]
 
 mod chart;
 mod curve;

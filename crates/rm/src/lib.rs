@@ -79,7 +79,6 @@
 //! assert_eq!(phi.as_slice(), &[-0.9, -1.0, 0.0]);
 //! assert_eq!(rm.counterfactuals(l("f")).len(), 2);
 //! ```
-#![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
 mod error;

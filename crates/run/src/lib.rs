@@ -39,7 +39,6 @@
 //! assert!(dir.join("summary.json").is_file() && !dir.join("checkpoint").exists());
 //! std::fs::remove_dir_all(&dir).unwrap();
 //! ```
-#![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
 pub mod build;

@@ -10,7 +10,6 @@
 //!
 //! and then measure with [`allocations_in`] or [`allocations`]. Counts are per thread, so
 //! tests running in parallel in one binary do not see each other's allocations.
-#![deny(missing_docs)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
