@@ -1,12 +1,29 @@
 //! The hooks through which symbolic guidance (SR-DQN's advisor) enters action selection,
 //! without touching the learner.
 
-/// Advice on action selection, consulted once per env step.
+/// Advice on action selection, consulted once per env step. [`NoGuidance`] is plain DQN.
 ///
-/// The training loop calls [`Guidance::advise`] with the current observation before choosing
-/// an action; then, if it explores, [`Guidance::exploration_weights`] (a distribution instead
-/// of the uniform one), and if it exploits, [`Guidance::rescale_q`] (a transform of the
-/// Q-values before the argmax). [`NoGuidance`] is plain DQN.
+/// # Call order
+///
+/// [`Guidance::active`] is asked once, when [`train`](crate::train) starts; if it is false no
+/// other method is called. (Greedy evaluations do not consult guidance.)
+/// Otherwise, per episode:
+///
+/// 1. [`Guidance::on_reset`] with the episode's first observation, right after the
+///    environment's reset;
+/// 2. per env step, in this order:
+///    1. [`Guidance::advise`] once, with the observation the agent is about to act in,
+///       before the action is chosen;
+///    2. at most one of: [`Guidance::exploration_weights`] if the step explores (a
+///       distribution instead of the uniform one; during warm-up only with
+///       [`RunSpec::guide_warmup`](crate::RunSpec::guide_warmup)), or [`Guidance::rescale_q`]
+///       if it exploits (a transform of the Q-values before the argmax);
+///    3. [`Guidance::on_action`] once, with the action taken;
+/// 3. [`Guidance::take_stats`] once, when the episode ends (after its last `on_action`).
+///
+/// So `exploration_weights`, `rescale_q` and `on_action` always refer to the observation
+/// passed to the `advise` just before them. A run that stops mid-episode (a step budget)
+/// ends without the last `take_stats`.
 pub trait Guidance {
     /// Whether the hooks do anything; plain DQN returns false and the loop skips them.
     fn active(&self) -> bool {
