@@ -180,12 +180,12 @@ fn env_replay_reproduces_minigrid_traces() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let ours: Vec<serde_json::Value> = String::from_utf8(out.stdout)
+    let ours: Vec<serde_json::Value> = String::from_utf8(out.stdout.clone())
         .unwrap()
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
-    let theirs: Vec<serde_json::Value> = std::fs::read_to_string(traces)
+    let theirs: Vec<serde_json::Value> = std::fs::read_to_string(&traces)
         .unwrap()
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
@@ -205,6 +205,12 @@ fn env_replay_reproduces_minigrid_traces() {
             assert!((a["reward"].as_f64().unwrap() - b["reward"].as_f64().unwrap()).abs() < 1e-9);
         }
     }
+    // Same format out: the replay of MiniGrid's traces is their file, byte for byte (key
+    // order, number formatting, layout fields kept as read).
+    assert_eq!(
+        String::from_utf8_lossy(&out.stdout),
+        std::fs::read_to_string(&traces).unwrap()
+    );
     let bad = srdqn(&["env", "replay", "/nonexistent.jsonl"]);
     assert_eq!(bad.status.code(), Some(65));
 }
@@ -293,6 +299,39 @@ fn sr_dqn_trains_deterministically_and_explains() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(String::from_utf8_lossy(&out.stdout).contains("guided: Q rescaled with epsilon"));
+
+    // A network of the right shape from another environment is explained, with a note.
+    let other = tmp.join("other.toml");
+    let text = std::fs::read_to_string(&config).unwrap();
+    let text = text.replace(
+        "name = \"officeworld\"",
+        "name = \"officeworld\"\ntask = \"PatrolAB\"",
+    );
+    std::fs::write(&other, text).unwrap();
+    let out = srdqn(&[
+        "explain",
+        "--config",
+        other.to_str().unwrap(),
+        "--checkpoint",
+        a.to_str().unwrap(),
+        "--max-steps",
+        "1",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success() && err.contains("trained on another environment"),
+        "{err}"
+    );
+    let same = srdqn(&[
+        "explain",
+        "--config",
+        c,
+        "--checkpoint",
+        a.to_str().unwrap(),
+        "--max-steps",
+        "1",
+    ]);
+    assert!(!String::from_utf8_lossy(&same.stderr).contains("another environment"));
 
     // A rule file with an error names file, line and column.
     let bad = tmp.join("bad.lp");

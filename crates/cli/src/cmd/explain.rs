@@ -91,6 +91,21 @@ fn explain<E: RunEnv, F: FeatureMap>(
     let net = net_config(&config.agent, env.spec())?;
     let mut online = match &args.checkpoint {
         Some(dir) => {
+            // A network of the right shape may still come from another environment: say so.
+            if let Ok(trained) = RunConfig::load(&dir.join("config.toml"), &[]) {
+                let built = |c: &RunConfig| c.env_config().map(|e| format!("{e:?}")).ok();
+                let (a, b) = (toml::to_string(&trained.env), toml::to_string(&config.env));
+                if built(&trained) != built(config) {
+                    eprintln!(
+                        "note: {} was trained on another environment than {} describes:\n  \
+                         trained: {}\n  explained: {}",
+                        dir.display(),
+                        args.config.display(),
+                        a.unwrap_or_default().trim().replace('\n', ", "),
+                        b.unwrap_or_default().trim().replace('\n', ", ")
+                    );
+                }
+            }
             let path = dir.join("model.bin");
             let bytes =
                 std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
