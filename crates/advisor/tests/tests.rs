@@ -291,9 +291,9 @@ fn exploration_weights_and_rescaling_follow_eq3() {
     }
 }
 
-/// Success rate of an agent that takes a uniformly random suggested action, or a uniformly
-/// random action when there is no advice.
-fn follow<E: Environment, G: Guidance>(env: &mut E, adv: &mut G, episodes: u64, seed: u64) -> f64 {
+/// Episodes won (of `episodes`, seeds `seed..`) by an agent that takes a uniformly random
+/// suggested action, or a uniformly random action when there is no advice.
+fn follow<E: Environment, G: Guidance>(env: &mut E, adv: &mut G, episodes: u64, seed: u64) -> u64 {
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
     let n = env.spec().num_actions();
     let mut obs = vec![0u8; env.spec().obs_len()];
@@ -317,20 +317,23 @@ fn follow<E: Environment, G: Guidance>(env: &mut E, adv: &mut G, episodes: u64, 
             }
         }
     }
-    wins as f64 / episodes as f64
+    wins
 }
 
 #[test]
-fn advisor_alone_solves_most_doorkey_8x8_layouts() {
+fn advisor_alone_solves_163_of_200_doorkey_8x8_layouts() {
     let mut env = DoorKey::new(DoorKeyConfig { size: 8, ..paper() }).unwrap();
     let mut adv = doorkey_advisor(&env, 0.8, Mode::Both);
-    let rate = follow(&mut env, &mut adv, 200, 1);
-    eprintln!("advisor-only success on DoorKey-8x8 (1 key): {rate:.3}");
-    assert!(rate > 0.5, "{rate}");
+    // Seeded throughout (layouts, the agent's draws): the README's 81.5% is exactly this.
+    let wins = follow(&mut env, &mut adv, 200, 1);
+    assert_eq!(
+        wins, 163,
+        "advisor-only wins on DoorKey-8x8 (1 key), of 200"
+    );
 }
 
 #[test]
-fn advisor_alone_solves_most_deliver_coffee_episodes() {
+fn advisor_alone_solves_every_deliver_coffee_episode() {
     let mut env = OfficeWorld::new(OfficeWorldConfig {
         task: OfficeTask::DeliverCoffee,
         ..OfficeWorldConfig::default()
@@ -348,9 +351,12 @@ fn advisor_alone_solves_most_deliver_coffee_episodes() {
         Mode::Both,
     )
     .unwrap();
-    let rate = follow(&mut env, &mut adv, 200, 1);
-    eprintln!("advisor-only success on OfficeWorld DeliverCoffee: {rate:.3}");
-    assert!(rate > 0.5, "{rate}");
+    // Seeded throughout: the README's 100%.
+    let wins = follow(&mut env, &mut adv, 200, 1);
+    assert_eq!(
+        wins, 200,
+        "advisor-only wins on OfficeWorld DeliverCoffee, of 200"
+    );
 }
 
 /// Walks `steps` steps, following the advice with probability `follow` (else uniform),
@@ -456,8 +462,12 @@ fn doorkey_signature_determines_the_facts() {
             adv.on_reset(&obs);
         }
     }
-    // Far fewer signatures than steps, and more than a handful: the check had material.
-    assert!((200..15_000).contains(&seen.len()), "{}", seen.len());
+    // The check had material: 30 000 steps over 1296 distinct signatures, so 28 704 steps
+    // compared their facts with those of an earlier state of the same signature. The walk is seeded (layouts,
+    // the agent's draws), so the count is exact; it changes only if the signature, the feature
+    // map or the rules change, and then a look at the new count says whether the check still
+    // compares many repeats.
+    assert_eq!(seen.len(), 1296, "distinct signatures in 30 000 steps");
 }
 
 #[test]

@@ -72,7 +72,7 @@ proptest! {
     #[test]
     fn generated_layouts_and_play_keep_invariants(
         size in 5usize..=16,
-        keys in 1usize..=4,
+        keys in 1usize..=6,
         seed in any::<u64>(),
         actions in proptest::collection::vec(0usize..7, 0..300),
     ) {
@@ -113,7 +113,7 @@ proptest! {
     }
 
     #[test]
-    fn same_seed_same_episode(seed in any::<u64>(), keys in 1usize..=4) {
+    fn same_seed_same_episode(seed in any::<u64>(), keys in 1usize..=6) {
         let play = || {
             let mut env = doorkey(8, keys);
             let mut obs = vec![0u8; VIEW_LEN];
