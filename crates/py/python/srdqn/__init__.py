@@ -1,0 +1,38 @@
+"""SR-DQN from Python: Gymnasium environments and the ASP reasoner, stepped and solved in Rust.
+
+- :class:`DoorKeyEnv`: MiniGrid's DoorKey (observations, rewards and dynamics identical to
+  MiniGrid 3.2.0 on the same layout), with several keys as an option.
+- :class:`OfficeWorldEnv`: OfficeWorld with every task of the paper.
+- :class:`DoorKeyVectorEnv`, :class:`OfficeWorldVectorEnv`: N environments stepped in one call
+  into NumPy arrays (Gymnasium's ``VectorEnv``, next-step autoreset).
+- :class:`Reasoner`: clingo-compatible answers for stratified normal programs.
+
+Importing the package registers the environments with Gymnasium under the ``srdqn/``
+namespace, e.g. ``gymnasium.make("srdqn/DoorKey-8x8-v0")`` (see :data:`ENV_IDS`).
+
+Layouts come from the package's own seeded generator (PCG), not NumPy's: ``reset(seed=s)``
+gives a different layout from MiniGrid's for the same ``s``, drawn from the same distribution.
+"""
+
+from srdqn._srdqn import AspError, Reasoner, __version__
+from srdqn import _srdqn as native
+from srdqn.envs import DoorKeyEnv, OfficeWorldEnv, OFFICE_TASKS, MISSION
+from srdqn.vector import DoorKeyVectorEnv, OfficeWorldVectorEnv
+from srdqn.registration import ENV_IDS, register_envs
+
+register_envs()
+
+__all__ = [
+    "AspError",
+    "DoorKeyEnv",
+    "DoorKeyVectorEnv",
+    "ENV_IDS",
+    "MISSION",
+    "OFFICE_TASKS",
+    "OfficeWorldEnv",
+    "OfficeWorldVectorEnv",
+    "Reasoner",
+    "__version__",
+    "native",
+    "register_envs",
+]

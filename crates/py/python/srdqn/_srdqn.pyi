@@ -1,0 +1,169 @@
+"""Type stubs of the native core ``srdqn._srdqn`` (Rust, PyO3)."""
+
+from typing import Iterable, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+Fact = Union[str, Tuple[Union[str, int], ...]]
+Facts = Union[str, Iterable[Fact]]
+
+class AspError(ValueError):
+    """A program the reasoner rejects; position of the first error, and every error."""
+
+    file: Optional[str]
+    line: Optional[int]
+    col: Optional[int]
+    message: Optional[str]
+    diagnostics: List[Tuple[str, int, int, str]]
+
+class Reasoner:
+    """A stratified normal program in clingo's syntax, compiled once."""
+
+    def __init__(
+        self,
+        program: str,
+        inputs: Sequence[Tuple[str, int]] = ...,
+        filename: str = "<program>",
+    ) -> None: ...
+    def solve(self, facts: Optional[Facts] = None) -> Optional[List[str]]: ...
+    def solve_tuples(
+        self, facts: Optional[Facts] = None
+    ) -> Optional[List[Tuple[Union[str, int], ...]]]: ...
+    @property
+    def infos(self) -> List[str]: ...
+    @property
+    def inputs(self) -> List[Tuple[str, int]]: ...
+    def predicates(self) -> List[Tuple[str, int]]: ...
+
+class DoorKey:
+    """MiniGrid's DoorKey (several keys optional), stepped in Rust."""
+
+    def __init__(
+        self,
+        size: int = 8,
+        n_keys: int = 1,
+        actions: str = "minigrid",
+        observation: str = "partial",
+        max_steps: Optional[int] = None,
+    ) -> None: ...
+    @staticmethod
+    def from_layout(
+        grid: npt.NDArray[np.uint8],
+        agent_pos: Tuple[int, int],
+        agent_dir: int,
+        carrying: Optional[Tuple[int, int, int]] = None,
+        actions: str = "minigrid",
+        observation: str = "partial",
+        max_steps: Optional[int] = None,
+    ) -> "DoorKey": ...
+    def reset(self, seed: Optional[int] = None) -> npt.NDArray[np.uint8]: ...
+    def step(self, action: int) -> Tuple[npt.NDArray[np.uint8], float, bool, bool]: ...
+    def render(self) -> str: ...
+    def grid(self) -> npt.NDArray[np.uint8]: ...
+    @property
+    def agent_pos(self) -> Tuple[int, int]: ...
+    @property
+    def agent_dir(self) -> int: ...
+    @property
+    def carrying(self) -> Optional[Tuple[int, int, int]]: ...
+    @property
+    def step_count(self) -> int: ...
+    @property
+    def max_steps(self) -> int: ...
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    @property
+    def obs_shape(self) -> List[int]: ...
+    @property
+    def action_names(self) -> List[str]: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def labels(self) -> int: ...
+
+_Cell = Tuple[int, int]
+
+class OfficeWorld:
+    """OfficeWorld (ISA's variant), stepped in Rust."""
+
+    def __init__(
+        self,
+        task: str = "DeliverCoffee",
+        map: Optional[int] = None,
+        observation: str = "position_and_flags",
+        max_steps: int = 250,
+    ) -> None: ...
+    def reset(self, seed: Optional[int] = None) -> npt.NDArray[np.uint8]: ...
+    def step(self, action: int) -> Tuple[npt.NDArray[np.uint8], float, bool, bool]: ...
+    def render(self) -> str: ...
+    def blocked(self, x: int, y: int, action: int) -> bool: ...
+    def map_cells(
+        self,
+    ) -> Tuple[_Cell, List[_Cell], _Cell, _Cell, List[_Cell], List[_Cell]]: ...
+    @property
+    def agent_pos(self) -> _Cell: ...
+    @property
+    def has_coffee(self) -> bool: ...
+    @property
+    def has_mail(self) -> bool: ...
+    @property
+    def visited(self) -> List[bool]: ...
+    @property
+    def step_count(self) -> int: ...
+    @property
+    def task(self) -> str: ...
+    @property
+    def obs_shape(self) -> List[int]: ...
+    @property
+    def action_names(self) -> List[str]: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def labels(self) -> int: ...
+
+class VecEnv:
+    """N environments of one configuration, stepped in one call into caller-owned arrays."""
+
+    @staticmethod
+    def doorkey(
+        num_envs: int,
+        size: int = 8,
+        n_keys: int = 1,
+        actions: str = "minigrid",
+        observation: str = "partial",
+        max_steps: Optional[int] = None,
+    ) -> "VecEnv": ...
+    @staticmethod
+    def officeworld(
+        num_envs: int,
+        task: str = "DeliverCoffee",
+        map: Optional[int] = None,
+        observation: str = "position_and_flags",
+        max_steps: int = 250,
+    ) -> "VecEnv": ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def obs_shape(self) -> List[int]: ...
+    @property
+    def num_actions(self) -> int: ...
+    def reset(
+        self,
+        seeds: Sequence[Optional[int]],
+        obs: npt.NDArray[np.uint8],
+        direction: Optional[npt.NDArray[np.int64]] = None,
+    ) -> None: ...
+    def step(
+        self,
+        actions: npt.NDArray[np.int64],
+        obs: npt.NDArray[np.uint8],
+        rewards: npt.NDArray[np.float64],
+        terminated: npt.NDArray[np.bool_],
+        truncated: npt.NDArray[np.bool_],
+        direction: Optional[npt.NDArray[np.int64]] = None,
+    ) -> None: ...

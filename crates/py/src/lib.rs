@@ -1,0 +1,44 @@
+//! `_srdqn`: the native core of the `srdqn` Python package (PyO3, an abi3 wheel for
+//! Python ≥ 3.9, built with maturin).
+//!
+//! It exposes, to Python, the project's environments (`srdqn-env`: [`DoorKey`](env::DoorKey),
+//! [`OfficeWorld`](env::OfficeWorld) and a batched [`VecEnv`](env::VecEnv) that steps N of them
+//! into caller-owned NumPy arrays) and its ASP reasoner (`srdqn-asp`:
+//! [`Reasoner`](reasoner::Reasoner)). The Gymnasium classes, their registration and the
+//! rendering to RGB are pure Python, in `python/srdqn/`, on top of these classes.
+//!
+//! **What it is not.** It is not a Rust library: nothing here is meant to be called from Rust,
+//! and it is built outside the main workspace (its own `[workspace]`), so that
+//! `cargo test --workspace` needs no Python. It holds no environment or reasoning logic of its
+//! own: every behaviour is the Rust crates', so that Python and Rust runs mean the same.
+//!
+//! # Brief overview
+//!
+//! - `env.rs`: `DoorKey`, `OfficeWorld`, `VecEnv`. Inputs are validated here (action ids,
+//!   buffer shapes, layouts) so that no Rust panic crosses into Python: bad input raises
+//!   `ValueError`.
+//! - `reasoner.rs`: `Reasoner`, with `AspError` (a `ValueError` carrying `file`, `line`, `col`
+//!   and every diagnostic) for syntax and safety errors.
+//!
+//! Design decision: single environments return fresh NumPy arrays (Gymnasium callers keep
+//! observations), while `VecEnv` writes into arrays the Python side allocated once, so a batched
+//! step copies nothing per environment beyond the observation bytes themselves.
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+use pyo3::prelude::*;
+
+mod env;
+mod reasoner;
+
+/// The native module `srdqn._srdqn`.
+#[pymodule]
+fn _srdqn(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<env::DoorKey>()?;
+    m.add_class::<env::OfficeWorld>()?;
+    m.add_class::<env::VecEnv>()?;
+    m.add_class::<reasoner::Reasoner>()?;
+    m.add("AspError", m.py().get_type::<reasoner::AspError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,63 @@
+"""Differential test against MiniGrid 3.2.0: on the same layouts and the same random actions,
+our DoorKey gives identical observations (image, direction, mission), rewards, terminated and
+truncated at every step.
+
+Layouts: ``reset(seed=s)`` draws from our own generator, so for the same seed MiniGrid and we
+lay out different worlds. Each episode therefore resets MiniGrid with a seed, reads its world
+(grid, agent pose, step limit) and starts ours from that explicit layout
+(:meth:`srdqn.DoorKeyEnv.from_minigrid`); from there on both are stepped independently.
+"""
+
+import numpy as np
+import pytest
+
+minigrid = pytest.importorskip("minigrid")
+from minigrid.envs import DoorKeyEnv as MiniGridDoorKey  # noqa: E402
+from minigrid.wrappers import FullyObsWrapper  # noqa: E402
+
+import srdqn  # noqa: E402
+
+# (size, observation, episodes): 300 episodes in all.
+CASES = [(5, "partial", 120), (6, "partial", 60), (8, "partial", 60), (5, "full", 30), (8, "full", 30)]
+
+
+def _biased_actions(rng, n):
+    # Mostly forward/turns with some pickup/toggle/drop/done, so that keys are picked up,
+    # doors opened and goals reached well within the episodes.
+    return rng.choice(7, size=n, p=[0.2, 0.2, 0.35, 0.1, 0.03, 0.1, 0.02])
+
+
+@pytest.mark.parametrize("size, observation, episodes", CASES)
+def test_identical_to_minigrid(size, observation, episodes):
+    reference = MiniGridDoorKey(size=size)
+    if observation == "full":
+        reference = FullyObsWrapper(reference)
+    rng = np.random.default_rng(size * 100 + len(observation))
+    steps = goals = truncations = pickups = 0
+    for episode in range(episodes):
+        ref_obs, _ = reference.reset(seed=1000 * size + episode)
+        ours = srdqn.DoorKeyEnv.from_minigrid(reference, observation=observation)
+        obs, _ = ours.reset()
+        assert np.array_equal(obs["image"], ref_obs["image"]), f"episode {episode}: reset image"
+        assert obs["direction"] == ref_obs["direction"]
+        assert obs["mission"] == ref_obs["mission"]
+        done = False
+        for action in _biased_actions(rng, ours.max_steps):
+            ref_obs, ref_r, ref_term, ref_trunc, _ = reference.step(int(action))
+            obs, r, term, trunc, _ = ours.step(int(action))
+            where = f"episode {episode}, step {ours.step_count}, action {action}"
+            assert np.array_equal(obs["image"], ref_obs["image"]), where
+            assert obs["direction"] == ref_obs["direction"], where
+            assert r == ref_r, where
+            assert (term, trunc) == (ref_term, ref_trunc), where
+            assert ours.agent_pos == tuple(int(v) for v in reference.unwrapped.agent_pos), where
+            pickups += int(action == 3 and ours.core.carrying is not None)
+            steps += 1
+            if term or trunc:
+                goals += int(term)
+                truncations += int(trunc)
+                done = True
+                break
+        assert done
+    # The comparison covered the interesting events, not only wandering.
+    assert goals > 0 and truncations > 0 and pickups > 0, (steps, goals, truncations, pickups)
