@@ -667,3 +667,81 @@ fn sigterm_checkpoints_and_the_run_resumes_exactly() {
     }
     std::fs::remove_dir_all(&tmp).unwrap();
 }
+
+#[test]
+fn injected_write_and_rename_failures_are_errors_and_the_run_resumes_exactly() {
+    let tmp = std::env::temp_dir().join(format!("srdqn-inject-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).unwrap();
+    let config = tmp.join("run.toml");
+    std::fs::write(
+        &config,
+        CONFIG.replace("checkpoint_freq = 1500", "checkpoint_freq = 1000"),
+    )
+    .unwrap();
+    let c = config.to_str().unwrap();
+    let whole = tmp.join("whole");
+    assert!(
+        srdqn(&[
+            "train",
+            "--config",
+            c,
+            "--quiet",
+            "--out",
+            whole.to_str().unwrap()
+        ])
+        .status
+        .success()
+    );
+    // A full disk while writing the buffer, a failed rename at either step of the swap, a
+    // failed write of state.json, a failed row: each is an error naming the file, and the run
+    // resumes from what is on disk to the uninterrupted result.
+    for (point, file) in [
+        ("replay-written:2:error", "replay.bin"),
+        ("checkpoint-written:3:error", "state.json"),
+        ("checkpoint-swapped-out:2:error", "checkpoint.tmp"),
+        ("checkpoint-swapped-in:4:error", "checkpoint.old"),
+        ("episode:30:error", "episodes.csv"),
+    ] {
+        let out = tmp.join(point.replace(':', "_"));
+        let failed = Command::new(env!("CARGO_BIN_EXE_srdqn"))
+            .args([
+                "train",
+                "--config",
+                c,
+                "--quiet",
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .env("SRDQN_FAILPOINT", point)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&failed.stderr);
+        assert_eq!(failed.status.code(), Some(65), "{point}: {err}");
+        assert!(
+            err.contains(file) && err.contains("injected failure"),
+            "{point}: {err}"
+        );
+        let resumed = srdqn(&[
+            "train",
+            "--resume",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(
+            resumed.status.success(),
+            "{point}: {}",
+            String::from_utf8_lossy(&resumed.stderr)
+        );
+        for f in ["episodes.csv", "evals.csv"] {
+            assert_eq!(metrics(&whole, f), metrics(&out, f), "{point}: {f}");
+        }
+        assert_eq!(
+            std::fs::read(whole.join("model.bin")).unwrap(),
+            std::fs::read(out.join("model.bin")).unwrap(),
+            "{point}"
+        );
+    }
+    std::fs::remove_dir_all(&tmp).unwrap();
+}

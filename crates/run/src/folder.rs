@@ -436,6 +436,7 @@ impl RunFolder {
         w.inner
             .get_ref()
             .sync_all()
+            .and_then(|()| failpoint("replay-written"))
             .map_err(io_err("cannot write", &path))?;
         files.push(FileSum {
             name: "replay.bin".into(),
@@ -461,17 +462,19 @@ impl RunFolder {
         let path = tmp.join("state.json");
         let mut f = File::create(&path).map_err(io_err("cannot create", &path))?;
         f.write_all(&json).map_err(io_err("cannot write", &path))?;
-        f.sync_all().map_err(io_err("cannot write", &path))?;
-        failpoint("checkpoint-written");
+        f.sync_all()
+            .and_then(|()| failpoint("checkpoint-written"))
+            .map_err(io_err("cannot write", &path))?;
         let live = self.path(CHECKPOINT_DIR);
         let old = self.path("checkpoint.old");
         remove_dir(&old)?;
         if live.exists() {
             fs::rename(&live, &old).map_err(io_err("cannot rename", &live))?;
         }
-        failpoint("checkpoint-swapped-out");
-        fs::rename(&tmp, &live).map_err(io_err("cannot rename", &tmp))?;
-        failpoint("checkpoint-swapped-in");
+        failpoint("checkpoint-swapped-out")
+            .and_then(|()| fs::rename(&tmp, &live))
+            .map_err(io_err("cannot rename", &tmp))?;
+        failpoint("checkpoint-swapped-in").map_err(io_err("cannot remove", &old))?;
         remove_dir(&old)?;
         Ok(())
     }
@@ -678,29 +681,39 @@ fn remove_dir(path: &Path) -> Result<(), RunError> {
 
 /// Testing aid (fault injection): with `SRDQN_FAILPOINT=<name>:<n>` in the environment the
 /// process aborts the `n`-th time (default 1, counted over all threads) it passes the point
-/// called `name`, as a kill would stop it: no destructor, no flush. Points: `episode` (after
-/// an episode row is buffered), `checkpoint-written` (the new checkpoint complete in
-/// `checkpoint.tmp/`), `checkpoint-swapped-out` (the old one moved to `checkpoint.old/`),
-/// `checkpoint-swapped-in` (the new one in place, the old not yet removed).
-pub fn failpoint(name: &str) {
+/// called `name`, as a kill would stop it: no destructor, no flush; with
+/// `SRDQN_FAILPOINT=<name>:<n>:error` the operation there fails instead, as a full disk or a
+/// refused rename would (the caller reports it with the file's path). Points: `episode`
+/// (after an episode row is buffered), `replay-written` (the checkpoint's buffer written),
+/// `checkpoint-written` (the new checkpoint complete in `checkpoint.tmp/`),
+/// `checkpoint-swapped-out` (the old one moved to `checkpoint.old/`, before the new one is
+/// renamed in: with `error`, that rename fails), `checkpoint-swapped-in` (the new one in
+/// place, the old not yet removed).
+pub fn failpoint(name: &str) -> std::io::Result<()> {
     use std::sync::OnceLock;
     use std::sync::atomic::{AtomicU64, Ordering};
-    static ARMED: OnceLock<Option<(String, u64)>> = OnceLock::new();
+    static ARMED: OnceLock<Option<(String, u64, bool)>> = OnceLock::new();
     static HITS: AtomicU64 = AtomicU64::new(0);
     let armed = ARMED.get_or_init(|| {
         let v = std::env::var("SRDQN_FAILPOINT").ok()?;
-        let (point, n) = match v.split_once(':') {
-            Some((p, n)) => (p.to_string(), n.parse().ok()?),
-            None => (v, 1),
-        };
-        Some((point, n))
+        let mut parts = v.split(':');
+        let point = parts.next()?.to_string();
+        let n = parts.next().map_or(Some(1), |n| n.parse().ok())?;
+        let error = parts.next() == Some("error");
+        Some((point, n, error))
     });
-    if let Some((point, n)) = armed
+    if let Some((point, n, error)) = armed
         && point == name
         && HITS.fetch_add(1, Ordering::SeqCst) + 1 == *n
     {
-        std::process::abort();
+        if !*error {
+            std::process::abort();
+        }
+        return Err(std::io::Error::other(format!(
+            "injected failure at {name} (SRDQN_FAILPOINT)"
+        )));
     }
+    Ok(())
 }
 
 /// Keeps the header and the first `rows` lines of a CSV file (dropping anything after, such
@@ -739,7 +752,7 @@ impl Tables {
         writeln!(self.episodes, "{}", episode_line(row))
             .map_err(io_err("cannot write", &self.dir.join(EPISODES_FILE)))?;
         self.rows.0 += 1;
-        failpoint("episode");
+        failpoint("episode").map_err(io_err("cannot write", &self.dir.join(EPISODES_FILE)))?;
         Ok(())
     }
 

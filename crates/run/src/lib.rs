@@ -1,4 +1,4 @@
-//! A training run as a library value: its typed configuration, the one [`build`] that turns
+//! A training run as a library value: its typed configuration, the one [`build()`] that turns
 //! it into an environment and an advisor, the run folder it writes, and sweeps of many runs.
 //!
 //! **What it is for.** Everything that trains, evaluates or explains a configured run — the
@@ -6,7 +6,7 @@
 //! everywhere:
 //! * [`RunConfig`] ([`config`]): the TOML file, typed (serde enums for every name), with
 //!   errors naming the file, line and key;
-//! * [`build`] ([`build`](mod@build)): configuration → environment (and evaluation copy) and
+//! * [`build()`] ([`build`](mod@build)): configuration → environment (and evaluation copy) and
 //!   advisor, handed to a [`WithRun`] visitor with their concrete types (static dispatch on
 //!   the per-step path); the only place environments are matched;
 //! * [`RunFolder`] ([`folder`]): the documented run-folder format (files, CSV columns,
@@ -66,7 +66,8 @@ pub enum RunError {
     #[error("{0}")]
     Rules(String),
     /// A file could not be read or written.
-    #[error("{action} {}: {source}", path.display())]
+    // The cause is `source()`, not repeated here (printed as a chain: "cannot write F: cause").
+    #[error("{action} {}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
@@ -139,4 +140,16 @@ pub enum RunError {
     /// Training failed.
     #[error(transparent)]
     Train(#[from] srdqn_dqn::TrainError),
+}
+
+/// `error` and its causes, as one line: "cannot write F: No space left on device (os error 28)".
+pub fn error_chain(error: &dyn std::error::Error) -> String {
+    let mut text = error.to_string();
+    let mut cause = error.source();
+    while let Some(c) = cause {
+        text.push_str(": ");
+        text.push_str(&c.to_string());
+        cause = c.source();
+    }
+    text
 }

@@ -283,7 +283,7 @@ struct Recorder<'a, 'p> {
 }
 
 fn output(e: RunError) -> TrainError {
-    TrainError::Output(e.to_string())
+    TrainError::Output(crate::error_chain(&e))
 }
 
 impl Observer for Recorder<'_, '_> {

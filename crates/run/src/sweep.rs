@@ -430,7 +430,7 @@ fn run_one(run: &PlannedRun, stop: &AtomicBool, observer: &dyn SweepObserver) ->
         Ok(Ok(Trained::Finished(summary))) => RunOutcome::Trained(summary),
         Ok(Ok(Trained::AlreadyComplete)) => RunOutcome::Skipped,
         Ok(Err(RunError::Interrupted { .. })) => RunOutcome::Interrupted,
-        Ok(Err(e)) => RunOutcome::Failed(e.to_string()),
+        Ok(Err(e)) => RunOutcome::Failed(crate::error_chain(&e)),
         Err(panic) => RunOutcome::Failed(format!(
             "panicked: {}",
             panic
