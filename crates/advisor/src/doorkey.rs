@@ -217,9 +217,9 @@ impl FeatureMap for DoorKeyFeatures {
     }
 
     /// The facts, compactly: the carried object, `blocked` and the memory after this view,
-    /// then per key, door or goal in view its kind, colour, whether locked, and its
-    /// [`Spatial`] class (`samecolor` follows from the kinds and colours). It shares
-    /// [`DoorKeyFeatures::scan`] and [`spatial`] with `write`, so it determines the facts.
+    /// then per key, door or goal in view its kind, colour, whether locked, and its spatial
+    /// class (`samecolor` follows from the kinds and colours). It shares the private `scan`
+    /// of the view and `spatial` classification with `write`, so it determines the facts.
     fn signature(&mut self, obs: &[u8], key: &mut Signature) -> bool {
         let Ok(view) = <&[u8; VIEW_LEN]>::try_from(obs) else {
             return false;

@@ -3,7 +3,7 @@
 
 use srdqn_asp::{PredId, Sym};
 
-/// A feature map's short key of a state (see [`FeatureMap::signature`]).
+/// A feature map's short key of a state (see [`FeatureMap::signature`](crate::FeatureMap::signature)).
 #[derive(Clone, Debug, Default)]
 pub struct Signature {
     pub(crate) words: Vec<u32>,

@@ -1,6 +1,7 @@
 //! The ablation modes and their names in configuration files.
 
-/// Which of SR-DQN's two mechanisms are on (the paper's ablation).
+/// Which of SR-DQN's two mechanisms act (the paper's ablation), or neither: `both`,
+/// `exploration`, `exploitation`, `none`, `observe` ([`Mode::ALL`], [`Mode::name`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Mode {
     /// SR-Exploration and SR-Exploitation: SR-DQN.

@@ -5,6 +5,9 @@
 //! maps them to exit codes.
 
 #![forbid(unsafe_code)]
+// The doc comments of the argument structs are the `--help` text (clap), written for a
+// terminal: `[set]` there is a TOML table and `<file>` a placeholder, not rustdoc links or tags.
+#![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
 
 mod cmd;
 mod signals;

@@ -2,8 +2,11 @@
 //!
 //! `matrixmultiply` 0.3 and `gemm` 0.19 both allocate a packing buffer on every call (seen with
 //! a counting global allocator: 14 allocations per DQN iteration with matrixmultiply, one per
-//! call with gemm), which breaks the crate's "a train step allocates nothing" rule. This kernel keeps its only scratch (a transposed copy of `B` when
-//! `B` is given transposed) in a thread-local vector that grows to the largest size seen.
+//! call with gemm), which breaks the crate's "a train step allocates nothing" rule. This
+//! kernel's scratch lives in two thread-local vectors that grow to the largest size seen and
+//! are then reused: `PACK`, a transposed copy of the operand packed row-major (of `B` when `B`
+//! is given transposed; of `A` in the `Cᵀ = B·Aᵀ` case below), and `OUT`, the product `Cᵀ`
+//! of that case before it is transposed into `C`. Plain `A·B` and `Aᵀ·B` use no scratch.
 //!
 //! Method: `C[i, j0..j0+16] = Σ_p A(i, p)·B[p, j0..j0+16]` for `MR` rows at a time, with the
 //! `MR × 16` block of `C` held in registers; `A` is read as broadcast scalars through strides,
@@ -470,8 +473,9 @@ fn gemv_avx512(out: usize, inp: usize, w: &[f32], x: &[f32], bias: &[f32], y: &m
 }
 
 /// `C[m×n] = op(A)·op(B) + beta·C` on row-major contiguous buffers; `trans_a` means `A` is
-/// stored as `[k×m]`, `trans_b` that `B` is stored as `[n×k]`. Single-threaded; allocates only
-/// when a transposed `B` is larger than any before on this thread.
+/// stored as `[k×m]`, `trans_b` that `B` is stored as `[n×k]`. Single-threaded; with `trans_b`
+/// it allocates only when its scratch (see the module doc: `k·n` floats, or `k·m` and `n·m`
+/// for `A·Bᵀ` with `m < n`) is larger than any before on this thread; without, never.
 ///
 /// With the `matrixmultiply` feature this calls `matrixmultiply::sgemm` instead (for
 /// benchmark comparison; that crate allocates a packing buffer on every call).
