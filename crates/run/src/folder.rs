@@ -7,7 +7,7 @@
 //! | `evals.csv` | one row per greedy evaluation, columns [`EVAL_COLUMNS`] |
 //! | `summary.json` | written last, when the run is complete ([`SUMMARY_FIELDS`]) |
 //! | `model.bin` | the final online network (`srdqn_nn::encode`, no optimizer) |
-//! | `checkpoint/` | the state at an episode boundary: `state.json` (counters, CSV row counts, a checksum of every file), `online.bin` (with Adam), `target.bin`, `replay.bin` |
+//! | `checkpoint/` | the state at an episode boundary: `state.json` (counters, CSV row counts, a checksum of every file), `online.bin` (with Adam), `target.bin`, `replay.bin.lz4` (the replay buffer, LZ4 frame format) |
 //! | `run.log` | what the run said (advisor notes, resume messages, errors), appended |
 //! | `.lock` | held exclusively by the process writing the run |
 //!
@@ -248,7 +248,12 @@ struct FileSum {
     crc32: u32,
 }
 
-const CHECKPOINT_FORMAT: u32 = 2;
+/// Format 3: the replay buffer LZ4-compressed in `replay.bin.lz4`. Format 2 (the buffer
+/// uncompressed in `replay.bin`) is still read.
+const CHECKPOINT_FORMAT: u32 = 3;
+
+/// The replay buffer in a checkpoint (LZ4 frame format).
+const REPLAY_FILE: &str = "replay.bin.lz4";
 
 /// A checkpoint read back: the state, and the rows of `episodes.csv` and `evals.csv` written
 /// when it was taken.
@@ -420,26 +425,32 @@ impl RunFolder {
             &srdqn_nn::encode(&state.online, Some(&state.adam)),
         )?;
         put("target.bin", &srdqn_nn::encode(&state.target, None))?;
-        // The replay buffer (the bulk) is streamed, hashed on the way.
-        let path = tmp.join("replay.bin");
+        // The replay buffer (the bulk) is streamed through LZ4 (MiniGrid views compress about
+        // 10×: a checkpoint writes and holds a tenth of the buffer's memory), hashed on the way.
+        let path = tmp.join(REPLAY_FILE);
         let file = File::create(&path).map_err(io_err("cannot create", &path))?;
-        let mut w = Hashing {
+        let hashing = Hashing {
             inner: BufWriter::with_capacity(1 << 20, file),
             crc: crc32fast::Hasher::new(),
             bytes: 0,
         };
+        let mut lz4 = lz4_flex::frame::FrameEncoder::new(hashing);
         state
             .buffer
-            .write_to(&mut w)
-            .and_then(|()| w.inner.flush())
+            .write_to(&mut lz4)
             .map_err(io_err("cannot write", &path))?;
+        let mut w = lz4
+            .finish()
+            .map_err(|e| std::io::Error::other(e.to_string()))
+            .map_err(io_err("cannot write", &path))?;
+        w.inner.flush().map_err(io_err("cannot write", &path))?;
         w.inner
             .get_ref()
             .sync_all()
             .and_then(|()| failpoint("replay-written"))
             .map_err(io_err("cannot write", &path))?;
         files.push(FileSum {
-            name: "replay.bin".into(),
+            name: REPLAY_FILE.into(),
             bytes: w.bytes,
             crc32: w.crc.finalize(),
         });
@@ -539,8 +550,14 @@ impl RunFolder {
         let mut target = QNetwork::zeroed(&net).map_err(|e| bad("target.bin", &e))?;
         srdqn_nn::decode_into(&read("target.bin")?, &mut target, None)
             .map_err(|e| bad("target.bin", &e))?;
-        let buffer = ReplayBuffer::read_from(&mut read("replay.bin")?.as_slice())
-            .map_err(|e| bad("replay.bin", &e))?;
+        let buffer = if meta.files.iter().any(|f| f.name == REPLAY_FILE) {
+            let bytes = read(REPLAY_FILE)?;
+            let mut lz4 = lz4_flex::frame::FrameDecoder::new(bytes.as_slice());
+            ReplayBuffer::read_from(&mut lz4).map_err(|e| bad(REPLAY_FILE, &e))?
+        } else {
+            ReplayBuffer::read_from(&mut read("replay.bin")?.as_slice())
+                .map_err(|e| bad("replay.bin", &e))?
+        };
         let state = TrainState {
             step: meta.step,
             episodes: meta.episodes,
@@ -638,7 +655,7 @@ fn verify(dir: &Path) -> Result<CheckpointMeta, RunError> {
             path: path.clone(),
             message: format!("not a checkpoint of this version ({e})"),
         })?;
-    if meta.format != CHECKPOINT_FORMAT {
+    if meta.format != CHECKPOINT_FORMAT && meta.format != 2 {
         return Err(RunError::Checkpoint {
             path,
             message: format!(

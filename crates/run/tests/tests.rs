@@ -200,12 +200,12 @@ fn foreign_and_damaged_checkpoints_are_refused_by_name() {
     let dir = tmp("damaged");
     let run = dir.join("run");
     train(&config(&[]), &run, stop_after(2), &mut Silent).unwrap_err();
-    let keep = std::fs::read(run.join("checkpoint/replay.bin")).unwrap();
+    let keep = std::fs::read(run.join("checkpoint/replay.bin.lz4")).unwrap();
     // One flipped byte in the replay buffer.
     let mut bytes = keep.clone();
     let middle = bytes.len() / 2;
     bytes[middle] ^= 0x10;
-    std::fs::write(run.join("checkpoint/replay.bin"), &bytes).unwrap();
+    std::fs::write(run.join("checkpoint/replay.bin.lz4"), &bytes).unwrap();
     let err = train(&config(&[]), &run, resume(), &mut Silent)
         .unwrap_err()
         .to_string();
@@ -213,7 +213,7 @@ fn foreign_and_damaged_checkpoints_are_refused_by_name() {
         err.contains("replay.bin") && err.contains("damaged"),
         "{err}"
     );
-    std::fs::write(run.join("checkpoint/replay.bin"), &keep).unwrap();
+    std::fs::write(run.join("checkpoint/replay.bin.lz4"), &keep).unwrap();
     // The folder's config.toml changed under the checkpoint.
     let path = run.join("config.toml");
     let text = std::fs::read_to_string(&path).unwrap();
