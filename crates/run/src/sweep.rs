@@ -21,6 +21,10 @@
 //! [axes."reward_machine.file"]            # or named values: the names label the folders
 //! plain = "../machines/doorkey/key_door_goal.txt"
 //! r0.1 = "rm_rewards/doorkey_key_door_goal_r0.1.txt"
+//!
+//! [axes.setting]                          # or named settings of several keys each: the axis
+//! 8x8_1key = { "env.keys" = 1, "budget.total_timesteps" = 3000000 }   # name is then a label
+//! 8x8_2keys = { "env.keys" = 2, "budget.total_timesteps" = 5000000 }
 //! ```
 //!
 //! The runs are the cross product variants × axis values × seeds, in that order (variants and
@@ -284,8 +288,16 @@ pub fn plan(exp: &Experiment, out: &Path) -> Result<Vec<PlannedRun>, RunError> {
                     .map(|(k, v)| (k.as_str(), v))
                     .chain(overrides.iter().map(|(k, v)| (k.as_str(), v)))
                     .chain(axis_values.iter().copied());
+                let mut pairs: Vec<(String, toml::Value)> = Vec::new();
                 for (key, value) in all {
-                    set_key(&mut table, key, value.clone(), &here).map_err(|e| {
+                    match value {
+                        // A named setting: several overrides under one label.
+                        toml::Value::Table(t) => flatten("", t, &mut pairs),
+                        other => pairs.push((key.to_string(), other.clone())),
+                    }
+                }
+                for (key, value) in pairs {
+                    set_key(&mut table, &key, value, &here).map_err(|e| {
                         RunError::Config(format!("{exp_name}: run {id}: `{key}`: {e}"))
                     })?;
                 }

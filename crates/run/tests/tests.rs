@@ -301,6 +301,35 @@ fn an_experiment_expands_to_deterministic_disjoint_shards() {
             ("run/agent.gamma=short/seed0", 0.9)
         ]
     );
+    // A named setting of several keys: the axis name is a label, its values sets of overrides.
+    std::fs::write(
+        dir.join("settings.toml"),
+        "base = \"base.toml\"\nseeds = 1\n[axes.setting]\nsmall = { \"budget.total_timesteps\" = 900, \
+         \"agent.gamma\" = 0.5 }\nlarge = { \"budget.total_timesteps\" = 1800 }\n",
+    )
+    .unwrap();
+    let settings = plan(
+        &Experiment::load(&dir.join("settings.toml")).unwrap(),
+        Path::new("O"),
+    )
+    .unwrap();
+    let got: Vec<(&str, Option<u64>, f64)> = settings
+        .iter()
+        .map(|r| {
+            (
+                r.id.as_str(),
+                r.config.budget.total_timesteps,
+                r.config.agent.gamma,
+            )
+        })
+        .collect();
+    assert_eq!(
+        got,
+        [
+            ("run/setting=large/seed0", Some(1800), 0.99),
+            ("run/setting=small/seed0", Some(900), 0.5)
+        ]
+    );
     std::fs::write(
         dir.join("named.toml"),
         "base = \"base.toml\"\nseeds = 1\n[axes.\"agent.gamma\"]\n\"a/b\" = 0.9\n",
