@@ -133,6 +133,33 @@ fn sweeps_plan_shard_and_survive_kills() {
     let again = srdqn(&["sweep", e, "--out", a.to_str().unwrap(), "--quiet"], None);
     assert!(String::from_utf8_lossy(&again.stderr).contains("0 trained, 8 already complete"));
 
+    // The experiment edited (a setting that names no folder): the complete runs of the old
+    // settings are neither skipped as if current nor replaced; each is an error.
+    let edited = tmp.join("edited.toml");
+    std::fs::write(
+        &edited,
+        format!("{EXPERIMENT}[set]\n\"eval.n_eval_episodes\" = 3\n"),
+    )
+    .unwrap();
+    let r = srdqn(
+        &[
+            "sweep",
+            edited.to_str().unwrap(),
+            "--out",
+            a.to_str().unwrap(),
+            "--quiet",
+        ],
+        None,
+    );
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("0 trained, 0 already complete, 8 failed"),
+        "{err}"
+    );
+    assert!(err.contains("another configuration"), "{err}");
+    assert_eq!(folders(&a), expected, "nothing of the old runs changed");
+    std::fs::remove_file(&edited).unwrap();
     // Three shards, each into its own tree, then gathered.
     let gathered = out("gathered");
     for i in 0..3 {

@@ -110,19 +110,39 @@ pub fn train(
                 });
             }
         },
-        Start::Auto => match status {
-            Status::Complete => {
-                // A kill after `summary.json` may have left the checkpoint behind.
-                if folder.read_config()?.keep_final == crate::KeepFinal::Model {
-                    folder.drop_checkpoint()?;
+        Start::Auto => {
+            // A run of another configuration is never replaced silently (an experiment file
+            // edited between two invocations): its results stay, and the run is an error.
+            let recorded = match status {
+                Status::Complete | Status::Checkpointed => Some(folder.read_config()?),
+                Status::Empty | Status::Started => None,
+            };
+            if let Some(recorded) = &recorded
+                && recorded.to_toml()? != config.to_toml()?
+            {
+                return Err(RunError::Config(format!(
+                    "{} holds a {} run made with another configuration (its config.toml); \
+                     move it away, or give the sweep another --out",
+                    dir.display(),
+                    if status == Status::Complete {
+                        "complete"
+                    } else {
+                        "checkpointed"
+                    }
+                )));
+            }
+            match status {
+                Status::Complete => {
+                    // A kill after `summary.json` may have left the checkpoint behind.
+                    if config.keep_final == crate::KeepFinal::Model {
+                        folder.drop_checkpoint()?;
+                    }
+                    return Ok(Trained::AlreadyComplete);
                 }
-                return Ok(Trained::AlreadyComplete);
+                Status::Checkpointed => (config.clone(), true),
+                Status::Empty | Status::Started => (config.clone(), false),
             }
-            Status::Checkpointed if folder.read_config()?.to_toml()? == config.to_toml()? => {
-                (config.clone(), true)
-            }
-            _ => (config.clone(), false),
-        },
+        }
     };
     let job = Job {
         config: &config,
