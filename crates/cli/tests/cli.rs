@@ -580,7 +580,7 @@ fn bad_sizes_are_errors_not_aborts() {
 }
 
 #[test]
-fn sigterm_checkpoints_and_the_run_resumes_exactly() {
+fn sigint_and_sigterm_checkpoint_and_the_run_resumes_exactly() {
     use std::io::{BufRead, BufReader};
     let tmp = std::env::temp_dir().join(format!("srdqn-term-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);
@@ -591,52 +591,56 @@ fn sigterm_checkpoints_and_the_run_resumes_exactly() {
         .replace("checkpoint_freq = 1500", "keep_final = \"full\"");
     std::fs::write(&config, text).unwrap();
     let c = config.to_str().unwrap();
-    let out = tmp.join("stopped");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_srdqn"))
-        .args([
+    // Ctrl-C (SIGINT) and a batch scheduler's SIGTERM: each stops the run with a checkpoint.
+    let mut stopped = Vec::new();
+    for signal in ["-INT", "-TERM"] {
+        let out = tmp.join(format!("stopped{signal}"));
+        let mut child = Command::new(env!("CARGO_BIN_EXE_srdqn"))
+            .args([
+                "train",
+                "--config",
+                c,
+                "--quiet",
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .stderr(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        // The run has started (its handler is installed before this line is printed).
+        let mut stderr = BufReader::new(child.stderr.take().unwrap());
+        let mut line = String::new();
+        while stderr.read_line(&mut line).unwrap() > 0 && !line.contains("training DQN") {
+            line.clear();
+        }
+        assert!(line.contains("training DQN"), "{line}");
+        let kill = Command::new("kill")
+            .args([signal, &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(kill.success());
+        let mut rest = String::new();
+        std::io::Read::read_to_string(&mut stderr, &mut rest).unwrap();
+        let status = child.wait().unwrap();
+        assert_eq!(status.code(), Some(130), "{signal}: {rest}");
+        assert!(rest.contains("--resume --out"), "{signal}: {rest}");
+        assert!(out.join("checkpoint/state.json").is_file());
+        assert!(!out.join("summary.json").exists());
+        let resumed = srdqn(&[
             "train",
-            "--config",
-            c,
+            "--resume",
             "--quiet",
             "--out",
             out.to_str().unwrap(),
-        ])
-        .stderr(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    // The run has started (its handler is installed before this line is printed): stop it as
-    // a batch scheduler would.
-    let mut stderr = BufReader::new(child.stderr.take().unwrap());
-    let mut line = String::new();
-    while stderr.read_line(&mut line).unwrap() > 0 && !line.contains("training DQN") {
-        line.clear();
+        ]);
+        assert!(
+            resumed.status.success(),
+            "{}",
+            String::from_utf8_lossy(&resumed.stderr)
+        );
+        stopped.push(out);
     }
-    assert!(line.contains("training DQN"), "{line}");
-    let kill = Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    let mut rest = String::new();
-    std::io::Read::read_to_string(&mut stderr, &mut rest).unwrap();
-    let status = child.wait().unwrap();
-    assert_eq!(status.code(), Some(130), "{rest}");
-    assert!(rest.contains("--resume --out"), "{rest}");
-    assert!(out.join("checkpoint/state.json").is_file());
-    assert!(!out.join("summary.json").exists());
-    let resumed = srdqn(&[
-        "train",
-        "--resume",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(
-        resumed.status.success(),
-        "{}",
-        String::from_utf8_lossy(&resumed.stderr)
-    );
     let whole = tmp.join("whole");
     let w = srdqn(&[
         "train",
@@ -647,8 +651,10 @@ fn sigterm_checkpoints_and_the_run_resumes_exactly() {
         whole.to_str().unwrap(),
     ]);
     assert!(w.status.success());
-    for f in ["episodes.csv", "evals.csv"] {
-        assert_eq!(metrics(&whole, f), metrics(&out, f), "{f}");
+    for out in &stopped {
+        for f in ["episodes.csv", "evals.csv"] {
+            assert_eq!(metrics(&whole, f), metrics(out, f), "{f}");
+        }
     }
     // keep_final = "full": the final checkpoint stays, and eval reads it as well as the run.
     for dir in [whole.clone(), whole.join("checkpoint")] {
