@@ -15,6 +15,9 @@ pub struct Advisor<F: FeatureMap> {
     pub(crate) features: F,
     pub(crate) reasoner: Reasoner,
     pub(crate) do_pred: Option<PredId>,
+    /// The feature map's per-action atom, when the rules read it: then one query per action
+    /// (see [`FeatureMap`]'s "Per-action atoms").
+    pub(crate) per_action: Option<PredId>,
     /// `do(c)` constant → action id.
     pub(crate) action_of: Vec<(Sym, usize)>,
     pub(crate) rho: f64,
@@ -81,6 +84,10 @@ impl<F: FeatureMap> Advisor<F> {
         let mut reasoner = Reasoner::new(&program, features.inputs())?;
         features.bind(&mut reasoner)?;
         let do_pred = reasoner.predicate("do", 1);
+        let per_action = features
+            .per_action_atom()
+            .filter(|name| reads_atom(&program, name))
+            .and_then(|name| reasoner.predicate(name, 0));
         let notes = action_notes(&program, spec, sources.len().saturating_sub(1) as u32);
         let action_of = action_names
             .iter()
@@ -91,6 +98,7 @@ impl<F: FeatureMap> Advisor<F> {
             features,
             reasoner,
             do_pred,
+            per_action,
             action_of,
             rho,
             mode,
@@ -222,6 +230,9 @@ impl<F: FeatureMap> Advisor<F> {
     }
 
     fn query(&mut self) -> Result<u64, QueryError> {
+        if let Some(atom) = self.per_action {
+            return self.query_per_action(atom);
+        }
         let mut suggested = 0u64;
         self.reasoner.clear_inputs();
         for (pred, args) in self.facts.iter() {
@@ -238,4 +249,40 @@ impl<F: FeatureMap> Advisor<F> {
         }
         Ok(suggested)
     }
+
+    /// A_π with a per-action atom: one query per action `a`, the facts plus `atom` when it
+    /// holds for `a`; `a` is suggested when its query derives `do(a)`.
+    fn query_per_action(&mut self, atom: PredId) -> Result<u64, QueryError> {
+        let mut suggested = 0u64;
+        let Some(do_pred) = self.do_pred else {
+            return Ok(0);
+        };
+        for &(sym, a) in &self.action_of {
+            self.reasoner.clear_inputs();
+            for (pred, args) in self.facts.iter() {
+                self.reasoner.add_fact(pred, args)?;
+            }
+            if self.features.per_action_holds(a) {
+                self.reasoner.add_fact(atom, &[])?;
+            }
+            if self.reasoner.solve() == Outcome::Satisfiable
+                && self.reasoner.atoms(do_pred).any(|args| args[0] == sym)
+            {
+                suggested |= 1 << a;
+            }
+        }
+        Ok(suggested)
+    }
+}
+
+/// Whether a rule body of `program` reads the 0-ary atom `name`.
+fn reads_atom(program: &Program, name: &str) -> bool {
+    use srdqn_asp::ast::{Literal, Statement};
+    program.ast().statements.iter().any(|s| match s {
+        Statement::Rule(rule) => rule.body.iter().any(|l| match l {
+            Literal::Pos(a) | Literal::Neg(a) => a.name == name && a.args.is_empty(),
+            Literal::Cmp { .. } => false,
+        }),
+        _ => false,
+    })
 }

@@ -32,6 +32,19 @@ use crate::{AdvisorError, Facts, Signature};
 ///   same `obs`, or the same `obs` seen twice in a row, must leave the memory as one call did.
 /// * [`signature`] and [`write`] allocate nothing once their buffers have grown (the
 ///   advisor's step allocates nothing).
+/// * A per-action atom ([`per_action_atom`]) must be a function of the facts [`write`] gave
+///   last (OfficeWorld: `hittingDecoration` for move D holds exactly when `decoration(D)` is
+///   among them), so the signature determines it too.
+///
+/// # Per-action atoms
+///
+/// A rule such as the paper's `goto(X) :- office(X), hasCoffee, not hittingDecoration.` reads
+/// a property of *the move being considered* through an atom without a move argument. A
+/// feature map may name one such 0-ary input ([`per_action_atom`]). When the program's rules
+/// read it, the advisor answers a state with one query per action `a`: the state's facts,
+/// plus the atom when [`per_action_holds`] says it holds for `a`; `a` is suggested when that
+/// query derives `do(a)`. A program that never reads the atom is answered by one query, as
+/// before.
 ///
 /// [`inputs`]: FeatureMap::inputs
 /// [`check`]: FeatureMap::check
@@ -42,6 +55,8 @@ use crate::{AdvisorError, Facts, Signature};
 /// [`signature`]: FeatureMap::signature
 /// [`max_facts_words`]: FeatureMap::max_facts_words
 /// [`max_signature_words`]: FeatureMap::max_signature_words
+/// [`per_action_atom`]: FeatureMap::per_action_atom
+/// [`per_action_holds`]: FeatureMap::per_action_holds
 pub trait FeatureMap {
     /// The per-query input predicates it writes (name, arity); the reasoner is compiled with
     /// them.
@@ -79,5 +94,16 @@ pub trait FeatureMap {
     /// the memo keeps keys up to this size (as `max_facts_words` without).
     fn max_signature_words(&self) -> usize {
         0
+    }
+    /// The name of a 0-ary input predicate whose truth depends on the action considered
+    /// (see the trait's "Per-action atoms"); `None` (the default): there is none. It must be
+    /// one of [`FeatureMap::inputs`], with arity 0.
+    fn per_action_atom(&self) -> Option<&'static str> {
+        None
+    }
+    /// Whether the per-action atom holds when action `action` is considered, in the state
+    /// whose facts [`FeatureMap::write`] wrote last. Allocates nothing.
+    fn per_action_holds(&self, _action: usize) -> bool {
+        false
     }
 }

@@ -2,9 +2,22 @@
 //! `mail(mail)`, `office(office)`, `room(a)` … `room(d)`. Per step, from the
 //! position-and-flags observation: `coffee(X)` for the *nearest* coffee (`coffee1`,
 //! `coffee2`, ... in map order; ties go to the first), `hasCoffee`, `hasMail`, `visited(X)` for
-//! the rooms flagged, and for each move D in `up | right | down | left`: `towards(X,D)` when
-//! moving D shortens the shortest path to X, and `decoration(D)` when moving D enters a
-//! decoration (the paper's hittingDecoration, per direction).
+//! the rooms flagged, `visited(none)` when no room is flagged, and for each move D in
+//! `up | right | down | left`: `towards(X,D)` when moving D shortens the shortest path to X,
+//! and `decoration(D)` when moving D enters a decoration.
+//!
+//! `visited(X)` are the observation's room flags: the environment's record of the rooms
+//! visited so far in the episode (for a patrol task, its rooms count only in order; see
+//! `srdqn_env::officeworld`). They are part of the observation, so no episode memory is needed
+//! and the signature (position and flags) still determines every fact.
+//!
+//! The paper's `hittingDecoration` ("a decoration in the agent's moving direction") has no
+//! move argument, and OfficeWorld's agent has no heading: its moving direction is the move it
+//! makes next. So `hittingDecoration` is a *per-action atom* (see [`FeatureMap`]'s
+//! "Per-action atoms"): for candidate move D it holds exactly when moving D enters a
+//! decoration (the cell beyond a wall is never entered, so a blocked move never hits one), and
+//! the advisor evaluates rules that read it once per move. It is a function of the position
+//! alone: `hittingDecoration` for D ⇔ `decoration(D)`.
 //!
 //! Two choices, both so that the advice leads somewhere: shortest paths respect walls *and*
 //! avoid decorations (entering one ends the episode; distances precomputed once per map), and
@@ -24,6 +37,7 @@ const INPUTS: &[(&str, usize)] = &[
     ("visited", 1),
     ("towards", 2),
     ("decoration", 1),
+    ("hittingDecoration", 0),
 ];
 
 const ROOMS: [&str; 4] = ["a", "b", "c", "d"];
@@ -35,10 +49,14 @@ pub struct OfficeFeatures {
     names: Vec<String>,
     syms: Vec<Sym>,
     rooms: [Sym; 4],
+    /// `none`, for `visited(none)`.
+    none: Sym,
     moves: [Sym; 4],
     /// Per cell, what `write` needs, precomputed from the distances (see [`CellFacts`]).
     cells: Vec<CellFacts>,
-    preds: [Option<PredId>; 6],
+    preds: [Option<PredId>; 7],
+    /// The cell of the state whose facts were written last (for `per_action_holds`).
+    last_cell: usize,
 }
 
 /// The position-dependent facts of one cell, precomputed once per map.
@@ -106,9 +124,11 @@ impl OfficeFeatures {
             names: targets.into_iter().map(|(n, _)| n).collect(),
             syms: Vec::new(),
             rooms: [Sym::default(); 4],
+            none: Sym::default(),
             moves: [Sym::default(); 4],
             cells,
-            preds: [None; 6],
+            preds: [None; 7],
+            last_cell: 0,
         }
     }
 }
@@ -154,6 +174,7 @@ impl FeatureMap for OfficeFeatures {
         for (k, room) in ROOMS.iter().enumerate() {
             self.rooms[k] = r.constant(room);
         }
+        self.none = r.constant("none");
         for (k, m) in ACTION_NAMES.iter().enumerate() {
             self.moves[k] = r.constant(m);
         }
@@ -163,7 +184,7 @@ impl FeatureMap for OfficeFeatures {
     fn reset(&mut self) {}
 
     fn max_facts_words(&self) -> usize {
-        // coffee/1, hasCoffee, hasMail, visited/1 ×4, then per move decoration/1 and
+        // coffee/1, hasCoffee, hasMail, visited/1 ×4 (or visited(none) alone), then per move decoration/1 and
         // towards/2 for every target.
         2 + 1 + 1 + 4 * 2 + 4 * (2 + 3 * self.names.len())
     }
@@ -185,9 +206,18 @@ impl FeatureMap for OfficeFeatures {
 
     fn write(&mut self, obs: &[u8], facts: &mut Facts) {
         let at = obs[..CELLS].iter().position(|&v| v != 0).unwrap_or(0);
+        self.last_cell = at;
         let cell = &self.cells[at];
         let flags = &obs[CELLS..CELLS + 6];
-        let [coffee, has_coffee, has_mail, visited, towards, decoration] = self.preds;
+        let [
+            coffee,
+            has_coffee,
+            has_mail,
+            visited,
+            towards,
+            decoration,
+            _,
+        ] = self.preds;
         if let Some(nearest) = cell.nearest_coffee {
             facts.add(coffee, &[self.syms[nearest as usize]]);
         }
@@ -202,6 +232,9 @@ impl FeatureMap for OfficeFeatures {
                 facts.add(visited, &[self.rooms[k]]);
             }
         }
+        if flags[2..6].iter().all(|&f| f == 0) {
+            facts.add(visited, &[self.none]);
+        }
         for d in 0..4 {
             if cell.decoration[d] {
                 facts.add(decoration, &[self.moves[d]]);
@@ -213,5 +246,18 @@ impl FeatureMap for OfficeFeatures {
                 facts.add(towards, &[self.syms[t], self.moves[d]]);
             }
         }
+    }
+
+    fn per_action_atom(&self) -> Option<&'static str> {
+        Some("hittingDecoration")
+    }
+
+    /// Moving `action` enters a decoration, from the cell written last.
+    fn per_action_holds(&self, action: usize) -> bool {
+        self.cells[self.last_cell]
+            .decoration
+            .get(action)
+            .copied()
+            .unwrap_or(false)
     }
 }

@@ -12,3 +12,18 @@ pub const OFFICE_DELIVER_COFFEE: &str =
 pub const OFFICE_VISIT_AB: &str = include_str!("../../../rules/officeworld/visit_ab.lp");
 /// `rules/officeworld/action_map.lp`: goto to moves, avoiding decorations.
 pub const OFFICE_ACTION_MAP: &str = include_str!("../../../rules/officeworld/action_map.lp");
+
+/// The paper's OfficeWorld rules as §5.1 prints them (`rules/officeworld/paper/`; what had to
+/// change, and why, is written in each file): DeliverCoffee with `not hittingDecoration` (a
+/// per-action atom of the feature map), VisitAB from `visited(none)` / `visited(a)`, and the
+/// action map without a decoration test.
+pub mod paper {
+    /// `rules/officeworld/paper/deliver_coffee.lp`: DeliverCoffee, verbatim.
+    pub const OFFICE_DELIVER_COFFEE: &str =
+        include_str!("../../../rules/officeworld/paper/deliver_coffee.lp");
+    /// `rules/officeworld/paper/visit_ab.lp`: VisitAB, its room names as constants.
+    pub const OFFICE_VISIT_AB: &str = include_str!("../../../rules/officeworld/paper/visit_ab.lp");
+    /// `rules/officeworld/paper/action_map.lp`: goto to moves, no decoration test.
+    pub const OFFICE_ACTION_MAP: &str =
+        include_str!("../../../rules/officeworld/paper/action_map.lp");
+}

@@ -72,24 +72,36 @@ fn advising_allocates_nothing() {
             "DoorKey, memo {memo}"
         );
 
-        let mut env = OfficeWorld::new(OfficeWorldConfig::default()).unwrap();
-        let sources = [
-            ("p.lp", rules::OFFICE_DELIVER_COFFEE),
-            ("a.lp", rules::OFFICE_ACTION_MAP),
-        ];
-        let mut adv = Advisor::new(
-            OfficeFeatures::new(env.map()),
-            &sources,
-            env.spec(),
-            0.8,
-            Mode::Both,
-        )
-        .unwrap();
-        adv.set_memo(memo);
-        assert_eq!(
-            allocations(&mut env, &mut adv, 20_000),
-            0,
-            "OfficeWorld, memo {memo}"
-        );
+        // The shipped rules (one query per state) and the paper's (one per move: they read
+        // the per-action atom `hittingDecoration`).
+        for (name, policy, map) in [
+            (
+                "shipped",
+                rules::OFFICE_DELIVER_COFFEE,
+                rules::OFFICE_ACTION_MAP,
+            ),
+            (
+                "paper",
+                rules::paper::OFFICE_DELIVER_COFFEE,
+                rules::paper::OFFICE_ACTION_MAP,
+            ),
+        ] {
+            let mut env = OfficeWorld::new(OfficeWorldConfig::default()).unwrap();
+            let sources = [("p.lp", policy), ("a.lp", map)];
+            let mut adv = Advisor::new(
+                OfficeFeatures::new(env.map()),
+                &sources,
+                env.spec(),
+                0.8,
+                Mode::Both,
+            )
+            .unwrap();
+            adv.set_memo(memo);
+            assert_eq!(
+                allocations(&mut env, &mut adv, 20_000),
+                0,
+                "OfficeWorld, {name} rules, memo {memo}"
+            );
+        }
     }
 }

@@ -96,7 +96,7 @@ fn matching_key_in_front_is_picked_up() {
 }
 
 /// The facts the advisor wrote for its last state, as clingo would print them, sorted.
-fn facts_text(adv: &Advisor<DoorKeyFeatures>) -> Vec<String> {
+fn facts_text<F: FeatureMap>(adv: &Advisor<F>) -> Vec<String> {
     let r = adv.reasoner();
     let mut out: Vec<String> = adv
         .facts()
@@ -535,4 +535,273 @@ fn rules_that_cannot_act_are_reported() {
         none,
         ["map.lp:1:1: info: no rule derives do/1: the advisor never suggests an action"]
     );
+}
+
+/// The paper's OfficeWorld rules (`rules/officeworld/paper/`) or the shipped ones, for `task`.
+fn office_rules(task: OfficeTask, paper: bool) -> [(&'static str, &'static str); 2] {
+    use rules::paper as p;
+    match (task, paper) {
+        (OfficeTask::PatrolAB, true) => {
+            [("p.lp", p::OFFICE_VISIT_AB), ("a.lp", p::OFFICE_ACTION_MAP)]
+        }
+        (OfficeTask::PatrolAB, false) => [
+            ("p.lp", rules::OFFICE_VISIT_AB),
+            ("a.lp", rules::OFFICE_ACTION_MAP),
+        ],
+        (_, true) => [
+            ("p.lp", p::OFFICE_DELIVER_COFFEE),
+            ("a.lp", p::OFFICE_ACTION_MAP),
+        ],
+        (_, false) => [
+            ("p.lp", rules::OFFICE_DELIVER_COFFEE),
+            ("a.lp", rules::OFFICE_ACTION_MAP),
+        ],
+    }
+}
+
+fn office_env(task: OfficeTask) -> OfficeWorld {
+    OfficeWorld::new(OfficeWorldConfig {
+        task,
+        ..OfficeWorldConfig::default()
+    })
+    .unwrap()
+}
+
+fn office_advisor(env: &OfficeWorld, paper: bool) -> Advisor<OfficeFeatures> {
+    let rules = office_rules(env.task(), paper);
+    let adv = Advisor::new(
+        OfficeFeatures::new(env.map()),
+        &rules,
+        env.spec(),
+        0.8,
+        Mode::Both,
+    )
+    .unwrap();
+    assert_eq!(
+        adv.diagnostics().count(),
+        0,
+        "the rules read only what the map writes"
+    );
+    adv
+}
+
+/// A hand-built OfficeWorld observation: the agent at `pos`, the six flags (has coffee, has
+/// mail, visited A, B, C, D) as the bits of `flags`.
+fn office_obs(pos: (usize, usize), flags: u8) -> Vec<u8> {
+    use srdqn_env::officeworld::{CELLS, index};
+    let mut obs = vec![0u8; CELLS + 6];
+    obs[index(pos)] = 1;
+    for k in 0..6 {
+        obs[CELLS + k] = (flags >> k) & 1;
+    }
+    obs
+}
+
+/// A_π of a hand-built state, as move names.
+fn office_advice(adv: &mut Advisor<OfficeFeatures>, obs: &[u8]) -> Vec<&'static str> {
+    adv.on_reset(obs);
+    adv.advise(obs);
+    adv.suggested()
+        .map(|a| srdqn_env::officeworld::ACTION_NAMES[a])
+        .collect()
+}
+
+#[test]
+fn officeworld_facts_name_no_visited_room_and_decorations_per_move() {
+    let env = office_env(OfficeTask::PatrolAB);
+    let mut adv = office_advisor(&env, true);
+    adv.set_memo(false);
+    // At (3,1), west of the decoration (4,1), nothing visited yet.
+    office_advice(&mut adv, &office_obs((3, 1), 0));
+    let facts = facts_text(&adv);
+    assert!(facts.contains(&"visited(none)".to_string()), "{facts:?}");
+    assert!(
+        facts.contains(&"decoration(right)".to_string()),
+        "{facts:?}"
+    );
+    // hittingDecoration is per move: never a fact of the state.
+    assert!(!facts.iter().any(|f| f == "hittingDecoration"), "{facts:?}");
+    assert!(adv.features().per_action_holds(1), "right enters (4,1)");
+    for a in [0, 2, 3] {
+        assert!(!adv.features().per_action_holds(a), "move {a}");
+    }
+    // Room A visited: visited(a), no visited(none).
+    office_advice(&mut adv, &office_obs((3, 1), 0b100));
+    let facts = facts_text(&adv);
+    assert!(facts.contains(&"visited(a)".to_string()), "{facts:?}");
+    assert!(!facts.contains(&"visited(none)".to_string()), "{facts:?}");
+}
+
+#[test]
+fn paper_deliver_coffee_rules_agree_with_the_shipped_ones_in_every_state() {
+    // The paper's `not hittingDecoration`, per candidate move, refuses exactly the moves the
+    // shipped action map's `not decoration(D)` refuses; the paths are decoration-avoiding
+    // anyway. So A_π is the same in every state: every cell, with and without coffee, with
+    // any room flags.
+    let env = office_env(OfficeTask::DeliverCoffee);
+    let (mut paper, mut shipped) = (office_advisor(&env, true), office_advisor(&env, false));
+    let mut next_to_decoration = 0;
+    for at in 0..srdqn_env::officeworld::CELLS {
+        let pos = (
+            at % srdqn_env::officeworld::WIDTH,
+            at / srdqn_env::officeworld::WIDTH,
+        );
+        for flags in [0b00_0000, 0b00_0001, 0b01_0100, 0b11_1101] {
+            let obs = office_obs(pos, flags);
+            let p = office_advice(&mut paper, &obs);
+            assert_eq!(
+                p,
+                office_advice(&mut shipped, &obs),
+                "{pos:?} flags {flags:b}"
+            );
+            next_to_decoration += (0..4).any(|a| paper.features().per_action_holds(a)) as u32;
+        }
+    }
+    // Next to a decoration the other moves are still advised: a single `hittingDecoration`
+    // for the state ("some move hits one") would silence the advice there.
+    assert_eq!(
+        next_to_decoration,
+        4 * 24,
+        "cells beside one of the 6 decorations, 4 flag sets"
+    );
+    let mut adv = office_advisor(&env, true);
+    assert_eq!(
+        office_advice(&mut adv, &office_obs((3, 1), 0)),
+        ["up", "down"]
+    );
+}
+
+#[test]
+fn paper_visit_ab_rules_differ_from_the_shipped_ones_only_after_another_room() {
+    // Shipped: goto(a) :- not visited(a).  goto(b) :- visited(a), not visited(b).
+    // Paper:   goto(a) :- visited(none).   goto(b) :- visited(a).
+    // They differ where a room other than A is flagged before A (the paper then advises
+    // nothing) and where A and B are both flagged (the paper still leads to B; the episode
+    // has ended by then). Everywhere else A_π is the same.
+    let env = office_env(OfficeTask::PatrolAB);
+    let (mut paper, mut shipped) = (office_advisor(&env, true), office_advisor(&env, false));
+    let (mut differ, mut other_room_first) = (0, 0);
+    for at in 0..srdqn_env::officeworld::CELLS {
+        let pos = (
+            at % srdqn_env::officeworld::WIDTH,
+            at / srdqn_env::officeworld::WIDTH,
+        );
+        for rooms in 0u8..16 {
+            let obs = office_obs(pos, rooms << 2);
+            let (p, s) = (
+                office_advice(&mut paper, &obs),
+                office_advice(&mut shipped, &obs),
+            );
+            let (a, b) = (rooms & 1 != 0, rooms & 2 != 0);
+            let may_differ = (!a && rooms != 0) || (a && b);
+            if p != s {
+                assert!(
+                    may_differ,
+                    "{pos:?} rooms {rooms:04b}: paper {p:?}, shipped {s:?}"
+                );
+                differ += 1;
+                if !a {
+                    assert!(p.is_empty() && !s.is_empty(), "{pos:?} {rooms:04b}");
+                    other_room_first += 1;
+                }
+            } else if may_differ {
+                // Only where the target is reached already (A_π empty both ways).
+                assert!(p.is_empty(), "{pos:?} rooms {rooms:04b}: {p:?}");
+            }
+        }
+    }
+    // 7 flag sets without A but with another room, times the 107 cells off room A; 4 flag
+    // sets with A and B, times the 107 cells off room B.
+    assert_eq!((differ, other_room_first), (11 * 107, 7 * 107));
+}
+
+/// `follow` with the shipped or the paper's rules on `task`, 200 episodes, seed 1.
+fn office_wins(task: OfficeTask, paper: bool) -> u64 {
+    let mut env = office_env(task);
+    let mut adv = office_advisor(&env, paper);
+    follow(&mut env, &mut adv, 200, 1)
+}
+
+#[test]
+fn advisor_alone_with_the_papers_rules_solves_every_deliver_coffee_episode() {
+    // Seeded throughout, as `advisor_alone_solves_every_deliver_coffee_episode`.
+    assert_eq!(office_wins(OfficeTask::DeliverCoffee, true), 200);
+}
+
+#[test]
+fn advisor_alone_on_patrol_ab_with_either_rule_set() {
+    let (shipped, paper) = (
+        office_wins(OfficeTask::PatrolAB, false),
+        office_wins(OfficeTask::PatrolAB, true),
+    );
+    assert_eq!(
+        (shipped, paper),
+        (200, 200),
+        "advisor-only wins on PatrolAB, of 200"
+    );
+}
+
+#[test]
+fn officeworld_signature_determines_the_facts_and_the_per_move_atoms() {
+    // As `doorkey_signature_determines_the_facts`, for OfficeWorld with the paper's rules:
+    // the facts (now with visited(none)) and hittingDecoration for each move must be the
+    // same for every state of one signature.
+    let mut distinct = Vec::new();
+    for task in [OfficeTask::PatrolAB, OfficeTask::DeliverCoffee] {
+        let mut env = office_env(task);
+        let mut adv = office_advisor(&env, true);
+        let (mut signer, mut writer) = (adv.features().clone(), adv.features().clone());
+        let (mut sig, mut facts) = (Signature::default(), Facts::default());
+        let mut seen: std::collections::HashMap<Vec<u32>, Vec<(u32, Vec<u32>)>> =
+            Default::default();
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(5);
+        let mut obs = vec![0u8; env.spec().obs_len()];
+        let mut w = vec![0.0; 4];
+        env.reset(Some(0), &mut obs);
+        adv.on_reset(&obs);
+        for _ in 0..20_000 {
+            sig.clear();
+            assert!(signer.signature(&obs, &mut sig));
+            facts.clear();
+            writer.write(&obs, &mut facts);
+            let mut list: Vec<(u32, Vec<u32>)> = facts
+                .iter()
+                .map(|(p, a)| (p.0, a.iter().map(|s| s.0).collect()))
+                .collect();
+            list.sort();
+            list.extend((0..4).map(|a| (u32::MAX, vec![writer.per_action_holds(a) as u32])));
+            let earlier = seen
+                .entry(sig.words().to_vec())
+                .or_insert_with(|| list.clone());
+            assert_eq!(*earlier, list, "{task:?} signature {:?}", sig.words());
+            adv.advise(&obs);
+            let a = if rng.random::<f64>() < 0.3 && adv.exploration_weights(&mut w) {
+                (0..4).find(|&a| w[a] > 0.5).unwrap()
+            } else {
+                rng.random_range(0..4)
+            };
+            if env.step(a, &mut obs).done() {
+                env.reset(None, &mut obs);
+                adv.on_reset(&obs);
+            }
+        }
+        distinct.push(seen.len());
+    }
+    // Seeded walks, so the counts are exact: 20 000 steps each over this many signatures,
+    // the rest compared with an earlier state of the same signature.
+    assert_eq!(
+        distinct,
+        [78, 408],
+        "distinct signatures (PatrolAB, DeliverCoffee)"
+    );
+}
+
+#[test]
+fn officeworld_paper_rules_memoised_answers_equal_fresh_ones() {
+    for task in [OfficeTask::PatrolAB, OfficeTask::DeliverCoffee] {
+        let mut env = office_env(task);
+        let (fresh, memo) = (office_advisor(&env, true), office_advisor(&env, true));
+        let (hits, misses) = assert_memo_matches_fresh(&mut env, fresh, memo, 20_000, 0.7);
+        assert!(hits > 10 * misses, "{task:?}: hits {hits}, misses {misses}");
+    }
 }
