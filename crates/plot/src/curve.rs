@@ -145,6 +145,51 @@ impl Series {
     pub fn last_complete(&self) -> Option<&BandPoint> {
         self.points.iter().rev().find(|p| p.n == self.runs)
     }
+
+    /// The series with each run's curve smoothed by a centred moving average over `window`
+    /// of its own points (fewer at its ends, where the window is cut), and the statistics
+    /// over runs recomputed from the smoothed curves at each step. A window of 0 or 1 leaves
+    /// the values as they are.
+    pub fn smoothed(&self, window: usize) -> Series {
+        let half = window.max(1) / 2;
+        let even = window.max(1) % 2 == 0;
+        let per_run: Vec<Vec<(f64, f64)>> = self
+            .per_run
+            .iter()
+            .map(|own| {
+                (0..own.len())
+                    .map(|i| {
+                        // An even window takes one point more before than after.
+                        let lo = i.saturating_sub(half);
+                        let hi = (i + half + 1 - usize::from(even && half > 0)).min(own.len());
+                        let slice = &own[lo..hi];
+                        let mean = slice.iter().map(|p| p.1).sum::<f64>() / slice.len() as f64;
+                        (own[i].0, mean)
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut by_step: BTreeMap<u64, (f64, Vec<f64>)> = BTreeMap::new();
+        for own in &per_run {
+            for &(step, v) in own {
+                by_step
+                    .entry(step.to_bits())
+                    .or_insert_with(|| (step, Vec::new()))
+                    .1
+                    .push(v);
+            }
+        }
+        Series {
+            label: self.label.clone(),
+            runs: self.runs,
+            // Steps are never negative, so their bit patterns sort as the numbers do.
+            points: by_step
+                .into_values()
+                .filter_map(|(step, vs)| BandPoint::of(step, &vs))
+                .collect(),
+            per_run,
+        }
+    }
 }
 
 /// Greedy evaluation mean return against env step: at each evaluation step, mean, std, min and

@@ -489,3 +489,32 @@ fn the_std_band_stays_within_the_runs_values() {
     assert!((hi - (0.25 + 0.75f64.sqrt() / 2.0)).abs() < 1e-12, "{hi}");
     assert_eq!(Band::MinMax.bounds(&p), (0.0, 1.0));
 }
+
+#[test]
+fn smoothing_averages_each_run_over_its_window_then_over_runs() {
+    let series = srdqn_plot::Series {
+        label: "x".into(),
+        runs: 2,
+        points: Vec::new(),
+        per_run: vec![
+            vec![(1.0, 0.0), (2.0, 3.0), (3.0, 6.0), (4.0, 0.0)],
+            vec![(1.0, 1.0), (2.0, 1.0), (3.0, 1.0)],
+        ],
+    };
+    let s = series.smoothed(3);
+    // Run 0: (0+3)/2, (0+3+6)/3, (3+6+0)/3, (6+0)/2; run 1 stays 1.
+    assert_eq!(
+        s.per_run[0],
+        vec![(1.0, 1.5), (2.0, 3.0), (3.0, 3.0), (4.0, 3.0)]
+    );
+    assert_eq!(s.per_run[1], vec![(1.0, 1.0), (2.0, 1.0), (3.0, 1.0)]);
+    let steps: Vec<f64> = s.points.iter().map(|p| p.step).collect();
+    assert_eq!(steps, [1.0, 2.0, 3.0, 4.0]);
+    assert!(close(s.points[1].mean, 2.0) && close(s.points[1].std, 1.0));
+    assert_eq!((s.points[3].n, s.points[3].mean), (1, 3.0));
+    assert_eq!((s.points[0].min, s.points[0].max), (1.0, 1.5));
+    // A window of 1 changes nothing but recomputes the band from the runs.
+    assert_eq!(series.smoothed(1).per_run, series.per_run);
+    // An even window: one point more before than after.
+    assert_eq!(series.smoothed(2).per_run[0][2], (3.0, 4.5));
+}

@@ -13,7 +13,7 @@ use srdqn_env::{DoorKey, Environment, Labelled, OfficeTask, OfficeWorld};
 use srdqn_rm::RewardMachine;
 
 use crate::RunError;
-use crate::config::{AdvisorSection, EnvConfig, RewardMachineSection, RunConfig};
+use crate::config::{AdvisorSection, EnvConfig, RewardMachineSection, RuleSet, RunConfig};
 
 /// The shipped reward machines of `machines/`, embedded: (path, text).
 pub mod machines {
@@ -320,27 +320,46 @@ pub fn doorkey_sources(section: &AdvisorSection) -> Result<Sources, RunError> {
     )
 }
 
-/// The OfficeWorld rule sources for `task`: the configured files, or the shipped defaults —
-/// the paper's DeliverCoffee policy for the delivery tasks with coffee, VisitAB for PatrolAB
-/// and PatrolABC (the paper's transfers).
+/// The OfficeWorld rule sources for `task`: the configured files, or the built-in ones of
+/// `[advisor] rules` — the DeliverCoffee policy for the delivery tasks with coffee, VisitAB
+/// for PatrolAB and PatrolABC (the paper's transfers), and the action map; `shipped` from
+/// `rules/officeworld/`, `paper` from `rules/officeworld/paper/` (the paper's rules as printed).
 pub fn office_sources(section: &AdvisorSection, task: OfficeTask) -> Result<Sources, RunError> {
+    let paper = section.rules == RuleSet::Paper;
+    let (coffee, visit, map) = if paper {
+        (
+            builtin(
+                "rules/officeworld/paper/deliver_coffee.lp",
+                rules::paper::OFFICE_DELIVER_COFFEE,
+            ),
+            builtin(
+                "rules/officeworld/paper/visit_ab.lp",
+                rules::paper::OFFICE_VISIT_AB,
+            ),
+            builtin(
+                "rules/officeworld/paper/action_map.lp",
+                rules::paper::OFFICE_ACTION_MAP,
+            ),
+        )
+    } else {
+        (
+            builtin(
+                "rules/officeworld/deliver_coffee.lp",
+                rules::OFFICE_DELIVER_COFFEE,
+            ),
+            builtin("rules/officeworld/visit_ab.lp", rules::OFFICE_VISIT_AB),
+            builtin("rules/officeworld/action_map.lp", rules::OFFICE_ACTION_MAP),
+        )
+    };
     let policy = match task {
-        OfficeTask::DeliverCoffee | OfficeTask::DeliverCoffeeAndMail => Ok(builtin(
-            "rules/officeworld/deliver_coffee.lp",
-            rules::OFFICE_DELIVER_COFFEE,
-        )),
-        OfficeTask::PatrolAB | OfficeTask::PatrolABC => Ok(builtin(
-            "rules/officeworld/visit_ab.lp",
-            rules::OFFICE_VISIT_AB,
-        )),
+        OfficeTask::DeliverCoffee | OfficeTask::DeliverCoffeeAndMail => Ok(coffee),
+        OfficeTask::PatrolAB | OfficeTask::PatrolABC => Ok(visit),
         other => Err(RunError::Config(format!(
-            "[advisor] no shipped policy for {}: name one with `policy = [\"FILE.lp\"]`",
-            other.name()
+            "[advisor] no built-in policy for {} (rules = \"{}\"): name one with \
+             `policy = [\"FILE.lp\"]`",
+            other.name(),
+            if paper { "paper" } else { "shipped" }
         ))),
     };
-    sources(
-        section,
-        policy,
-        builtin("rules/officeworld/action_map.lp", rules::OFFICE_ACTION_MAP),
-    )
+    sources(section, policy, map)
 }

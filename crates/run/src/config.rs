@@ -34,6 +34,9 @@
 //! rho = 0.8                        # weight of the suggested actions, in [0, 1)
 //! policy = ["../rules/doorkey/policy.lp"]      # one file or a list; default: the paper's
 //! action_map = "../rules/doorkey/action_map.lp" # default: the shipped action map
+//! rules = "shipped"                # the built-in rules when no file is named: shipped |
+//!                                  # paper (OfficeWorld: rules/officeworld/paper/, the
+//!                                  # paper's rules verbatim; DoorKey: the same either way)
 //! guide_warmup = true              # advise the random actions before learning_starts
 //! memo = true                      # memoise answers by the state's facts (exact)
 //!
@@ -175,6 +178,9 @@ pub struct AdvisorSection {
     /// Action-map rule file (default: the domain's shipped one).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub action_map: Option<PathBuf>,
+    /// Which built-in rules stand in for a policy or action map not named by a file.
+    #[serde(skip_serializing_if = "RuleSet::is_shipped")]
+    pub rules: RuleSet,
     /// Advise the uniform warm-up actions before `learning_starts`.
     pub guide_warmup: bool,
     /// Memoise answers by the state's facts (exact; off only to measure).
@@ -188,9 +194,32 @@ impl Default for AdvisorSection {
             rho: 0.8,
             policy: None,
             action_map: None,
+            rules: RuleSet::Shipped,
             guide_warmup: true,
             memo: true,
         }
+    }
+}
+
+/// `[advisor] rules`: the built-in rule files used where `policy` or `action_map` names none.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RuleSet {
+    /// `rules/`: DoorKey's policy and action map; OfficeWorld's policies with the decoration
+    /// test in the action map (`not decoration(D)`) and VisitAB from `not visited(a)`.
+    #[default]
+    Shipped,
+    /// The paper's rules as §5.1 prints them: OfficeWorld's from `rules/officeworld/paper/`
+    /// (`not hittingDecoration` in the policy, VisitAB from `visited(none)`); DoorKey's are
+    /// the shipped ones, which already are the paper's.
+    Paper,
+}
+
+impl RuleSet {
+    /// The default (left out of a recorded `config.toml`, so configurations written before
+    /// the key existed read back the same).
+    pub fn is_shipped(&self) -> bool {
+        *self == RuleSet::Shipped
     }
 }
 
@@ -789,6 +818,11 @@ mod tests {
                 "keep_final = \"some\"\n[env]\nname = \"doorkey\"\n",
                 "line 1",
                 "full",
+            ),
+            (
+                "[env]\nname = \"officeworld\"\n[advisor]\nmode = \"both\"\nrules = \"papers\"\n",
+                "line 5",
+                "paper",
             ),
         ];
         for (text, line, expected) in cases {

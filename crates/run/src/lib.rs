@@ -16,7 +16,10 @@
 //! * [`sweep`]: experiment files (a base config, variants, axes, seeds) expanded to runs with
 //!   deterministic folders, run on N threads, sharded for a cluster, resumable after a kill;
 //! * [`report`]: per-run and per-group summaries of run folders (the learning curve by tenth
-//!   of the run, final evaluations, throughput).
+//!   of the run, final evaluations, throughput);
+//! * [`stats`]: mean, sample std, IQM and a seeded bootstrap interval of few runs;
+//! * [`paper`]: the paper's reproduction — its experiment files in order, the `--quick` and
+//!   test scales, the figures' panels, and the report (tables, claims and their verdicts).
 //!
 //! **What it is not for.** It prints nothing (the binary owns the console: progress comes
 //! through [`Progress`]); it has no learning or reasoning of its own (`srdqn-dqn`,
@@ -44,14 +47,16 @@
 pub mod build;
 pub mod config;
 pub mod folder;
+pub mod paper;
 pub mod report;
 pub mod runner;
+pub mod stats;
 pub mod sweep;
 
 use std::path::PathBuf;
 
 pub use build::{AdvisorUse, Built, Render, RunEnv, Sources, WithRun, build};
-pub use config::{EnvConfig, KeepFinal, RunConfig};
+pub use config::{EnvConfig, KeepFinal, RuleSet, RunConfig};
 pub use folder::{RunFolder, Status};
 pub use runner::{Progress, Silent, Start, TrainOptions, Trained, train};
 

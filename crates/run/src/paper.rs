@@ -1,0 +1,1538 @@
+//! The paper's reproduction: its experiment files in the order they run, the scales they run
+//! at (full, `--quick`, and the tests' tiny one), the figures (one per panel of the paper,
+//! plus the tuning searches), and the report: run status, final-return tables with their
+//! statistics ([`crate::stats`]), the execution-time table and a verdict per claim, each
+//! computed by a rule the report writes next to it.
+//!
+//! The expected runs are the experiment files' plans ([`crate::sweep::plan`]) at the chosen
+//! scale, so a missing or unfinished run is known and marked, never guessed: the report works
+//! on any part of the results. Figures are drawn by the caller (the binary, with
+//! `srdqn-plot`) from the run folders that [`Panel`] lists, into the files it names.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use srdqn_advisor::Mode;
+
+use crate::RunError;
+use crate::config::RunConfig;
+use crate::folder::{EPISODES_FILE, SUMMARY_FILE};
+use crate::report::RunReport;
+use crate::stats;
+use crate::sweep::{Experiment, PlannedRun, plan};
+
+/// The experiment files of the reproduction (`experiments/paper/<name>.toml`), in the order
+/// they run: the tuning searches first (their results fix the base configs), then the
+/// scalability studies, then the ablations.
+pub const EXPERIMENTS: [&str; 7] = [
+    "tune_doorkey",
+    "tune_office",
+    "office",
+    "doorkey",
+    "ablation_components",
+    "ablation_epsilon",
+    "ablation_rho",
+];
+
+/// The folder of the experiment files, relative to the workspace root.
+pub const EXPERIMENTS_DIR: &str = "experiments/paper";
+
+/// How large the runs are.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scale {
+    /// The experiment files as written.
+    Full,
+    /// `--quick`: every budget and evaluation period ÷ 10, at most 10 evaluation episodes, the
+    /// first 2 seeds of each file.
+    Quick,
+    /// The tests' scale: 1,500 env steps per run, episodes of at most 100 steps, an evaluation
+    /// of 2 episodes every 500 steps, learning from step 200, the first seed only.
+    Tiny,
+}
+
+impl Scale {
+    /// `full`, `quick` or `tiny`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Scale::Full => "full",
+            Scale::Quick => "quick",
+            Scale::Tiny => "tiny",
+        }
+    }
+
+    /// The seeds run at this scale out of a file's `seeds`.
+    pub fn seeds(self, seeds: &[u64]) -> Vec<u64> {
+        let keep = match self {
+            Scale::Full => seeds.len(),
+            Scale::Quick => 2,
+            Scale::Tiny => 1,
+        };
+        seeds.iter().copied().take(keep).collect()
+    }
+
+    /// Applies the scale's overrides to a planned run's configuration (after every override
+    /// of the experiment file, its axes included), then checks it again.
+    pub fn apply(self, config: &mut RunConfig) -> Result<(), String> {
+        match self {
+            Scale::Full => {}
+            Scale::Quick => {
+                if let Some(t) = config.budget.total_timesteps.as_mut() {
+                    *t = (*t / 10).max(1);
+                }
+                config.eval.eval_freq = (config.eval.eval_freq / 10).max(1);
+                config.eval.n_eval_episodes = config.eval.n_eval_episodes.min(10);
+            }
+            Scale::Tiny => {
+                config.budget.total_timesteps = Some(1500);
+                config.budget.episodes = None;
+                config.eval.eval_freq = 500;
+                config.eval.n_eval_episodes = 2;
+                config.env.max_steps = Some(100);
+                config.agent.learning_starts = config.agent.learning_starts.min(200);
+                config.agent.buffer_size = config.agent.buffer_size.min(1500);
+            }
+        }
+        config.validate()
+    }
+}
+
+/// One experiment file's runs at a scale.
+#[derive(Clone, Debug)]
+pub struct ExperimentPlan {
+    /// Its name (the file's stem, one of [`EXPERIMENTS`]).
+    pub name: String,
+    /// The experiment, read (`seeds` already cut to the scale).
+    pub experiment: Experiment,
+    /// Its runs' folder: `RUNS/<name>`.
+    pub out: PathBuf,
+    /// Its runs, in plan order, with the scale applied.
+    pub runs: Vec<PlannedRun>,
+}
+
+/// Plans `DIR/<name>.toml` with its runs in `runs_root/<name>` at `scale`.
+pub fn plan_experiment(
+    experiments_dir: &Path,
+    name: &str,
+    runs_root: &Path,
+    scale: Scale,
+) -> Result<ExperimentPlan, RunError> {
+    let file = experiments_dir.join(format!("{name}.toml"));
+    let mut experiment = Experiment::load(&file)?;
+    experiment.seeds = scale.seeds(&experiment.seeds);
+    let out = runs_root.join(name);
+    let mut runs = plan(&experiment, &out)?;
+    for run in &mut runs {
+        scale.apply(&mut run.config).map_err(|e| {
+            RunError::Config(format!(
+                "{}: run {} at the {} scale: {e}",
+                file.display(),
+                run.id,
+                scale.name()
+            ))
+        })?;
+    }
+    Ok(ExperimentPlan {
+        name: name.to_string(),
+        experiment,
+        out,
+        runs,
+    })
+}
+
+/// Every experiment of [`EXPERIMENTS`] planned, in order.
+pub fn plan_all(
+    experiments_dir: &Path,
+    runs_root: &Path,
+    scale: Scale,
+) -> Result<Vec<ExperimentPlan>, RunError> {
+    EXPERIMENTS
+        .iter()
+        .map(|name| plan_experiment(experiments_dir, name, runs_root, scale))
+        .collect()
+}
+
+/// A run id's group (`variant` and `setting`, the axis part; empty without axes) and seed.
+fn split_id(id: &str) -> (String, String) {
+    let parts: Vec<&str> = id.split('/').collect();
+    let variant = parts.first().copied().unwrap_or("").to_string();
+    let setting = if parts.len() > 2 {
+        parts[1..parts.len() - 1].join("/")
+    } else {
+        String::new()
+    };
+    (variant, setting)
+}
+
+/// The method a configuration runs, as the figures and tables name it.
+pub fn method_of(config: &RunConfig) -> &'static str {
+    match config.advisor.as_ref().map(|a| a.mode) {
+        Some(Mode::Exploration) if config.reward_machine.is_none() => "SR-Exploration",
+        Some(Mode::Exploitation) if config.reward_machine.is_none() => "SR-Exploitation",
+        _ => config.method(),
+    }
+}
+
+/// Where a run stands.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RunStatus {
+    /// `summary.json` written.
+    Complete,
+    /// Started (episodes recorded) but not complete: running, stopped or failed.
+    Incomplete,
+    /// No folder, or nothing recorded yet.
+    Missing,
+    /// Its files could not be read (the message names the file).
+    Unreadable(String),
+}
+
+impl RunStatus {
+    /// `complete`, `incomplete`, `missing` or `unreadable`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            RunStatus::Complete => "complete",
+            RunStatus::Incomplete => "incomplete",
+            RunStatus::Missing => "missing",
+            RunStatus::Unreadable(_) => "unreadable",
+        }
+    }
+}
+
+/// One planned run and what its folder says.
+#[derive(Clone, Debug)]
+pub struct RunRecord {
+    /// The experiment's name.
+    pub experiment: String,
+    /// The variant (method) name of the experiment file.
+    pub variant: String,
+    /// The axis part of the run's id (`setting=8x8_2keys`; empty without axes).
+    pub setting: String,
+    /// The seed.
+    pub seed: u64,
+    /// The method ([`method_of`]).
+    pub method: &'static str,
+    /// The run folder.
+    pub dir: PathBuf,
+    /// Where it stands.
+    pub status: RunStatus,
+    /// Mean discounted return of the training episodes per tenth of the run (complete runs).
+    pub tenths: [Option<f64>; 10],
+    /// The last greedy evaluation's mean return (complete runs).
+    pub final_eval: Option<f64>,
+    /// Seconds of training (`seconds` of `summary.json`).
+    pub seconds: Option<f64>,
+    /// Env steps done.
+    pub steps: u64,
+}
+
+impl RunRecord {
+    /// The final return: the mean discounted return of the training episodes that ended in
+    /// the last tenth of the run's env steps.
+    pub fn final_train(&self) -> Option<f64> {
+        self.tenths[9]
+    }
+
+    fn group(&self) -> (&str, &str, &str) {
+        (&self.experiment, &self.variant, &self.setting)
+    }
+}
+
+/// Reads every planned run's folder.
+pub fn collect(plans: &[ExperimentPlan]) -> Vec<RunRecord> {
+    let mut records = Vec::new();
+    for p in plans {
+        for run in &p.runs {
+            let (variant, setting) = split_id(&run.id);
+            let mut record = RunRecord {
+                experiment: p.name.clone(),
+                variant,
+                setting,
+                seed: run.config.seed,
+                method: method_of(&run.config),
+                dir: run.dir.clone(),
+                status: RunStatus::Missing,
+                tenths: [None; 10],
+                final_eval: None,
+                seconds: None,
+                steps: 0,
+            };
+            if run.dir.join(SUMMARY_FILE).is_file() {
+                match RunReport::read(&run.dir) {
+                    Ok(r) => {
+                        record.status = RunStatus::Complete;
+                        for (t, s) in record.tenths.iter_mut().zip(r.tenths) {
+                            *t = s.map(|s| s.discounted);
+                        }
+                        record.final_eval = r.final_eval();
+                        record.seconds = r.seconds;
+                        record.steps = r.steps;
+                    }
+                    Err(e) => record.status = RunStatus::Unreadable(crate::error_chain(&e)),
+                }
+            } else if run.dir.join(EPISODES_FILE).is_file() {
+                record.status = RunStatus::Incomplete;
+            }
+            records.push(record);
+        }
+    }
+    records
+}
+
+/// Statistics of one value over the complete runs of a group.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stat {
+    /// Runs with a value.
+    pub n: usize,
+    /// Mean.
+    pub mean: f64,
+    /// Sample standard deviation (n − 1).
+    pub std: f64,
+    /// 95% percentile-bootstrap interval of the mean.
+    pub ci: (f64, f64),
+    /// Interquartile mean.
+    pub iqm: f64,
+}
+
+/// The seed of every bootstrap of the report.
+pub const BOOTSTRAP_SEED: u64 = 0;
+
+impl Stat {
+    /// The statistics of `values` (non-finite ones left out); `None` for none.
+    pub fn of(values: &[f64]) -> Option<Stat> {
+        let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+        Some(Stat {
+            n: v.len(),
+            mean: stats::mean(&v)?,
+            std: stats::sample_std(&v)?,
+            ci: stats::bootstrap_ci(&v, 0.95, stats::BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED)?,
+            iqm: stats::iqm(&v)?,
+        })
+    }
+}
+
+/// The runs of one setting and method.
+#[derive(Clone, Debug)]
+pub struct Group {
+    /// The experiment's name.
+    pub experiment: String,
+    /// The variant name.
+    pub variant: String,
+    /// The axis part of the ids.
+    pub setting: String,
+    /// The method.
+    pub method: &'static str,
+    /// Runs planned.
+    pub planned: usize,
+    /// Runs complete.
+    pub complete: usize,
+    /// Runs started but not complete.
+    pub incomplete: usize,
+    /// Final training discounted return (last tenth) over complete runs.
+    pub train: Option<Stat>,
+    /// Last greedy evaluation over complete runs.
+    pub eval: Option<Stat>,
+    /// Mean over complete runs of the first tenth's discounted return.
+    pub first_tenth: Option<f64>,
+    /// Mean over complete runs of the mean of the ten tenths (the area under the curve).
+    pub auc: Option<f64>,
+    /// Mean over complete runs of the std of the last five tenths (oscillation late in the
+    /// run).
+    pub late_oscillation: Option<f64>,
+    /// Mean training seconds over complete runs.
+    pub seconds: Option<f64>,
+}
+
+impl Group {
+    /// Whether some run is complete (the group has numbers).
+    pub fn has_numbers(&self) -> bool {
+        self.complete > 0
+    }
+}
+
+fn population_std(v: &[f64]) -> Option<f64> {
+    let m = stats::mean(v)?;
+    Some((v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / v.len() as f64).sqrt())
+}
+
+/// The records grouped by experiment, variant and setting, in plan order.
+pub fn groups(records: &[RunRecord]) -> Vec<Group> {
+    let mut keys: Vec<(&str, &str, &str)> = Vec::new();
+    for r in records {
+        if !keys.contains(&r.group()) {
+            keys.push(r.group());
+        }
+    }
+    keys.into_iter()
+        .map(|key| {
+            let runs: Vec<&RunRecord> = records.iter().filter(|r| r.group() == key).collect();
+            let done: Vec<&RunRecord> = runs
+                .iter()
+                .copied()
+                .filter(|r| r.status == RunStatus::Complete)
+                .collect();
+            let pick = |f: &dyn Fn(&RunRecord) -> Option<f64>| -> Vec<f64> {
+                done.iter().filter_map(|r| f(r)).collect()
+            };
+            let auc =
+                pick(&|r| stats::mean(&r.tenths.iter().flatten().copied().collect::<Vec<_>>()));
+            let late = pick(&|r| {
+                population_std(&r.tenths[5..].iter().flatten().copied().collect::<Vec<_>>())
+            });
+            Group {
+                experiment: key.0.to_string(),
+                variant: key.1.to_string(),
+                setting: key.2.to_string(),
+                method: runs[0].method,
+                planned: runs.len(),
+                complete: done.len(),
+                incomplete: runs
+                    .iter()
+                    .filter(|r| r.status == RunStatus::Incomplete)
+                    .count(),
+                train: Stat::of(&pick(&RunRecord::final_train)),
+                eval: Stat::of(&pick(&|r| r.final_eval)),
+                first_tenth: stats::mean(&pick(&|r| r.tenths[0])),
+                auc: stats::mean(&auc),
+                late_oscillation: stats::mean(&late),
+                seconds: stats::mean(&pick(&|r| r.seconds)),
+            }
+        })
+        .collect()
+}
+
+/// The group of `experiment`, `variant`, `setting`.
+pub fn find<'a>(
+    groups: &'a [Group],
+    experiment: &str,
+    variant: &str,
+    setting: &str,
+) -> Option<&'a Group> {
+    groups
+        .iter()
+        .find(|g| g.experiment == experiment && g.variant == variant && g.setting == setting)
+}
+
+/// One line of a figure: a label and the run folders (seeds) it averages.
+#[derive(Clone, Debug)]
+pub struct PanelLine {
+    /// The legend's label.
+    pub label: String,
+    /// The experiment the runs belong to.
+    pub experiment: String,
+    /// The variant.
+    pub variant: String,
+    /// The setting.
+    pub setting: String,
+    /// The planned run folders (some may not exist yet).
+    pub dirs: Vec<PathBuf>,
+}
+
+/// One figure: a panel of the paper (or a tuning search), drawn twice — training discounted
+/// return and greedy evaluation return — each as PNG and SVG.
+#[derive(Clone, Debug)]
+pub struct Panel {
+    /// File stem: `figures/<name>_train.png` and so on.
+    pub name: String,
+    /// The chart's title.
+    pub title: String,
+    /// The paper's figure this panel stands beside.
+    pub paper: String,
+    /// Its lines, in legend order.
+    pub lines: Vec<PanelLine>,
+}
+
+/// The two charts of a panel.
+pub const PANEL_METRICS: [&str; 2] = ["train", "eval"];
+
+impl Panel {
+    /// The file of a chart: `figures/<name>_<metric>.<ext>`, relative to the report.
+    pub fn file(&self, metric: &str, ext: &str) -> PathBuf {
+        PathBuf::from("figures").join(format!("{}_{metric}.{ext}", self.name))
+    }
+}
+
+fn line(
+    plans: &[ExperimentPlan],
+    label: &str,
+    experiment: &str,
+    variant: &str,
+    setting: &str,
+) -> PanelLine {
+    let dirs = plans
+        .iter()
+        .filter(|p| p.name == experiment)
+        .flat_map(|p| p.runs.iter())
+        .filter(|r| split_id(&r.id) == (variant.to_string(), setting.to_string()))
+        .map(|r| r.dir.clone())
+        .collect();
+    PanelLine {
+        label: label.to_string(),
+        experiment: experiment.to_string(),
+        variant: variant.to_string(),
+        setting: setting.to_string(),
+        dirs,
+    }
+}
+
+/// The groups (variant, setting) of an experiment's plan, in plan order.
+fn plan_groups(plans: &[ExperimentPlan], experiment: &str) -> Vec<(String, String)> {
+    let mut out: Vec<(String, String)> = Vec::new();
+    for p in plans.iter().filter(|p| p.name == experiment) {
+        for r in &p.runs {
+            let g = split_id(&r.id);
+            if !out.contains(&g) {
+                out.push(g);
+            }
+        }
+    }
+    out
+}
+
+/// The scalability settings: (experiment, setting, title).
+pub const SCALABILITY: [(&str, &str, &str); 7] = [
+    (
+        "office",
+        "env.task=DeliverCoffeeAndMail",
+        "OfficeWorld DeliverCoffeeAndMail",
+    ),
+    ("office", "env.task=PatrolABC", "OfficeWorld PatrolABC"),
+    ("doorkey", "setting=8x8_1key", "DoorKey 8x8, 1 key"),
+    ("doorkey", "setting=8x8_2keys", "DoorKey 8x8, 2 keys"),
+    ("doorkey", "setting=8x8_4keys", "DoorKey 8x8, 4 keys"),
+    ("doorkey", "setting=16x16_1key", "DoorKey 16x16, 1 key"),
+    ("doorkey", "setting=16x16_2keys", "DoorKey 16x16, 2 keys"),
+];
+
+/// The methods of the scalability studies: (variant, label).
+pub const METHODS: [(&str, &str); 3] = [("dqn", "DQN"), ("rm_dqn", "RM-DQN"), ("srdqn", "SR-DQN")];
+
+/// The reference setting of the ablations (DoorKey 8x8, 4 keys, of `doorkey`).
+pub const ABLATION_REFERENCE: &str = "setting=8x8_4keys";
+
+/// `f0.1_r0.3` → `ε_f = 0.1, ε_r = 0.3`.
+fn epsilon_label(setting: &str) -> String {
+    let value = setting.strip_prefix("epsilon=").unwrap_or(setting);
+    match value.strip_prefix('f').and_then(|v| v.split_once("_r")) {
+        Some((f, r)) => format!("ε_f = {f}, ε_r = {r}"),
+        None => value.to_string(),
+    }
+}
+
+/// The figures: every panel of the paper's OfficeWorld, DoorKey and ablation figures, then
+/// one per tuning search (per task for OfficeWorld).
+pub fn panels(plans: &[ExperimentPlan]) -> Vec<Panel> {
+    let mut out = Vec::new();
+    for (experiment, setting, title) in SCALABILITY {
+        let value = setting.split_once('=').map_or(setting, |(_, v)| v);
+        out.push(Panel {
+            name: format!("{experiment}_{value}"),
+            title: title.to_string(),
+            paper: if experiment == "office" {
+                "OfficeWorld figure".into()
+            } else {
+                "DoorKey figure".into()
+            },
+            lines: METHODS
+                .iter()
+                .map(|(v, label)| line(plans, label, experiment, v, setting))
+                .collect(),
+        });
+    }
+    out.push(Panel {
+        name: "ablation_components".into(),
+        title: "Ablation: SR-DQN's components (DoorKey 8x8, 4 keys)".into(),
+        paper: "ablation figure, left".into(),
+        lines: vec![
+            line(plans, "DQN", "doorkey", "dqn", ABLATION_REFERENCE),
+            line(
+                plans,
+                "SR-Exploration",
+                "ablation_components",
+                "exploration",
+                "",
+            ),
+            line(
+                plans,
+                "SR-Exploitation",
+                "ablation_components",
+                "exploitation",
+                "",
+            ),
+            line(plans, "SR-DQN", "doorkey", "srdqn", ABLATION_REFERENCE),
+        ],
+    });
+    let mut eps = vec![line(
+        plans,
+        "ε_f = 0.3, ε_r = 0.3",
+        "doorkey",
+        "srdqn",
+        ABLATION_REFERENCE,
+    )];
+    for (variant, setting) in plan_groups(plans, "ablation_epsilon") {
+        eps.push(line(
+            plans,
+            &epsilon_label(&setting),
+            "ablation_epsilon",
+            &variant,
+            &setting,
+        ));
+    }
+    out.push(Panel {
+        name: "ablation_epsilon".into(),
+        title: "Ablation: ε_f and ε_r (DoorKey 8x8, 4 keys)".into(),
+        paper: "ablation figure, centre".into(),
+        lines: eps,
+    });
+    let mut rho: Vec<(f64, PanelLine)> = vec![(
+        0.8,
+        line(plans, "ρ = 0.8", "doorkey", "srdqn", ABLATION_REFERENCE),
+    )];
+    for (variant, setting) in plan_groups(plans, "ablation_rho") {
+        let value = setting.strip_prefix("advisor.rho=").unwrap_or(&setting);
+        let x = value.parse::<f64>().unwrap_or(f64::INFINITY);
+        rho.push((
+            x,
+            line(
+                plans,
+                &format!("ρ = {value}"),
+                "ablation_rho",
+                &variant,
+                &setting,
+            ),
+        ));
+    }
+    rho.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out.push(Panel {
+        name: "ablation_rho".into(),
+        title: "Ablation: ρ (DoorKey 8x8, 4 keys)".into(),
+        paper: "ablation figure, right".into(),
+        lines: rho.into_iter().map(|(_, l)| l).collect(),
+    });
+    // The tuning searches: one panel per task.
+    for experiment in ["tune_doorkey", "tune_office"] {
+        let mut by_task: Vec<(String, Vec<PanelLine>)> = Vec::new();
+        for (variant, setting) in plan_groups(plans, experiment) {
+            let (task, rest): (Vec<&str>, Vec<&str>) =
+                setting.split(',').partition(|p| p.starts_with("env.task="));
+            let task = task.first().map_or(String::new(), |t| {
+                t.trim_start_matches("env.task=").to_string()
+            });
+            let label = rest
+                .iter()
+                .map(|p| p.trim_start_matches("agent."))
+                .collect::<Vec<_>>()
+                .join(", ");
+            let l = line(plans, &label, experiment, &variant, &setting);
+            match by_task.iter_mut().find(|(t, _)| *t == task) {
+                Some((_, lines)) => lines.push(l),
+                None => by_task.push((task, vec![l])),
+            }
+        }
+        for (task, lines) in by_task {
+            let (name, title) = if task.is_empty() {
+                (
+                    experiment.to_string(),
+                    "Tuning: DQN on DoorKey 8x8, 1 key".to_string(),
+                )
+            } else {
+                (
+                    format!("{experiment}_{task}"),
+                    format!("Tuning: DQN on OfficeWorld {task}"),
+                )
+            };
+            out.push(Panel {
+                name,
+                title,
+                paper: "the paper's tuning (not shown in the paper)".into(),
+                lines,
+            });
+        }
+    }
+    out
+}
+
+/// What became of a panel's charts: `None` when drawn, else why not (no data yet).
+pub type FigureOutcome = Option<String>;
+
+/// A claim's verdict.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Verdict {
+    /// The rule holds.
+    Reproduced,
+    /// The rule fails.
+    NotReproduced,
+    /// Some group the rule needs has no complete run.
+    NotRun,
+}
+
+impl Verdict {
+    /// As the report writes it.
+    pub fn text(self) -> &'static str {
+        match self {
+            Verdict::Reproduced => "reproduced",
+            Verdict::NotReproduced => "not reproduced",
+            Verdict::NotRun => "not run",
+        }
+    }
+}
+
+/// One claim of the paper, judged.
+#[derive(Clone, Debug)]
+pub struct Claim {
+    /// 1 to 8.
+    pub number: u32,
+    /// The paper's claim.
+    pub claim: &'static str,
+    /// The rule that decides it.
+    pub rule: &'static str,
+    /// The numbers the rule read (or what is missing).
+    pub numbers: String,
+    /// The verdict.
+    pub verdict: Verdict,
+    /// Whether some group it read has fewer complete runs than planned.
+    pub partial: bool,
+}
+
+/// Looks groups up for a claim, remembering what is missing or partial.
+struct Needs<'a> {
+    groups: &'a [Group],
+    missing: Vec<String>,
+    partial: bool,
+}
+
+impl<'a> Needs<'a> {
+    fn get(&mut self, experiment: &str, variant: &str, setting: &str) -> Option<&'a Group> {
+        let g = find(self.groups, experiment, variant, setting).filter(|g| g.has_numbers());
+        match g {
+            Some(g) => {
+                self.partial |= g.complete < g.planned;
+                Some(g)
+            }
+            None => {
+                let name = if setting.is_empty() {
+                    format!("{experiment}/{variant}")
+                } else {
+                    format!("{experiment}/{variant}/{setting}")
+                };
+                self.missing.push(name);
+                None
+            }
+        }
+    }
+}
+
+fn train_mean(g: &Group) -> f64 {
+    g.train.map_or(f64::NAN, |s| s.mean)
+}
+
+fn claim(
+    number: u32,
+    claim: &'static str,
+    rule: &'static str,
+    groups: &[Group],
+    judge: impl FnOnce(&mut Needs<'_>) -> Option<(bool, String)>,
+) -> Claim {
+    let mut needs = Needs {
+        groups,
+        missing: Vec::new(),
+        partial: false,
+    };
+    let judged = judge(&mut needs);
+    let (verdict, numbers) = match judged {
+        Some((ok, numbers)) if needs.missing.is_empty() => (
+            if ok {
+                Verdict::Reproduced
+            } else {
+                Verdict::NotReproduced
+            },
+            numbers,
+        ),
+        _ => (
+            Verdict::NotRun,
+            format!("no complete run of {}", needs.missing.join(", ")),
+        ),
+    };
+    Claim {
+        number,
+        claim,
+        rule,
+        numbers,
+        verdict,
+        partial: needs.partial && verdict != Verdict::NotRun,
+    }
+}
+
+/// Threshold of claim 1: every method within this share of the best.
+pub const SIMILAR: f64 = 0.8;
+/// Threshold of claim 3: a final greedy return at least this is acceptable.
+pub const ACCEPTABLE: f64 = 0.5;
+/// Threshold of claim 5: exploitation alone "comes close": at least this share of SR-DQN's.
+pub const CLOSE: f64 = 0.9;
+/// Threshold of claim 8: SR-DQN's time over DQN's, in percent.
+pub const OVERHEAD_PERCENT: f64 = 5.0;
+
+/// Every claim of the paper (issue 12, item 7), judged on `groups`.
+pub fn claims(groups: &[Group]) -> Vec<Claim> {
+    let dk = "doorkey";
+    let mut out = Vec::new();
+    out.push(claim(
+        1,
+        "DoorKey 8x8 with 1 key: all methods similar.",
+        "the final return of each of DQN, RM-DQN, SR-DQN at 8x8_1key is at least 0.8 × the best of the three",
+        groups,
+        |n| {
+            let v: Vec<(&str, f64)> = METHODS
+                .iter()
+                .map(|(var, label)| {
+                    n.get(dk, var, "setting=8x8_1key")
+                        .map(|g| (*label, train_mean(g)))
+                })
+                .collect::<Vec<_>>()
+                .into_iter()
+                .flatten()
+                .collect();
+            if v.len() < 3 {
+                return None;
+            }
+            let best = v.iter().map(|x| x.1).fold(f64::NEG_INFINITY, f64::max);
+            let worst = v.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
+            Some((
+                worst >= SIMILAR * best,
+                format!("{}; min/max = {:.2}", fmt_pairs(&v), worst / best),
+            ))
+        },
+    ));
+    out.push(claim(
+        2,
+        "DoorKey 8x8 with 2 and 4 keys: SR-DQN's final return more than twice DQN's and above RM-DQN's.",
+        "in both 8x8_2keys and 8x8_4keys: final return of SR-DQN > 2 × DQN's and > RM-DQN's",
+        groups,
+        |n| {
+            let mut ok = true;
+            let mut text = Vec::new();
+            for s in ["setting=8x8_2keys", "setting=8x8_4keys"] {
+                let (d, r, sr) = (n.get(dk, "dqn", s), n.get(dk, "rm_dqn", s), n.get(dk, "srdqn", s));
+                let (d, r, sr) = (train_mean(d?), train_mean(r?), train_mean(sr?));
+                ok &= sr > 2.0 * d && sr > r;
+                text.push(format!("{}: SR-DQN {sr:.3}, DQN {d:.3} (×{:.1}), RM-DQN {r:.3}", short(s), sr / d));
+            }
+            Some((ok, text.join("; ")))
+        },
+    ));
+    out.push(claim(
+        3,
+        "DoorKey 16x16 with 1 and 2 keys: only SR-DQN reaches an acceptable return.",
+        "in both 16x16 settings: SR-DQN's final greedy evaluation return ≥ 0.5 (it solves most layouts), DQN's and RM-DQN's < 0.5",
+        groups,
+        |n| {
+            let mut ok = true;
+            let mut text = Vec::new();
+            for s in ["setting=16x16_1key", "setting=16x16_2keys"] {
+                let e = |g: &Group| g.eval.map_or(f64::NAN, |s| s.mean);
+                let (d, r, sr) = (n.get(dk, "dqn", s), n.get(dk, "rm_dqn", s), n.get(dk, "srdqn", s));
+                let (d, r, sr) = (e(d?), e(r?), e(sr?));
+                ok &= sr >= ACCEPTABLE && d < ACCEPTABLE && r < ACCEPTABLE;
+                text.push(format!("{}: greedy SR-DQN {sr:.3}, DQN {d:.3}, RM-DQN {r:.3}", short(s)));
+            }
+            Some((ok, text.join("; ")))
+        },
+    ));
+    out.push(claim(
+        4,
+        "OfficeWorld, both tasks: SR-DQN has the highest final return with lower spread than DQN; RM-DQN converges slower and lower.",
+        "in both tasks: SR-DQN's final return > DQN's and > RM-DQN's; its std over seeds < DQN's; RM-DQN's final return and its mean over the ten tenths (area under the curve) < SR-DQN's",
+        groups,
+        |n| {
+            let mut ok = true;
+            let mut text = Vec::new();
+            for s in ["env.task=DeliverCoffeeAndMail", "env.task=PatrolABC"] {
+                let (d, r, sr) = (n.get("office", "dqn", s), n.get("office", "rm_dqn", s), n.get("office", "srdqn", s));
+                let (d, r, sr) = (d?, r?, sr?);
+                let sd = |g: &Group| g.train.map_or(f64::NAN, |s| s.std);
+                let auc = |g: &Group| g.auc.unwrap_or(f64::NAN);
+                ok &= train_mean(sr) > train_mean(d)
+                    && train_mean(sr) > train_mean(r)
+                    && sd(sr) < sd(d)
+                    && auc(r) < auc(sr);
+                text.push(format!(
+                    "{}: final SR-DQN {:.3} ± {:.3}, DQN {:.3} ± {:.3}, RM-DQN {:.3}; area SR-DQN {:.3}, RM-DQN {:.3}",
+                    short(s), train_mean(sr), sd(sr), train_mean(d), sd(d), train_mean(r), auc(sr), auc(r)
+                ));
+            }
+            Some((ok, text.join("; ")))
+        },
+    ));
+    out.push(claim(
+        5,
+        "Each SR component alone beats DQN; exploitation alone comes close to the full method; exploration alone grows faster at the very start.",
+        "DoorKey 8x8, 4 keys: final return of SR-Exploration > DQN's and of SR-Exploitation > DQN's; SR-Exploitation's ≥ 0.9 × SR-DQN's; SR-Exploration's first-tenth return > SR-Exploitation's",
+        groups,
+        |n| {
+            let d = n.get(dk, "dqn", ABLATION_REFERENCE);
+            let full = n.get(dk, "srdqn", ABLATION_REFERENCE);
+            let x = n.get("ablation_components", "exploration", "");
+            let t = n.get("ablation_components", "exploitation", "");
+            let (d, full, x, t) = (d?, full?, x?, t?);
+            let first = |g: &Group| g.first_tenth.unwrap_or(f64::NAN);
+            let ok = train_mean(x) > train_mean(d)
+                && train_mean(t) > train_mean(d)
+                && train_mean(t) >= CLOSE * train_mean(full)
+                && first(x) > first(t);
+            Some((
+                ok,
+                format!(
+                    "final DQN {:.3}, SR-Exploration {:.3}, SR-Exploitation {:.3}, SR-DQN {:.3}; first tenth SR-Exploration {:.3}, SR-Exploitation {:.3}",
+                    train_mean(d), train_mean(x), train_mean(t), train_mean(full), first(x), first(t)
+                ),
+            ))
+        },
+    ));
+    out.push(claim(
+        6,
+        "Lower ε_f and ε_r degrade the result; too high an ε_f makes it unstable.",
+        "DoorKey 8x8, 4 keys: the final returns at ε_f/ε_r = 0.1/0.1 and 0.2/0.2 < at 0.3/0.3; and at ε_f = 0.5 (0.5/0.3 or 0.5/0.5) the late oscillation (std of the last five tenths' returns within a run, mean over seeds) > at 0.3/0.3",
+        groups,
+        |n| {
+            let e = "ablation_epsilon";
+            let reference = n.get(dk, "srdqn", ABLATION_REFERENCE);
+            let low1 = n.get(e, "run", "epsilon=f0.1_r0.1");
+            let low2 = n.get(e, "run", "epsilon=f0.2_r0.2");
+            let hi1 = n.get(e, "run", "epsilon=f0.5_r0.3");
+            let hi2 = n.get(e, "run", "epsilon=f0.5_r0.5");
+            let (reference, low1, low2, hi1, hi2) = (reference?, low1?, low2?, hi1?, hi2?);
+            let osc = |g: &Group| g.late_oscillation.unwrap_or(f64::NAN);
+            let ok = train_mean(low1) < train_mean(reference)
+                && train_mean(low2) < train_mean(reference)
+                && (osc(hi1) > osc(reference) || osc(hi2) > osc(reference));
+            Some((
+                ok,
+                format!(
+                    "final 0.1/0.1 {:.3}, 0.2/0.2 {:.3}, 0.3/0.3 {:.3}; late oscillation 0.3/0.3 {:.4}, 0.5/0.3 {:.4}, 0.5/0.5 {:.4}",
+                    train_mean(low1), train_mean(low2), train_mean(reference), osc(reference), osc(hi1), osc(hi2)
+                ),
+            ))
+        },
+    ));
+    out.push(claim(
+        7,
+        "ρ ≤ 0.5 and ρ near 1 do worse than 0.8.",
+        "DoorKey 8x8, 4 keys: the final returns at ρ = 0.5 and at ρ = 0.99 < at ρ = 0.8",
+        groups,
+        |n| {
+            let reference = n.get(dk, "srdqn", ABLATION_REFERENCE);
+            let low = n.get("ablation_rho", "run", "advisor.rho=0.5");
+            let high = n.get("ablation_rho", "run", "advisor.rho=0.99");
+            let (reference, low, high) = (reference?, low?, high?);
+            Some((
+                train_mean(low) < train_mean(reference) && train_mean(high) < train_mean(reference),
+                format!(
+                    "final ρ 0.5 {:.3}, ρ 0.8 {:.3}, ρ 0.99 {:.3}",
+                    train_mean(low),
+                    train_mean(reference),
+                    train_mean(high)
+                ),
+            ))
+        },
+    ));
+    out.push(claim(
+        8,
+        "SR's time overhead stays within 5% (the authors': within 1%).",
+        "in every scalability setting: (SR-DQN's mean seconds − DQN's) / DQN's ≤ 5%",
+        groups,
+        |n| {
+            let mut worst = f64::NEG_INFINITY;
+            let mut all = true;
+            for (e, s, _) in SCALABILITY {
+                let (Some(d), Some(sr)) = (n.get(e, "dqn", s), n.get(e, "srdqn", s)) else {
+                    all = false;
+                    continue;
+                };
+                if let (Some(a), Some(b)) = (d.seconds, sr.seconds) {
+                    worst = worst.max(100.0 * (b - a) / a);
+                }
+            }
+            all.then(|| {
+                (
+                    worst <= OVERHEAD_PERCENT,
+                    format!(
+                        "largest increment {worst:+.1}% (within 1%: {})",
+                        if worst <= 1.0 { "yes" } else { "no" }
+                    ),
+                )
+            })
+        },
+    ));
+    out
+}
+
+fn short(setting: &str) -> &str {
+    setting.split_once('=').map_or(setting, |(_, v)| v)
+}
+
+fn fmt_pairs(v: &[(&str, f64)]) -> String {
+    v.iter()
+        .map(|(l, x)| format!("{l} {x:.3}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// One row of the execution-time table.
+#[derive(Clone, Debug)]
+pub struct TimeRow {
+    /// The setting's title.
+    pub setting: &'static str,
+    /// DQN's mean seconds.
+    pub dqn: Option<f64>,
+    /// SR-DQN's mean seconds.
+    pub srdqn: Option<f64>,
+}
+
+impl TimeRow {
+    /// SR-DQN's increment over DQN, in percent.
+    pub fn increment(&self) -> Option<f64> {
+        Some(100.0 * (self.srdqn? - self.dqn?) / self.dqn?)
+    }
+}
+
+/// The execution-time table: DQN against SR-DQN wall time per scalability setting.
+pub fn times(groups: &[Group]) -> Vec<TimeRow> {
+    SCALABILITY
+        .iter()
+        .map(|(e, s, title)| TimeRow {
+            setting: title,
+            dqn: find(groups, e, "dqn", s).and_then(|g| g.seconds),
+            srdqn: find(groups, e, "srdqn", s).and_then(|g| g.seconds),
+        })
+        .collect()
+}
+
+/// The rows of an experiment's final-return table: its own groups, and for an ablation the
+/// reference runs of `doorkey` it shares (with the note that says so).
+pub fn table_rows<'a>(groups: &'a [Group], experiment: &str) -> Vec<(&'a Group, &'static str)> {
+    let mut rows: Vec<(&Group, &str)> = Vec::new();
+    let shared: &[&str] = match experiment {
+        "ablation_components" => &["dqn", "srdqn"],
+        "ablation_epsilon" | "ablation_rho" => &["srdqn"],
+        _ => &[],
+    };
+    for variant in shared {
+        if let Some(g) = find(groups, "doorkey", variant, ABLATION_REFERENCE) {
+            rows.push((g, " (doorkey.toml)"));
+        }
+    }
+    rows.extend(
+        groups
+            .iter()
+            .filter(|g| g.experiment == experiment)
+            .map(|g| (g, "")),
+    );
+    rows
+}
+
+fn stat_cells(s: Option<Stat>) -> [String; 3] {
+    match s {
+        Some(s) => [
+            format!("{:.3} ± {:.3}", s.mean, s.std),
+            format!("[{:.3}, {:.3}]", s.ci.0, s.ci.1),
+            format!("{:.3}", s.iqm),
+        ],
+        None => ["–".into(), "–".into(), "–".into()],
+    }
+}
+
+fn setting_text(g: &Group) -> String {
+    if g.setting.is_empty() {
+        "–".into()
+    } else if !g.setting.contains(',') {
+        short(&g.setting).to_string()
+    } else {
+        g.setting.clone()
+    }
+}
+
+fn runs_cell(g: &Group) -> String {
+    let mut s = format!("{}/{}", g.complete, g.planned);
+    if g.complete == 0 {
+        s.push_str(if g.incomplete > 0 {
+            " (running)"
+        } else {
+            " (not run)"
+        });
+    } else if g.complete < g.planned {
+        s.push_str(" (partial)");
+    }
+    s
+}
+
+/// The tuning search's choice: the setting (without the task) with the highest mean final
+/// return, averaged over the tasks where there are several; `None` until every group has a
+/// complete run.
+pub fn tuning_choice(groups: &[Group], experiment: &str) -> Option<(String, f64)> {
+    let mine: Vec<&Group> = groups
+        .iter()
+        .filter(|g| g.experiment == experiment)
+        .collect();
+    if mine.is_empty() || mine.iter().any(|g| g.train.is_none()) {
+        return None;
+    }
+    let mut sums: Vec<(String, f64, usize)> = Vec::new();
+    for g in mine {
+        let key = g
+            .setting
+            .split(',')
+            .filter(|p| !p.starts_with("env.task="))
+            .collect::<Vec<_>>()
+            .join(",");
+        let v = train_mean(g);
+        match sums.iter_mut().find(|(k, _, _)| *k == key) {
+            Some(e) => {
+                e.1 += v;
+                e.2 += 1;
+            }
+            None => sums.push((key, v, 1)),
+        }
+    }
+    sums.into_iter()
+        .map(|(k, s, n)| (k, s / n as f64))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+/// The report's inputs, gathered.
+#[derive(Clone, Debug)]
+pub struct Reproduction {
+    /// The runs' root folder.
+    pub runs_root: PathBuf,
+    /// The scale the runs were planned at.
+    pub scale: Scale,
+    /// The plans, in [`EXPERIMENTS`] order.
+    pub plans: Vec<ExperimentPlan>,
+    /// Every planned run.
+    pub records: Vec<RunRecord>,
+    /// The groups of the records.
+    pub groups: Vec<Group>,
+}
+
+impl Reproduction {
+    /// Plans every experiment of `experiments_dir` at `scale` under `runs_root` and reads
+    /// every planned run's folder.
+    pub fn gather(
+        experiments_dir: &Path,
+        runs_root: &Path,
+        scale: Scale,
+    ) -> Result<Reproduction, RunError> {
+        let plans = plan_all(experiments_dir, runs_root, scale)?;
+        let records = collect(&plans);
+        let groups = groups(&records);
+        Ok(Reproduction {
+            runs_root: runs_root.to_path_buf(),
+            scale,
+            plans,
+            records,
+            groups,
+        })
+    }
+
+    /// The report's figures.
+    pub fn panels(&self) -> Vec<Panel> {
+        panels(&self.plans)
+    }
+
+    /// `runs.csv`: one line per planned run.
+    pub fn runs_csv(&self) -> String {
+        let mut s = String::from(
+            "experiment,variant,setting,seed,method,status,steps,final_train_discounted_return,final_eval_return,seconds\n",
+        );
+        for r in &self.records {
+            let o = |x: Option<f64>| x.map_or(String::new(), |x| format!("{x}"));
+            let _ = writeln!(
+                s,
+                "{},{},\"{}\",{},{},{},{},{},{},{}",
+                r.experiment,
+                r.variant,
+                r.setting,
+                r.seed,
+                r.method,
+                r.status.name(),
+                r.steps,
+                o(r.final_train()),
+                o(r.final_eval),
+                o(r.seconds)
+            );
+        }
+        s
+    }
+
+    /// `final_returns.csv`: one line per setting and method.
+    pub fn groups_csv(&self) -> String {
+        let mut s = String::from(
+            "experiment,variant,setting,method,planned,complete,train_mean,train_std,train_ci_low,train_ci_high,train_iqm,eval_mean,eval_std,eval_ci_low,eval_ci_high,eval_iqm,seconds\n",
+        );
+        let o = |x: Option<f64>| x.map_or(String::new(), |x| format!("{x}"));
+        for g in &self.groups {
+            let st = |s: Option<Stat>| {
+                [
+                    o(s.map(|s| s.mean)),
+                    o(s.map(|s| s.std)),
+                    o(s.map(|s| s.ci.0)),
+                    o(s.map(|s| s.ci.1)),
+                    o(s.map(|s| s.iqm)),
+                ]
+                .join(",")
+            };
+            let _ = writeln!(
+                s,
+                "{},{},\"{}\",{},{},{},{},{},{}",
+                g.experiment,
+                g.variant,
+                g.setting,
+                g.method,
+                g.planned,
+                g.complete,
+                st(g.train),
+                st(g.eval),
+                o(g.seconds)
+            );
+        }
+        s
+    }
+
+    /// `times.csv`: the execution-time table.
+    pub fn times_csv(&self) -> String {
+        let mut s = String::from("setting,dqn_seconds,srdqn_seconds,increment_percent\n");
+        let o = |x: Option<f64>| x.map_or(String::new(), |x| format!("{x}"));
+        for t in times(&self.groups) {
+            let _ = writeln!(
+                s,
+                "{},{},{},{}",
+                t.setting,
+                o(t.dqn),
+                o(t.srdqn),
+                o(t.increment())
+            );
+        }
+        s
+    }
+
+    /// `report.md`. `figures` holds each panel's outcome, in [`Reproduction::panels`] order.
+    pub fn markdown(&self, panels: &[Panel], figures: &[FigureOutcome]) -> String {
+        let mut s = String::new();
+        let _ = writeln!(s, "# SR-DQN: reproduction report\n");
+        let _ = writeln!(
+            s,
+            "Runs: `{}` at the **{}** scale{} (written by `srdqn report`; the experiment files \
+             are `{EXPERIMENTS_DIR}/*.toml`). Tables: `runs.csv` (one line per run), \
+             `final_returns.csv` (per setting and method), `times.csv`.\n",
+            self.runs_root.display(),
+            self.scale.name(),
+            match self.scale {
+                Scale::Full => "",
+                Scale::Quick =>
+                    " (budgets and evaluation periods ÷ 10, 2 seeds: a check of the machinery, not of the paper)",
+                Scale::Tiny => " (1,500 steps per run, 1 seed: the tests' check of the machinery)",
+            }
+        );
+        // Status.
+        let _ = writeln!(s, "## Status\n");
+        let _ = writeln!(
+            s,
+            "| experiment | runs planned | complete | incomplete | missing | unreadable |\n|---|---|---|---|---|---|"
+        );
+        for p in &self.plans {
+            let mine: Vec<&RunRecord> = self
+                .records
+                .iter()
+                .filter(|r| r.experiment == p.name)
+                .collect();
+            let count =
+                |f: &dyn Fn(&RunStatus) -> bool| mine.iter().filter(|r| f(&r.status)).count();
+            let _ = writeln!(
+                s,
+                "| `{}` | {} | {} | {} | {} | {} |",
+                p.name,
+                mine.len(),
+                count(&|x| *x == RunStatus::Complete),
+                count(&|x| *x == RunStatus::Incomplete),
+                count(&|x| *x == RunStatus::Missing),
+                count(&|x| matches!(x, RunStatus::Unreadable(_))),
+            );
+        }
+        for r in &self.records {
+            if let RunStatus::Unreadable(m) = &r.status {
+                let _ = writeln!(s, "\n- unreadable: `{}`: {m}", r.dir.display());
+            }
+        }
+        s.push('\n');
+        // Definitions.
+        let _ = writeln!(s, "## Definitions\n");
+        let _ = writeln!(
+            s,
+            "- **Final return** of a run: the mean discounted return (the run's γ, the paper's \
+             metric) of the training episodes that ended in the last tenth of its env steps. \
+             **Final greedy return**: the mean return of its last greedy evaluation.\n\
+             - Only complete runs (`summary.json` written) count; a row with fewer complete \
+             runs than planned is marked *partial*, one with none *not run* (or *running*).\n\
+             - Over the seeds of a setting and method: mean ± sample standard deviation \
+             (n − 1); 95% percentile-bootstrap interval of the mean ({} resamples, seed {}); \
+             IQM, the interquartile mean (mean of the middle 50%: ⌊n/4⌋ runs cut from each \
+             end, scipy's `trim_mean(x, 0.25)`), as rliable recommends.\n\
+             - Figures: x = env steps; y = training discounted return, mean per 1% of the \
+             steps, smoothed over 5 such bins, mean over seeds with a ± std band clipped to \
+             the seeds' range; beside it the greedy evaluations (mean ± std over seeds).\n",
+            stats::BOOTSTRAP_RESAMPLES,
+            BOOTSTRAP_SEED
+        );
+        // Claims.
+        let _ = writeln!(s, "## Claims\n");
+        let _ = writeln!(
+            s,
+            "| # | claim | rule | numbers | verdict |\n|---|---|---|---|---|"
+        );
+        for c in claims(&self.groups) {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | **{}**{} |",
+                c.number,
+                c.claim,
+                c.rule,
+                c.numbers,
+                c.verdict.text(),
+                if c.partial { " (partial runs)" } else { "" }
+            );
+        }
+        s.push('\n');
+        // Execution time.
+        let _ = writeln!(s, "## Execution time\n");
+        let _ = writeln!(
+            s,
+            "Seconds of training (`seconds` of `summary.json`), mean over complete seeds; \
+             sweeps run two jobs at once, so both methods share the machine alike.\n"
+        );
+        let _ = writeln!(
+            s,
+            "| setting | DQN (s) | SR-DQN (s) | increment |\n|---|---|---|---|"
+        );
+        for t in times(&self.groups) {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} |",
+                t.setting,
+                t.dqn.map_or("–".into(), |x| format!("{x:.1}")),
+                t.srdqn.map_or("–".into(), |x| format!("{x:.1}")),
+                t.increment().map_or("–".into(), |x| format!("{x:+.2}%"))
+            );
+        }
+        s.push('\n');
+        // Figures.
+        let _ = writeln!(s, "## Figures\n");
+        for (panel, outcome) in panels.iter().zip(figures) {
+            let _ = writeln!(s, "### {} ({})\n", panel.title, panel.paper);
+            match outcome {
+                None => {
+                    let _ = writeln!(
+                        s,
+                        "| training discounted return | greedy evaluation |\n|---|---|\n| ![]({}) | ![]({}) |\n\nSVG: [{}]({}), [{}]({})\n",
+                        panel.file("train", "png").display(),
+                        panel.file("eval", "png").display(),
+                        panel.file("train", "svg").display(),
+                        panel.file("train", "svg").display(),
+                        panel.file("eval", "svg").display(),
+                        panel.file("eval", "svg").display(),
+                    );
+                }
+                Some(why) => {
+                    let _ = writeln!(s, "*Not drawn: {why}*\n");
+                }
+            }
+        }
+        // Final returns.
+        let _ = writeln!(s, "## Final returns\n");
+        for p in &self.plans {
+            let _ = writeln!(s, "### `{}`\n", p.name);
+            if let Some((choice, v)) = tuning_choice(&self.groups, &p.name) {
+                let _ = writeln!(
+                    s,
+                    "Chosen (highest mean final return{}): `{choice}` ({v:.3}).\n",
+                    if p.name == "tune_office" {
+                        ", averaged over the two tasks"
+                    } else {
+                        ""
+                    }
+                );
+            }
+            let _ = writeln!(
+                s,
+                "| setting | method | runs | final return mean ± std | 95% CI | IQM | final greedy mean ± std | 95% CI | IQM |\n|---|---|---|---|---|---|---|---|---|"
+            );
+            for (g, note) in table_rows(&self.groups, &p.name) {
+                let t = stat_cells(g.train);
+                let e = stat_cells(g.eval);
+                let _ = writeln!(
+                    s,
+                    "| {}{note} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                    setting_text(g),
+                    g.method,
+                    runs_cell(g),
+                    t[0],
+                    t[1],
+                    t[2],
+                    e[0],
+                    e[1],
+                    e[2]
+                );
+            }
+            s.push('\n');
+        }
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ids_split_into_variant_and_setting() {
+        assert_eq!(
+            split_id("dqn/setting=8x8_1key/seed3"),
+            ("dqn".into(), "setting=8x8_1key".into())
+        );
+        assert_eq!(
+            split_id("exploration/seed0"),
+            ("exploration".into(), String::new())
+        );
+        assert_eq!(epsilon_label("epsilon=f0.5_r0.3"), "ε_f = 0.5, ε_r = 0.3");
+    }
+
+    fn group(
+        experiment: &str,
+        variant: &str,
+        setting: &str,
+        train: &[f64],
+        complete: usize,
+    ) -> Group {
+        Group {
+            experiment: experiment.into(),
+            variant: variant.into(),
+            setting: setting.into(),
+            method: "DQN",
+            planned: 5,
+            complete,
+            incomplete: 0,
+            train: Stat::of(train),
+            eval: Stat::of(train),
+            first_tenth: Some(0.0),
+            auc: stats::mean(train),
+            late_oscillation: Some(0.0),
+            seconds: Some(100.0),
+        }
+    }
+
+    #[test]
+    fn claim_two_follows_its_rule_and_is_not_run_without_runs() {
+        let mut g = Vec::new();
+        for s in ["setting=8x8_2keys", "setting=8x8_4keys"] {
+            g.push(group("doorkey", "dqn", s, &[0.1, 0.12], 5));
+            g.push(group("doorkey", "rm_dqn", s, &[0.2], 5));
+            g.push(group("doorkey", "srdqn", s, &[0.3, 0.31], 5));
+        }
+        let c = &claims(&g)[1];
+        assert_eq!(c.verdict, Verdict::Reproduced, "{}", c.numbers);
+        assert!(!c.partial);
+        // SR-DQN at 2.1× DQN... then below twice DQN in one setting.
+        g[5] = group("doorkey", "srdqn", "setting=8x8_4keys", &[0.2, 0.21], 3);
+        let c = &claims(&g)[1];
+        assert_eq!(c.verdict, Verdict::NotReproduced, "{}", c.numbers);
+        assert!(c.partial, "3 of 5 runs");
+        // No complete run of one group: not run, never guessed.
+        g[3].complete = 0;
+        let c = &claims(&g)[1];
+        assert_eq!(c.verdict, Verdict::NotRun);
+        assert!(
+            c.numbers.contains("doorkey/dqn/setting=8x8_4keys"),
+            "{}",
+            c.numbers
+        );
+        // Nothing at all: every claim is not run.
+        assert!(claims(&[]).iter().all(|c| c.verdict == Verdict::NotRun));
+    }
+
+    #[test]
+    fn every_panel_line_and_claim_group_is_planned_by_the_shipped_experiment_files() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let plans = plan_all(
+            &root.join(EXPERIMENTS_DIR),
+            Path::new("/nonexistent"),
+            Scale::Full,
+        )
+        .expect("the shipped experiment files plan");
+        let panels = panels(&plans);
+        // 2 OfficeWorld + 5 DoorKey + 3 ablation panels, then tuning: DoorKey and 2 tasks.
+        assert_eq!(panels.len(), 13);
+        for p in &panels {
+            for l in &p.lines {
+                let seeds = if p.name.starts_with("tune") { 3 } else { 5 };
+                assert_eq!(l.dirs.len(), seeds, "{}: {}", p.name, l.label);
+            }
+        }
+        assert_eq!(panels[8].lines.len(), 6, "5 ε settings and the reference");
+        let labels: Vec<&str> = panels[9].lines.iter().map(|l| l.label.as_str()).collect();
+        assert_eq!(
+            labels,
+            ["ρ = 0.5", "ρ = 0.6", "ρ = 0.8", "ρ = 0.9", "ρ = 0.99"]
+        );
+        // With every planned group complete (fabricated numbers), no claim is "not run":
+        // each claim's groups are named as the plans name them.
+        let records = collect(&plans);
+        let mut g = groups(&records);
+        for x in &mut g {
+            x.complete = x.planned;
+            x.train = Stat::of(&[0.5]);
+            x.eval = Stat::of(&[0.5]);
+            x.first_tenth = Some(0.1);
+            x.auc = Some(0.3);
+            x.late_oscillation = Some(0.01);
+            x.seconds = Some(10.0);
+        }
+        for c in claims(&g) {
+            assert_ne!(
+                c.verdict,
+                Verdict::NotRun,
+                "claim {}: {}",
+                c.number,
+                c.numbers
+            );
+        }
+        // Claim 1 holds for equal returns, claim 2 does not.
+        let c = claims(&g);
+        assert_eq!(c[0].verdict, Verdict::Reproduced);
+        assert_eq!(c[1].verdict, Verdict::NotReproduced);
+        assert!(records.iter().all(|r| r.status == RunStatus::Missing));
+        // Quick: 2 seeds, budgets ÷ 10.
+        let quick = plan_experiment(
+            &root.join(EXPERIMENTS_DIR),
+            "doorkey",
+            Path::new("/x"),
+            Scale::Quick,
+        )
+        .unwrap();
+        assert_eq!(quick.runs.len(), 3 * 5 * 2);
+        let run = quick
+            .runs
+            .iter()
+            .find(|r| r.id == "dqn/setting=8x8_1key/seed1")
+            .expect("seed 1 planned");
+        assert_eq!(run.config.budget.total_timesteps, Some(300_000));
+        assert_eq!(run.config.eval.eval_freq, 30_000);
+        assert!(!quick.runs.iter().any(|r| r.config.seed > 1));
+    }
+
+    #[test]
+    fn times_give_the_increment() {
+        let t = TimeRow {
+            setting: "x",
+            dqn: Some(200.0),
+            srdqn: Some(202.0),
+        };
+        assert!((t.increment().unwrap() - 1.0).abs() < 1e-12);
+        assert_eq!(TimeRow { srdqn: None, ..t }.increment(), None);
+    }
+}
