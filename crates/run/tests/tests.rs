@@ -421,3 +421,60 @@ fn the_documented_run_folder_format_is_the_one_written() {
     assert_eq!(keys, documented);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn paper_rules_are_chosen_by_name_and_an_sr_dqn_run_with_them_trains() {
+    use srdqn_run::build::office_sources;
+    let names = |sets: &[&str]| -> Vec<String> {
+        let c = config(sets);
+        let task = match c.env_config().unwrap() {
+            srdqn_run::EnvConfig::Office(o) => o.task,
+            _ => unreachable!("an OfficeWorld config"),
+        };
+        office_sources(c.advisor.as_ref().unwrap(), task)
+            .unwrap()
+            .into_iter()
+            .map(|(n, _)| n)
+            .collect()
+    };
+    assert_eq!(
+        names(&["advisor.mode=both"]),
+        [
+            "rules/officeworld/deliver_coffee.lp (built in)",
+            "rules/officeworld/action_map.lp (built in)"
+        ]
+    );
+    assert_eq!(
+        names(&["advisor.rules=paper", "env.task=PatrolAB"]),
+        [
+            "rules/officeworld/paper/visit_ab.lp (built in)",
+            "rules/officeworld/paper/action_map.lp (built in)"
+        ]
+    );
+    // A short SR-DQN run with the paper's rules: it completes, the advice is there on most
+    // steps, and config.toml records the choice (the default is left out).
+    let dir = tmp("paper-rules");
+    let c = config(&["advisor.rules=paper", "advisor.mode=both"]);
+    assert!(matches!(
+        train(&c, &dir, fresh(false), &mut Silent).unwrap(),
+        Trained::Finished(_)
+    ));
+    let recorded = std::fs::read_to_string(dir.join("config.toml")).unwrap();
+    assert!(recorded.contains("rules = \"paper\""), "{recorded}");
+    let episodes = std::fs::read_to_string(dir.join("episodes.csv")).unwrap();
+    let mut lines = episodes.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "advised_share").unwrap();
+    let shares: Vec<f64> = lines
+        .map(|l| l.split(',').nth(col).unwrap().parse().unwrap())
+        .collect();
+    let mean = shares.iter().sum::<f64>() / shares.len() as f64;
+    assert!(
+        mean > 0.5,
+        "mean advised share {mean} over {} episodes",
+        shares.len()
+    );
+    let shipped = config(&["advisor.mode=both"]).to_toml().unwrap();
+    assert!(!shipped.contains("rules ="), "{shipped}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
