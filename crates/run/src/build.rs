@@ -10,6 +10,7 @@ use std::path::PathBuf;
 use srdqn_advisor::{Advisor, DoorKeyFeatures, FeatureMap, Mode, OfficeFeatures, rules};
 use srdqn_dqn::{Augmentation, RewardMachineEnv, RmOptions};
 use srdqn_env::{DoorKey, Environment, Labelled, OfficeTask, OfficeWorld};
+use srdqn_render::{Image, scene};
 use srdqn_rm::RewardMachine;
 
 use crate::RunError;
@@ -96,29 +97,80 @@ fn with_machine<E: Environment + Labelled>(
 
 impl<E: Render> Render for RewardMachineEnv<E> {
     fn render(&self) -> String {
-        let u = match self.state() {
-            Some(u) => self.machine().state_number(u).to_string(),
-            None => "fell off".to_string(),
-        };
-        format!("{}machine state: {u}\n", self.inner().render())
+        format!(
+            "{}machine state: {}\n",
+            self.inner().render(),
+            self.machine_state()
+        )
+    }
+
+    fn picture(&self, last_action: Option<usize>) -> Image {
+        self.inner().picture(last_action)
+    }
+
+    fn status(&self) -> String {
+        format!(
+            "{}  machine {}",
+            self.inner().status(),
+            self.machine_state()
+        )
     }
 }
 
-/// Draws an environment's current state as text (MiniGrid-style letters).
+trait MachineState {
+    fn machine_state(&self) -> String;
+}
+
+impl<E> MachineState for RewardMachineEnv<E> {
+    fn machine_state(&self) -> String {
+        match self.state() {
+            Some(u) => self.machine().state_number(u).to_string(),
+            None => "fell off".to_string(),
+        }
+    }
+}
+
+/// Draws an environment's current state: as text (MiniGrid-style letters) or as a picture
+/// (`srdqn_render::scene`).
 pub trait Render {
     /// The state, one line per grid row.
     fn render(&self) -> String;
+    /// The state as a MiniGrid-style picture; `last_action` is where the agent's triangle
+    /// points in a world without headings (OfficeWorld), ignored where the agent has one.
+    fn picture(&self, last_action: Option<usize>) -> Image;
+    /// One line on what the picture does not show (what the agent carries, task flags).
+    fn status(&self) -> String;
 }
 
 impl Render for DoorKey {
     fn render(&self) -> String {
         DoorKey::render(self)
     }
+
+    fn picture(&self, _last_action: Option<usize>) -> Image {
+        scene::doorkey(self, scene::tile_for(self.width().max(self.height())))
+    }
+
+    fn status(&self) -> String {
+        scene::doorkey_status(self)
+    }
 }
 
 impl Render for OfficeWorld {
     fn render(&self) -> String {
         OfficeWorld::render(self)
+    }
+
+    fn picture(&self, last_action: Option<usize>) -> Image {
+        scene::officeworld(
+            self,
+            last_action,
+            scene::tile_for(srdqn_env::officeworld::WIDTH),
+        )
+    }
+
+    fn status(&self) -> String {
+        scene::officeworld_status(self)
     }
 }
 

@@ -1,4 +1,5 @@
-//! `srdqn eval`: greedy episodes of a trained network, optionally drawn step by step.
+//! `srdqn eval`: greedy episodes of a trained network, optionally drawn step by step (as
+//! text, or as an animated GIF: `--gif FILE`, pictures from `srdqn_render`).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -6,7 +7,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 use clap::Args;
-use srdqn_advisor::FeatureMap;
+use srdqn_advisor::{Advisor, FeatureMap};
 use srdqn_dqn::{Guidance, eval_seed, net_config};
 use srdqn_nn::{QNetwork, argmax};
 use srdqn_run::{AdvisorUse, Built, RunConfig, RunEnv, WithRun, build};
@@ -31,6 +32,14 @@ pub struct EvalArgs {
     /// ε of the guided rescaling; default: the run's final exploration rate.
     #[arg(long, requires = "guided")]
     epsilon: Option<f64>,
+    /// Write the episodes as an animated GIF, MiniGrid-style: one frame per state (the first
+    /// and one per step), captioned with the step, the action chosen there and, with
+    /// `--guided`, the advice A_π.
+    #[arg(long, value_name = "FILE")]
+    gif: Option<PathBuf>,
+    /// How long each GIF frame shows, in hundredths of a second.
+    #[arg(long, default_value_t = 25, requires = "gif")]
+    gif_delay: u16,
 }
 
 /// Runs `srdqn eval`.
@@ -95,13 +104,67 @@ impl WithRun for Evaluate<'_> {
     }
 }
 
-fn evaluate<E: RunEnv, G: Guidance>(
+/// The caption of one GIF frame: the state's step and status, the action chosen there (or
+/// the episode's end) and, when guided, the advice A_π of that state.
+fn caption(
+    env: &impl RunEnv,
+    episode: u64,
+    step: u64,
+    action: Result<&str, f64>,
+    advice: Option<Vec<&str>>,
+) -> Vec<String> {
+    let mut lines = vec![
+        format!("episode {} step {step}", episode + 1),
+        env.status(),
+        match action {
+            Ok(a) => format!("action: {a}"),
+            Err(ret) => format!("done: return {ret:.3}"),
+        },
+    ];
+    if let Some(advice) = advice {
+        lines.push(if advice.is_empty() {
+            "advice: none".into()
+        } else {
+            format!("advice: {{{}}}", advice.join(","))
+        });
+    }
+    lines
+}
+
+/// The GIF of `--gif`: frames with captions, the frame size fixed by the first.
+struct Recorder {
+    file: Option<srdqn_render::GifFile>,
+    path: PathBuf,
+    delay: u16,
+}
+
+impl Recorder {
+    fn push(&mut self, picture: &srdqn_render::Image, lines: &[String]) -> anyhow::Result<()> {
+        // Font pixels of 2 where a line of 36 characters fits, else of 1.
+        let scale = if picture.width() >= 36 * 12 { 2 } else { 1 };
+        let framed = picture.with_caption(lines, scale);
+        if self.file.is_none() {
+            self.file = Some(srdqn_render::GifFile::create(
+                &self.path,
+                framed.width(),
+                framed.height(),
+                self.delay,
+            )?);
+        }
+        if let Some(file) = &mut self.file {
+            file.push(&framed)?;
+        }
+        Ok(())
+    }
+}
+
+fn evaluate<E: RunEnv, F: FeatureMap>(
     mut env: E,
     config: &RunConfig,
     bytes: &[u8],
     model: &Path,
     args: &EvalArgs,
-    guidance: &mut G,
+    guidance: &mut Option<Advisor<F>>,
 ) -> anyhow::Result<ExitCode> {
     let epsilon = args.epsilon.unwrap_or(config.agent.exploration_final_eps);
     let net = net_config(&config.agent, env.spec())?;
@@ -117,6 +180,15 @@ fn evaluate<E: RunEnv, G: Guidance>(
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     let (mut total, mut wins) = (0.0, 0u64);
+    let mut gif = args.gif.as_ref().map(|path| Recorder {
+        file: None,
+        path: path.clone(),
+        delay: args.gif_delay,
+    });
+    let advice = |g: &Option<Advisor<F>>| -> Option<Vec<&str>> {
+        g.as_ref()
+            .map(|a| a.suggested().map(|s| names[s]).collect())
+    };
     for k in 0..args.episodes {
         env.reset(Some(eval_seed(config.seed, k)), &mut obs);
         guidance.on_reset(&obs);
@@ -130,6 +202,7 @@ fn evaluate<E: RunEnv, G: Guidance>(
             )?;
         }
         let (mut ret, mut length) = (0.0, 0u64);
+        let mut last = None;
         loop {
             // Greedy on Q, rescaled by the advice when guided (NoGuidance leaves Q as it is).
             q.copy_from_slice(online.q_values_one(&obs)?);
@@ -138,6 +211,11 @@ fn evaluate<E: RunEnv, G: Guidance>(
                 guidance.rescale_q(epsilon, &mut q);
             }
             let action = argmax(&q);
+            if let Some(gif) = &mut gif {
+                let lines = caption(&env, k, length, Ok(names[action]), advice(guidance));
+                gif.push(&env.picture(last), &lines)?;
+            }
+            last = Some(action);
             let step = env.step(action, &mut obs);
             ret += step.reward;
             length += 1;
@@ -151,12 +229,26 @@ fn evaluate<E: RunEnv, G: Guidance>(
                 )?;
             }
             if step.done() {
+                if let Some(gif) = &mut gif {
+                    let lines =
+                        caption(&env, k, length, Err(ret), advice(guidance).map(|_| vec![]));
+                    gif.push(&env.picture(last), &lines)?;
+                }
                 break;
             }
         }
         writeln!(out, "episode {}: return {ret:.4}, {length} steps", k + 1)?;
         total += ret;
         wins += (ret > 0.0) as u64;
+    }
+    if let Some(Recorder {
+        file: Some(file),
+        path,
+        ..
+    }) = gif
+    {
+        let frames = file.finish()?;
+        writeln!(out, "wrote {} ({frames} frames)", path.display())?;
     }
     writeln!(
         out,

@@ -1,0 +1,93 @@
+//! `srdqn eval --gif`: a short greedy episode written as an animated GIF, decoded again.
+
+use std::process::Command;
+
+use srdqn_env::{ActionSet, DoorKey, DoorKeyConfig, Environment};
+
+#[test]
+fn eval_gif_has_one_frame_per_step_and_the_agent_where_it_starts() {
+    let dir = std::env::temp_dir().join(format!("srdqn-gif-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = dir.join("run");
+    let srdqn = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_srdqn"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).unwrap()
+    };
+    // DoorKey-5x5 with 6-step episodes: too short to reach the goal, so the greedy episode
+    // is 6 steps, and the GIF 7 frames (the first state and one per step).
+    srdqn(&[
+        "train",
+        "--seed",
+        "3",
+        "--set",
+        "budget.total_timesteps=600",
+        "--set",
+        "agent.learning_starts=200",
+        "--set",
+        "eval.eval_freq=600",
+        "--set",
+        "env.max_steps=6",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    let file = dir.join("episode.gif");
+    let printed = srdqn(&[
+        "eval",
+        "--checkpoint",
+        run.to_str().unwrap(),
+        "--episodes",
+        "1",
+        "--guided",
+        "--gif",
+        file.to_str().unwrap(),
+    ]);
+    assert!(printed.contains("(7 frames)"), "{printed}");
+
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = options
+        .read_info(std::fs::File::open(&file).unwrap())
+        .unwrap();
+    // 5 tiles of 48 pixels; below, 4 caption lines (episode and step, what is carried, the
+    // action, the advice) of 10 font pixels, plus 2, at 1 pixel per font pixel.
+    let (width, height) = (5 * 48, 5 * 48 + 4 * 10 + 2);
+    assert_eq!((decoder.width(), decoder.height()), (width, height));
+    let mut frames = Vec::new();
+    while let Some(frame) = decoder.read_next_frame().unwrap() {
+        assert_eq!((frame.width, frame.height), (width, height));
+        frames.push(frame.buffer.to_vec());
+    }
+    assert_eq!(frames.len(), 7);
+
+    // Where the agent starts in the evaluation episode: the centre of its tile is the red of
+    // its triangle; the tile's corner is the view's tinted floor or a lighter shade.
+    let mut env = DoorKey::new(DoorKeyConfig {
+        size: 5,
+        actions: ActionSet::Paper,
+        ..DoorKeyConfig::default()
+    })
+    .unwrap();
+    let mut obs = vec![0u8; env.spec().obs_len()];
+    env.reset(Some(srdqn_dqn::eval_seed(3, 0)), &mut obs);
+    let (ax, ay) = env.agent_pos();
+    let pixel = |x: usize, y: usize| {
+        let i = (y * width as usize + x) * 4;
+        [frames[0][i], frames[0][i + 1], frames[0][i + 2]]
+    };
+    assert_eq!(pixel(ax * 48 + 24, ay * 48 + 24), [255, 0, 0]);
+    assert_eq!(
+        pixel(ax * 48 + 3, ay * 48 + 3),
+        [46, 46, 46],
+        "tinted floor"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

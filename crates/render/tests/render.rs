@@ -1,0 +1,127 @@
+//! Pictures of hand-built states and a GIF of a short episode, decoded again.
+
+use srdqn_env::officeworld::{HEIGHT, WIDTH};
+use srdqn_env::{ActionSet, DoorKey, DoorKeyConfig, Environment, OfficeWorld, OfficeWorldConfig};
+use srdqn_render::{GifFile, Image, scene};
+
+fn doorkey() -> DoorKey {
+    DoorKey::new(DoorKeyConfig {
+        size: 6,
+        actions: ActionSet::Minigrid,
+        ..DoorKeyConfig::default()
+    })
+    .unwrap()
+}
+
+#[test]
+fn a_gif_of_a_short_episode_decodes_frame_for_frame() {
+    let mut env = doorkey();
+    let mut obs = vec![0u8; env.spec().obs_len()];
+    env.reset(Some(11), &mut obs);
+    let start = env.agent_pos();
+    let tile = 20;
+    let path = std::env::temp_dir().join(format!("srdqn-render-{}.gif", std::process::id()));
+    let first = scene::doorkey(&env, tile);
+    let mut gif = GifFile::create(&path, first.width(), first.height(), 10).unwrap();
+    gif.push(&first).unwrap();
+    // Turn left, turn right, forward, forward.
+    let actions = [0, 1, 2, 2];
+    for a in actions {
+        env.step(a, &mut obs);
+        gif.push(&scene::doorkey(&env, tile)).unwrap();
+    }
+    // A frame of another size is refused, by file and frame.
+    let wrong = Image::new(3, 3, [0, 0, 0]);
+    let e = gif.push(&wrong).unwrap_err().to_string();
+    assert!(e.contains("frame 5") && e.contains(".gif"), "{e}");
+    assert_eq!(gif.finish().unwrap(), 5);
+
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = options
+        .read_info(std::fs::File::open(&path).unwrap())
+        .unwrap();
+    assert_eq!((decoder.width(), decoder.height()), (6 * 20, 6 * 20));
+    let mut frames = Vec::new();
+    while let Some(f) = decoder.read_next_frame().unwrap() {
+        frames.push(f.buffer.to_vec());
+    }
+    assert_eq!(frames.len(), actions.len() + 1);
+    let at = |frame: &[u8], x: usize, y: usize| {
+        let i = (y * 6 * 20 + x) * 4;
+        [frame[i], frame[i + 1], frame[i + 2]]
+    };
+    // The agent's triangle at the centre of its first cell; the colours are exact (the
+    // picture has fewer than 256 of them, so no quantisation).
+    assert_eq!(
+        at(&frames[0], start.0 * 20 + 10, start.1 * 20 + 10),
+        scene::AGENT
+    );
+    for (frame, k) in frames.iter().zip(0..) {
+        assert_eq!(frame.len(), 6 * 20 * 6 * 20 * 4, "frame {k}");
+    }
+    std::fs::remove_file(&path).unwrap();
+    assert!(!path.with_extension("gif.tmp").exists());
+}
+
+#[test]
+fn doorkey_pictures_show_walls_the_view_and_the_heading() {
+    let mut env = doorkey();
+    let mut obs = vec![0u8; env.spec().obs_len()];
+    env.reset(Some(2), &mut obs);
+    let t = 16;
+    let img = scene::doorkey(&env, t);
+    assert_eq!((img.width(), img.height()), (6 * t, 6 * t));
+    // The top-left cell is a wall (tinted when in view).
+    let corner = img.pixel(1, 1).unwrap();
+    assert!(
+        corner == scene::WALL || corner[0] > scene::WALL[0],
+        "{corner:?}"
+    );
+    // The triangle's tip: one pixel ahead of the centre is red; behind the back edge is not.
+    let (ax, ay) = env.agent_pos();
+    let (dx, dy) = srdqn_env::minigrid::DIR_TO_VEC[env.agent_dir() as usize];
+    let centre = ((ax * t + t / 2) as i64, (ay * t + t / 2) as i64);
+    let ahead = (centre.0 + dx as i64 * 4, centre.1 + dy as i64 * 4);
+    let behind = (centre.0 - dx as i64 * 7, centre.1 - dy as i64 * 7);
+    assert_eq!(
+        img.pixel(ahead.0 as usize, ahead.1 as usize),
+        Some(scene::AGENT)
+    );
+    assert_ne!(
+        img.pixel(behind.0 as usize, behind.1 as usize),
+        Some(scene::AGENT)
+    );
+    // The view's origin: facing +x, the view starts at the agent's column, 3 rows up.
+    assert_eq!(scene::view_origin((2, 4), 0), (2, 1));
+    assert_eq!(scene::view_origin((4, 4), 3), (1, -2));
+    assert!(scene::doorkey_status(&env).contains("nothing"));
+}
+
+#[test]
+fn officeworld_pictures_show_rooms_decorations_and_the_last_move() {
+    let mut env = OfficeWorld::new(OfficeWorldConfig::default()).unwrap();
+    let mut obs = vec![0u8; env.spec().obs_len()];
+    env.reset(None, &mut obs);
+    let t = 20;
+    let img = scene::officeworld(&env, Some(1), t);
+    assert_eq!((img.width(), img.height()), (WIDTH * t, HEIGHT * t));
+    let tile_corner = |(x, y): (usize, usize)| img.pixel(x * t + 3, (HEIGHT - 1 - y) * t + 3);
+    let map = env.map().clone();
+    assert_eq!(tile_corner(map.rooms[0]), Some(scene::ROOM));
+    assert_eq!(tile_corner(map.decorations[0]), Some(scene::DECORATION));
+    assert_eq!(tile_corner(map.office), Some(scene::OFFICE));
+    // The agent at its start, pointing right (its last move): red right of centre.
+    let (ax, ay) = env.agent_pos();
+    let (cx, cy) = (ax * t + t / 2, (HEIGHT - 1 - ay) * t + t / 2);
+    assert_eq!(img.pixel(cx + 5, cy), Some(scene::AGENT));
+    assert_ne!(img.pixel(cx, cy - 7), Some(scene::AGENT));
+    assert_eq!(
+        scene::officeworld_status(&env),
+        "coffee no mail no visited none"
+    );
+    // Captions go below, cut to the width.
+    let long = vec!["x".repeat(500)];
+    let framed = img.with_caption(&long, 1);
+    assert_eq!(framed.height(), img.height() + 12);
+}
