@@ -44,6 +44,10 @@ enum Command {
     Sweep(cmd::sweep::SweepArgs),
     /// Compare run folders: learning curve by tenth of the run, evaluations, throughput.
     Summary(cmd::summary::SummaryArgs),
+    /// The paper's reproduction: every experiment file in order, then the report.
+    Reproduce(cmd::reproduce::ReproduceArgs),
+    /// The reproduction's report: figures, final-return tables, times, claims and verdicts.
+    Report(cmd::report::ReportArgs),
 }
 
 fn main() -> ExitCode {
@@ -58,6 +62,8 @@ fn main() -> ExitCode {
         Command::Plot(a) => cmd::plot::run(a),
         Command::Sweep(a) => cmd::sweep::run(a),
         Command::Summary(a) => cmd::summary::run(a),
+        Command::Reproduce(a) => cmd::reproduce::run(a),
+        Command::Report(a) => cmd::report::run(a),
     };
     match result {
         Ok(code) => code,

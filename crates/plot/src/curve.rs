@@ -152,7 +152,7 @@ impl Series {
     /// the values as they are.
     pub fn smoothed(&self, window: usize) -> Series {
         let half = window.max(1) / 2;
-        let even = window.max(1) % 2 == 0;
+        let even = window.max(1).is_multiple_of(2);
         let per_run: Vec<Vec<(f64, f64)>> = self
             .per_run
             .iter()

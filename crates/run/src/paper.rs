@@ -45,7 +45,7 @@ pub enum Scale {
     /// `--quick`: every budget and evaluation period ÷ 10, at most 10 evaluation episodes, the
     /// first 2 seeds of each file.
     Quick,
-    /// The tests' scale: 1,500 env steps per run, episodes of at most 100 steps, an evaluation
+    /// The tests' scale: 1,000 env steps per run, episodes of at most 100 steps, an evaluation
     /// of 2 episodes every 500 steps, learning from step 200, the first seed only.
     Tiny,
 }
@@ -83,13 +83,13 @@ impl Scale {
                 config.eval.n_eval_episodes = config.eval.n_eval_episodes.min(10);
             }
             Scale::Tiny => {
-                config.budget.total_timesteps = Some(1500);
+                config.budget.total_timesteps = Some(1000);
                 config.budget.episodes = None;
                 config.eval.eval_freq = 500;
                 config.eval.n_eval_episodes = 2;
                 config.env.max_steps = Some(100);
                 config.agent.learning_starts = config.agent.learning_starts.min(200);
-                config.agent.buffer_size = config.agent.buffer_size.min(1500);
+                config.agent.buffer_size = config.agent.buffer_size.min(1000);
             }
         }
         config.validate()
@@ -797,7 +797,15 @@ pub fn claims(groups: &[Group]) -> Vec<Claim> {
             let worst = v.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
             Some((
                 worst >= SIMILAR * best,
-                format!("{}; min/max = {:.2}", fmt_pairs(&v), worst / best),
+                format!(
+                    "{}; min/max = {}",
+                    fmt_pairs(&v),
+                    if best > 0.0 {
+                        format!("{:.2}", worst / best)
+                    } else {
+                        "– (best is 0)".into()
+                    }
+                ),
             ))
         },
     ));
@@ -1218,8 +1226,8 @@ impl Reproduction {
         let _ = writeln!(s, "# SR-DQN: reproduction report\n");
         let _ = writeln!(
             s,
-            "Runs: `{}` at the **{}** scale{} (written by `srdqn report`; the experiment files \
-             are `{EXPERIMENTS_DIR}/*.toml`). Tables: `runs.csv` (one line per run), \
+            "Runs: `{}` at the **{}** scale{}; the experiment files are \
+             `{EXPERIMENTS_DIR}/*.toml`; written by `srdqn report`. Tables: `runs.csv` (one line per run), \
              `final_returns.csv` (per setting and method), `times.csv`.\n",
             self.runs_root.display(),
             self.scale.name(),
@@ -1227,7 +1235,7 @@ impl Reproduction {
                 Scale::Full => "",
                 Scale::Quick =>
                     " (budgets and evaluation periods ÷ 10, 2 seeds: a check of the machinery, not of the paper)",
-                Scale::Tiny => " (1,500 steps per run, 1 seed: the tests' check of the machinery)",
+                Scale::Tiny => " (1,000 steps per run, 1 seed: the tests' check of the machinery)",
             }
         );
         // Status.

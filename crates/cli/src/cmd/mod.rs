@@ -6,6 +6,8 @@ pub mod explain;
 pub mod overhead;
 pub mod plot;
 pub mod reason;
+pub mod report;
+pub mod reproduce;
 pub mod summary;
 pub mod sweep;
 pub mod train;

@@ -107,20 +107,20 @@ pub fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// The sweep's progress line: runs done, running, left; env steps per second over all jobs;
-/// the time left. Hidden when quiet or not on a terminal.
-struct Display {
-    bar: ProgressBar,
+/// the time left. Hidden when quiet or not on a terminal. Also `srdqn reproduce`'s.
+pub(crate) struct Display {
+    pub(crate) bar: ProgressBar,
     budgets: Vec<u64>,
     done: AtomicUsize,
     running: AtomicUsize,
     total: usize,
     steps: AtomicU64,
-    started: Instant,
+    pub(crate) started: Instant,
     last_draw: Mutex<Instant>,
 }
 
 impl Display {
-    fn new(runs: &[PlannedRun], quiet: bool) -> Display {
+    pub(crate) fn new(runs: &[PlannedRun], quiet: bool) -> Display {
         let budgets: Vec<u64> = runs
             .iter()
             .map(|r| match r.config.budget() {
