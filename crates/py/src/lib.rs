@@ -19,6 +19,9 @@
 //!   `ValueError`.
 //! - `reasoner.rs`: `Reasoner`, with `AspError` (a `ValueError` carrying `file`, `line`, `col`
 //!   and every diagnostic) for syntax and safety errors.
+//! - `train.rs`: `train` (the run library's trainer on a Rust thread, the GIL released, Python
+//!   signals polled so Ctrl-C stops the run with a checkpoint), `Policy` (a run's trained
+//!   network), `eval_seed`, and the `RunError` / `ConfigError` exceptions.
 //!
 //! Design decision: single environments return fresh NumPy arrays (Gymnasium callers keep
 //! observations), while `VecEnv` writes into arrays the Python side allocated once, so a batched
@@ -30,6 +33,7 @@ use pyo3::prelude::*;
 
 mod env;
 mod reasoner;
+mod train;
 
 /// The native module `srdqn._srdqn`.
 #[pymodule]
@@ -39,6 +43,12 @@ fn _srdqn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<env::VecEnv>()?;
     m.add_class::<reasoner::Reasoner>()?;
     m.add("AspError", m.py().get_type::<reasoner::AspError>())?;
+    m.add_class::<train::Policy>()?;
+    m.add_function(wrap_pyfunction!(train::train, m)?)?;
+    m.add_function(wrap_pyfunction!(train::eval_seed, m)?)?;
+    m.add_function(wrap_pyfunction!(train::json_to_toml, m)?)?;
+    m.add("RunError", m.py().get_type::<train::RunError>())?;
+    m.add("ConfigError", m.py().get_type::<train::ConfigError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -6,6 +6,8 @@
 - :class:`DoorKeyVectorEnv`, :class:`OfficeWorldVectorEnv`: N environments stepped in one call
   into NumPy arrays (Gymnasium's ``VectorEnv``, next-step autoreset).
 - :class:`Reasoner`: clingo-compatible answers for stratified normal programs.
+- :func:`train`: the Rust trainer (DQN, SR-DQN, RM-DQN) into a run folder, Ctrl-C safe;
+  :func:`load`: a run's trained network as a :class:`Policy` (``act``, ``q_values``).
 
 Importing the package registers the environments with Gymnasium under the ``srdqn/``
 namespace, e.g. ``gymnasium.make("srdqn/DoorKey-8x8-v0")`` (see :data:`ENV_IDS`).
@@ -14,16 +16,18 @@ Layouts come from the package's own seeded generator (PCG), not NumPy's: ``reset
 gives a different layout from MiniGrid's for the same ``s``, drawn from the same distribution.
 """
 
-from srdqn._srdqn import AspError, Reasoner, __version__
+from srdqn._srdqn import AspError, ConfigError, Reasoner, RunError, __version__
 from srdqn import _srdqn as native
 from srdqn.envs import DoorKeyEnv, OfficeWorldEnv, OFFICE_TASKS, MISSION
 from srdqn.vector import DoorKeyVectorEnv, OfficeWorldVectorEnv
 from srdqn.registration import ENV_IDS, register_envs
+from srdqn.training import Policy, eval_seed, load, train
 
 register_envs()
 
 __all__ = [
     "AspError",
+    "ConfigError",
     "DoorKeyEnv",
     "DoorKeyVectorEnv",
     "ENV_IDS",
@@ -31,8 +35,13 @@ __all__ = [
     "OFFICE_TASKS",
     "OfficeWorldEnv",
     "OfficeWorldVectorEnv",
+    "Policy",
     "Reasoner",
+    "RunError",
     "__version__",
+    "eval_seed",
+    "load",
     "native",
     "register_envs",
+    "train",
 ]

@@ -1,0 +1,220 @@
+"""Training runs and trained policies from Python: :func:`train`, :func:`load`, :class:`Policy`.
+
+:func:`train` runs the Rust trainer (``srdqn_run::train``, the same as ``srdqn train``) into a
+run folder, with the GIL released; Ctrl-C stops it at the next episode end with a checkpoint
+and raises ``KeyboardInterrupt`` (continue with ``train(out=folder, resume=True)``).
+:func:`load` reads a run folder's network as a :class:`Policy`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from srdqn import _srdqn as native
+
+ConfigLike = Union[str, "os.PathLike[str]", Mapping[str, Any]]
+
+
+def _is_path(config: str) -> bool:
+    """A string names a file unless it reads as TOML text (a newline, ``=`` or ``[``)."""
+    if os.path.isfile(config):
+        return True
+    return not any(c in config for c in "\n=[")
+
+
+def train(
+    config: Optional[ConfigLike] = None,
+    out: Optional[Union[str, "os.PathLike[str]"]] = None,
+    *,
+    sets: Optional[Sequence[str]] = None,
+    seed: Optional[int] = None,
+    force: bool = False,
+    resume: bool = False,
+) -> Path:
+    """Trains one run with the Rust trainer into the run folder ``out``; returns the folder.
+
+    Args:
+        config: the run's configuration (the format of ``srdqn train --config``; see
+            ``crates/run/src/config.rs``): a path to a TOML file (rule paths in it relative to
+            its folder), TOML text, or a dict (written as TOML; rule paths relative to the
+            current folder). With ``resume=True`` it may be omitted: the folder's own
+            ``config.toml`` is used (and a given one ignored).
+        out: the run folder; default the config's ``out`` key.
+        sets: ``"key=value"`` overrides, as ``srdqn train --set`` (dotted keys, TOML values,
+            e.g. ``"agent.learning_rate=1e-3"``).
+        seed: the run's seed (overrides the config's ``seed``).
+        force: replace a run already in ``out`` (otherwise that is an error).
+        resume: continue the checkpointed run in ``out`` exactly where it stopped.
+
+    Returns:
+        The run folder, holding ``config.toml``, ``episodes.csv``, ``evals.csv``,
+        ``summary.json``, ``model.bin`` and ``run.log`` (``srdqn_run::folder`` documents them).
+
+    Raises:
+        KeyboardInterrupt: Ctrl-C (SIGINT) during training; raised once the run has stopped at
+            an episode end and written its checkpoint (the message says how to resume).
+        srdqn.ConfigError: a bad configuration (the message names the source, line and key).
+        srdqn.RunError: the folder holds a run (without ``force``), is locked by another
+            process, has no checkpoint to resume, ...; ``kind`` says which.
+        OSError: a file could not be read or written.
+
+    Training runs on a Rust thread with the GIL released; the calling thread runs Python's
+    signal handlers every 50 ms, so any exception a handler raises stops the run the same way.
+    """
+    all_sets: List[str] = [str(s) for s in (sets or [])]
+    if seed is not None:
+        all_sets.append(f"seed={int(seed)}")
+    out_arg = None if out is None else os.fspath(out)
+    kwargs: Dict[str, Any] = dict(sets=all_sets, force=bool(force), resume=bool(resume))
+    if config is None:
+        if not resume:
+            raise TypeError("train() needs a config (a path, TOML text or a dict)")
+    elif isinstance(config, Mapping):
+        kwargs.update(config_text=native.json_to_toml(json.dumps(config)), name="<config dict>")
+    elif isinstance(config, os.PathLike):
+        kwargs.update(config_path=os.fspath(config))
+    elif isinstance(config, str):
+        if _is_path(config):
+            kwargs.update(config_path=config)
+        else:
+            kwargs.update(config_text=config, name="<config string>")
+    else:
+        raise TypeError(
+            f"config: expected a path, TOML text or a dict, not {type(config).__name__}"
+        )
+    return Path(native.train(out_arg, **kwargs))
+
+
+class Policy:
+    """A trained network of a run: greedy actions and Q-values of observations.
+
+    Observations are the environment's own, as the network was trained on them: the flat
+    ``uint8`` vector of the run's environment (``obs_shape``, row-major). Accepted forms:
+
+    - DoorKey: the ``image`` of this package's ``DoorKeyEnv`` (``obs_mode="image"``, shape
+      ``(7, 7, 3)`` for the partial view, ``(size, size, 3)`` for ``observation="full"``), its
+      ``obs_mode="flat"`` vector, or the ``obs_mode="dict"`` observation (its ``image`` is
+      used; ``direction`` and ``mission`` are not inputs of the network);
+    - OfficeWorld: the ``(114,)`` (or ``(108,)`` with ``observation="position"``) vector of
+      ``OfficeWorldEnv``.
+
+    Any array with ``prod(obs_shape)`` entries is taken as one observation; an array of
+    ``n * prod(obs_shape)`` entries whose first axis is ``n`` as a batch. Values must be
+    integers in ``0..=255`` (float arrays, as some wrappers make, are converted).
+    :meth:`make_env` builds the run's environment with matching observations.
+
+    Runs with a reward machine (RM-DQN) take the environment's observation followed by the
+    one-hot machine state; :meth:`make_env` does not add it.
+    """
+
+    def __init__(self, run_dir: Union[str, "os.PathLike[str]"]) -> None:
+        self._core = native.Policy(os.fspath(run_dir))
+        self.run_dir = Path(run_dir)
+        #: The run's configuration as ``config.toml`` records it (TOML text).
+        self.config_toml: str = self._core.config_toml
+        #: The run's configuration as a dict (the same keys as ``config.toml``).
+        self.config: Dict[str, Any] = json.loads(self._core.config_json)
+        #: The environment's spaces: ``name``, ``obs_shape``, ``obs_high``, ``action_names``.
+        self.spec: Dict[str, Any] = {
+            "name": self._core.name,
+            "obs_shape": tuple(self._core.obs_shape),
+            "obs_high": self._core.obs_high,
+            "action_names": list(self._core.action_names),
+        }
+        self.obs_shape: Tuple[int, ...] = tuple(self._core.obs_shape)
+        self.action_names: List[str] = list(self._core.action_names)
+        self.n_actions: int = len(self.action_names)
+        #: The run's seed; its evaluation episode ``k`` resets with ``eval_seed(seed, k)``.
+        self.seed: int = self._core.seed
+        self._obs_len = int(np.prod(self.obs_shape))
+
+    def __repr__(self) -> str:
+        return f"Policy({str(self.run_dir)!r}, env={self.spec['name']!r}, actions={self.n_actions})"
+
+    def _batch(self, obs: Any) -> Tuple[np.ndarray, bool]:
+        if isinstance(obs, Mapping):
+            if "image" not in obs:
+                raise ValueError("a dict observation needs an 'image' entry")
+            obs = obs["image"]
+        arr = np.asarray(obs)
+        if arr.dtype != np.uint8:
+            if arr.dtype.kind not in "biuf":
+                raise TypeError(f"observation of dtype {arr.dtype}: expected uint8")
+            if arr.size and (arr.min() < 0 or arr.max() > 255 or np.any(arr != np.round(arr))):
+                raise ValueError("observation entries must be integers in 0..=255")
+            arr = arr.astype(np.uint8)
+        if arr.size == self._obs_len:
+            return np.ascontiguousarray(arr.reshape(1, self._obs_len)), True
+        if arr.ndim >= 2 and arr.size == arr.shape[0] * self._obs_len:
+            return np.ascontiguousarray(arr.reshape(arr.shape[0], self._obs_len)), False
+        raise ValueError(
+            f"observation of shape {arr.shape}: the network takes {self._obs_len} entries "
+            f"(shape {self.obs_shape}), or a batch (n, ...) of them"
+        )
+
+    def q_values(self, obs: Any) -> np.ndarray:
+        """Q-values: ``(n_actions,)`` float32 for one observation, ``(n, n_actions)`` for a
+        batch."""
+        batch, single = self._batch(obs)
+        q = self._core.q_values_batch(batch)
+        return q[0] if single else q
+
+    def act(self, obs: Any) -> Union[int, np.ndarray]:
+        """The greedy action (``int``; the first of equal maxima, as ``np.argmax``), or an
+        ``int64`` array of them for a batch."""
+        q = self.q_values(obs)
+        if q.ndim == 1:
+            return int(np.argmax(q))
+        return np.argmax(q, axis=1)
+
+    def make_env(self, **kwargs: Any):
+        """The run's environment as this package's Gymnasium class, with observations this
+        policy takes (DoorKey: ``obs_mode="flat"`` unless given). ``kwargs`` are passed on
+        (``render_mode``, ...)."""
+        from srdqn.envs import DoorKeyEnv, OfficeWorldEnv
+
+        kind, env_kwargs = self._core.env_kwargs()
+        env_kwargs = dict(env_kwargs)
+        env_kwargs.update(kwargs)
+        if kind == "doorkey":
+            env_kwargs.setdefault("obs_mode", "flat")
+            return DoorKeyEnv(**env_kwargs)
+        return OfficeWorldEnv(**env_kwargs)
+
+    def eval_seeds(self, n: Optional[int] = None) -> List[int]:
+        """The reset seeds of the run's greedy evaluation episodes (``n`` default: the run's
+        ``n_eval_episodes``)."""
+        n = self._core.n_eval_episodes if n is None else int(n)
+        return [native.eval_seed(self.seed, k) for k in range(n)]
+
+    def evaluate(self, n_episodes: Optional[int] = None) -> List[float]:
+        """Returns of greedy episodes on the run's evaluation seeds, stepped from Python
+        through :meth:`make_env` (the run's ``evals.csv`` evaluates the same way in Rust)."""
+        env = self.make_env()
+        returns = []
+        for s in self.eval_seeds(n_episodes):
+            obs, _ = env.reset(seed=s)
+            total, done = 0.0, False
+            while not done:
+                obs, reward, terminated, truncated, _ = env.step(self.act(obs))
+                total += float(reward)
+                done = terminated or truncated
+            returns.append(total)
+        return returns
+
+
+def load(run_dir: Union[str, "os.PathLike[str]"]) -> Policy:
+    """The trained network of the run folder ``run_dir`` (its ``config.toml`` and
+    ``model.bin``; or a ``checkpoint/`` folder inside a run folder, its ``online.bin``) as a
+    :class:`Policy`."""
+    return Policy(run_dir)
+
+
+def eval_seed(seed: int, k: int) -> int:
+    """The reset seed of evaluation episode ``k`` of a run with seed ``seed``."""
+    return native.eval_seed(seed, k)

@@ -1,0 +1,448 @@
+//! Training and trained policies, as the Python function `train` and the class `Policy`.
+//!
+//! `train` runs `srdqn_run::train` on a Rust thread with the GIL released; the calling thread
+//! waits in a loop that, every 50 ms, takes the GIL briefly to run Python's signal handlers
+//! (`check_signals`). When a handler raises (Ctrl-C: `KeyboardInterrupt`), the run's stop flag
+//! is set, the run checkpoints at its next episode end, and the exception is raised once the
+//! training thread is done, so the folder can be resumed. Every `RunError` becomes a Python
+//! exception ([`run_error`]); a panic of the training thread becomes `RuntimeError`.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::time::Duration;
+
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use srdqn_advisor::FeatureMap;
+use srdqn_env::officeworld::MapSource;
+use srdqn_env::{ActionSet, EnvSpec, Observation, OfficeObservation};
+use srdqn_nn::QNetwork;
+use srdqn_run::{
+    AdvisorUse, Built, EnvConfig, RunConfig, RunEnv, Silent, Start, TrainOptions, WithRun,
+};
+
+create_exception!(
+    _srdqn,
+    RunError,
+    PyRuntimeError,
+    "A run could not be trained or read: the folder is locked by another process, holds a run \
+     (pass ``force=True``), is complete or has no checkpoint to resume, a checkpoint is \
+     damaged, or training failed. ``kind`` names which (``\"locked\"``, ``\"exists\"``, \
+     ``\"complete\"``, ``\"no_checkpoint\"``, ``\"checkpoint\"``, ``\"output\"``, \
+     ``\"train\"``)."
+);
+
+create_exception!(
+    _srdqn,
+    ConfigError,
+    PyValueError,
+    "A configuration the run library rejects: the message names the source, line and key \
+     (unknown keys, ill-typed values, wrong names), or a rule file that cannot be read."
+);
+
+/// How often the waiting thread runs Python's signal handlers.
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
+
+/// The Python exception for a `RunError`, its message the error and its causes.
+pub fn run_error(e: &srdqn_run::RunError) -> PyErr {
+    use srdqn_run::RunError as E;
+    let message = srdqn_run::error_chain(e);
+    let kind = match e {
+        E::Config(_) | E::Rules(_) => return ConfigError::new_err(message),
+        E::Io { .. } => return PyOSError::new_err(message),
+        E::Locked { .. } => "locked",
+        E::Exists { .. } => "exists",
+        E::Complete { .. } => "complete",
+        E::NoCheckpoint { .. } => "no_checkpoint",
+        E::Checkpoint { .. } => "checkpoint",
+        E::Interrupted { .. } => "interrupted",
+        E::Output(_) => "output",
+        _ => "train",
+    };
+    let err = RunError::new_err(message);
+    Python::attach(|py| {
+        // Setting an attribute on a fresh exception cannot fail in practice; the message
+        // carries everything anyway.
+        let _ = err.value(py).setattr("kind", kind);
+    });
+    err
+}
+
+fn current_dir() -> PyResult<PathBuf> {
+    std::env::current_dir().map_err(|e| PyOSError::new_err(format!("current folder: {e}")))
+}
+
+/// The configuration from a file (`path`) or TOML text (`text`, named `name` in errors, rule
+/// paths relative to the current folder), with `key=value` overrides.
+fn load_config(
+    path: Option<&str>,
+    text: Option<&str>,
+    name: &str,
+    sets: &[String],
+) -> PyResult<RunConfig> {
+    match (path, text) {
+        (Some(path), None) => RunConfig::load(Path::new(path), sets).map_err(|e| run_error(&e)),
+        (None, Some(text)) => {
+            let mut config = RunConfig::parse(text, name, sets).map_err(|e| run_error(&e))?;
+            config
+                .resolve_paths(&current_dir()?)
+                .map_err(|e| run_error(&e))?;
+            Ok(config)
+        }
+        _ => Err(PyValueError::new_err(
+            "give exactly one of config_path and config_text",
+        )),
+    }
+}
+
+/// TOML text of a configuration given as JSON (the Python side's dict).
+#[pyfunction]
+pub fn json_to_toml(json: &str) -> PyResult<String> {
+    let table: toml::Table = serde_json::from_str(json)
+        .map_err(|e| ConfigError::new_err(format!("the config dict is not a TOML table: {e}")))?;
+    toml::to_string(&table)
+        .map_err(|e| ConfigError::new_err(format!("the config dict is not a TOML table: {e}")))
+}
+
+/// Trains one run into `out` (see `srdqn.train`); returns the run folder.
+#[pyfunction]
+#[pyo3(signature = (out, config_path = None, config_text = None, name = "<config>", sets = Vec::new(), force = false, resume = false))]
+#[allow(clippy::too_many_arguments)]
+pub fn train(
+    py: Python<'_>,
+    out: Option<PathBuf>,
+    config_path: Option<&str>,
+    config_text: Option<&str>,
+    name: &str,
+    sets: Vec<String>,
+    force: bool,
+    resume: bool,
+) -> PyResult<PathBuf> {
+    if resume && force {
+        return Err(PyValueError::new_err(
+            "resume=True continues the folder's run; force=True replaces it: not both",
+        ));
+    }
+    let config = if resume && config_path.is_none() && config_text.is_none() {
+        None
+    } else {
+        Some(load_config(config_path, config_text, name, &sets)?)
+    };
+    let dir = match (out, config.as_ref().and_then(|c| c.out.clone())) {
+        (Some(dir), _) | (None, Some(dir)) => dir,
+        (None, None) => {
+            return Err(PyValueError::new_err(
+                "no run folder: pass out=..., or set `out` in the config",
+            ));
+        }
+    };
+    let start = if resume {
+        Start::Resume
+    } else {
+        Start::Fresh { force }
+    };
+    // With Start::Resume the folder's own config.toml is used; this one is never read.
+    let config = match config {
+        Some(c) => c,
+        None => RunConfig::parse(
+            "[env]\nname = \"officeworld\"\n",
+            "<resume placeholder>",
+            &[],
+        )
+        .map_err(|e| run_error(&e))?,
+    };
+    let stop = AtomicBool::new(false);
+    let (joined, signal) = py.detach(|| {
+        std::thread::scope(|s| {
+            let (done, wait) = mpsc::channel::<()>();
+            let handle = s.spawn(|| {
+                // Dropped when the thread ends, even by a panic: wakes the waiting thread.
+                let _done = done;
+                let options = TrainOptions {
+                    start,
+                    stop: Some(&stop),
+                    ..TrainOptions::default()
+                };
+                srdqn_run::train(&config, &dir, options, &mut Silent)
+            });
+            let mut signal: Option<PyErr> = None;
+            while let Err(mpsc::RecvTimeoutError::Timeout) = wait.recv_timeout(SIGNAL_POLL) {
+                if signal.is_none()
+                    && let Err(e) = Python::attach(|py| py.check_signals())
+                {
+                    stop.store(true, Ordering::SeqCst);
+                    signal = Some(e);
+                }
+            }
+            (handle.join(), signal)
+        })
+    });
+    let result = joined.map_err(|panic| {
+        let text = panic
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+            .unwrap_or_default();
+        PyRuntimeError::new_err(format!("training panicked: {text}"))
+    })?;
+    let resume_hint = |step: u64| {
+        format!(
+            "stopped at step {step} with a checkpoint in {}; continue with \
+             srdqn.train(out={:?}, resume=True)",
+            dir.display(),
+            dir.display().to_string()
+        )
+    };
+    match (result, signal) {
+        (Ok(_), None) => Ok(dir),
+        (Err(srdqn_run::RunError::Interrupted { step, .. }), Some(sig)) => {
+            if sig.is_instance_of::<PyKeyboardInterrupt>(py) {
+                let err = PyKeyboardInterrupt::new_err(resume_hint(step));
+                err.set_cause(py, Some(sig));
+                Err(err)
+            } else {
+                Err(sig)
+            }
+        }
+        // The run ended (complete, or with another error) before it reached an episode end.
+        (Ok(_), Some(sig)) => Err(sig),
+        (Err(e), _) => Err(run_error(&e)),
+    }
+}
+
+/// The evaluation seed of episode `k` of a run with seed `seed` (`srdqn_dqn::eval_seed`).
+#[pyfunction]
+pub fn eval_seed(seed: u64, k: u64) -> u64 {
+    srdqn_dqn::eval_seed(seed, k)
+}
+
+/// The spec of the environment a configuration builds (with a reward machine's state, if any).
+struct SpecOf;
+
+impl WithRun for SpecOf {
+    type Output = EnvSpec;
+    fn run<E: RunEnv, F: FeatureMap + Send + 'static>(self, built: Built<E, F>) -> EnvSpec {
+        built.env.spec().clone()
+    }
+}
+
+/// A trained Q-network with its run's configuration and environment spec.
+#[pyclass(module = "srdqn._srdqn")]
+pub struct Policy {
+    net: QNetwork,
+    spec: EnvSpec,
+    config: RunConfig,
+    model: PathBuf,
+}
+
+/// The config and model files of a run folder, or of a checkpoint folder inside one.
+fn locate(dir: &Path) -> PyResult<(PathBuf, PathBuf)> {
+    for (config, model) in [
+        (dir.join("config.toml"), dir.join("model.bin")),
+        (dir.join("../config.toml"), dir.join("online.bin")),
+    ] {
+        if config.is_file() && model.is_file() {
+            return Ok((config, model));
+        }
+    }
+    Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
+        "{} holds no trained model (expected config.toml and model.bin of a complete run, or \
+         a checkpoint folder with online.bin inside a run folder)",
+        dir.display()
+    )))
+}
+
+fn read(path: &Path) -> PyResult<Vec<u8>> {
+    std::fs::read(path)
+        .map_err(|e| PyOSError::new_err(format!("cannot read {}: {e}", path.display())))
+}
+
+#[pymethods]
+impl Policy {
+    /// Loads the network of the run folder `run_dir` (its ``model.bin``), or of a checkpoint
+    /// folder inside one (its ``online.bin``).
+    #[new]
+    fn new(run_dir: PathBuf) -> PyResult<Self> {
+        let (config_path, model) = locate(&run_dir)?;
+        let text = String::from_utf8(read(&config_path)?)
+            .map_err(|e| ConfigError::new_err(format!("{}: {e}", config_path.display())))?;
+        // The recorded config's rule paths are absolute already.
+        let config = RunConfig::parse(&text, &config_path.display().to_string(), &[])
+            .map_err(|e| run_error(&e))?;
+        let spec =
+            srdqn_run::build(&config, AdvisorUse::Never, SpecOf).map_err(|e| run_error(&e))?;
+        let net_config = srdqn_dqn::net_config(&config.agent, &spec)
+            .map_err(|e| RunError::new_err(format!("{}: {e}", config_path.display())))?;
+        let mut net = QNetwork::zeroed(&net_config)
+            .map_err(|e| RunError::new_err(format!("{}: {e}", config_path.display())))?;
+        let bytes = read(&model)?;
+        // A checkpoint's online.bin also holds the optimizer's state: read it and drop it.
+        let mut adam = srdqn_nn::Adam::new(net.num_params(), srdqn_nn::AdamConfig::default());
+        let optimizer = model.ends_with("online.bin").then_some(&mut adam);
+        srdqn_nn::decode_into(&bytes, &mut net, optimizer).map_err(|e| {
+            RunError::new_err(format!(
+                "{}: not a model of this run's network ({e})",
+                model.display()
+            ))
+        })?;
+        Ok(Policy {
+            net,
+            spec,
+            config,
+            model,
+        })
+    }
+
+    /// Q-values of a batch of flat observations, ``(n, obs_len)`` uint8 → ``(n, n_actions)``
+    /// float32.
+    fn q_values_batch<'py>(
+        &mut self,
+        py: Python<'py>,
+        obs: PyReadonlyArray2<'py, u8>,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let (n, len) = (obs.shape()[0], obs.shape()[1]);
+        if len != self.spec.obs_len() {
+            return Err(PyValueError::new_err(format!(
+                "observations of {len} entries; the network takes {} (shape {:?})",
+                self.spec.obs_len(),
+                self.spec.obs_shape
+            )));
+        }
+        let actions = self.spec.num_actions();
+        let view = obs.as_array();
+        let mut out = Array2::<f32>::zeros((n, actions));
+        let mut row = vec![0u8; len];
+        for i in 0..n {
+            for (r, v) in row.iter_mut().zip(view.row(i).iter()) {
+                *r = *v;
+            }
+            let q = self
+                .net
+                .q_values_one(&row)
+                .map_err(|e| PyValueError::new_err(e.to_string()))?;
+            for (o, v) in out.row_mut(i).iter_mut().zip(q) {
+                *o = *v;
+            }
+        }
+        Ok(out.into_pyarray(py))
+    }
+
+    /// The environment's name, e.g. ``DoorKey-8x8``.
+    #[getter]
+    fn name(&self) -> String {
+        self.spec.name.clone()
+    }
+
+    /// Shape of one observation the network was trained on.
+    #[getter]
+    fn obs_shape(&self) -> Vec<usize> {
+        self.spec.obs_shape.clone()
+    }
+
+    /// Largest value of an observation entry.
+    #[getter]
+    fn obs_high(&self) -> u8 {
+        self.spec.obs_high
+    }
+
+    /// One name per action id.
+    #[getter]
+    fn action_names(&self) -> Vec<&'static str> {
+        self.spec.action_names.clone()
+    }
+
+    /// The run's seed (its evaluation seeds are ``eval_seed(seed, k)``).
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.config.seed
+    }
+
+    /// Greedy episodes of each evaluation of the run.
+    #[getter]
+    fn n_eval_episodes(&self) -> u64 {
+        self.config.eval.n_eval_episodes
+    }
+
+    /// Whether the run had a reward machine (its observations end with the machine state).
+    #[getter]
+    fn reward_machine(&self) -> bool {
+        self.config.reward_machine.is_some()
+    }
+
+    /// The model file read.
+    #[getter]
+    fn model_path(&self) -> PathBuf {
+        self.model.clone()
+    }
+
+    /// The run's configuration as ``config.toml`` records it.
+    #[getter]
+    fn config_toml(&self) -> PyResult<String> {
+        self.config.to_toml().map_err(|e| run_error(&e))
+    }
+
+    /// The run's configuration as JSON.
+    #[getter]
+    fn config_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.config)
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot print the config: {e}")))
+    }
+
+    /// ``(kind, kwargs)``: the environment of the run as this package's environment classes
+    /// take it (``"doorkey"`` → ``DoorKeyEnv``, ``"officeworld"`` → ``OfficeWorldEnv``).
+    fn env_kwargs<'py>(&self, py: Python<'py>) -> PyResult<(&'static str, Bound<'py, PyDict>)> {
+        let kwargs = PyDict::new(py);
+        let kind = match self.config.env_config().map_err(|e| run_error(&e))? {
+            EnvConfig::DoorKey(c) => {
+                kwargs.set_item("size", c.size)?;
+                kwargs.set_item("n_keys", c.n_keys)?;
+                kwargs.set_item(
+                    "actions",
+                    match c.actions {
+                        ActionSet::Minigrid => "minigrid",
+                        ActionSet::Paper => "paper",
+                    },
+                )?;
+                kwargs.set_item(
+                    "observation",
+                    match c.observation {
+                        Observation::Partial => "partial",
+                        Observation::Full => "full",
+                    },
+                )?;
+                kwargs.set_item("max_steps", c.max_steps)?;
+                "doorkey"
+            }
+            EnvConfig::Office(c) => {
+                kwargs.set_item("task", c.task.name())?;
+                kwargs.set_item(
+                    "map",
+                    match c.map {
+                        MapSource::Paper => None,
+                        MapSource::Random(seed) => Some(seed),
+                        MapSource::Given(_) => {
+                            return Err(PyValueError::new_err(
+                                "the run's OfficeWorld map is not the paper's or a random one",
+                            ));
+                        }
+                    },
+                )?;
+                kwargs.set_item(
+                    "observation",
+                    match c.observation {
+                        OfficeObservation::PositionAndFlags => "position_and_flags",
+                        OfficeObservation::Position => "position",
+                    },
+                )?;
+                kwargs.set_item("max_steps", c.max_steps)?;
+                "officeworld"
+            }
+        };
+        Ok((kind, kwargs))
+    }
+}
