@@ -56,7 +56,7 @@ fn tiny_reproduction_writes_every_figure_table_and_verdict() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{stderr}");
     assert!(
-        stderr.contains("44 of 44 planned runs complete; 13 of 13 figures drawn"),
+        stderr.contains("46 of 46 planned runs complete; 13 of 13 figures drawn"),
         "{stderr}"
     );
     let report_dir = out.join("report");
@@ -100,7 +100,7 @@ fn tiny_reproduction_writes_every_figure_table_and_verdict() {
     for (name, rows) in [
         ("tune_doorkey", 4),
         ("tune_office", 8),
-        ("office", 6),
+        ("office", 8),
         ("doorkey", 15),
         ("ablation_components", 4),
         ("ablation_epsilon", 6),
@@ -125,8 +125,8 @@ fn tiny_reproduction_writes_every_figure_table_and_verdict() {
         "{claims:#?}"
     );
     let runs_csv = std::fs::read_to_string(report_dir.join("runs.csv")).unwrap();
-    assert_eq!(runs_csv.lines().count(), 1 + 44);
-    assert_eq!(runs_csv.matches(",complete,").count(), 44);
+    assert_eq!(runs_csv.lines().count(), 1 + 46);
+    assert_eq!(runs_csv.matches(",complete,").count(), 46);
 
     // Partial results: one run removed, the report says so and judges nothing from guesses.
     std::fs::remove_dir_all(out.join("doorkey/srdqn/setting=8x8_4keys/seed0")).unwrap();

@@ -505,6 +505,10 @@ pub const SCALABILITY: [(&str, &str, &str); 7] = [
 /// The methods of the scalability studies: (variant, label).
 pub const METHODS: [(&str, &str); 3] = [("dqn", "DQN"), ("rm_dqn", "RM-DQN"), ("srdqn", "SR-DQN")];
 
+/// OfficeWorld's SR-DQN with the shipped variants of the paper's rules: (variant, label).
+pub const OFFICE_SHIPPED_RULES: [(&str, &str); 1] =
+    [("srdqn_shipped_rules", "SR-DQN, shipped rules")];
+
 /// The reference setting of the ablations (DoorKey 8x8, 4 keys, of `doorkey`).
 pub const ABLATION_REFERENCE: &str = "setting=8x8_4keys";
 
@@ -531,8 +535,15 @@ pub fn panels(plans: &[ExperimentPlan]) -> Vec<Panel> {
             } else {
                 "DoorKey figure".into()
             },
+            // OfficeWorld's SR-DQN runs with the paper's rules as printed; its runs with the
+            // shipped variants of those rules are drawn beside them.
             lines: METHODS
                 .iter()
+                .chain(
+                    OFFICE_SHIPPED_RULES
+                        .iter()
+                        .filter(|_| experiment == "office"),
+                )
                 .map(|(v, label)| line(plans, label, experiment, v, setting))
                 .collect(),
         });
