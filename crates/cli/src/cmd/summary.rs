@@ -1,6 +1,7 @@
 //! `srdqn summary`: run folders side by side — the training curve by tenth of the run (mean
 //! discounted return and return over seeds), greedy evaluations, final returns, throughput.
 
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -57,7 +58,8 @@ pub fn run(args: SummaryArgs) -> anyhow::Result<ExitCode> {
             }
         }
     }
-    print!("{}", compare(&groups));
+    // Through `?`, so a closed pipe (`srdqn summary ... | head`) is not a panic.
+    write!(std::io::stdout().lock(), "{}", compare(&groups))?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -1,6 +1,7 @@
 //! `srdqn sweep`: a grid of runs from an experiment file, on every core, resumable after any
 //! kill, shardable over a cluster (see `srdqn_run::sweep` for the file format).
 
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Mutex;
@@ -47,7 +48,8 @@ pub fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
     }
     if args.plan {
         for r in &runs {
-            println!("{}\t{}", r.id, r.dir.display());
+            // Through `?`, so a closed pipe (`srdqn sweep --plan | head`) is not a panic.
+            writeln!(std::io::stdout().lock(), "{}\t{}", r.id, r.dir.display())?;
         }
         eprintln!(
             "{} runs{} of {} in {}",

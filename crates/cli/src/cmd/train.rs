@@ -1,5 +1,6 @@
 //! `srdqn train`: train DQN or SR-DQN from a TOML config into a run folder.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -87,16 +88,19 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
     let Trained::Finished(summary) = trained else {
         unreachable!("only Start::Auto leaves a complete run as it is")
     };
-    println!(
+    // Through `?`, so a closed pipe (`srdqn train | head`) is not a panic.
+    let mut out_text = std::io::stdout().lock();
+    writeln!(
+        out_text,
         "{} steps, {} episodes, {} gradient steps in {:.1} s ({:.0} steps/s)",
         summary.steps,
         summary.episodes,
         summary.gradient_steps,
         summary.seconds,
         summary.steps as f64 / summary.seconds.max(1e-9)
-    );
-    print!("{}", RunReport::read(&out)?.text());
-    println!("results in {}", out.display());
+    )?;
+    write!(out_text, "{}", RunReport::read(&out)?.text())?;
+    writeln!(out_text, "results in {}", out.display())?;
     Ok(ExitCode::SUCCESS)
 }
 
