@@ -167,3 +167,59 @@ class VecEnv:
         truncated: npt.NDArray[np.bool_],
         direction: Optional[npt.NDArray[np.int64]] = None,
     ) -> None: ...
+
+class RunError(RuntimeError):
+    """A run could not be trained or read; ``kind`` names why: ``"locked"``, ``"exists"``,
+    ``"complete"``, ``"no_checkpoint"``, ``"checkpoint"``, ``"interrupted"``, ``"output"`` or
+    ``"train"``."""
+
+    kind: str
+
+class ConfigError(ValueError):
+    """A configuration the run library rejects (the message names the source, line and key)."""
+
+def train(
+    out: Optional[str],
+    config_path: Optional[str] = None,
+    config_text: Optional[str] = None,
+    name: str = "<config>",
+    sets: Sequence[str] = ...,
+    force: bool = False,
+    resume: bool = False,
+) -> str:
+    """Trains one run into ``out`` (``srdqn.train`` is the public entry); returns the folder."""
+
+def eval_seed(seed: int, k: int) -> int:
+    """The reset seed of evaluation episode ``k`` of a run with seed ``seed``."""
+
+def json_to_toml(json: str) -> str:
+    """TOML text of a JSON object (a config given as a dict)."""
+
+class Policy:
+    """A run's trained Q-network (``model.bin``, or a checkpoint's ``online.bin``)."""
+
+    def __init__(self, run_dir: str) -> None: ...
+    def q_values_batch(self, obs: npt.NDArray[np.uint8]) -> npt.NDArray[np.float32]:
+        """``(n, obs_len)`` uint8 observations → ``(n, n_actions)`` float32 Q-values."""
+    def env_kwargs(self) -> Tuple[str, dict]:
+        """``("doorkey" | "officeworld", kwargs of DoorKeyEnv / OfficeWorldEnv)``."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def obs_shape(self) -> List[int]: ...
+    @property
+    def obs_high(self) -> int: ...
+    @property
+    def action_names(self) -> List[str]: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def n_eval_episodes(self) -> int: ...
+    @property
+    def reward_machine(self) -> bool: ...
+    @property
+    def model_path(self) -> str: ...
+    @property
+    def config_toml(self) -> str: ...
+    @property
+    def config_json(self) -> str: ...
