@@ -295,3 +295,28 @@ def test_training_releases_the_gil(tmp_path):
     during = [x for x in ticks if start < x < end]
     # A thread holding the GIL for the whole run would leave no ticks during it.
     assert len(during) > 10
+
+
+def test_folder_being_written_is_locked(tmp_path):
+    out = tmp_path / "busy"
+    errors = []
+
+    def background():
+        try:
+            srdqn.train(LONG.replace("200000", "100000"), out)
+        except BaseException as e:  # noqa: BLE001 (reported to the test below)
+            errors.append(e)
+
+    t = threading.Thread(target=background)
+    t.start()
+    deadline = time.monotonic() + 60
+    while not (out / "episodes.csv").exists() and time.monotonic() < deadline:
+        time.sleep(0.005)
+    try:
+        with pytest.raises(srdqn.RunError, match="another srdqn process") as e:
+            srdqn.train(TINY, out, force=True)
+        assert e.value.kind == "locked"
+    finally:
+        t.join()
+    assert not errors
+    assert (out / "summary.json").is_file()
