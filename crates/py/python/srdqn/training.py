@@ -43,7 +43,9 @@ def train(
             ``crates/run/src/config.rs``): a path to a TOML file (rule paths in it relative to
             its folder), TOML text, or a dict (written as TOML; rule paths relative to the
             current folder). With ``resume=True`` it may be omitted: the folder's own
-            ``config.toml`` is used (and a given one ignored).
+            ``config.toml`` is used (and a given one ignored). A ``str`` is read as a path
+            when it names a file or holds no newline, ``=`` or ``[`` (else as TOML text);
+            pass a ``pathlib.Path`` to be explicit.
         out: the run folder; default the config's ``out`` key.
         sets: ``"key=value"`` overrides, as ``srdqn train --set`` (dotted keys, TOML values,
             e.g. ``"agent.learning_rate=1e-3"``).
