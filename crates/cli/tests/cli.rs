@@ -42,6 +42,22 @@ fn metrics(dir: &Path, file: &str) -> String {
         .join("\n")
 }
 
+/// `srdqn train --resume --out DIR`, which must succeed (`context` names the case).
+fn resume(dir: &Path, context: &str) {
+    let o = srdqn(&[
+        "train",
+        "--resume",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        o.status.success(),
+        "{context}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
 #[test]
 fn train_is_deterministic_and_resumes_exactly() {
     let tmp = std::env::temp_dir().join(format!("srdqn-cli-{}", std::process::id()));
@@ -84,18 +100,7 @@ fn train_is_deterministic_and_resumes_exactly() {
     assert!(String::from_utf8_lossy(&c1.stderr).contains("stopped after checkpoint 2"));
     let partial = metrics(&out_c, "episodes.csv");
     assert!(partial.lines().count() < metrics(&out_a, "episodes.csv").lines().count());
-    let resumed = srdqn(&[
-        "train",
-        "--resume",
-        "--quiet",
-        "--out",
-        out_c.to_str().unwrap(),
-    ]);
-    assert!(
-        resumed.status.success(),
-        "{}",
-        String::from_utf8_lossy(&resumed.stderr)
-    );
+    resume(&out_c, "");
     for f in ["episodes.csv", "evals.csv"] {
         assert_eq!(
             metrics(&out_a, f),
@@ -627,18 +632,7 @@ fn sigint_and_sigterm_checkpoint_and_the_run_resumes_exactly() {
         assert!(rest.contains("--resume --out"), "{signal}: {rest}");
         assert!(out.join("checkpoint/state.json").is_file());
         assert!(!out.join("summary.json").exists());
-        let resumed = srdqn(&[
-            "train",
-            "--resume",
-            "--quiet",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        assert!(
-            resumed.status.success(),
-            "{}",
-            String::from_utf8_lossy(&resumed.stderr)
-        );
+        resume(&out, "");
         stopped.push(out);
     }
     let whole = tmp.join("whole");
@@ -728,18 +722,7 @@ fn injected_write_and_rename_failures_are_errors_and_the_run_resumes_exactly() {
             err.contains(file) && err.contains("injected failure"),
             "{point}: {err}"
         );
-        let resumed = srdqn(&[
-            "train",
-            "--resume",
-            "--quiet",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        assert!(
-            resumed.status.success(),
-            "{point}: {}",
-            String::from_utf8_lossy(&resumed.stderr)
-        );
+        resume(&out, point);
         for f in ["episodes.csv", "evals.csv"] {
             assert_eq!(metrics(&whole, f), metrics(&out, f), "{point}: {f}");
         }

@@ -491,11 +491,7 @@ impl RunConfig {
     /// Reads `path`, applies `key=value` overrides (dotted keys, TOML values; bare words are
     /// strings), and checks the result. Rule paths in the file resolve against its folder.
     pub fn load(path: &Path, sets: &[String]) -> Result<RunConfig, RunError> {
-        let text = std::fs::read_to_string(path).map_err(|source| RunError::Io {
-            path: path.to_path_buf(),
-            action: "cannot read",
-            source,
-        })?;
+        let text = crate::read_text(path)?;
         let name = path.display().to_string();
         let mut config = Self::parse(&text, &name, sets)?;
         let base = path.parent().unwrap_or(Path::new("."));

@@ -158,3 +158,13 @@ pub fn error_chain(error: &dyn std::error::Error) -> String {
     }
     text
 }
+
+/// Reads a text file, the error naming it.
+pub(crate) fn read_text(path: &std::path::Path) -> Result<String, RunError> {
+    std::fs::read_to_string(path).map_err(|source| RunError::Io {
+        path: path.to_path_buf(),
+        action: "cannot read",
+        source,
+    })
+}
+

@@ -114,11 +114,7 @@ fn flatten(prefix: &str, table: &toml::Table, out: &mut Vec<(String, toml::Value
 impl Experiment {
     /// Reads an experiment file.
     pub fn load(path: &Path) -> Result<Experiment, RunError> {
-        let text = std::fs::read_to_string(path).map_err(|source| RunError::Io {
-            path: path.to_path_buf(),
-            action: "cannot read",
-            source,
-        })?;
+        let text = crate::read_text(path)?;
         let name = path.display().to_string();
         let file: ExperimentFile = toml::from_str(&text)
             .map_err(|e| RunError::Config(format!("{name}: {}", e.to_string().trim_end())))?;
