@@ -22,6 +22,7 @@ pub struct Advisor<F: FeatureMap> {
     pub(crate) action_of: Vec<(Sym, usize)>,
     pub(crate) rho: f64,
     pub(crate) mode: Mode,
+    pub(crate) rescale: crate::Rescale,
     /// A_π of the state last advised, as a bit set over action ids.
     pub(crate) suggested: u64,
     pub(crate) stats: GuidanceStats,
@@ -102,6 +103,7 @@ impl<F: FeatureMap> Advisor<F> {
             action_of,
             rho,
             mode,
+            rescale: crate::Rescale::Paper,
             suggested: 0,
             stats: GuidanceStats::default(),
             clock: SampledClock::default(),
@@ -112,6 +114,11 @@ impl<F: FeatureMap> Advisor<F> {
             last_valid: false,
             notes,
         })
+    }
+
+    /// Chooses SR-Exploitation's rescaling ([`crate::Rescale`]; the paper's by default).
+    pub fn set_rescale(&mut self, rescale: crate::Rescale) {
+        self.rescale = rescale;
     }
 
     /// Turns answer reuse on (the default) or off: the memo by signature or facts and the

@@ -39,8 +39,18 @@ impl<F: FeatureMap> Guidance for Advisor<F> {
         if !self.mode.exploits() || self.suggested == 0 {
             return;
         }
-        for (a, v) in q.iter_mut().enumerate() {
-            *v *= (1.0 + epsilon * self.weight(a)) as f32;
+        match self.rescale {
+            crate::Rescale::Paper => {
+                for (a, v) in q.iter_mut().enumerate() {
+                    *v *= (1.0 + epsilon * self.weight(a)) as f32;
+                }
+            }
+            crate::Rescale::Shifted => {
+                let m = q.iter().copied().fold(f32::INFINITY, f32::min);
+                for (a, v) in q.iter_mut().enumerate() {
+                    *v = m + (*v - m) * (1.0 + epsilon * self.weight(a)) as f32;
+                }
+            }
         }
     }
 

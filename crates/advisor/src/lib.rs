@@ -77,5 +77,5 @@ pub use doorkey::DoorKeyFeatures;
 pub use error::AdvisorError;
 pub use facts::{Facts, Signature};
 pub use feature_map::FeatureMap;
-pub use mode::Mode;
+pub use mode::{Mode, Rescale};
 pub use officeworld::OfficeFeatures;

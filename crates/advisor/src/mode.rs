@@ -74,3 +74,23 @@ impl<'de> serde::Deserialize<'de> for Mode {
         Mode::from_name(&name).ok_or_else(|| serde::de::Error::unknown_variant(&name, &NAMES))
     }
 }
+
+/// How SR-Exploitation rescales the Q-values of the advised actions.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Rescale {
+    /// The paper's Eq. 3: Q'(a) = Q(a)·(1 + ε·w_a). Where Q is negative (an untrained
+    /// network) a factor above 1 pushes the advised action down, not up.
+    #[default]
+    Paper,
+    /// Shift-invariant: Q'(a) = m + (Q(a) − m)·(1 + ε·w_a) with m = min_a Q(a), so the advised
+    /// actions rise relative to the others whatever the sign of Q (not in the paper).
+    Shifted,
+}
+
+impl Rescale {
+    /// Whether this is the paper's rescaling (the default; left out of recorded configs).
+    pub fn is_paper(&self) -> bool {
+        *self == Rescale::Paper
+    }
+}

@@ -3,7 +3,7 @@
 
 use rand::{RngExt, SeedableRng};
 use srdqn_advisor::{
-    Advisor, DoorKeyFeatures, Facts, FeatureMap, Mode, OfficeFeatures, Signature, rules,
+    Advisor, DoorKeyFeatures, Facts, FeatureMap, Mode, OfficeFeatures, Rescale, Signature, rules,
 };
 use srdqn_dqn::Guidance;
 use srdqn_env::doorkey::Layout;
@@ -288,6 +288,47 @@ fn exploration_weights_and_rescaling_follow_eq3() {
     ];
     for rho in [1.0, -0.1] {
         assert!(Advisor::new(DoorKeyFeatures::new(), &rules, env.spec(), rho, Mode::Both).is_err());
+    }
+}
+
+#[test]
+fn shifted_rescaling_lifts_the_advice_also_where_q_is_negative() {
+    // A_π = {pickup} (id 3), as above; an untrained network's Q, all negative.
+    let l = layout(
+        (2, 4),
+        3,
+        Cell::door(YELLOW, LOCKED),
+        &[((2, 3), Cell::key(YELLOW))],
+        None,
+    );
+    let mut env = DoorKey::from_layout(paper(), l).unwrap();
+    let mut obs = vec![0u8; 147];
+    env.reset(None, &mut obs);
+    let q0 = [-0.5f32, -0.6, -0.4, -0.45, -0.7];
+    let gap = |q: &[f32; 5]| q[3] - q[2]; // pickup against the best other action (forward)
+    let rescaled = |rescale: Rescale, q: [f32; 5]| {
+        let mut adv = doorkey_advisor(&env, 0.8, Mode::Both);
+        adv.set_rescale(rescale);
+        adv.on_reset(&obs);
+        adv.advise(&obs);
+        let mut q = q;
+        adv.rescale_q(1.0, &mut q);
+        q
+    };
+    // The paper's Q·(1 + ε·w) pushes the advised action further down...
+    let paper_q = rescaled(Rescale::Paper, q0);
+    assert!(gap(&paper_q) < gap(&q0), "{paper_q:?}");
+    // ...the shifted one lifts it: m + (Q − m)(1 + ε·w), m = min Q = −0.7.
+    let shifted = rescaled(Rescale::Shifted, q0);
+    let expect = [-0.46, -0.58, -0.34, -0.7 + 0.25 * 1.8, -0.7];
+    for (a, b) in shifted.iter().zip(expect) {
+        assert!((a - b).abs() < 1e-6, "{shifted:?}");
+    }
+    assert!(gap(&shifted) > gap(&q0), "{shifted:?}");
+    // Shift-invariant: Q + c rescales to the same values + c.
+    let moved = rescaled(Rescale::Shifted, q0.map(|v| v + 10.0));
+    for (a, b) in moved.iter().zip(shifted) {
+        assert!((a - (b + 10.0)).abs() < 1e-4, "{moved:?}");
     }
 }
 

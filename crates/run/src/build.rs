@@ -304,6 +304,7 @@ fn with_advisor<E: Environment, F: FeatureMap>(
     let mut advisor = Advisor::new(features, &refs, env.spec(), section.rho, section.mode)
         .map_err(|e| RunError::Rules(e.to_string()))?;
     advisor.set_memo(section.memo);
+    advisor.set_rescale(section.rescale);
     // As clingo: a body atom nothing defines makes its rule dead — most often a typo, so say
     // where, and what the feature map does write; likewise `do(c)` for no action `c`.
     let mut notes: Vec<String> = advisor.diagnostics().map(|d| d.to_string()).collect();

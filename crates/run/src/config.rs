@@ -39,6 +39,7 @@
 //!                                  # paper's rules verbatim; DoorKey: the same either way)
 //! guide_warmup = true              # advise the random actions before learning_starts
 //! memo = true                      # memoise answers by the state's facts (exact)
+//! rescale = "paper"                # SR-Exploitation: paper (Q·(1+ε·w)) | shifted (from min Q)
 //!
 //! [reward_machine]                 # optional: RM-DQN (not with a guided [advisor])
 //! file = "../machines/doorkey/key_door_goal.txt" # default: the shipped one for env/task
@@ -66,7 +67,7 @@
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
-use srdqn_advisor::Mode;
+use srdqn_advisor::{Mode, Rescale};
 use srdqn_dqn::{Budget, DqnConfig, RunSpec};
 use srdqn_env::officeworld::{MapSource, OfficeObservation, OfficeTask};
 use srdqn_env::{ActionSet, DoorKeyConfig, Observation, OfficeWorldConfig};
@@ -185,6 +186,10 @@ pub struct AdvisorSection {
     pub guide_warmup: bool,
     /// Memoise answers by the state's facts (exact; off only to measure).
     pub memo: bool,
+    /// SR-Exploitation's rescaling: `paper` (Eq. 3, the default) or `shifted` (relative to
+    /// min Q, so advice lifts the advised actions also where Q is negative).
+    #[serde(skip_serializing_if = "Rescale::is_paper")]
+    pub rescale: Rescale,
 }
 
 impl Default for AdvisorSection {
@@ -197,6 +202,7 @@ impl Default for AdvisorSection {
             rules: RuleSet::Shipped,
             guide_warmup: true,
             memo: true,
+            rescale: Rescale::Paper,
         }
     }
 }
@@ -895,6 +901,14 @@ mod tests {
         assert_eq!(c.to_toml().unwrap(), again.to_toml().unwrap());
         assert_eq!(again.env.task, Some(TaskName(OfficeTask::PatrolAB)));
         assert_eq!(again.env.map, Some(MapName::Random(7)));
+        assert!(
+            !c.to_toml().unwrap().contains("rescale"),
+            "the default stays unrecorded"
+        );
+        let shifted =
+            RunConfig::parse(text, "t.toml", &["advisor.rescale=shifted".into()]).unwrap();
+        assert!(shifted.to_toml().unwrap().contains("rescale = \"shifted\""));
+        assert_eq!(shifted.advisor.unwrap().rescale, Rescale::Shifted);
         assert_eq!(again.advisor.unwrap().mode, Mode::Exploration);
         assert_eq!(again.keep_final, KeepFinal::Full);
     }
