@@ -172,6 +172,15 @@ pub fn method_of(config: &RunConfig) -> &'static str {
     }
 }
 
+/// A group's method as its table row names it: OfficeWorld's SR-DQN with the shipped rules
+/// apart from the one with the paper's.
+fn method_label(g: &Group) -> &'static str {
+    match OFFICE_SHIPPED_RULES.iter().find(|(v, _)| *v == g.variant) {
+        Some((_, label)) => label,
+        None => g.method,
+    }
+}
+
 /// Where a run stands.
 #[derive(Clone, Debug, PartialEq)]
 pub enum RunStatus {
@@ -1366,7 +1375,9 @@ impl Reproduction {
         let _ = writeln!(s, "## Final returns\n");
         for p in &self.plans {
             let _ = writeln!(s, "### `{}`\n", p.name);
-            if let Some((choice, v)) = tuning_choice(&self.groups, &p.name) {
+            if let Some((choice, v)) =
+                tuning_choice(&self.groups, &p.name).filter(|_| p.name.starts_with("tune_"))
+            {
                 let _ = writeln!(
                     s,
                     "Chosen (highest mean final return{}): `{choice}` ({v:.3}).\n",
@@ -1388,7 +1399,7 @@ impl Reproduction {
                     s,
                     "| {}{note} | {} | {} | {} | {} | {} | {} | {} | {} |",
                     setting_text(g),
-                    g.method,
+                    method_label(g),
                     runs_cell(g),
                     t[0],
                     t[1],
