@@ -167,4 +167,3 @@ pub(crate) fn read_text(path: &std::path::Path) -> Result<String, RunError> {
         source,
     })
 }
-
