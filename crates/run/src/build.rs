@@ -183,14 +183,12 @@ impl<E: Augmentation + Clone + Render + Send + 'static> RunEnv for E {}
 /// Rule sources: (name, text), in the order the advisor reads them.
 pub type Sources = Vec<(String, String)>;
 
-/// A built run: the environment and, when asked for, the advisor and its rule sources.
+/// A built run: the environment and, when asked for, the advisor.
 pub struct Built<E, F: FeatureMap> {
     /// The training environment (clone it for evaluation).
     pub env: E,
     /// The advisor (`None`: plain DQN).
     pub advisor: Option<Advisor<F>>,
-    /// The rule sources the advisor was built from (empty without one).
-    pub sources: Sources,
     /// Clingo-style notes on the rules (body atoms nothing defines, `do(c)` for no action):
     /// the caller shows them.
     pub notes: Vec<String>,
@@ -286,7 +284,6 @@ fn without_advisor<E, F: FeatureMap>(env: E) -> Built<E, F> {
     Built {
         env,
         advisor: None,
-        sources: Vec::new(),
         notes: Vec::new(),
     }
 }
@@ -323,7 +320,6 @@ fn with_advisor<E: Environment, F: FeatureMap>(
     Ok(Built {
         env,
         advisor: Some(advisor),
-        sources,
         notes,
     })
 }

@@ -841,7 +841,9 @@ pub fn claims(groups: &[Group]) -> Vec<Claim> {
                 let (d, r, sr) = (n.get(dk, "dqn", s), n.get(dk, "rm_dqn", s), n.get(dk, "srdqn", s));
                 let (d, r, sr) = (train_mean(d?), train_mean(r?), train_mean(sr?));
                 ok &= sr > 2.0 * d && sr > r;
-                text.push(format!("{}: SR-DQN {sr:.3}, DQN {d:.3} (×{:.1}), RM-DQN {r:.3}", short(s), sr / d));
+                // A ratio only where DQN earned something: with 0 it would print NaN or inf.
+                let ratio = if d > 0.0 { format!(" (×{:.1})", sr / d) } else { String::new() };
+                text.push(format!("{}: SR-DQN {sr:.3}, DQN {d:.3}{ratio}, RM-DQN {r:.3}", short(s)));
             }
             Some((ok, text.join("; ")))
         },
