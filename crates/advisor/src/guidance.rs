@@ -24,6 +24,10 @@ impl<F: FeatureMap> Guidance for Advisor<F> {
         self.stats.advised_steps += (self.suggested != 0) as u64;
     }
 
+    fn advised_mask(&self) -> u64 {
+        self.suggested
+    }
+
     fn exploration_weights(&mut self, weights: &mut [f64]) -> bool {
         if !self.mode.explores() || self.suggested == 0 {
             return false;

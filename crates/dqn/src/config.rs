@@ -71,6 +71,26 @@ pub struct DqnConfig {
     pub dueling: bool,
     /// Addition: observation scale (SB3 leaves flat `MlpPolicy` inputs unscaled: 1.0).
     pub obs_scale: f32,
+    /// Addition: DQfD's large-margin loss (Hester et al., 2018) teaching the network the
+    /// advised actions, so that it keeps them without the advisor: every sampled transition
+    /// whose state had advice adds `advice_margin_weight ·
+    /// (max_a [Q(s,a) + advice_margin·(a not advised)] − max_{a advised} Q(s,a))` to the TD
+    /// loss. 0 is off (the paper's SR-DQN, and the default); DQfD uses 0.8 on returns of
+    /// its own scale. Needs an advisor, and at most 8 actions. (Written to a config only
+    /// when set, so configs of runs without it read as they always did.)
+    #[serde(skip_serializing_if = "is_zero")]
+    pub advice_margin: f64,
+    /// Addition: the weight of the advice margin loss beside the TD loss (DQfD's λ₂ = 1).
+    #[serde(skip_serializing_if = "is_one")]
+    pub advice_margin_weight: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+fn is_one(v: &f64) -> bool {
+    *v == 1.0
 }
 
 impl Default for DqnConfig {
@@ -95,6 +115,8 @@ impl Default for DqnConfig {
             net_arch: vec![64, 64],
             dueling: false,
             obs_scale: 1.0,
+            advice_margin: 0.0,
+            advice_margin_weight: 1.0,
         }
     }
 }
@@ -151,6 +173,12 @@ impl DqnConfig {
         }
         if !(self.obs_scale > 0.0 && self.obs_scale.is_finite()) {
             return bad("obs_scale", "must be a positive number");
+        }
+        if !(self.advice_margin >= 0.0 && self.advice_margin.is_finite()) {
+            return bad("advice_margin", "must be a number ≥ 0 (0: off)");
+        }
+        if !(self.advice_margin_weight >= 0.0 && self.advice_margin_weight.is_finite()) {
+            return bad("advice_margin_weight", "must be a number ≥ 0");
         }
         Ok(())
     }

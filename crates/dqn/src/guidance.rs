@@ -36,6 +36,12 @@ pub trait Guidance {
     /// The agent is about to act in `obs`.
     fn advise(&mut self, _obs: &[u8]) {}
 
+    /// The actions advised in the state last passed to [`Guidance::advise`], as bits (bit `a`
+    /// for action `a`; 0: no advice). The advice margin loss stores them with the transition.
+    fn advised_mask(&self) -> u64 {
+        0
+    }
+
     /// Writes a weight per action (not necessarily normalised) and returns true, or returns
     /// false for the uniform distribution.
     fn exploration_weights(&mut self, _weights: &mut [f64]) -> bool {
@@ -92,6 +98,9 @@ impl<G: Guidance> Guidance for Option<G> {
         if let Some(g) = self {
             g.advise(obs);
         }
+    }
+    fn advised_mask(&self) -> u64 {
+        self.as_ref().map_or(0, G::advised_mask)
     }
     fn exploration_weights(&mut self, weights: &mut [f64]) -> bool {
         self.as_mut()

@@ -42,8 +42,8 @@ pub use config::{Budget, DqnConfig, ExplorationSchedule, Policy, epsilon};
 pub use guidance::{Guidance, GuidanceStats, NoGuidance};
 pub use reward_machine::{RewardMachineEnv, RmEnvError, RmOptions};
 pub use train::{
-    EpisodeRow, EvalRow, RunSpec, Summary, TrainState, episode_seed, eval_seed, evaluate,
-    initial_state, net_config, train,
+    EpisodeRow, EvalRow, RunSpec, Summary, TrainState, episode_seed, eval_noise_seed, eval_seed,
+    evaluate, initial_state, net_config, train,
 };
 
 /// Why training stopped.

@@ -7,7 +7,7 @@ use std::time::Instant;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use srdqn_nn::{
-    Adam, AdamConfig, Arch, NetConfig, QNetwork, ReplayBatch, ReplayBuffer, argmax,
+    Adam, AdamConfig, AdviceMargin, Arch, NetConfig, QNetwork, ReplayBatch, ReplayBuffer, argmax,
     double_td_targets, td_targets,
 };
 
@@ -27,6 +27,9 @@ pub struct RunSpec {
     pub eval_freq: u64,
     /// Episodes per evaluation (0: no evaluation).
     pub n_eval_episodes: u64,
+    /// ε of the evaluations: a uniformly random action with this probability, the greedy one
+    /// otherwise (0: greedy, the default; DQN's Atari evaluations use 0.05).
+    pub eval_epsilon: f64,
     /// Let the guidance steer the uniform warm-up actions before `learning_starts`
     /// (the paper's loop has no warm-up, so it is on by default).
     pub guide_warmup: bool,
@@ -46,6 +49,7 @@ impl Default for RunSpec {
             budget: Budget::Timesteps(100_000),
             eval_freq: 10_000,
             n_eval_episodes: 10,
+            eval_epsilon: 0.0,
             guide_warmup: true,
             checkpoint_freq: 0,
             checkpoint_secs: 0.0,
@@ -179,6 +183,11 @@ pub fn eval_seed(seed: u64, k: u64) -> u64 {
     derive_seed(seed, Stream::Eval).wrapping_add(k)
 }
 
+/// The seed of the random actions of ε-greedy evaluation episode `k` (apart from its layout).
+pub fn eval_noise_seed(seed: u64, k: u64) -> u64 {
+    mix(eval_seed(seed, k) ^ 0x6E6F_6973_6521)
+}
+
 /// The Q-network a config asks for on an environment's spaces.
 pub fn net_config(config: &DqnConfig, spec: &srdqn_env::EnvSpec) -> Result<NetConfig, TrainError> {
     let arch = match config.policy {
@@ -270,6 +279,20 @@ pub fn initial_state<E: Augmentation>(
             ),
         });
     }
+    let mut buffer = ReplayBuffer::with_state_slots(spec.obs_len(), slots, capacity, frames)?;
+    if config.advice_margin > 0.0 {
+        if spec.num_actions() > 8 {
+            return Err(TrainError::Config {
+                key: "advice_margin",
+                message: format!(
+                    "stores the advice in a byte: at most 8 actions, {} has {}",
+                    spec.name,
+                    spec.num_actions()
+                ),
+            });
+        }
+        buffer.enable_tags();
+    }
     Ok(TrainState {
         step: 0,
         episodes: 0,
@@ -281,7 +304,7 @@ pub fn initial_state<E: Augmentation>(
         target: online.clone(),
         online,
         adam,
-        buffer: ReplayBuffer::with_state_slots(spec.obs_len(), slots, capacity, frames)?,
+        buffer,
     })
 }
 
@@ -332,6 +355,14 @@ pub fn train<E: Augmentation, G: Guidance>(
     let mut obs = vec![0u8; obs_len];
     let mut next_obs = vec![0u8; obs_len];
     let guided = guidance.active();
+    // The advice margin needs the advice of every stored transition (tags of the buffer).
+    let margin = config.advice_margin > 0.0 && guided;
+    if margin && !state.buffer.has_tags() {
+        return Err(TrainError::Config {
+            key: "advice_margin",
+            message: "the checkpoint's replay buffer holds no advice".into(),
+        });
+    }
     let gamma = config.gamma;
     let grad_steps = if config.gradient_steps < 0 {
         config.train_freq
@@ -387,6 +418,11 @@ pub fn train<E: Augmentation, G: Guidance>(
         if guided {
             guidance.advise(&obs);
         }
+        let advice = if margin {
+            guidance.advised_mask() as u8
+        } else {
+            0
+        };
         let explore = warmup || action_rng.random::<f64>() < eps;
         let action = if explore {
             let steer = guided && (!warmup || run.guide_warmup);
@@ -419,6 +455,9 @@ pub fn train<E: Augmentation, G: Guidance>(
             outcome.terminated,
             outcome.truncated,
         )?;
+        if margin {
+            state.buffer.tag_last(advice);
+        }
         // CRM: the other experiences of this step, on the same frames.
         for i in 0..extras {
             let Some(x) = env.extra(i) else { break };
@@ -508,11 +547,17 @@ pub fn train<E: Augmentation, G: Guidance>(
                         &mut targets,
                     )?;
                 }
-                let stats = state.online.train_step(
+                let advice_margin = margin.then(|| AdviceMargin {
+                    advice: &batch.tags,
+                    margin: config.advice_margin as f32,
+                    weight: config.advice_margin_weight as f32,
+                });
+                let stats = state.online.train_step_advised(
                     &mut state.adam,
                     &batch.obs,
                     &batch.actions,
                     &targets,
+                    advice_margin,
                     Some(config.max_grad_norm as f32),
                 )?;
                 if !stats.loss.is_finite() {
@@ -582,9 +627,10 @@ pub fn train<E: Augmentation, G: Guidance>(
     })
 }
 
-/// `run.n_eval_episodes` greedy episodes (ε = 0, so SR-Exploitation's rescaling is the
-/// identity and guidance plays no part) on the fixed evaluation seeds. Returns count the
-/// environment's reward alone ([`Augmentation::split_reward`]).
+/// `run.n_eval_episodes` greedy episodes on the fixed evaluation seeds, the network alone (no
+/// guidance), with a random action at probability `run.eval_epsilon` (its own generator per
+/// episode, so the same episodes at every evaluation count). Returns count the environment's
+/// reward alone ([`Augmentation::split_reward`]).
 pub fn evaluate<E: Augmentation>(
     env: &mut E,
     online: &mut QNetwork,
@@ -596,9 +642,15 @@ pub fn evaluate<E: Augmentation>(
     let (mut sum, mut sum_sq, mut len_sum, mut wins) = (0.0, 0.0, 0.0, 0u64);
     for k in 0..n {
         env.reset(Some(eval_seed(run.seed, k)), &mut obs);
+        let mut noise = Pcg64Mcg::seed_from_u64(eval_noise_seed(run.seed, k));
         let (mut ret, mut length) = (0.0, 0u64);
         loop {
-            let action = online.act_greedy(&obs)?;
+            let greedy = online.act_greedy(&obs)?;
+            let action = if run.eval_epsilon > 0.0 && noise.random::<f64>() < run.eval_epsilon {
+                noise.random_range(0..online.n_actions())
+            } else {
+                greedy
+            };
             let outcome = env.step(action, &mut obs);
             ret += env.split_reward(&outcome).0;
             length += 1;

@@ -579,3 +579,109 @@ fn train_gives_the_thread_back_its_denormal_setting() {
     .join()
     .unwrap();
 }
+
+/// Advises action 3 everywhere, and does nothing else: only the margin loss can see it.
+struct AdviseThree;
+
+impl Guidance for AdviseThree {
+    fn advised_mask(&self) -> u64 {
+        1 << 3
+    }
+}
+
+/// Keeps the final online network.
+#[derive(Default)]
+struct KeepFinal(Option<srdqn_nn::QNetwork>);
+
+impl srdqn_dqn::Observer for KeepFinal {
+    fn episode(&mut self, _row: &srdqn_dqn::EpisodeRow) -> Result<(), TrainError> {
+        Ok(())
+    }
+    fn evaluation(&mut self, _row: &srdqn_dqn::EvalRow) -> Result<(), TrainError> {
+        Ok(())
+    }
+    fn finished(&mut self, state: &srdqn_dqn::TrainState) -> Result<(), TrainError> {
+        self.0 = Some(state.online.clone());
+        Ok(())
+    }
+}
+
+#[test]
+fn the_advice_margin_teaches_the_network_the_advised_action() {
+    // Every reward is 0: the TD loss alone leaves all Q-values near 0, with no preference.
+    // The margin loss makes action 3 lead the others by about the margin in every state.
+    let lead_of_three = |advice_margin: f64| {
+        let mut env = Counter {
+            spec: EnvSpec {
+                name: "Counter".into(),
+                obs_shape: vec![2],
+                obs_high: 2,
+                action_names: vec!["a", "b", "c", "d", "e"],
+            },
+            t: 0,
+            taken: [0; 5],
+        };
+        let config = DqnConfig {
+            advice_margin,
+            ..small_config()
+        };
+        let run = RunSpec {
+            budget: Budget::Timesteps(20_000),
+            n_eval_episodes: 0,
+            ..RunSpec::default()
+        };
+        let mut eval_env = env.clone();
+        let mut keep = KeepFinal::default();
+        train(
+            &mut env,
+            &mut eval_env,
+            &config,
+            &run,
+            &mut AdviseThree,
+            &mut keep,
+            None,
+        )
+        .unwrap();
+        let mut net = keep.0.expect("the final state was handed over");
+        // The smallest lead of action 3 over the best other action, over the 3 observations.
+        (0..3u8)
+            .map(|t| {
+                let q = net.q_values_one(&[t, 0]).unwrap().to_vec();
+                let other = (0..5)
+                    .filter(|&a| a != 3)
+                    .map(|a| q[a])
+                    .fold(f32::NEG_INFINITY, f32::max);
+                q[3] - other
+            })
+            .fold(f32::INFINITY, f32::min)
+    };
+    let with = lead_of_three(0.5);
+    let without = lead_of_three(0.0);
+    assert!(
+        with > 0.3,
+        "lead of the advised action with the margin: {with}"
+    );
+    assert!(without < 0.1, "lead without the margin: {without}");
+}
+
+#[test]
+fn the_advice_margin_refuses_more_actions_than_a_byte_holds() {
+    let mut env = Counter {
+        spec: EnvSpec {
+            name: "Wide".into(),
+            obs_shape: vec![2],
+            obs_high: 2,
+            action_names: vec!["a"; 9],
+        },
+        t: 0,
+        taken: [0; 5],
+    };
+    let config = DqnConfig {
+        advice_margin: 0.5,
+        ..small_config()
+    };
+    let Err(err) = train_recorded(&mut env, &config, &RunSpec::default(), &mut AdviseThree) else {
+        panic!("9 actions do not fit in the advice byte");
+    };
+    assert!(err.to_string().contains("advice_margin"), "{err}");
+}

@@ -18,7 +18,7 @@
 //!   buffers, with [`QNetwork::forward`], [`QNetwork::q_values_one`],
 //!   [`QNetwork::train_step`] and the lower-level [`QNetwork::backward`].
 //! * [`Adam`] / [`AdamConfig`]; [`clip_grad_norm`] ([`DEFAULT_MAX_GRAD_NORM`] = 10), [`polyak`].
-//! * [`td_huber_loss`], [`td_targets`], [`double_td_targets`].
+//! * [`td_huber_loss`], [`td_targets`], [`double_td_targets`], [`advice_margin_loss`].
 //! * [`ReplayBuffer`] / [`ReplayBatch`] (module [`replay`]).
 //! * [`FlushDenormals`]: flush denormals on this thread while the guard lives (a training loop
 //!   holds one; [`flush_denormals`] switches it on for good).
@@ -73,8 +73,10 @@ pub use config::{Arch, NetConfig};
 pub use denormal::{FlushDenormals, denormals_flushed, flush_denormals, set_flush_denormals};
 pub use error::NnError;
 pub use gemm::kernel_name;
-pub use loss::{argmax, double_td_targets, huber, huber_grad, td_huber_loss, td_targets};
-pub use network::{ParamInfo, QNetwork, TrainStats};
+pub use loss::{
+    advice_margin_loss, argmax, double_td_targets, huber, huber_grad, td_huber_loss, td_targets,
+};
+pub use network::{AdviceMargin, ParamInfo, QNetwork, TrainStats};
 pub use optim::{Adam, AdamConfig, DEFAULT_MAX_GRAD_NORM, clip_grad_norm, grad_norm, polyak};
 pub use replay::{NO_STATE, ReplayBatch, ReplayBuffer, ReplayError, Transition};
 pub use serialize::{decode_into, encode};

@@ -50,6 +50,56 @@ pub fn td_huber_loss(
     Ok((sum / batch.max(1) as f64) as f32)
 }
 
+/// DQfD's large-margin loss (Hester et al., 2018, Eq. 3) with a set of advised actions in
+/// place of the demonstrator's one: for each row `b` whose `advice[b]` is non-zero (bit `a`
+/// set: action `a` advised),
+/// `J_b = max_a [Q(s_b, a) + margin·(a not advised)] − max_{a advised} Q(s_b, a)`,
+/// which is zero once some advised action leads every other by `margin`. Rows without advice
+/// contribute nothing. Returns `weight · Σ_b J_b / batch` and *adds* its gradient to `dq`
+/// (on top of the TD loss's), so the two losses are one objective.
+pub fn advice_margin_loss(
+    q: &[f32],
+    n_actions: usize,
+    advice: &[u8],
+    margin: f32,
+    weight: f32,
+    dq: &mut [f32],
+) -> Result<f32, NnError> {
+    let batch = advice.len();
+    check_len("q", batch * n_actions, q.len())?;
+    check_len("dq", batch * n_actions, dq.len())?;
+    let scale = weight / batch.max(1) as f32;
+    let mut sum = 0.0f64;
+    for (b, &mask) in advice.iter().enumerate() {
+        if mask == 0 {
+            continue;
+        }
+        let row = &q[b * n_actions..(b + 1) * n_actions];
+        let advised = |a: usize| a < 8 && mask & (1 << a) != 0;
+        // The best advised action, and the best of all with the others' margin added (first
+        // maximal on ties, as `argmax`).
+        let (mut best_advised, mut best_any) = (None::<usize>, 0usize);
+        let lifted = |a: usize| row[a] + if advised(a) { 0.0 } else { margin };
+        for a in 0..n_actions {
+            if advised(a) && best_advised.is_none_or(|e| row[a] > row[e]) {
+                best_advised = Some(a);
+            }
+            if lifted(a) > lifted(best_any) {
+                best_any = a;
+            }
+        }
+        // Advice naming no action of this network (bits beyond n_actions) teaches nothing.
+        let Some(expert) = best_advised else { continue };
+        let j = lifted(best_any) - row[expert];
+        if j > 0.0 {
+            sum += j as f64;
+            dq[b * n_actions + best_any] += scale;
+            dq[b * n_actions + expert] -= scale;
+        }
+    }
+    Ok((sum * weight as f64 / batch.max(1) as f64) as f32)
+}
+
 /// SB3's DQN target `r + (1 − terminated)·γ·max_a Q_target(s′, a)`, written into `out`.
 ///
 /// `next_q` is `[batch × n_actions]` from the target network on the next observations.

@@ -553,6 +553,20 @@ impl QNetwork {
         targets: &[f32],
         max_grad_norm: Option<f32>,
     ) -> Result<TrainStats, NnError> {
+        self.train_step_advised(opt, obs, actions, targets, None, max_grad_norm)
+    }
+
+    /// As [`QNetwork::train_step`], with DQfD's margin loss on the advised actions added to
+    /// the TD loss when `margin` is given ([`crate::advice_margin_loss`]).
+    pub fn train_step_advised(
+        &mut self,
+        opt: &mut Adam,
+        obs: &[u8],
+        actions: &[usize],
+        targets: &[f32],
+        margin: Option<AdviceMargin<'_>>,
+        max_grad_norm: Option<f32>,
+    ) -> Result<TrainStats, NnError> {
         let batch = self.batch_of(obs.len())?;
         check_len("actions", batch, actions.len())?;
         check_len("targets", batch, targets.len())?;
@@ -564,7 +578,7 @@ impl QNetwork {
             });
         }
         self.forward(obs)?;
-        let stats = self.loss_backward(actions, targets)?;
+        let stats = self.loss_backward_advised(actions, targets, margin)?;
         if let Some(max) = max_grad_norm {
             optim::scale_to_max_norm(&mut self.grads, stats.grad_norm, max);
         }
@@ -579,6 +593,16 @@ impl QNetwork {
         actions: &[usize],
         targets: &[f32],
     ) -> Result<TrainStats, NnError> {
+        self.loss_backward_advised(actions, targets, None)
+    }
+
+    /// As [`QNetwork::loss_backward`], with the advice margin loss added when given.
+    pub fn loss_backward_advised(
+        &mut self,
+        actions: &[usize],
+        targets: &[f32],
+        margin: Option<AdviceMargin<'_>>,
+    ) -> Result<TrainStats, NnError> {
         let n = self.layers.len();
         let len = self.batch * self.config.n_actions;
         let loss = loss::td_huber_loss(
@@ -588,10 +612,22 @@ impl QNetwork {
             targets,
             &mut self.dq[..len],
         )?;
+        let margin_loss = match margin {
+            Some(m) => loss::advice_margin_loss(
+                &self.acts[n][..len],
+                self.config.n_actions,
+                m.advice,
+                m.margin,
+                m.weight,
+                &mut self.dq[..len],
+            )?,
+            None => 0.0,
+        };
         self.dacts[n][..len].copy_from_slice(&self.dq[..len]);
         self.run_backward();
         Ok(TrainStats {
             loss,
+            margin_loss,
             grad_norm: optim::grad_norm(&self.grads),
         })
     }
@@ -633,11 +669,24 @@ impl QNetwork {
     }
 }
 
+/// DQfD's margin loss on advised actions, for [`QNetwork::train_step_advised`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdviceMargin<'a> {
+    /// Per row of the batch, the advised actions as bits (0: no advice, no loss).
+    pub advice: &'a [u8],
+    /// How far an advised action must lead every other (DQfD: 0.8).
+    pub margin: f32,
+    /// The loss's weight beside the TD loss (DQfD's λ₂: 1).
+    pub weight: f32,
+}
+
 /// What one gradient step reports.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrainStats {
     /// The Huber TD loss (mean over the batch) before the step.
     pub loss: f32,
+    /// The advice margin loss (weighted, mean over the batch) before the step; 0 without it.
+    pub margin_loss: f32,
     /// Total gradient L2 norm before clipping.
     pub grad_norm: f32,
 }

@@ -38,6 +38,13 @@
 //! without storing the observation once per experience. The next observation of every
 //! transition is still the frame after its own, so nothing else changes; a frame may start
 //! several transitions, all evicted together when it is overwritten.
+//!
+//! # Tags
+//!
+//! [`ReplayBuffer::enable_tags`] gives every transition one more byte, set by
+//! [`ReplayBuffer::tag_last`] and returned in [`ReplayBatch::tags`]: SR-DQN's advice margin
+//! stores there which actions the rules advised in the transition's state (bit `a` for
+//! action `a`). A CRM experience carries the tag of the real step it shares frames with.
 
 use rand::{Rng, RngExt};
 
@@ -115,6 +122,8 @@ pub struct ReplayBuffer {
     tr_state: Vec<[u8; 2]>,
     /// With state slots: the state of the current observation.
     current_state: u8,
+    /// With tags: each transition's tag (else empty).
+    tr_tag: Vec<u8>,
     /// Next frame to write.
     write: usize,
     /// Frames written so far (saturates at n_frames).
@@ -142,6 +151,8 @@ pub struct Transition<'a> {
     pub terminated: bool,
     /// With state slots: the state and next state ([`NO_STATE`]: none); else `None`.
     pub states: Option<[u8; 2]>,
+    /// With tags: the transition's tag; else `None`.
+    pub tag: Option<u8>,
 }
 
 /// Preallocated buffers that [`ReplayBuffer::sample`] fills.
@@ -159,6 +170,8 @@ pub struct ReplayBatch {
     pub terminated: Vec<bool>,
     /// Push sequence numbers of the sampled transitions (0 = the first transition ever pushed).
     pub seq: Vec<u64>,
+    /// The transitions' tags (all 0 from a buffer without tags).
+    pub tags: Vec<u8>,
 }
 
 impl ReplayBatch {
@@ -171,6 +184,7 @@ impl ReplayBatch {
             rewards: vec![0.0; batch],
             terminated: vec![false; batch],
             seq: vec![0; batch],
+            tags: vec![0; batch],
         }
     }
 
@@ -251,6 +265,7 @@ impl ReplayBuffer {
             tr_terminated: vec![false; capacity],
             tr_state: vec![[NO_STATE; 2]; if slots > 0 { capacity } else { 0 }],
             current_state: NO_STATE,
+            tr_tag: Vec::new(),
             write: 0,
             filled: 0,
             current: None,
@@ -283,6 +298,29 @@ impl ReplayBuffer {
             + self.tr_action.capacity() * 2
             + self.tr_terminated.capacity()
             + self.tr_state.capacity() * 2
+            + self.tr_tag.capacity()
+    }
+
+    /// Gives every transition a tag byte (see the module documentation), 0 until
+    /// [`ReplayBuffer::tag_last`] sets it. Allocates `capacity` bytes; does nothing if the
+    /// buffer has tags already.
+    pub fn enable_tags(&mut self) {
+        if self.tr_tag.is_empty() {
+            self.tr_tag = vec![0; self.capacity];
+        }
+    }
+
+    /// Whether transitions carry tags.
+    pub fn has_tags(&self) -> bool {
+        !self.tr_tag.is_empty()
+    }
+
+    /// Sets the tag of the transition pushed last (nothing without tags or transitions).
+    pub fn tag_last(&mut self, tag: u8) {
+        if self.has_tags() && self.next_seq > self.lo {
+            let slot = ((self.next_seq - 1) % self.capacity as u64) as usize;
+            self.tr_tag[slot] = tag;
+        }
     }
 
     /// The trailing one-hot state bytes of each observation (0: none).
@@ -386,6 +424,9 @@ impl ReplayBuffer {
         self.tr_reward[slot] = reward;
         self.tr_action[slot] = action16;
         self.tr_terminated[slot] = terminated;
+        if self.has_tags() {
+            self.tr_tag[slot] = 0;
+        }
         if self.slots > 0 {
             let next_state = self.decode_state(next_obs);
             self.tr_state[slot] = [self.current_state, next_state];
@@ -440,6 +481,10 @@ impl ReplayBuffer {
         self.tr_action[slot] = action16;
         self.tr_terminated[slot] = terminated;
         self.tr_state[slot] = [state, next_state];
+        if self.has_tags() {
+            let last = ((self.next_seq - 1) % self.capacity as u64) as usize;
+            self.tr_tag[slot] = self.tr_tag[last];
+        }
         self.advance();
         Ok(())
     }
@@ -460,6 +505,7 @@ impl ReplayBuffer {
             next_obs: &self.frames[nf * fl..(nf + 1) * fl],
             terminated: self.tr_terminated[slot],
             states: (self.slots > 0).then(|| self.tr_state[slot]),
+            tag: self.tr_tag.get(slot).copied(),
         })
     }
 
@@ -476,6 +522,7 @@ impl ReplayBuffer {
         check_len("batch.rewards", n, batch.rewards.len())?;
         check_len("batch.terminated", n, batch.terminated.len())?;
         check_len("batch.seq", n, batch.seq.len())?;
+        check_len("batch.tags", n, batch.tags.len())?;
         let len = self.len() as u64;
         if len == 0 {
             return Err(ReplayError::Empty);
@@ -504,6 +551,7 @@ impl ReplayBuffer {
             batch.rewards[b] = t.reward;
             batch.terminated[b] = t.terminated;
             batch.seq[b] = seq;
+            batch.tags[b] = t.tag.unwrap_or(0);
         }
         Ok(())
     }

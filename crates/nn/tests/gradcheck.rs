@@ -12,7 +12,7 @@
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use srdqn_nn::layers::{self, ConvShape};
-use srdqn_nn::{NetConfig, QNetwork, td_huber_loss};
+use srdqn_nn::{NetConfig, QNetwork, advice_margin_loss, td_huber_loss};
 
 fn rand_vec(rng: &mut Pcg64Mcg, n: usize, lo: f32, hi: f32) -> Vec<f32> {
     (0..n).map(|_| rng.random_range(lo..hi)).collect()
@@ -280,6 +280,34 @@ fn huber_td_loss_gradients() {
     check("huber dq", &mut q, &dq, |q| {
         let mut d = vec![0.0; q.len()];
         td_huber_loss(q, n, &actions, &targets, &mut d).unwrap() as f64
+    });
+}
+
+#[test]
+fn advice_margin_loss_values_and_gradients() {
+    // Row 0: advised {1}; the best other (0) plus the margin beats it: J = 0.9 + 0.5 − 0.2.
+    // Row 1: advised {0, 2}, and 2 leads everyone by more than the margin: J = 0.
+    // Row 2: no advice: nothing.
+    let q = [0.9f32, 0.2, -0.4, 0.1, 0.3, 1.2, -1.0, 0.0, 1.0];
+    let advice = [0b010u8, 0b101, 0];
+    let mut dq = vec![0.0; 9];
+    let loss = advice_margin_loss(&q, 3, &advice, 0.5, 2.0, &mut dq).unwrap();
+    let want = 2.0 * 1.2 / 3.0;
+    assert!((loss as f64 - want).abs() < 1e-6, "loss {loss} vs {want}");
+    let g = 2.0 / 3.0;
+    assert_eq!(dq, vec![g, -g, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    // The gradient is added to what dq held (the TD loss's), and agrees with finite
+    // differences on random rows away from ties.
+    let mut rng = Pcg64Mcg::seed_from_u64(17);
+    let (batch, n) = (16, 5);
+    let mut q = rand_vec(&mut rng, batch * n, -1.0, 1.0);
+    let advice: Vec<u8> = (0..batch).map(|_| rng.random_range(0..32u8)).collect();
+    let mut dq = vec![1.0; q.len()];
+    advice_margin_loss(&q, n, &advice, 0.3, 1.5, &mut dq).unwrap();
+    dq.iter_mut().for_each(|g| *g -= 1.0);
+    check("margin dq", &mut q, &dq, |q| {
+        let mut d = vec![0.0; q.len()];
+        advice_margin_loss(q, n, &advice, 0.3, 1.5, &mut d).unwrap() as f64
     });
 }
 

@@ -249,20 +249,21 @@ pub fn binned_series(
             ((s as u128 * bins as u128) / max_step as u128) as usize
         };
         let mut per_bin: Vec<Vec<f64>> = vec![Vec::new(); bins];
-        let mut sums = vec![(0.0f64, 0usize); bins];
+        // Weighted: a row of an archived run's condensed table stands for several episodes.
+        let mut sums = vec![(0.0f64, 0.0f64); bins];
         let width = max_step as f64 / bins as f64;
         for (run, own) in curve.runs.iter().zip(&mut per_run) {
-            sums.fill((0.0, 0));
+            sums.fill((0.0, 0.0));
             for e in &run.episodes {
                 let Some(v) = value(e) else { continue };
                 let b = bin_of(e.step);
-                sums[b].0 += v;
-                sums[b].1 += 1;
+                sums[b].0 += v * e.weight;
+                sums[b].1 += e.weight;
             }
             for (b, &(sum, count)) in sums.iter().enumerate() {
-                if count > 0 {
-                    per_bin[b].push(sum / count as f64);
-                    own.push(((b as f64 + 0.5) * width, sum / count as f64));
+                if count > 0.0 {
+                    per_bin[b].push(sum / count);
+                    own.push(((b as f64 + 0.5) * width, sum / count));
                 }
             }
         }

@@ -27,6 +27,9 @@ pub struct EpisodePoint {
     pub episode_return: f64,
     /// The episode's discounted return (the run's γ); `None` in files without the column.
     pub discounted_return: Option<f64>,
+    /// How many episodes the row stands for: 1, or in an archived run's condensed table (its
+    /// `episodes` column) the count whose means the row holds.
+    pub weight: f64,
 }
 
 /// One training run (one seed): its evaluations and, where known, its training episodes.
@@ -124,12 +127,18 @@ pub fn parse_episodes(path: &Path, text: &str) -> Result<Vec<EpisodePoint>, Plot
         .lines()
         .next()
         .is_some_and(|h| h.split(',').any(|c| c.trim() == "discounted_return"));
-    let columns: &[&str] = if has_discounted {
-        &["step", "return", "discounted_return"]
-    } else {
-        &["step", "return"]
-    };
-    let table = Table::parse(path, text, columns, || {
+    let has_weight = text
+        .lines()
+        .next()
+        .is_some_and(|h| h.split(',').any(|c| c.trim() == "episodes"));
+    let mut columns = vec!["step", "return"];
+    if has_discounted {
+        columns.push("discounted_return");
+    }
+    if has_weight {
+        columns.push("episodes");
+    }
+    let table = Table::parse(path, text, &columns, || {
         "not an episodes.csv: expected a header with columns step and return".to_string()
     })?;
     table
@@ -143,6 +152,11 @@ pub fn parse_episodes(path: &Path, text: &str) -> Result<Vec<EpisodePoint>, Plot
                     Some(row.number(2)?)
                 } else {
                     None
+                },
+                weight: if has_weight {
+                    row.number(columns.len() - 1)?
+                } else {
+                    1.0
                 },
             })
         })

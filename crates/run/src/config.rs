@@ -24,6 +24,7 @@
 //! [eval]
 //! eval_freq = 10000                # greedy evaluation every N env steps
 //! n_eval_episodes = 20
+//! # epsilon = 0.05                 # ε-greedy evaluation; default 0, greedy
 //!
 //! [agent]                          # DQN hyperparameters, Stable-Baselines3 names
 //! learning_starts = 1000
@@ -482,6 +483,13 @@ pub struct EvalSection {
     pub eval_freq: u64,
     /// Episodes per evaluation (0: none).
     pub n_eval_episodes: u64,
+    /// ε of the evaluations (0: greedy; then not written, so configs read as they always did).
+    #[serde(skip_serializing_if = "is_greedy")]
+    pub epsilon: f64,
+}
+
+fn is_greedy(epsilon: &f64) -> bool {
+    *epsilon == 0.0
 }
 
 impl Default for EvalSection {
@@ -489,6 +497,7 @@ impl Default for EvalSection {
         EvalSection {
             eval_freq: 10_000,
             n_eval_episodes: 20,
+            epsilon: 0.0,
         }
     }
 }
@@ -571,6 +580,18 @@ impl RunConfig {
                 self.checkpoint_secs
             ));
         }
+        if !(0.0..=1.0).contains(&self.eval.epsilon) {
+            return Err(format!(
+                "[eval] epsilon: {} is not a probability in [0, 1]",
+                self.eval.epsilon
+            ));
+        }
+        if self.agent.advice_margin > 0.0 && !self.guided() {
+            return Err(
+                "[agent] advice_margin: the margin loss teaches the advised actions; it needs                  an [advisor] with a mode other than none"
+                    .into(),
+            );
+        }
         if let Some(a) = &self.advisor
             && !(0.0..1.0).contains(&a.rho)
         {
@@ -622,6 +643,7 @@ impl RunConfig {
             budget: self.budget().map_err(RunError::Config)?,
             eval_freq: self.eval.eval_freq,
             n_eval_episodes: self.eval.n_eval_episodes,
+            eval_epsilon: self.eval.epsilon,
             checkpoint_freq: self.checkpoint_freq,
             checkpoint_secs: self.checkpoint_secs,
             guide_warmup: self.advisor.as_ref().is_none_or(|a| a.guide_warmup),

@@ -18,6 +18,8 @@
 //! * [`report`]: per-run and per-group summaries of run folders (the learning curve by tenth
 //!   of the run, final evaluations, throughput);
 //! * [`stats`]: mean, sample std, IQM and a seeded bootstrap interval of few runs;
+//! * [`archive`]: complete runs condensed to what reports read (kept in a repository, so a
+//!   reproduction goes on in another sitting);
 //! * [`paper`]: the paper's reproduction — its experiment files in order, the `--quick` and
 //!   test scales, the figures' panels, and the report (tables, claims and their verdicts).
 //!
@@ -44,6 +46,7 @@
 //! ```
 #![forbid(unsafe_code)]
 
+pub mod archive;
 pub mod build;
 pub mod config;
 pub mod folder;

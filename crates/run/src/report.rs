@@ -115,6 +115,11 @@ impl RunReport {
         let ret = episodes.numbers("return")?;
         let disc = episodes.numbers("discounted_return")?;
         let advisor_ms = episodes.numbers("advisor_ms").unwrap_or_default();
+        // An archived run's condensed table: each row holds the means of `episodes` episodes
+        // (and the sum of their advisor time); a run folder's own table has one per row.
+        let weight = episodes
+            .numbers(crate::archive::WEIGHT_COLUMN)
+            .unwrap_or_else(|_| vec![1.0; steps_col.len()]);
         let summary: Option<serde_json::Value> = std::fs::read(dir.join(SUMMARY_FILE))
             .ok()
             .and_then(|b| serde_json::from_slice(&b).ok());
@@ -130,11 +135,11 @@ impl RunReport {
                 .filter(|&i| steps_col[i] as u64 > lo && steps_col[i] as u64 <= hi)
                 .collect();
             if !picked.is_empty() {
-                let n = picked.len() as f64;
+                let n: f64 = picked.iter().map(|&i| weight[i]).sum();
                 *tenth = Some(Tenth {
-                    episodes: picked.len(),
-                    discounted: picked.iter().map(|&i| disc[i]).sum::<f64>() / n,
-                    ret: picked.iter().map(|&i| ret[i]).sum::<f64>() / n,
+                    episodes: n.round() as usize,
+                    discounted: picked.iter().map(|&i| weight[i] * disc[i]).sum::<f64>() / n,
+                    ret: picked.iter().map(|&i| weight[i] * ret[i]).sum::<f64>() / n,
                 });
             }
         }
@@ -156,7 +161,7 @@ impl RunReport {
             steps_per_second: field("steps_per_second"),
             seconds,
             advisor_share: seconds.map(|s| advisor_total / 1000.0 / s.max(1e-9)),
-            episodes: steps_col.len(),
+            episodes: weight.iter().sum::<f64>().round() as usize,
         })
     }
 

@@ -478,3 +478,64 @@ fn paper_rules_are_chosen_by_name_and_an_sr_dqn_run_with_them_trains() {
     assert!(!shipped.contains("rules ="), "{shipped}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn an_archived_run_reports_what_the_full_run_does_and_a_sweep_skips_it() {
+    let root = tmp("archive");
+    let dir = root.join("runs/exp/run/seed5");
+    // SR-DQN, so that the advisor's time is recorded too; 5000 steps: bins of 25 steps.
+    let config = config(&["advisor.mode=both"]);
+    train(&config, &dir, fresh(false), &mut Silent).unwrap();
+    let archived = srdqn_run::archive::archive_runs(
+        &root.join("runs"),
+        std::slice::from_ref(&dir),
+        &root.join("kept"),
+    )
+    .unwrap();
+    assert_eq!(archived, vec![root.join("kept/exp/run/seed5")]);
+    let kept = &archived[0];
+    assert!(!kept.join("model.bin").exists() && !kept.join("checkpoint").exists());
+    let rows = std::fs::read_to_string(kept.join("episodes.csv")).unwrap();
+    assert!(rows.lines().count() <= 201, "{} rows", rows.lines().count());
+    let (full, small) = (
+        srdqn_run::report::RunReport::read(&dir).unwrap(),
+        srdqn_run::report::RunReport::read(kept).unwrap(),
+    );
+    assert!(full.episodes > 200, "a run of more episodes than bins");
+    assert_eq!(
+        (small.steps, small.episodes, small.complete),
+        (full.steps, full.episodes, true)
+    );
+    assert_eq!(small.evals, full.evals);
+    for (a, b) in full.tenths.iter().zip(&small.tenths) {
+        let (a, b) = (a.unwrap(), b.unwrap());
+        assert_eq!(a.episodes, b.episodes);
+        assert!(
+            (a.discounted - b.discounted).abs() < 1e-12,
+            "{a:?} vs {b:?}"
+        );
+        assert!((a.ret - b.ret).abs() < 1e-12, "{a:?} vs {b:?}");
+    }
+    let (a, b) = (full.advisor_share.unwrap(), small.advisor_share.unwrap());
+    assert!(
+        (a - b).abs() < 1e-6 * a.max(1e-9) + 1e-9,
+        "advisor share {a} vs {b}"
+    );
+    // The archive is a complete run for training: rerunning it into the archive skips it.
+    let again = train(
+        &config,
+        kept,
+        TrainOptions {
+            start: Start::Auto,
+            ..TrainOptions::default()
+        },
+        &mut Silent,
+    )
+    .unwrap();
+    assert!(matches!(again, Trained::AlreadyComplete));
+    assert_eq!(
+        std::fs::read_to_string(kept.join("episodes.csv")).unwrap(),
+        rows
+    );
+    std::fs::remove_dir_all(&root).unwrap();
+}

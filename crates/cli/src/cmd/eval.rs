@@ -1,5 +1,7 @@
 //! `srdqn eval`: greedy episodes of a trained network, optionally drawn step by step (as
-//! text, or as an animated GIF: `--gif FILE`, pictures from `srdqn_render`).
+//! text, or as an animated GIF: `--gif FILE`, pictures from `srdqn_render`), with what tells
+//! a weak greedy policy apart: ε-greedy evaluation (`--eval-epsilon`), the episodes that fell
+//! into a loop, and how far apart the network's Q-values are (`--json` for scripts).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -7,8 +9,10 @@ use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 use clap::Args;
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
 use srdqn_advisor::{Advisor, FeatureMap};
-use srdqn_dqn::{Guidance, eval_seed, net_config};
+use srdqn_dqn::{Guidance, eval_noise_seed, eval_seed, net_config};
 use srdqn_nn::{QNetwork, argmax};
 use srdqn_run::{AdvisorUse, Built, RunConfig, RunEnv, WithRun, build};
 
@@ -40,6 +44,26 @@ pub struct EvalArgs {
     /// How long each GIF frame shows, in hundredths of a second.
     #[arg(long, default_value_t = 25, requires = "gif")]
     gif_delay: u16,
+    /// ε-greedy evaluation: a uniformly random action with this probability (the ε = 0.05
+    /// of DQN's Atari evaluations), the network's greedy one otherwise; 0 is greedy.
+    /// Default: the run's `[eval] epsilon` (0 unless set).
+    #[arg(long, value_parser = probability)]
+    eval_epsilon: Option<f64>,
+    /// Print no line per episode, only the summary.
+    #[arg(long)]
+    quiet: bool,
+    /// Print the summary as one JSON object (episodes, mean return, success rate, loops,
+    /// Q-value spread) instead of a sentence.
+    #[arg(long)]
+    json: bool,
+}
+
+/// A probability in [0, 1], for clap.
+fn probability(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(p) if (0.0..=1.0).contains(&p) => Ok(p),
+        _ => Err(format!("`{text}` is not a probability in [0, 1]")),
+    }
 }
 
 /// Runs `srdqn eval`.
@@ -180,6 +204,14 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     let (mut total, mut wins) = (0.0, 0u64);
+    // A deterministic policy that meets a state (the world and the observation, which is all
+    // the policy sees) a second time repeats itself until the time limit: a loop. (Guided,
+    // the advisor's memory is part of the state too: no loops are counted then.)
+    let eval_epsilon = args.eval_epsilon.unwrap_or(config.eval.epsilon);
+    let detect_loops = eval_epsilon == 0.0 && !args.guided;
+    let mut seen = std::collections::HashSet::new();
+    let (mut looped, mut looped_failures, mut length_sum) = (0u64, 0u64, 0u64);
+    let (mut spread_sum, mut spread_n) = (0.0f64, 0u64);
     let mut gif = args.gif.as_ref().map(|path| Recorder {
         file: None,
         path: path.clone(),
@@ -203,14 +235,35 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
         }
         let (mut ret, mut length) = (0.0, 0u64);
         let mut last = None;
+        // The random actions of training's ε-greedy evaluations ([eval] epsilon), episode by
+        // episode: the same episodes as there.
+        let mut noise = Pcg64Mcg::seed_from_u64(eval_noise_seed(config.seed, k));
+        seen.clear();
+        let mut in_loop = false;
         loop {
+            if detect_loops && !in_loop {
+                let mut key = env.render();
+                key.push_str(&env.status());
+                in_loop = !seen.insert((key, obs.clone()));
+            }
             // Greedy on Q, rescaled by the advice when guided (NoGuidance leaves Q as it is).
             q.copy_from_slice(online.q_values_one(&obs)?);
+            let (lo, hi) = q
+                .iter()
+                .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| {
+                    (lo.min(v), hi.max(v))
+                });
+            spread_sum += (hi - lo) as f64;
+            spread_n += 1;
             if guidance.active() {
                 guidance.advise(&obs);
                 guidance.rescale_q(epsilon, &mut q);
             }
-            let action = argmax(&q);
+            let action = if eval_epsilon > 0.0 && noise.random::<f64>() < eval_epsilon {
+                noise.random_range(0..q.len())
+            } else {
+                argmax(&q)
+            };
             if let Some(gif) = &mut gif {
                 let lines = caption(&env, k, length, Ok(names[action]), advice(guidance));
                 gif.push(&env.picture(last), &lines)?;
@@ -237,9 +290,19 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
                 break;
             }
         }
-        writeln!(out, "episode {}: return {ret:.4}, {length} steps", k + 1)?;
+        if !args.quiet {
+            let note = if in_loop { " (in a loop)" } else { "" };
+            writeln!(
+                out,
+                "episode {}: return {ret:.4}, {length} steps{note}",
+                k + 1
+            )?;
+        }
         total += ret;
         wins += (ret > 0.0) as u64;
+        looped += in_loop as u64;
+        looped_failures += (in_loop && ret <= 0.0) as u64;
+        length_sum += length;
     }
     if let Some(Recorder {
         file: Some(file),
@@ -250,10 +313,32 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
         let frames = file.finish()?;
         writeln!(out, "wrote {} ({frames} frames)", path.display())?;
     }
+    let n = args.episodes.max(1) as f64;
+    let mean_spread = spread_sum / spread_n.max(1) as f64;
+    if args.json {
+        let summary = serde_json::json!({
+            "episodes": args.episodes,
+            "eval_epsilon": eval_epsilon,
+            "guided": args.guided,
+            "mean_return": total / n,
+            "success_rate": wins as f64 / n,
+            "mean_length": length_sum as f64 / n,
+            "looped": if detect_loops { Some(looped) } else { None },
+            "looped_failures": if detect_loops { Some(looped_failures) } else { None },
+            "mean_q_spread": mean_spread,
+        });
+        writeln!(out, "{summary}")?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    let policy = if eval_epsilon > 0.0 {
+        format!("epsilon-greedy ({eval_epsilon})")
+    } else {
+        "greedy".to_string()
+    };
     writeln!(
         out,
-        "mean return {:.4}, success {}/{} over {} greedy episodes of {}{}",
-        total / args.episodes.max(1) as f64,
+        "mean return {:.4}, success {}/{} over {} {policy} episodes of {}{}",
+        total / n,
         wins,
         args.episodes,
         args.episodes,
@@ -264,5 +349,13 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
             String::new()
         }
     )?;
+    if detect_loops {
+        writeln!(
+            out,
+            "{looped} of {} episodes fell into a loop ({looped_failures} of them failed); \
+             max Q - min Q is {mean_spread:.4} on average",
+            args.episodes
+        )?;
+    }
     Ok(ExitCode::SUCCESS)
 }

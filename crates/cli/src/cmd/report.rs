@@ -30,6 +30,12 @@ pub struct ReportArgs {
     /// The runs are the tests' tiny ones.
     #[arg(long, hide = true, conflicts_with = "quick")]
     tiny: bool,
+    /// Also archive every complete run into DIR (same folders as under RUNS): its config,
+    /// summary and evaluations, and its episodes condensed to 200 rows (`srdqn_run::archive`).
+    /// A reproduction goes on from an archive: copy it into RUNS and rerun `srdqn reproduce`,
+    /// which skips the archived runs.
+    #[arg(long, value_name = "DIR")]
+    archive: Option<PathBuf>,
 }
 
 /// The scale of `--quick` / `--tiny`.
@@ -49,6 +55,15 @@ pub fn run(args: ReportArgs) -> anyhow::Result<ExitCode> {
     let repro = Reproduction::gather(&args.experiments, &args.runs, scale)?;
     let out = args.out.unwrap_or_else(|| args.runs.join("report"));
     write(&repro, &out)?;
+    if let Some(archive) = &args.archive {
+        let dirs: Vec<PathBuf> = repro.records.iter().map(|r| r.dir.clone()).collect();
+        let archived = srdqn_run::archive::archive_runs(&args.runs, &dirs, archive)?;
+        eprintln!(
+            "archive: {} complete runs in {}",
+            archived.len(),
+            archive.display()
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
 

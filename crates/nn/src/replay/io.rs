@@ -1,8 +1,10 @@
 //! Byte serialisation of a [`ReplayBuffer`], for checkpoints: a header of sizes and cursors,
-//! then the rings as little-endian arrays. A buffer without state slots is written as it
-//! always was (`SRDQNRB1`); one with them (`SRDQNRB2`) adds the slot count and the current
-//! state after the header and the transitions' states after the rings. Decoding checks every size and cursor, so bad bytes
-//! give an error, never a panic or a buffer that breaks later.
+//! then the rings as little-endian arrays. A buffer without state slots or tags is written as
+//! it always was (`SRDQNRB1`); one with slots (`SRDQNRB2`) adds the slot count and the current
+//! state before the header and the transitions' states after the rings; one with tags
+//! (`SRDQNRB3`, slots or not) writes as `SRDQNRB2` does and then the tags. Decoding checks
+//! every size and cursor, so bad bytes give an error, never a panic or a buffer that breaks
+//! later.
 
 use std::io::{Read, Write};
 
@@ -10,6 +12,7 @@ use super::{ReplayBuffer, ReplayError};
 
 const MAGIC: &[u8; 8] = b"SRDQNRB1";
 const MAGIC_SLOTS: &[u8; 8] = b"SRDQNRB2";
+const MAGIC_TAGS: &[u8; 8] = b"SRDQNRB3";
 
 fn bad(why: impl Into<String>) -> ReplayError {
     ReplayError::InvalidSize(format!("replay checkpoint: {}", why.into()))
@@ -18,8 +21,15 @@ fn bad(why: impl Into<String>) -> ReplayError {
 impl ReplayBuffer {
     /// Writes the whole buffer (contents and cursors) to `w`.
     pub fn write_to(&self, w: &mut dyn Write) -> std::io::Result<()> {
-        w.write_all(if self.slots > 0 { MAGIC_SLOTS } else { MAGIC })?;
-        if self.slots > 0 {
+        let magic = if self.has_tags() {
+            MAGIC_TAGS
+        } else if self.slots > 0 {
+            MAGIC_SLOTS
+        } else {
+            MAGIC
+        };
+        w.write_all(magic)?;
+        if self.slots > 0 || self.has_tags() {
             w.write_all(&(self.slots as u64).to_le_bytes())?;
             w.write_all(&[self.current_state])?;
         }
@@ -51,7 +61,8 @@ impl ReplayBuffer {
         w.write_all(&scratch)?;
         scratch.clear();
         scratch.extend(self.tr_state.iter().flatten());
-        w.write_all(&scratch)
+        w.write_all(&scratch)?;
+        w.write_all(&self.tr_tag)
     }
 
     /// Reads a buffer written by [`ReplayBuffer::write_to`].
@@ -63,12 +74,13 @@ impl ReplayBuffer {
             Ok(buf)
         };
         let magic = read(8)?;
+        let tagged = magic.as_slice() == MAGIC_TAGS;
         let (slots, current_state) = if magic.as_slice() == MAGIC {
             (0, super::NO_STATE)
-        } else if magic.as_slice() == MAGIC_SLOTS {
+        } else if magic.as_slice() == MAGIC_SLOTS || tagged {
             let slots = u64::from_le_bytes(read(8)?.try_into().expect("8 bytes"));
             let state = read(1)?[0];
-            if slots == 0 || slots >= super::NO_STATE as u64 {
+            if (slots == 0 && !tagged) || slots >= super::NO_STATE as u64 {
                 return Err(bad(format!("{slots} state slots")));
             }
             (slots as usize, state)
@@ -151,6 +163,9 @@ impl ReplayBuffer {
             }
             buffer.current_state = current_state;
         }
+        if tagged {
+            buffer.tr_tag = read(capacity)?;
+        }
         buffer.write = write;
         buffer.filled = filled;
         buffer.current = current;
@@ -195,6 +210,30 @@ mod tests {
         let mut again = Vec::new();
         c.write_to(&mut again).unwrap();
         assert_eq!(again, bytes);
+    }
+
+    #[test]
+    fn tags_round_trip_and_follow_their_transitions() {
+        let mut b = ReplayBuffer::new(3, 5).unwrap();
+        b.enable_tags();
+        b.start_episode(&[0, 0, 0]).unwrap();
+        for t in 0..7u8 {
+            b.push(0, 0.0, &[t, 1, 2], false, false).unwrap();
+            b.tag_last(t * 3 + 1);
+        }
+        // 7 pushed into 5: the two oldest are gone, every tag stays with its transition.
+        for seq in 2..7u64 {
+            assert_eq!(b.get(seq).unwrap().tag, Some(seq as u8 * 3 + 1));
+        }
+        let mut bytes = Vec::new();
+        b.write_to(&mut bytes).unwrap();
+        assert_eq!(&bytes[..8], b"SRDQNRB3");
+        let c = ReplayBuffer::read_from(&mut bytes.as_slice()).unwrap();
+        assert!(c.has_tags());
+        for seq in 0..b.total_pushed() {
+            assert_eq!(c.get(seq), b.get(seq), "transition {seq}");
+        }
+        assert!(ReplayBuffer::read_from(&mut &bytes[..bytes.len() - 1]).is_err());
     }
 
     #[test]
