@@ -229,6 +229,9 @@ pub struct RunRecord {
     pub final_eval: Option<f64>,
     /// Seconds of training (`seconds` of `summary.json`).
     pub seconds: Option<f64>,
+    /// The advisor's share of the training time, timed inside the run (`advisor_ms` over
+    /// `seconds`; 0 without an advisor).
+    pub advisor_share: Option<f64>,
     /// Env steps done.
     pub steps: u64,
 }
@@ -262,6 +265,7 @@ pub fn collect(plans: &[ExperimentPlan]) -> Vec<RunRecord> {
                 tenths: [None; 10],
                 final_eval: None,
                 seconds: None,
+                advisor_share: None,
                 steps: 0,
             };
             if run.dir.join(SUMMARY_FILE).is_file() {
@@ -273,6 +277,7 @@ pub fn collect(plans: &[ExperimentPlan]) -> Vec<RunRecord> {
                         }
                         record.final_eval = r.final_eval();
                         record.seconds = r.seconds;
+                        record.advisor_share = r.advisor_share;
                         record.steps = r.steps;
                     }
                     Err(e) => record.status = RunStatus::Unreadable(crate::error_chain(&e)),
@@ -348,6 +353,8 @@ pub struct Group {
     pub late_oscillation: Option<f64>,
     /// Mean training seconds over complete runs.
     pub seconds: Option<f64>,
+    /// Mean over complete runs of the advisor's share of the training time.
+    pub advisor_share: Option<f64>,
 }
 
 impl Group {
@@ -403,6 +410,7 @@ pub fn groups(records: &[RunRecord]) -> Vec<Group> {
                 auc: stats::mean(&auc),
                 late_oscillation: stats::mean(&late),
                 seconds: stats::mean(&pick(&|r| r.seconds)),
+                advisor_share: stats::mean(&pick(&|r| r.advisor_share)),
             }
         })
         .collect()
@@ -787,7 +795,7 @@ pub const SIMILAR: f64 = 0.8;
 pub const ACCEPTABLE: f64 = 0.5;
 /// Threshold of claim 5: exploitation alone "comes close": at least this share of SR-DQN's.
 pub const CLOSE: f64 = 0.9;
-/// Threshold of claim 8: SR-DQN's time over DQN's, in percent.
+/// Threshold of claim 8: SR's time overhead, in percent.
 pub const OVERHEAD_PERCENT: f64 = 5.0;
 
 /// Every claim of the paper (issue 12, item 7), judged on `groups`.
@@ -966,25 +974,34 @@ pub fn claims(groups: &[Group]) -> Vec<Claim> {
     out.push(claim(
         8,
         "SR's time overhead stays within 5% (the authors': within 1%).",
-        "in every scalability setting: (SR-DQN's mean seconds − DQN's) / DQN's ≤ 5%",
+        "in every scalability setting: SR's overhead — the advisor's time (feature map, \
+         reasoning), timed inside each SR-DQN run, over the rest of its training time, mean \
+         over seeds — ≤ 5%. The wall-time increment over DQN is shown beside it, not judged: \
+         it also carries the methods' different episodes and evaluations, and whatever else \
+         the machine ran",
         groups,
         |n| {
-            let mut worst = f64::NEG_INFINITY;
+            let (mut worst, mut worst_wall) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
             let mut all = true;
             for (e, s, _) in SCALABILITY {
                 let (Some(d), Some(sr)) = (n.get(e, "dqn", s), n.get(e, "srdqn", s)) else {
                     all = false;
                     continue;
                 };
+                match sr.advisor_share {
+                    Some(share) => worst = worst.max(overhead_percent(share)),
+                    None => all = false,
+                }
                 if let (Some(a), Some(b)) = (d.seconds, sr.seconds) {
-                    worst = worst.max(100.0 * (b - a) / a);
+                    worst_wall = worst_wall.max(100.0 * (b - a) / a);
                 }
             }
             all.then(|| {
                 (
                     worst <= OVERHEAD_PERCENT,
                     format!(
-                        "largest increment {worst:+.1}% (within 1%: {})",
+                        "largest overhead {worst:+.2}% (within 1%: {}); largest wall-time \
+                         increment over DQN {worst_wall:+.1}%",
                         if worst <= 1.0 { "yes" } else { "no" }
                     ),
                 )
@@ -1014,6 +1031,8 @@ pub struct TimeRow {
     pub dqn: Option<f64>,
     /// SR-DQN's mean seconds.
     pub srdqn: Option<f64>,
+    /// SR-DQN's mean advisor share of its training time (timed inside its runs).
+    pub advisor_share: Option<f64>,
 }
 
 impl TimeRow {
@@ -1021,6 +1040,16 @@ impl TimeRow {
     pub fn increment(&self) -> Option<f64> {
         Some(100.0 * (self.srdqn? - self.dqn?) / self.dqn?)
     }
+
+    /// SR's own overhead in percent: the advisor's time over the rest of SR-DQN's time.
+    pub fn overhead(&self) -> Option<f64> {
+        self.advisor_share.map(overhead_percent)
+    }
+}
+
+/// The advisor's time over the rest of the training time, in percent, from its share of it.
+pub fn overhead_percent(share: f64) -> f64 {
+    100.0 * share / (1.0 - share).max(1e-9)
 }
 
 /// The execution-time table: DQN against SR-DQN wall time per scalability setting.
@@ -1031,6 +1060,7 @@ pub fn times(groups: &[Group]) -> Vec<TimeRow> {
             setting: title,
             dqn: find(groups, e, "dqn", s).and_then(|g| g.seconds),
             srdqn: find(groups, e, "srdqn", s).and_then(|g| g.seconds),
+            advisor_share: find(groups, e, "srdqn", s).and_then(|g| g.advisor_share),
         })
         .collect()
 }
@@ -1227,16 +1257,20 @@ impl Reproduction {
 
     /// `times.csv`: the execution-time table.
     pub fn times_csv(&self) -> String {
-        let mut s = String::from("setting,dqn_seconds,srdqn_seconds,increment_percent\n");
+        let mut s = String::from(
+            "setting,dqn_seconds,srdqn_seconds,increment_percent,srdqn_advisor_overhead_percent\n",
+        );
         let o = |x: Option<f64>| x.map_or(String::new(), |x| format!("{x}"));
         for t in times(&self.groups) {
+            // Settings name their keys after a comma ("DoorKey 8x8, 1 key"): quoted.
             let _ = writeln!(
                 s,
-                "{},{},{},{}",
+                "\"{}\",{},{},{},{}",
                 t.setting,
                 o(t.dqn),
                 o(t.srdqn),
-                o(t.increment())
+                o(t.increment()),
+                o(t.overhead())
             );
         }
         s
@@ -1333,21 +1367,26 @@ impl Reproduction {
         let _ = writeln!(s, "## Execution time\n");
         let _ = writeln!(
             s,
-            "Seconds of training (`seconds` of `summary.json`), mean over complete seeds; \
-             sweeps run two jobs at once, so both methods share the machine alike.\n"
+            "Seconds of training (`seconds` of `summary.json`), mean over complete seeds, as the \
+             paper's table; sweeps run two jobs at once, and the two methods' runs learn \
+             differently (episode lengths, evaluation lengths), so the wall-time increment \
+             mixes SR's cost with those. SR's own overhead is timed inside each SR-DQN run: \
+             the advisor's time (feature map, reasoning) over the rest of the run's time.\n"
         );
         let _ = writeln!(
             s,
-            "| setting | DQN (s) | SR-DQN (s) | increment |\n|---|---|---|---|"
+            "| setting | DQN (s) | SR-DQN (s) | wall-time increment | SR's overhead (in-run) |\n\
+             |---|---|---|---|---|"
         );
         for t in times(&self.groups) {
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} |",
                 t.setting,
                 t.dqn.map_or("–".into(), |x| format!("{x:.1}")),
                 t.srdqn.map_or("–".into(), |x| format!("{x:.1}")),
-                t.increment().map_or("–".into(), |x| format!("{x:+.2}%"))
+                t.increment().map_or("–".into(), |x| format!("{x:+.2}%")),
+                t.overhead().map_or("–".into(), |x| format!("{x:+.2}%"))
             );
         }
         s.push('\n');
@@ -1455,6 +1494,7 @@ mod tests {
             auc: stats::mean(train),
             late_oscillation: Some(0.0),
             seconds: Some(100.0),
+            advisor_share: Some(0.0),
         }
     }
 
@@ -1523,6 +1563,7 @@ mod tests {
             x.auc = Some(0.3);
             x.late_oscillation = Some(0.01);
             x.seconds = Some(10.0);
+            x.advisor_share = Some(0.005);
         }
         for c in claims(&g) {
             assert_ne!(
@@ -1563,8 +1604,11 @@ mod tests {
             setting: "x",
             dqn: Some(200.0),
             srdqn: Some(202.0),
+            advisor_share: Some(0.2),
         };
         assert!((t.increment().unwrap() - 1.0).abs() < 1e-12);
         assert_eq!(TimeRow { srdqn: None, ..t }.increment(), None);
+        // A fifth of the time in the advisor is a quarter on top of the rest.
+        assert!((t.overhead().unwrap() - 25.0).abs() < 1e-9);
     }
 }
