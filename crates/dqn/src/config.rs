@@ -83,6 +83,13 @@ pub struct DqnConfig {
     /// Addition: the weight of the advice margin loss beside the TD loss (DQfD's λ₂ = 1).
     #[serde(skip_serializing_if = "is_one")]
     pub advice_margin_weight: f64,
+    /// Addition: advantage learning (Bellemare et al., 2016, "Increasing the action gap"):
+    /// the TD target `r + γ·max Q'(s′)` less `α·(max_b Q'(s, b) − Q'(s, a))`, Q' the target
+    /// network, which widens the gaps between the values of an action and the best one so
+    /// that a greedy policy ranks them despite the network's errors (the paper: α = 0.9).
+    /// 0 is plain Q-learning (the default).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub advantage_learning: f64,
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -117,6 +124,7 @@ impl Default for DqnConfig {
             obs_scale: 1.0,
             advice_margin: 0.0,
             advice_margin_weight: 1.0,
+            advantage_learning: 0.0,
         }
     }
 }
@@ -179,6 +187,9 @@ impl DqnConfig {
         }
         if !(self.advice_margin_weight >= 0.0 && self.advice_margin_weight.is_finite()) {
             return bad("advice_margin_weight", "must be a number ≥ 0");
+        }
+        if !(0.0..1.0).contains(&self.advantage_learning) {
+            return bad("advantage_learning", "must be in [0, 1) (0: off)");
         }
         Ok(())
     }

@@ -547,6 +547,17 @@ pub fn train<E: Augmentation, G: Guidance>(
                         &mut targets,
                     )?;
                 }
+                // Advantage learning: lower each target by α times the action's gap to the
+                // best action of its own state, both from the target network.
+                if config.advantage_learning > 0.0 {
+                    let alpha = config.advantage_learning as f32;
+                    let q_here = state.target.forward(&batch.obs)?;
+                    for (b, t) in targets.iter_mut().enumerate() {
+                        let row = &q_here[b * n_actions..(b + 1) * n_actions];
+                        let best = row.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+                        *t -= alpha * (best - row[batch.actions[b]]);
+                    }
+                }
                 let advice_margin = margin.then(|| AdviceMargin {
                     advice: &batch.tags,
                     margin: config.advice_margin as f32,

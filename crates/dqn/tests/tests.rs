@@ -685,3 +685,48 @@ fn the_advice_margin_refuses_more_actions_than_a_byte_holds() {
     };
     assert!(err.to_string().contains("advice_margin"), "{err}");
 }
+
+#[test]
+fn advantage_learning_widens_the_action_gap() {
+    // In the corridor, "right" is best everywhere; Q-learning's gap to "left" at cell s is
+    // V(s) − γ·V(s − 1), advantage learning's about 1 / (1 − α) times that.
+    let smallest_gap = |advantage_learning: f64| {
+        let mut env = Corridor::new(5);
+        let mut eval_env = env.clone();
+        let config = DqnConfig {
+            advantage_learning,
+            ..small_config()
+        };
+        let run = RunSpec {
+            budget: Budget::Timesteps(20_000),
+            n_eval_episodes: 0,
+            ..RunSpec::default()
+        };
+        let mut keep = KeepFinal::default();
+        train(
+            &mut env,
+            &mut eval_env,
+            &config,
+            &run,
+            &mut NoGuidance,
+            &mut keep,
+            None,
+        )
+        .unwrap();
+        let mut net = keep.0.expect("the final state was handed over");
+        (0..4)
+            .map(|cell| {
+                let mut obs = [0u8; 5];
+                obs[cell] = 1;
+                let q = net.q_values_one(&obs).unwrap();
+                q[1] - q[0]
+            })
+            .fold(f32::INFINITY, f32::min)
+    };
+    let (plain, widened) = (smallest_gap(0.0), smallest_gap(0.9));
+    assert!(plain > 0.0, "Q-learning ranks right first: gap {plain}");
+    assert!(
+        widened > 2.0 * plain,
+        "gap {widened} with α = 0.9, {plain} without"
+    );
+}
