@@ -72,8 +72,13 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
     let config = RunConfig::load(&config_path, &[])?;
     let bytes =
         std::fs::read(&model).with_context(|| format!("cannot read {}", model.display()))?;
+    // Unguided, the advisor only looks on (mode observe): the network acts alone, and the
+    // loops are told apart by whether the rules had advice where they closed. RM-DQN runs
+    // have no advisor.
     let advisor = if args.guided {
         AdvisorUse::Always(None)
+    } else if config.reward_machine.is_none() {
+        AdvisorUse::Always(Some(srdqn_advisor::Mode::Observe))
     } else {
         AdvisorUse::Never
     };
@@ -211,6 +216,7 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
     let detect_loops = eval_epsilon == 0.0 && !args.guided;
     let mut seen = std::collections::HashSet::new();
     let (mut looped, mut looped_failures, mut length_sum) = (0u64, 0u64, 0u64);
+    let mut looped_advised = 0u64;
     let (mut spread_sum, mut spread_n) = (0.0f64, 0u64);
     let mut gif = args.gif.as_ref().map(|path| Recorder {
         file: None,
@@ -241,10 +247,12 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
         seen.clear();
         let mut in_loop = false;
         loop {
+            let mut closes_loop = false;
             if detect_loops && !in_loop {
                 let mut key = env.render();
                 key.push_str(&env.status());
                 in_loop = !seen.insert((key, obs.clone()));
+                closes_loop = in_loop;
             }
             // Greedy on Q, rescaled by the advice when guided (NoGuidance leaves Q as it is).
             q.copy_from_slice(online.q_values_one(&obs)?);
@@ -258,6 +266,9 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
             if guidance.active() {
                 guidance.advise(&obs);
                 guidance.rescale_q(epsilon, &mut q);
+            }
+            if closes_loop {
+                looped_advised += (guidance.advised_mask() != 0) as u64;
             }
             let action = if eval_epsilon > 0.0 && noise.random::<f64>() < eval_epsilon {
                 noise.random_range(0..q.len())
@@ -325,6 +336,11 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
             "mean_length": length_sum as f64 / n,
             "looped": if detect_loops { Some(looped) } else { None },
             "looped_failures": if detect_loops { Some(looped_failures) } else { None },
+            "looped_where_advised": if detect_loops && guidance.is_some() {
+                Some(looped_advised)
+            } else {
+                None
+            },
             "mean_q_spread": mean_spread,
         });
         writeln!(out, "{summary}")?;
@@ -350,9 +366,14 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
         }
     )?;
     if detect_loops {
+        let advised = if guidance.is_some() {
+            format!(", {looped_advised} closing where the rules advised")
+        } else {
+            String::new()
+        };
         writeln!(
             out,
-            "{looped} of {} episodes fell into a loop ({looped_failures} of them failed); \
+            "{looped} of {} episodes fell into a loop ({looped_failures} of them failed{advised}); \
              max Q - min Q is {mean_spread:.4} on average",
             args.episodes
         )?;
