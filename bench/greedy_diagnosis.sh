@@ -6,7 +6,8 @@
 #   bench/greedy_diagnosis.sh [--episodes 100] [--out diagnosis.csv] ROOT...
 #
 # Writes one CSV row per run folder: the folder, then for ε = 0 the success rate, mean return,
-# looped episodes, looped failures and mean max-min Q spread, then the ε = 0.05 success rate
+# looped episodes, looped failures, loops closing where the rules advised (None for RM-DQN)
+# and mean max-min Q spread, then the ε = 0.05 success rate
 # and mean return. Needs target/release/srdqn (or SRDQN=path).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -27,11 +28,11 @@ done
 field() { python3 -c "import json,sys; d=json.loads(sys.argv[1]); print(d[sys.argv[2]])" "$1" "$2"; }
 tmp=$(mktemp)
 trap 'rm -f "$tmp"' EXIT
-echo "run,greedy_success,greedy_return,looped,looped_failures,q_spread,eps005_success,eps005_return" > "$tmp"
+echo "run,greedy_success,greedy_return,looped,looped_failures,looped_where_advised,q_spread,eps005_success,eps005_return" > "$tmp"
 find "${roots[@]}" -name model.bin -printf '%h\n' | sort | while read -r dir; do
     [ -f "$dir/config.toml" ] || continue
     g=$("$srdqn" eval --checkpoint "$dir" --episodes "$episodes" --eval-epsilon 0 --quiet --json)
     e=$("$srdqn" eval --checkpoint "$dir" --episodes "$episodes" --eval-epsilon 0.05 --quiet --json)
-    echo "\"$dir\",$(field "$g" success_rate),$(field "$g" mean_return),$(field "$g" looped),$(field "$g" looped_failures),$(field "$g" mean_q_spread),$(field "$e" success_rate),$(field "$e" mean_return)" >> "$tmp"
+    echo "\"$dir\",$(field "$g" success_rate),$(field "$g" mean_return),$(field "$g" looped),$(field "$g" looped_failures),$(field "$g" looped_where_advised),$(field "$g" mean_q_spread),$(field "$e" success_rate),$(field "$e" mean_return)" >> "$tmp"
 done
 cat "$tmp" > "$out"
