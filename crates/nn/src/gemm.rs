@@ -118,6 +118,11 @@ pub(crate) fn use_avx512() -> bool {
     isa() == Isa::Avx512
 }
 
+/// Whether the AVX2 kernels are in use (AVX2 and FMA detected, no AVX-512).
+pub(crate) fn use_avx2() -> bool {
+    isa() == Isa::Avx2Fma
+}
+
 /// Name of the GEMM in use: "avx512f", "avx2+fma" or "baseline" for the built-in kernel,
 /// "matrixmultiply" with that feature.
 pub fn kernel_name() -> &'static str {

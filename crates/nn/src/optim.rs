@@ -105,6 +105,12 @@ impl Adam {
             unsafe { adam_avx512(&k, params, grads, &mut self.m, &mut self.v) };
             return;
         }
+        #[cfg(target_arch = "x86_64")]
+        if crate::gemm::use_avx2() {
+            // SAFETY: use_avx2() is true only after AVX2 was detected at run time.
+            unsafe { adam_avx2(&k, params, grads, &mut self.m, &mut self.v) };
+            return;
+        }
         adam_loop(&k, params, grads, &mut self.m, &mut self.v);
     }
 }
@@ -118,8 +124,9 @@ struct AdamScalars {
     eps: f32,
 }
 
-/// The element-wise update; compiled once for the baseline and once with AVX-512F enabled
-/// (auto-vectorised; the arithmetic and its order are the same, no FMA contraction).
+/// The element-wise update; compiled for the baseline, with AVX2 and with AVX-512F enabled
+/// (auto-vectorised; the arithmetic and its order are the same, no FMA contraction, so all
+/// three give the same bits).
 #[inline(always)]
 fn adam_loop(k: &AdamScalars, params: &mut [f32], grads: &[f32], m: &mut [f32], v: &mut [f32]) {
     let small = k.w1.abs() < 0.5;
@@ -142,6 +149,12 @@ fn adam_loop(k: &AdamScalars, params: &mut [f32], grads: &[f32], m: &mut [f32], 
         // param.addcdiv_(exp_avg, denom, value=-step_size)
         *p += -k.step_size * *m / denom;
     }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn adam_avx2(k: &AdamScalars, params: &mut [f32], grads: &[f32], m: &mut [f32], v: &mut [f32]) {
+    adam_loop(k, params, grads, m, v)
 }
 
 #[cfg(target_arch = "x86_64")]
