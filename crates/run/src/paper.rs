@@ -1599,6 +1599,32 @@ mod tests {
     }
 
     #[test]
+    fn claim_eight_judges_the_overhead_timed_inside_the_runs_not_the_wall_time() {
+        let setup = |share: f64, sr_seconds: f64| {
+            let mut g = Vec::new();
+            for (e, s, _) in SCALABILITY {
+                g.push(group(e, "dqn", s, &[0.1], 5));
+                let mut sr = group(e, "srdqn", s, &[0.2], 5);
+                sr.advisor_share = Some(share);
+                sr.seconds = Some(sr_seconds);
+                g.push(sr);
+            }
+            claims(&g).remove(7)
+        };
+        // 0.5% of the time in the advisor: within 5%, however much longer the runs took.
+        let c = setup(0.005, 130.0);
+        assert_eq!(c.verdict, Verdict::Reproduced, "{}", c.numbers);
+        assert!(
+            c.numbers.contains("+30.0%"),
+            "the wall time is shown: {}",
+            c.numbers
+        );
+        // A tenth of the time: 11% over the rest, however fast the runs were.
+        let c = setup(0.1, 90.0);
+        assert_eq!(c.verdict, Verdict::NotReproduced, "{}", c.numbers);
+    }
+
+    #[test]
     fn times_give_the_increment() {
         let t = TimeRow {
             setting: "x",
