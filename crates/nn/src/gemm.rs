@@ -38,6 +38,13 @@ fn transpose(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]) {
         unsafe { transpose_avx512(rows, cols, src, dst) };
         return;
     }
+    #[cfg(target_arch = "x86_64")]
+    if isa() == Isa::Avx2Fma && rows * cols < i32::MAX as usize {
+        // SAFETY: AVX2 was detected; the slices were cut to rows·cols, which is what
+        // transpose_avx2 reads and writes, and fits the i32 gather indices.
+        unsafe { transpose_avx2(rows, cols, src, dst) };
+        return;
+    }
     for (r, srow) in src.chunks_exact(cols).enumerate() {
         for (c, &v) in srow.iter().enumerate() {
             dst[c * rows + r] = v;
@@ -65,6 +72,39 @@ fn transpose_avx512(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]) {
                 let v = _mm512_mask_i32gather_ps::<4>(_mm512_setzero_ps(), mask, vindex, base);
                 _mm512_mask_storeu_ps(dst.as_mut_ptr().add(c * rows + r0), mask, v);
             }
+        }
+    }
+}
+
+/// As [`transpose_avx512`] with 8-lane AVX2 gathers; a last partial group of rows is copied
+/// one value at a time. Measured on a 2-core AMD EPYC (AVX2): `srdqn train` on its default
+/// config ran +0.8% to +9.2% faster (median +3.2%, 6 alternating pairs, identical model.bin)
+/// than with the scalar loop, which took 14% of a DoorKey run's profile.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn transpose_avx2(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]) {
+    use std::arch::x86_64::*;
+    assert!(src.len() >= rows * cols && dst.len() >= rows * cols);
+    let vindex = _mm256_mullo_epi32(
+        _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),
+        _mm256_set1_epi32(cols as i32),
+    );
+    let full = rows / 8 * 8;
+    for r0 in (0..full).step_by(8) {
+        for c in 0..cols {
+            // SAFETY: the lanes read src[(r0 + l)·cols + c] for l < 8, rows below
+            // `full` ≤ `rows` and a column below `cols`, inside src; the store writes
+            // dst[c·rows + r0 .. + 8], inside dst since r0 + 8 ≤ rows.
+            unsafe {
+                let base = src.as_ptr().add(r0 * cols + c);
+                let v = _mm256_i32gather_ps::<4>(base, vindex);
+                _mm256_storeu_ps(dst.as_mut_ptr().add(c * rows + r0), v);
+            }
+        }
+    }
+    for r in full..rows {
+        for c in 0..cols {
+            dst[c * rows + r] = src[r * cols + c];
         }
     }
 }
