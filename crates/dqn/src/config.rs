@@ -90,6 +90,16 @@ pub struct DqnConfig {
     /// 0 is plain Q-learning (the default).
     #[serde(skip_serializing_if = "is_zero")]
     pub advantage_learning: f64,
+    /// Addition: n-step returns (as Rainbow's): the target sums the rewards of up to `n_step`
+    /// stored steps of the episode, γ-discounted, and bootstraps with γ^m from the state
+    /// reached after the m steps taken. 1 is plain one-step DQN (the default). With CRM's
+    /// counterfactual experiences between the steps, every return is one step.
+    #[serde(skip_serializing_if = "is_one_step")]
+    pub n_step: usize,
+}
+
+fn is_one_step(n: &usize) -> bool {
+    *n == 1
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -125,6 +135,7 @@ impl Default for DqnConfig {
             advice_margin: 0.0,
             advice_margin_weight: 1.0,
             advantage_learning: 0.0,
+            n_step: 1,
         }
     }
 }
@@ -187,6 +198,9 @@ impl DqnConfig {
         }
         if !(self.advice_margin_weight >= 0.0 && self.advice_margin_weight.is_finite()) {
             return bad("advice_margin_weight", "must be a number ≥ 0");
+        }
+        if self.n_step == 0 || self.n_step > 100 {
+            return bad("n_step", "must be in 1..=100 (1: one-step DQN)");
         }
         if !(0.0..1.0).contains(&self.advantage_learning) {
             return bad("advantage_learning", "must be in [0, 1) (0: off)");

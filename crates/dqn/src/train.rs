@@ -523,8 +523,32 @@ pub fn train<E: Augmentation, G: Guidance>(
         // --- 5. A training round every `train_freq` steps once past `learning_starts`.
         if step % config.train_freq == 0 && step > config.learning_starts {
             for _ in 0..grad_steps {
-                state.buffer.sample(&mut replay_rng, &mut batch)?;
-                if config.double_q {
+                if config.n_step > 1 {
+                    let gamma = gamma as f32;
+                    state.buffer.sample_n_step(
+                        &mut replay_rng,
+                        &mut batch,
+                        config.n_step,
+                        gamma,
+                    )?;
+                    // r₀ + γr₁ + … + γ^(m−1)r_(m−1) + (1 − terminated)·γ^m·Q'(s_m, a*), a* the
+                    // target's (or with Double DQN the online network's) best action there.
+                    if config.double_q {
+                        next_q_online.copy_from_slice(state.online.forward(&batch.next_obs)?);
+                    }
+                    let next_q = state.target.forward(&batch.next_obs)?;
+                    for (b, t) in targets.iter_mut().enumerate() {
+                        let row = &next_q[b * n_actions..(b + 1) * n_actions];
+                        let next = if config.double_q {
+                            row[argmax(&next_q_online[b * n_actions..(b + 1) * n_actions])]
+                        } else {
+                            row.iter().copied().fold(f32::NEG_INFINITY, f32::max)
+                        };
+                        let go_on = if batch.terminated[b] { 0.0 } else { 1.0 };
+                        *t = batch.rewards[b] + go_on * batch.discounts[b] * next;
+                    }
+                } else if config.double_q {
+                    state.buffer.sample(&mut replay_rng, &mut batch)?;
                     next_q_online.copy_from_slice(state.online.forward(&batch.next_obs)?);
                     let next_q = state.target.forward(&batch.next_obs)?;
                     double_td_targets(
@@ -537,6 +561,7 @@ pub fn train<E: Augmentation, G: Guidance>(
                         &mut targets,
                     )?;
                 } else {
+                    state.buffer.sample(&mut replay_rng, &mut batch)?;
                     let next_q = state.target.forward(&batch.next_obs)?;
                     td_targets(
                         next_q,

@@ -730,3 +730,44 @@ fn advantage_learning_widens_the_action_gap() {
         "gap {widened} with α = 0.9, {plain} without"
     );
 }
+
+#[test]
+fn n_step_returns_learn_the_true_values() {
+    // In the corridor of 6 cells, Q*(s, right) = γ^(4 − s) (the reward 1 on reaching cell 5).
+    // Bootstrapping the 3-step sum with γ instead of γ³ would overestimate it (γ·Q* would
+    // become γ^(4 − s − 2)), and a return running past an episode's end would mix in the
+    // next episode's start.
+    let mut env = Corridor::new(6);
+    let mut eval_env = env.clone();
+    let config = DqnConfig {
+        n_step: 3,
+        ..small_config()
+    };
+    let run = RunSpec {
+        budget: Budget::Timesteps(20_000),
+        n_eval_episodes: 0,
+        ..RunSpec::default()
+    };
+    let mut keep = KeepFinal::default();
+    train(
+        &mut env,
+        &mut eval_env,
+        &config,
+        &run,
+        &mut NoGuidance,
+        &mut keep,
+        None,
+    )
+    .unwrap();
+    let mut net = keep.0.expect("the final state was handed over");
+    for cell in 0..5 {
+        let mut obs = [0u8; 6];
+        obs[cell] = 1;
+        let q = net.q_values_one(&obs).unwrap()[1];
+        let want = 0.9f32.powi(4 - cell as i32);
+        assert!(
+            (q - want).abs() < 0.08,
+            "cell {cell}: Q(right) {q}, Q* {want}"
+        );
+    }
+}

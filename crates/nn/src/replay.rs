@@ -172,6 +172,10 @@ pub struct ReplayBatch {
     pub seq: Vec<u64>,
     /// The transitions' tags (all 0 from a buffer without tags).
     pub tags: Vec<u8>,
+    /// The discount of each transition's bootstrap: γ^m for an m-step return from
+    /// [`ReplayBuffer::sample_n_step`]; 1 from [`ReplayBuffer::sample`] (which leaves γ to
+    /// the caller).
+    pub discounts: Vec<f32>,
 }
 
 impl ReplayBatch {
@@ -185,6 +189,7 @@ impl ReplayBatch {
             terminated: vec![false; batch],
             seq: vec![0; batch],
             tags: vec![0; batch],
+            discounts: vec![1.0; batch],
         }
     }
 
@@ -552,6 +557,65 @@ impl ReplayBuffer {
             batch.terminated[b] = t.terminated;
             batch.seq[b] = seq;
             batch.tags[b] = t.tag.unwrap_or(0);
+            batch.discounts[b] = 1.0;
+        }
+        Ok(())
+    }
+
+    /// Whether transition `seq + 1` is the next step of the same episode as `seq`: both held,
+    /// `seq` did not end the episode, and the next starts on the frame `seq` ended on (a CRM
+    /// experience shares its step's frame, a new episode starts on a fresh one).
+    fn continues(&self, seq: u64) -> bool {
+        if seq + 1 >= self.next_seq || seq < self.lo {
+            return false;
+        }
+        let (a, b) = (
+            (seq % self.capacity as u64) as usize,
+            ((seq + 1) % self.capacity as u64) as usize,
+        );
+        !self.tr_terminated[a]
+            && self.tr_frame[b] as usize == (self.tr_frame[a] as usize + 1) % self.n_frames
+    }
+
+    /// As [`ReplayBuffer::sample`], with `n`-step returns: from each drawn transition, the
+    /// rewards of up to `n` steps of its episode, discounted by `gamma`, with the next
+    /// observation and `terminated` of the last of them and `discounts` = γ^m for the m steps
+    /// taken (fewer than `n` where the episode ended, or its later steps are not stored yet).
+    /// `n = 1` draws what [`ReplayBuffer::sample`] draws, with `discounts` = γ. Allocates
+    /// nothing.
+    pub fn sample_n_step<R: Rng + ?Sized>(
+        &self,
+        rng: &mut R,
+        batch: &mut ReplayBatch,
+        n: usize,
+        gamma: f32,
+    ) -> Result<(), ReplayError> {
+        self.sample(rng, batch)?;
+        check_len("batch.discounts", batch.len(), batch.discounts.len())?;
+        let (ol, fl) = (self.obs_len, self.frame_len());
+        for b in 0..batch.len() {
+            let first = batch.seq[b];
+            let (mut last, mut reward, mut discount) = (first, batch.rewards[b], gamma);
+            while ((last - first) as usize) + 1 < n.max(1) && self.continues(last) {
+                last += 1;
+                let t = self.get(last).expect("a continuing transition is held");
+                reward += discount * t.reward;
+                discount *= gamma;
+            }
+            batch.rewards[b] = reward;
+            batch.discounts[b] = discount;
+            if last != first {
+                let t = self.get(last).expect("held");
+                let next = &mut batch.next_obs[b * ol..(b + 1) * ol];
+                next[..fl].copy_from_slice(t.next_obs);
+                if let Some([_, v]) = t.states {
+                    next[fl..].fill(0);
+                    if let Some(x) = next[fl..].get_mut(v as usize) {
+                        *x = 1;
+                    }
+                }
+                batch.terminated[b] = t.terminated;
+            }
         }
         Ok(())
     }

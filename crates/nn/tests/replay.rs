@@ -431,3 +431,68 @@ fn overwriting_a_frame_evicts_every_transition_that_starts_there() {
         assert_eq!(first.states, Some([0, 0]));
     }
 }
+
+#[test]
+fn n_step_returns_stop_at_episode_ends_and_at_the_newest_step() {
+    // Episodes: A 3 steps, terminated; B 4 steps, truncated; C 2 steps, still open.
+    // Rewards: step t of episode e pays 10·e + t; the observation after it is [e, t + 1].
+    let lens = [(3usize, true), (4, false), (2, false)];
+    let mut buf = ReplayBuffer::new(2, 64).unwrap();
+    let mut model = Vec::new(); // (episode, t, reward, terminated, last of its episode)
+    for (e, &(len, terminated)) in lens.iter().enumerate() {
+        buf.start_episode(&[e as u8, 0]).unwrap();
+        for t in 0..len {
+            let end = t + 1 == len && e < 2;
+            let r = (10 * e + t) as f32;
+            buf.push(
+                0,
+                r,
+                &[e as u8, t as u8 + 1],
+                end && terminated,
+                end && !terminated,
+            )
+            .unwrap();
+            model.push((e, t, r, end && terminated, t + 1 == len));
+        }
+    }
+    let (n, gamma) = (3usize, 0.5f32);
+    let mut batch = ReplayBatch::new(256, 2);
+    buf.sample_n_step(&mut Pcg64Mcg::seed_from_u64(3), &mut batch, n, gamma)
+        .unwrap();
+    let mut seen = std::collections::BTreeSet::new();
+    for b in 0..batch.len() {
+        let seq = batch.seq[b] as usize;
+        seen.insert(seq);
+        let (e, t, ..) = model[seq];
+        // The steps taken: up to n, within the episode, among those pushed.
+        let mut m = 1;
+        while m < n && !model[seq + m - 1].4 && seq + m < model.len() {
+            m += 1;
+        }
+        let want: f32 = (0..m)
+            .map(|k| gamma.powi(k as i32) * model[seq + k].2)
+            .sum();
+        assert_eq!(batch.rewards[b], want, "seq {seq}");
+        assert_eq!(batch.discounts[b], gamma.powi(m as i32), "seq {seq}");
+        assert_eq!(
+            batch.next_obs[2 * b..2 * b + 2],
+            [e as u8, (t + m) as u8],
+            "seq {seq}"
+        );
+        assert_eq!(batch.terminated[b], model[seq + m - 1].3, "seq {seq}");
+        assert_eq!(batch.obs[2 * b..2 * b + 2], [e as u8, t as u8], "seq {seq}");
+    }
+    assert_eq!(
+        seen.len(),
+        model.len(),
+        "every transition drawn at least once"
+    );
+    // One step is the plain sample, with γ as the discount.
+    let (mut one, mut plain) = (ReplayBatch::new(16, 2), ReplayBatch::new(16, 2));
+    buf.sample_n_step(&mut Pcg64Mcg::seed_from_u64(4), &mut one, 1, gamma)
+        .unwrap();
+    buf.sample(&mut Pcg64Mcg::seed_from_u64(4), &mut plain)
+        .unwrap();
+    assert_eq!((one.rewards, one.next_obs), (plain.rewards, plain.next_obs));
+    assert!(one.discounts.iter().all(|&d| d == gamma));
+}
