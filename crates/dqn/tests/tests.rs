@@ -606,6 +606,19 @@ impl srdqn_dqn::Observer for KeepFinal {
     }
 }
 
+/// Trains from scratch (evaluations on a copy) and returns the final online network.
+fn train_final<E: srdqn_dqn::Augmentation + Clone, G: Guidance>(
+    env: &mut E,
+    config: &DqnConfig,
+    run: &RunSpec,
+    guidance: &mut G,
+) -> srdqn_nn::QNetwork {
+    let mut eval_env = env.clone();
+    let mut keep = KeepFinal::default();
+    train(env, &mut eval_env, config, run, guidance, &mut keep, None).unwrap();
+    keep.0.expect("the final state was handed over")
+}
+
 #[test]
 fn the_advice_margin_teaches_the_network_the_advised_action() {
     // Every reward is 0: the TD loss alone leaves all Q-values near 0, with no preference.
@@ -630,19 +643,7 @@ fn the_advice_margin_teaches_the_network_the_advised_action() {
             n_eval_episodes: 0,
             ..RunSpec::default()
         };
-        let mut eval_env = env.clone();
-        let mut keep = KeepFinal::default();
-        train(
-            &mut env,
-            &mut eval_env,
-            &config,
-            &run,
-            &mut AdviseThree,
-            &mut keep,
-            None,
-        )
-        .unwrap();
-        let mut net = keep.0.expect("the final state was handed over");
+        let mut net = train_final(&mut env, &config, &run, &mut AdviseThree);
         // The smallest lead of action 3 over the best other action, over the 3 observations.
         (0..3u8)
             .map(|t| {
@@ -692,7 +693,6 @@ fn advantage_learning_widens_the_action_gap() {
     // V(s) − γ·V(s − 1), advantage learning's about 1 / (1 − α) times that.
     let smallest_gap = |advantage_learning: f64| {
         let mut env = Corridor::new(5);
-        let mut eval_env = env.clone();
         let config = DqnConfig {
             advantage_learning,
             ..small_config()
@@ -702,18 +702,7 @@ fn advantage_learning_widens_the_action_gap() {
             n_eval_episodes: 0,
             ..RunSpec::default()
         };
-        let mut keep = KeepFinal::default();
-        train(
-            &mut env,
-            &mut eval_env,
-            &config,
-            &run,
-            &mut NoGuidance,
-            &mut keep,
-            None,
-        )
-        .unwrap();
-        let mut net = keep.0.expect("the final state was handed over");
+        let mut net = train_final(&mut env, &config, &run, &mut NoGuidance);
         (0..4)
             .map(|cell| {
                 let mut obs = [0u8; 5];
@@ -738,7 +727,6 @@ fn n_step_returns_learn_the_true_values() {
     // become γ^(4 − s − 2)), and a return running past an episode's end would mix in the
     // next episode's start.
     let mut env = Corridor::new(6);
-    let mut eval_env = env.clone();
     let config = DqnConfig {
         n_step: 3,
         ..small_config()
@@ -748,18 +736,7 @@ fn n_step_returns_learn_the_true_values() {
         n_eval_episodes: 0,
         ..RunSpec::default()
     };
-    let mut keep = KeepFinal::default();
-    train(
-        &mut env,
-        &mut eval_env,
-        &config,
-        &run,
-        &mut NoGuidance,
-        &mut keep,
-        None,
-    )
-    .unwrap();
-    let mut net = keep.0.expect("the final state was handed over");
+    let mut net = train_final(&mut env, &config, &run, &mut NoGuidance);
     for cell in 0..5 {
         let mut obs = [0u8; 6];
         obs[cell] = 1;

@@ -17,7 +17,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use crate::RunError;
-use crate::folder::{CONFIG_FILE, EPISODES_FILE, EVALS_FILE, SUMMARY_FILE};
+use crate::folder::{CONFIG_FILE, EPISODES_FILE, EVALS_FILE, SUMMARY_FILE, io_err, write_atomic};
 
 /// Rows of an archived run's condensed `episodes.csv`.
 pub const ARCHIVE_BINS: u64 = 200;
@@ -34,22 +34,6 @@ pub const ARCHIVE_COLUMNS: [&str; 6] = [
     "length",
     "advisor_ms",
 ];
-
-fn io<'a>(action: &'static str, path: &'a Path) -> impl FnOnce(std::io::Error) -> RunError + 'a {
-    move |source| RunError::Io {
-        path: path.to_path_buf(),
-        action,
-        source,
-    }
-}
-
-/// Writes `text` to `path` through a temporary file and a rename, so a reader never sees a
-/// half-written file.
-fn write_atomic(path: &Path, text: &[u8]) -> Result<(), RunError> {
-    let tmp = path.with_extension("tmp");
-    fs::write(&tmp, text).map_err(io("cannot write", &tmp))?;
-    fs::rename(&tmp, path).map_err(io("cannot rename", &tmp))
-}
 
 /// The condensed `episodes.csv` of a run of `steps` env steps, from its full table.
 pub fn condense_episodes(text: &str, steps: u64, path: &Path) -> Result<String, RunError> {
@@ -122,18 +106,19 @@ pub fn condense_episodes(text: &str, steps: u64, path: &Path) -> Result<String, 
 /// Archives the complete run in `src` into `dst` (created; files there replaced atomically).
 pub fn archive_run(src: &Path, dst: &Path) -> Result<(), RunError> {
     let summary_path = src.join(SUMMARY_FILE);
-    let summary = fs::read(&summary_path).map_err(io("cannot read", &summary_path))?;
+    let summary = fs::read(&summary_path).map_err(io_err("cannot read", &summary_path))?;
     let steps = serde_json::from_slice::<serde_json::Value>(&summary)
         .ok()
         .and_then(|s| s["steps"].as_u64())
         .ok_or_else(|| RunError::Config(format!("{}: no `steps`", summary_path.display())))?;
     let episodes_path = src.join(EPISODES_FILE);
-    let episodes = fs::read_to_string(&episodes_path).map_err(io("cannot read", &episodes_path))?;
+    let episodes =
+        fs::read_to_string(&episodes_path).map_err(io_err("cannot read", &episodes_path))?;
     let condensed = condense_episodes(&episodes, steps, &episodes_path)?;
-    fs::create_dir_all(dst).map_err(io("cannot create", dst))?;
+    fs::create_dir_all(dst).map_err(io_err("cannot create", dst))?;
     for name in [CONFIG_FILE, EVALS_FILE] {
         let from = src.join(name);
-        let bytes = fs::read(&from).map_err(io("cannot read", &from))?;
+        let bytes = fs::read(&from).map_err(io_err("cannot read", &from))?;
         write_atomic(&dst.join(name), &bytes)?;
     }
     write_atomic(&dst.join(EPISODES_FILE), condensed.as_bytes())?;
