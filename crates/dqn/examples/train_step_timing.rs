@@ -3,7 +3,9 @@
 use std::time::Instant;
 
 use rand::SeedableRng;
-use srdqn_nn::{Adam, AdamConfig, NetConfig, QNetwork, ReplayBatch, ReplayBuffer, td_targets};
+use srdqn_nn::{
+    Adam, AdamConfig, Discount, NetConfig, QNetwork, ReplayBatch, ReplayBuffer, td_targets,
+};
 
 fn main() {
     srdqn_nn::flush_denormals();
@@ -40,7 +42,7 @@ fn main() {
             5,
             &batch.rewards,
             &batch.terminated,
-            0.99,
+            Discount::Fixed(0.99),
             &mut targets,
         )
         .unwrap();

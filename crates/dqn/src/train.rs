@@ -7,8 +7,8 @@ use std::time::Instant;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use srdqn_nn::{
-    Adam, AdamConfig, AdviceMargin, Arch, NetConfig, QNetwork, ReplayBatch, ReplayBuffer, argmax,
-    double_td_targets, td_targets,
+    Adam, AdamConfig, AdviceMargin, Arch, Discount, NetConfig, QNetwork, ReplayBatch, ReplayBuffer,
+    argmax, double_td_targets, td_targets,
 };
 
 use crate::augment::Augmentation;
@@ -523,32 +523,20 @@ pub fn train<E: Augmentation, G: Guidance>(
         // --- 5. A training round every `train_freq` steps once past `learning_starts`.
         if step % config.train_freq == 0 && step > config.learning_starts {
             for _ in 0..grad_steps {
-                if config.n_step > 1 {
-                    let gamma = gamma as f32;
+                // An n-step return of m rewards bootstraps with its own γ^m.
+                let discount = if config.n_step > 1 {
                     state.buffer.sample_n_step(
                         &mut replay_rng,
                         &mut batch,
                         config.n_step,
-                        gamma,
+                        gamma as f32,
                     )?;
-                    // r₀ + γr₁ + … + γ^(m−1)r_(m−1) + (1 − terminated)·γ^m·Q'(s_m, a*), a* the
-                    // target's (or with Double DQN the online network's) best action there.
-                    if config.double_q {
-                        next_q_online.copy_from_slice(state.online.forward(&batch.next_obs)?);
-                    }
-                    let next_q = state.target.forward(&batch.next_obs)?;
-                    for (b, t) in targets.iter_mut().enumerate() {
-                        let row = &next_q[b * n_actions..(b + 1) * n_actions];
-                        let next = if config.double_q {
-                            row[argmax(&next_q_online[b * n_actions..(b + 1) * n_actions])]
-                        } else {
-                            row.iter().copied().fold(f32::NEG_INFINITY, f32::max)
-                        };
-                        let go_on = if batch.terminated[b] { 0.0 } else { 1.0 };
-                        *t = batch.rewards[b] + go_on * batch.discounts[b] * next;
-                    }
-                } else if config.double_q {
+                    Discount::PerSample(&batch.discounts)
+                } else {
                     state.buffer.sample(&mut replay_rng, &mut batch)?;
+                    Discount::Fixed(gamma as f32)
+                };
+                if config.double_q {
                     next_q_online.copy_from_slice(state.online.forward(&batch.next_obs)?);
                     let next_q = state.target.forward(&batch.next_obs)?;
                     double_td_targets(
@@ -557,18 +545,17 @@ pub fn train<E: Augmentation, G: Guidance>(
                         n_actions,
                         &batch.rewards,
                         &batch.terminated,
-                        gamma as f32,
+                        discount,
                         &mut targets,
                     )?;
                 } else {
-                    state.buffer.sample(&mut replay_rng, &mut batch)?;
                     let next_q = state.target.forward(&batch.next_obs)?;
                     td_targets(
                         next_q,
                         n_actions,
                         &batch.rewards,
                         &batch.terminated,
-                        gamma as f32,
+                        discount,
                         &mut targets,
                     )?;
                 }

@@ -1,7 +1,7 @@
 //! The training loop allocates nothing per step once running: allocations are counted (global
 //! allocator, own test binary) between progress reports, which come every 1024 env steps.
 
-use srdqn_dqn::{Budget, DqnConfig, NoGuidance, Observer, RunSpec, train};
+use srdqn_dqn::{Budget, DqnConfig, Guidance, NoGuidance, Observer, RunSpec, train};
 use srdqn_dqn::{RewardMachineEnv, RmOptions};
 use srdqn_env::{DoorKey, DoorKeyConfig, OfficeWorld, OfficeWorldConfig};
 use srdqn_rm::RewardMachine;
@@ -26,23 +26,42 @@ impl Observer for Marks {
 /// Trains on `env` and asserts that no allocation happens between the progress reports of
 /// the steady state.
 fn check<E: srdqn_dqn::Augmentation + Clone>(
-    mut env: E,
+    env: E,
     config: &DqnConfig,
     run: &RunSpec,
     what: &str,
 ) {
+    check_guided(env, config, run, &mut NoGuidance, what);
+}
+
+/// Advice that names one action everywhere and tilts exploration and exploitation to it: the
+/// learner's advice margin gets tagged transitions to work on.
+struct AlwaysAdvise(usize);
+
+impl Guidance for AlwaysAdvise {
+    fn advised_mask(&self) -> u64 {
+        1 << self.0
+    }
+    fn exploration_weights(&mut self, weights: &mut [f64]) -> bool {
+        weights.fill(0.2);
+        weights[self.0] = 0.8;
+        true
+    }
+    fn rescale_q(&mut self, epsilon: f64, q: &mut [f32]) {
+        q[self.0] *= 1.0 + epsilon as f32;
+    }
+}
+
+fn check_guided<E: srdqn_dqn::Augmentation + Clone>(
+    mut env: E,
+    config: &DqnConfig,
+    run: &RunSpec,
+    guidance: &mut impl Guidance,
+    what: &str,
+) {
     let mut ev = env.clone();
     let mut marks = Marks(Vec::with_capacity(64));
-    train(
-        &mut env,
-        &mut ev,
-        config,
-        run,
-        &mut NoGuidance,
-        &mut marks,
-        None,
-    )
-    .unwrap();
+    train(&mut env, &mut ev, config, run, guidance, &mut marks, None).unwrap();
     // After the first few reports (warm-up: buffers reach their working size), no allocation.
     let steady: Vec<_> = marks.0.iter().skip(3).collect();
     assert!(steady.len() > 5, "{what}: too few reports");
@@ -110,5 +129,21 @@ fn training_steps_allocate_nothing() {
         &config,
         &run,
         "DoorKey-8x8+RM",
+    );
+    // The learner's options: 3-step returns, Double DQN, advantage learning and the advice
+    // margin over tagged transitions.
+    let options = DqnConfig {
+        n_step: 3,
+        double_q: true,
+        advantage_learning: 0.9,
+        advice_margin: 0.1,
+        ..config.clone()
+    };
+    check_guided(
+        DoorKey::new(DoorKeyConfig::default()).unwrap(),
+        &options,
+        &run,
+        &mut AlwaysAdvise(2),
+        "DoorKey-8x8, n-step + double + AL + margin",
     );
 }

@@ -29,7 +29,9 @@
 //!
 //! ```
 //! use rand::SeedableRng;
-//! use srdqn_nn::{Adam, AdamConfig, NetConfig, QNetwork, ReplayBatch, ReplayBuffer, td_targets};
+//! use srdqn_nn::{
+//!     Adam, AdamConfig, Discount, NetConfig, QNetwork, ReplayBatch, ReplayBuffer, td_targets,
+//! };
 //!
 //! let _flush = srdqn_nn::FlushDenormals::new(); // restored when `_flush` is dropped
 //! let cfg = NetConfig::mlp(147, 7); // SB3 MlpPolicy: 147 → 64 → 64 → 7
@@ -49,7 +51,7 @@
 //! let mut targets = vec![0.0; 4];
 //! buffer.sample(&mut rng, &mut batch).unwrap();
 //! let next_q = target.forward(&batch.next_obs).unwrap();
-//! td_targets(next_q, 7, &batch.rewards, &batch.terminated, 0.99, &mut targets).unwrap();
+//! td_targets(next_q, 7, &batch.rewards, &batch.terminated, Discount::Fixed(0.99), &mut targets).unwrap();
 //! let stats = online
 //!     .train_step(&mut adam, &batch.obs, &batch.actions, &targets, Some(srdqn_nn::DEFAULT_MAX_GRAD_NORM))
 //!     .unwrap();
@@ -74,7 +76,8 @@ pub use denormal::{FlushDenormals, denormals_flushed, flush_denormals, set_flush
 pub use error::NnError;
 pub use gemm::kernel_name;
 pub use loss::{
-    advice_margin_loss, argmax, double_td_targets, huber, huber_grad, td_huber_loss, td_targets,
+    Discount, advice_margin_loss, argmax, double_td_targets, huber, huber_grad, td_huber_loss,
+    td_targets,
 };
 pub use network::{AdviceMargin, ParamInfo, QNetwork, TrainStats};
 pub use optim::{Adam, AdamConfig, DEFAULT_MAX_GRAD_NORM, clip_grad_norm, grad_norm, polyak};

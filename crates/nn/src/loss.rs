@@ -100,6 +100,32 @@ pub fn advice_margin_loss(
     Ok((sum * weight as f64 / batch.max(1) as f64) as f32)
 }
 
+/// The discount of the bootstrapped term of a TD target: one γ for the batch (one-step
+/// returns), or each sample's own (an n-step return of m rewards bootstraps with γ^m).
+#[derive(Clone, Copy, Debug)]
+pub enum Discount<'a> {
+    /// The same γ for every sample.
+    Fixed(f32),
+    /// One discount per sample.
+    PerSample(&'a [f32]),
+}
+
+impl Discount<'_> {
+    fn check(&self, batch: usize) -> Result<(), NnError> {
+        match self {
+            Discount::Fixed(_) => Ok(()),
+            Discount::PerSample(d) => check_len("discounts", batch, d.len()),
+        }
+    }
+
+    fn of(&self, b: usize) -> f32 {
+        match self {
+            Discount::Fixed(g) => *g,
+            Discount::PerSample(d) => d[b],
+        }
+    }
+}
+
 /// SB3's DQN target `r + (1 − terminated)·γ·max_a Q_target(s′, a)`, written into `out`.
 ///
 /// `next_q` is `[batch × n_actions]` from the target network on the next observations.
@@ -108,30 +134,32 @@ pub fn td_targets(
     n_actions: usize,
     rewards: &[f32],
     terminated: &[bool],
-    gamma: f32,
+    discount: Discount<'_>,
     out: &mut [f32],
 ) -> Result<(), NnError> {
     let batch = rewards.len();
     check_len("next_q", batch * n_actions, next_q.len())?;
     check_len("terminated", batch, terminated.len())?;
     check_len("out", batch, out.len())?;
+    discount.check(batch)?;
     for b in 0..batch {
         let row = &next_q[b * n_actions..(b + 1) * n_actions];
         let max = row.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-        out[b] = target(rewards[b], terminated[b], gamma, max);
+        out[b] = target(rewards[b], terminated[b], discount.of(b), max);
     }
     Ok(())
 }
 
 /// Double-DQN target `r + (1 − terminated)·γ·Q_target(s′, argmax_a Q_online(s′, a))`
 /// (ties: the first maximal action, as `torch.argmax`).
+#[allow(clippy::too_many_arguments)]
 pub fn double_td_targets(
     next_q_target: &[f32],
     next_q_online: &[f32],
     n_actions: usize,
     rewards: &[f32],
     terminated: &[bool],
-    gamma: f32,
+    discount: Discount<'_>,
     out: &mut [f32],
 ) -> Result<(), NnError> {
     let batch = rewards.len();
@@ -139,12 +167,13 @@ pub fn double_td_targets(
     check_len("next_q_online", batch * n_actions, next_q_online.len())?;
     check_len("terminated", batch, terminated.len())?;
     check_len("out", batch, out.len())?;
+    discount.check(batch)?;
     for b in 0..batch {
         let a = argmax(&next_q_online[b * n_actions..(b + 1) * n_actions]);
         out[b] = target(
             rewards[b],
             terminated[b],
-            gamma,
+            discount.of(b),
             next_q_target[b * n_actions + a],
         );
     }

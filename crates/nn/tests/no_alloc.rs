@@ -6,7 +6,8 @@
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 use srdqn_nn::{
-    Adam, AdamConfig, NetConfig, QNetwork, ReplayBatch, ReplayBuffer, double_td_targets, td_targets,
+    Adam, AdamConfig, Discount, NetConfig, QNetwork, ReplayBatch, ReplayBuffer, double_td_targets,
+    td_targets,
 };
 
 #[global_allocator]
@@ -60,7 +61,7 @@ fn dqn_iteration_allocates_nothing(cfg: NetConfig) {
             a,
             &sample.rewards,
             &sample.terminated,
-            0.99,
+            Discount::Fixed(0.99),
             &mut targets,
         )
         .unwrap();
@@ -70,7 +71,7 @@ fn dqn_iteration_allocates_nothing(cfg: NetConfig) {
             a,
             &sample.rewards,
             &sample.terminated,
-            0.99,
+            Discount::Fixed(0.99),
             &mut targets,
         )
         .unwrap();

@@ -13,7 +13,7 @@
 //! within 2e-6 with the portable one (`SRDQN_NN_KERNEL=baseline`).
 
 use serde_json::Value;
-use srdqn_nn::{Adam, AdamConfig, Arch, NetConfig, QNetwork, td_targets};
+use srdqn_nn::{Adam, AdamConfig, Arch, Discount, NetConfig, QNetwork, td_targets};
 
 const TOL: f64 = 1e-5;
 
@@ -121,7 +121,7 @@ fn check_case(name: &str) {
         n_actions,
         &rewards,
         &terminated,
-        gamma,
+        Discount::Fixed(gamma),
         &mut targets,
     )
     .unwrap();

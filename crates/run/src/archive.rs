@@ -17,7 +17,9 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use crate::RunError;
-use crate::folder::{CONFIG_FILE, EPISODES_FILE, EVALS_FILE, SUMMARY_FILE, io_err, write_atomic};
+use crate::folder::{
+    CONFIG_FILE, EPISODES_FILE, EVALS_FILE, SUMMARY_FILE, Table, io_err, write_atomic,
+};
 
 /// Rows of an archived run's condensed `episodes.csv`.
 pub const ARCHIVE_BINS: u64 = 200;
@@ -37,56 +39,36 @@ pub const ARCHIVE_COLUMNS: [&str; 6] = [
 
 /// The condensed `episodes.csv` of a run of `steps` env steps, from its full table.
 pub fn condense_episodes(text: &str, steps: u64, path: &Path) -> Result<String, RunError> {
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| h.trim() == name)
-            .ok_or_else(|| RunError::Config(format!("{}: no column `{name}`", path.display())))
-    };
-    if header.iter().any(|h| h.trim() == WEIGHT_COLUMN) {
+    let table = Table::parse(text, path);
+    if table.has(WEIGHT_COLUMN) {
         return Err(RunError::Config(format!(
             "{}: already condensed (it has an `{WEIGHT_COLUMN}` column)",
             path.display()
         )));
     }
-    let (c_step, c_ret, c_disc, c_len) = (
-        col("step")?,
-        col("return")?,
-        col("discounted_return")?,
-        col("length")?,
+    let step = table.numbers("step")?;
+    let (ret, disc, len) = (
+        table.numbers("return")?,
+        table.numbers("discounted_return")?,
+        table.numbers("length")?,
     );
-    let c_adv = col("advisor_ms").ok();
+    let advisor_ms = table.numbers("advisor_ms").ok();
     // Per bin: last end step, count, sums of return, discounted return, length, advisor ms.
     let bins = ARCHIVE_BINS as usize;
     let mut acc = vec![(0u64, 0u64, 0.0f64, 0.0f64, 0.0f64, 0.0f64); bins];
     let total = steps.max(1);
-    for (i, line) in lines.enumerate() {
-        let cells: Vec<&str> = line.split(',').collect();
-        let number = |c: usize| -> Result<f64, RunError> {
-            let cell = cells.get(c).copied().unwrap_or("");
-            if cell.is_empty() {
-                return Ok(0.0);
-            }
-            cell.parse::<f64>().map_err(|_| {
-                RunError::Config(format!(
-                    "{}:{}: `{cell}` is not a number",
-                    path.display(),
-                    i + 2
-                ))
-            })
-        };
-        let step = number(c_step)? as u64;
-        let bin = ((step.max(1) - 1).min(total - 1) * ARCHIVE_BINS / total) as usize;
+    for i in 0..step.len() {
+        let end = step[i] as u64;
+        let bin = ((end.max(1) - 1).min(total - 1) * ARCHIVE_BINS / total) as usize;
         let a = &mut acc[bin];
-        a.0 = a.0.max(step);
+        a.0 = a.0.max(end);
         a.1 += 1;
-        a.2 += number(c_ret)?;
-        a.3 += number(c_disc)?;
-        a.4 += number(c_len)?;
-        if let Some(c) = c_adv {
-            a.5 += number(c)?;
+        a.2 += ret[i];
+        a.3 += disc[i];
+        a.4 += len[i];
+        // An empty cell (no time recorded) adds nothing, as in the report's sum.
+        if let Some(ms) = advisor_ms.as_ref().filter(|ms| ms[i].is_finite()) {
+            a.5 += ms[i];
         }
     }
     let mut out = ARCHIVE_COLUMNS.join(",");

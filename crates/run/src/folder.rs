@@ -205,6 +205,74 @@ pub(crate) fn io_err(action: &'static str, path: &Path) -> impl FnOnce(std::io::
     }
 }
 
+/// One of the run folder's CSV tables (`episodes.csv`, `evals.csv`, or an archived run's
+/// condensed `episodes.csv`), read whole, its columns picked by name. A last line without a
+/// newline is still being written by a running training and is left out.
+pub(crate) struct Table {
+    rows: Vec<Vec<String>>,
+    index: std::collections::BTreeMap<String, usize>,
+    path: PathBuf,
+}
+
+impl Table {
+    /// Reads the table at `path`.
+    pub(crate) fn read(path: &Path) -> Result<Table, RunError> {
+        let text = fs::read_to_string(path).map_err(io_err("cannot read", path))?;
+        Ok(Table::parse(&text, path))
+    }
+
+    /// The table in `text`, read from `path` (named in errors).
+    pub(crate) fn parse(text: &str, path: &Path) -> Table {
+        let mut lines = text.split_inclusive('\n');
+        let header = lines.next().unwrap_or("");
+        let index = header
+            .trim_end()
+            .split(',')
+            .enumerate()
+            .map(|(i, n)| (n.trim().to_string(), i))
+            .collect();
+        let rows = lines
+            .filter(|l| l.ends_with('\n'))
+            .map(|l| l.trim_end().split(',').map(str::to_string).collect())
+            .collect();
+        Table {
+            rows,
+            index,
+            path: path.to_path_buf(),
+        }
+    }
+
+    /// Whether the table has the column `name`.
+    pub(crate) fn has(&self, name: &str) -> bool {
+        self.index.contains_key(name)
+    }
+
+    /// The column `name` as numbers; an empty cell is NaN. Errors name the file, the line
+    /// and the column.
+    pub(crate) fn numbers(&self, name: &str) -> Result<Vec<f64>, RunError> {
+        let c = self.index.get(name).copied().ok_or_else(|| {
+            RunError::Config(format!("{}: no column `{name}`", self.path.display()))
+        })?;
+        self.rows
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let cell = r.get(c).map(String::as_str).unwrap_or("");
+                if cell.is_empty() {
+                    return Ok(f64::NAN);
+                }
+                cell.parse::<f64>().map_err(|_| {
+                    RunError::Config(format!(
+                        "{}:{}: `{name}` = `{cell}` is not a number",
+                        self.path.display(),
+                        i + 2
+                    ))
+                })
+            })
+            .collect()
+    }
+}
+
 /// Where a run folder stands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Status {

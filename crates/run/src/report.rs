@@ -3,12 +3,11 @@
 //!
 //! Read through the run-folder format ([`crate::folder`]): columns by name.
 
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::RunError;
-use crate::folder::{EPISODES_FILE, EVALS_FILE, SUMMARY_FILE};
+use crate::folder::{EPISODES_FILE, EVALS_FILE, SUMMARY_FILE, Table};
 
 /// One tenth of a run: mean discounted return and mean return of its training episodes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -44,73 +43,10 @@ pub struct RunReport {
     pub episodes: usize,
 }
 
-/// A CSV file's rows as columns picked by name.
-struct Columns {
-    rows: Vec<Vec<String>>,
-    index: BTreeMap<String, usize>,
-    path: PathBuf,
-}
-
-impl Columns {
-    fn read(path: &Path) -> Result<Columns, RunError> {
-        let text = std::fs::read_to_string(path).map_err(|source| RunError::Io {
-            path: path.to_path_buf(),
-            action: "cannot read",
-            source,
-        })?;
-        let mut lines = text.split_inclusive('\n');
-        let header = lines.next().unwrap_or("");
-        let index = header
-            .trim_end()
-            .split(',')
-            .enumerate()
-            .map(|(i, n)| (n.trim().to_string(), i))
-            .collect();
-        // A last line without a newline is still being written by a running training.
-        let rows = lines
-            .filter(|l| l.ends_with('\n'))
-            .map(|l| l.trim_end().split(',').map(str::to_string).collect())
-            .collect();
-        Ok(Columns {
-            rows,
-            index,
-            path: path.to_path_buf(),
-        })
-    }
-
-    fn column(&self, name: &str) -> Result<usize, RunError> {
-        self.index
-            .get(name)
-            .copied()
-            .ok_or_else(|| RunError::Config(format!("{}: no column `{name}`", self.path.display())))
-    }
-
-    fn numbers(&self, name: &str) -> Result<Vec<f64>, RunError> {
-        let c = self.column(name)?;
-        self.rows
-            .iter()
-            .enumerate()
-            .map(|(i, r)| {
-                let cell = r.get(c).map(String::as_str).unwrap_or("");
-                if cell.is_empty() {
-                    return Ok(f64::NAN);
-                }
-                cell.parse::<f64>().map_err(|_| {
-                    RunError::Config(format!(
-                        "{}:{}: `{name}` = `{cell}` is not a number",
-                        self.path.display(),
-                        i + 2
-                    ))
-                })
-            })
-            .collect()
-    }
-}
-
 impl RunReport {
     /// Reads the run folder `dir`.
     pub fn read(dir: &Path) -> Result<RunReport, RunError> {
-        let episodes = Columns::read(&dir.join(EPISODES_FILE))?;
+        let episodes = Table::read(&dir.join(EPISODES_FILE))?;
         let steps_col = episodes.numbers("step")?;
         let ret = episodes.numbers("return")?;
         let disc = episodes.numbers("discounted_return")?;
@@ -143,7 +79,7 @@ impl RunReport {
                 });
             }
         }
-        let evals_table = Columns::read(&dir.join(EVALS_FILE))?;
+        let evals_table = Table::read(&dir.join(EVALS_FILE))?;
         let es = evals_table.numbers("step")?;
         let em = evals_table.numbers("mean_return")?;
         let esr = evals_table.numbers("success_rate")?;
