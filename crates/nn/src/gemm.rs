@@ -382,24 +382,43 @@ fn block_avx2<const MR: usize>(g: &Args, i0: usize, rows: usize, c: &mut [f32]) 
         let m0 = _mm256_cmpgt_epi32(_mm256_set1_epi32(w.min(8) as i32), lane);
         let m1 = _mm256_cmpgt_epi32(_mm256_set1_epi32(w.saturating_sub(8) as i32), lane);
         let mut acc = [[_mm256_setzero_ps(); 2]; MR];
-        for p in 0..k {
-            // SAFETY: as in block_avx512; masked lanes are not accessed.
-            // `wrapping_add`: the second half may start past the end when w ≤ 8 (then fully
-            // masked, so nothing is read).
-            let (b0, b1) = unsafe {
-                let q = bp.add(p * n + j0);
-                (
-                    _mm256_maskload_ps(q, m0),
-                    _mm256_maskload_ps(q.wrapping_add(8), m1),
-                )
-            };
-            let pc = p * g.csa;
-            for r in 0..MR {
-                // SAFETY: ro[r] + p·csa ≤ (m−1)·rsa + (k−1)·csa < a.len() (check_bounds; rows
-                // past `rows` reread row i0, also in bounds).
-                let s = _mm256_set1_ps(unsafe { *ap.add(ro[r] + pc) });
-                acc[r][0] = _mm256_fmadd_ps(s, b0, acc[r][0]);
-                acc[r][1] = _mm256_fmadd_ps(s, b1, acc[r][1]);
+        // Full tiles load `B` plainly: the masks would take two of the 16 registers, and the
+        // 6-row block needs 15 (measured: the masked loop spilled).
+        if w == NR {
+            for p in 0..k {
+                // SAFETY: j0 + 16 ≤ n, so the 16 floats at p·n + j0 lie in b (check_bounds).
+                let (b0, b1) = unsafe {
+                    let q = bp.add(p * n + j0);
+                    (_mm256_loadu_ps(q), _mm256_loadu_ps(q.add(8)))
+                };
+                let pc = p * g.csa;
+                for r in 0..MR {
+                    // SAFETY: as below.
+                    let s = _mm256_set1_ps(unsafe { *ap.add(ro[r] + pc) });
+                    acc[r][0] = _mm256_fmadd_ps(s, b0, acc[r][0]);
+                    acc[r][1] = _mm256_fmadd_ps(s, b1, acc[r][1]);
+                }
+            }
+        } else {
+            for p in 0..k {
+                // SAFETY: as in block_avx512; masked lanes are not accessed.
+                // `wrapping_add`: the second half may start past the end when w ≤ 8 (then
+                // fully masked, so nothing is read).
+                let (b0, b1) = unsafe {
+                    let q = bp.add(p * n + j0);
+                    (
+                        _mm256_maskload_ps(q, m0),
+                        _mm256_maskload_ps(q.wrapping_add(8), m1),
+                    )
+                };
+                let pc = p * g.csa;
+                for r in 0..MR {
+                    // SAFETY: ro[r] + p·csa ≤ (m−1)·rsa + (k−1)·csa < a.len() (check_bounds;
+                    // rows past `rows` reread row i0, also in bounds).
+                    let s = _mm256_set1_ps(unsafe { *ap.add(ro[r] + pc) });
+                    acc[r][0] = _mm256_fmadd_ps(s, b0, acc[r][0]);
+                    acc[r][1] = _mm256_fmadd_ps(s, b1, acc[r][1]);
+                }
             }
         }
         for r in 0..rows {
@@ -425,12 +444,21 @@ fn block_avx2<const MR: usize>(g: &Args, i0: usize, rows: usize, c: &mut [f32]) 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn run_avx2(g: &Args, c: &mut [f32]) {
-    const MR: usize = 4;
+    // Six rows × two vectors: 12 accumulators, 2 loads of `B` and 6 broadcasts of `A` per
+    // step of `p` fill 15 of the 16 ymm registers, and 12 independent FMA chains cover the
+    // FMA latency twice over (4 rows, 8 chains, did not). The remainder, up to 5 rows, goes
+    // to a 4-row or 6-row block so that no more than one row is computed for nothing.
+    // Each element of `C` sums over `p` in the same order whatever the block, so the bits do
+    // not depend on it.
     let mut i0 = 0;
-    while i0 < g.m {
-        let rows = MR.min(g.m - i0);
-        block_avx2::<MR>(g, i0, rows, c);
-        i0 += MR;
+    while i0 + 6 <= g.m {
+        block_avx2::<6>(g, i0, 6, c);
+        i0 += 6;
+    }
+    match g.m - i0 {
+        0 => {}
+        rows @ 1..=4 => block_avx2::<4>(g, i0, rows, c),
+        rows => block_avx2::<6>(g, i0, rows, c),
     }
 }
 
@@ -692,6 +720,44 @@ mod tests {
                     (y[o] as f64 - want).abs() < 1e-5 * (inp as f64).sqrt(),
                     "{out}x{inp}[{o}]"
                 );
+            }
+        }
+    }
+
+    /// The AVX2 kernel is the portable kernel with fused multiply-adds, bit for bit, whatever
+    /// its row blocking: every element sums over `p` in the same order.
+    #[test]
+    fn avx2_equals_the_portable_fma_kernel_bit_for_bit() {
+        if !supported(Isa::Avx2Fma) {
+            return;
+        }
+        let mut seed = 7u32;
+        let mut next = || {
+            seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+            (seed >> 8) as f32 / (1u32 << 24) as f32 - 0.5
+        };
+        for m in 1..=14 {
+            for &(k, n) in &[(1, 1), (147, 64), (64, 147), (32, 5), (5, 33)] {
+                let a: Vec<f32> = (0..m * k).map(|_| next()).collect();
+                let b: Vec<f32> = (0..k * n).map(|_| next()).collect();
+                let c0: Vec<f32> = (0..m * n).map(|_| next()).collect();
+                for beta in [0.0, 1.0] {
+                    let g = Args {
+                        m,
+                        k,
+                        n,
+                        a: &a,
+                        rsa: k,
+                        csa: 1,
+                        b: &b,
+                        beta,
+                    };
+                    let (mut avx2, mut portable) = (c0.clone(), c0.clone());
+                    dispatch_isa(Isa::Avx2Fma, &g, &mut avx2);
+                    run::<4, true>(&g, &mut portable);
+                    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&avx2), bits(&portable), "{m}x{k}x{n} beta={beta}");
+                }
             }
         }
     }

@@ -539,8 +539,15 @@ impl ReplayBuffer {
                 *b = 1;
             }
         };
+        // Draw the whole batch first and ask for its frames, so that the cache misses of the
+        // 2·n random frames overlap instead of coming one copy at a time.
         for b in 0..n {
             let seq = self.lo + rng.random_range(0..len);
+            batch.seq[b] = seq;
+            self.prefetch(seq);
+        }
+        for b in 0..n {
+            let seq = batch.seq[b];
             let t = self.get(seq).expect("seq is in the held range");
             let (obs, next) = (
                 &mut batch.obs[b * ol..(b + 1) * ol],
@@ -555,11 +562,32 @@ impl ReplayBuffer {
             batch.actions[b] = t.action;
             batch.rewards[b] = t.reward;
             batch.terminated[b] = t.terminated;
-            batch.seq[b] = seq;
             batch.tags[b] = t.tag.unwrap_or(0);
             batch.discounts[b] = 1.0;
         }
         Ok(())
+    }
+
+    /// Hints the CPU to bring transition `seq`'s frame and next frame into the cache (a
+    /// no-op off x86_64).
+    #[inline]
+    fn prefetch(&self, seq: u64) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+            let slot = (seq % self.capacity as u64) as usize;
+            let f = self.tr_frame[slot] as usize;
+            let fl = self.frame_len();
+            for frame in [f, (f + 1) % self.n_frames] {
+                let bytes = &self.frames[frame * fl..(frame + 1) * fl];
+                for line in bytes.chunks(64) {
+                    // SAFETY: SSE, which `_mm_prefetch` needs, is part of every x86_64 CPU;
+                    // a prefetch only hints the cache and never faults, and the pointer lies
+                    // inside a live slice anyway.
+                    unsafe { _mm_prefetch::<_MM_HINT_T0>(line.as_ptr().cast()) };
+                }
+            }
+        }
     }
 
     /// Whether transition `seq + 1` is the next step of the same episode as `seq`: both held,
