@@ -39,9 +39,9 @@ fn transpose(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]) {
         return;
     }
     #[cfg(target_arch = "x86_64")]
-    if isa() == Isa::Avx2Fma && rows * cols < i32::MAX as usize {
+    if isa() == Isa::Avx2Fma {
         // SAFETY: AVX2 was detected; the slices were cut to rows·cols, which is what
-        // transpose_avx2 reads and writes, and fits the i32 gather indices.
+        // transpose_avx2 reads and writes.
         unsafe { transpose_avx2(rows, cols, src, dst) };
         return;
     }
@@ -76,33 +76,64 @@ fn transpose_avx512(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]) {
     }
 }
 
-/// As [`transpose_avx512`] with 8-lane AVX2 gathers; a last partial group of rows is copied
-/// one value at a time. Measured on a 2-core AMD EPYC (AVX2): `srdqn train` on its default
-/// config ran +0.8% to +9.2% faster (median +3.2%, 6 alternating pairs, identical model.bin)
-/// than with the scalar loop, which took 14% of a DoorKey run's profile.
+/// Blocks of 8×8 transposed in registers (unpack, shuffle, lane permute: 24 shuffles per 64
+/// values); the columns and rows past the last full block are copied one value at a time.
+/// AVX2's gathers, used before, are microcoded on AMD's cores: measured on a 2-core AMD EPYC,
+/// `srdqn train` on DoorKey-16x16 ran faster with these blocks (see docs/results.md).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn transpose_avx2(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]) {
     use std::arch::x86_64::*;
     assert!(src.len() >= rows * cols && dst.len() >= rows * cols);
-    let vindex = _mm256_mullo_epi32(
-        _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),
-        _mm256_set1_epi32(cols as i32),
-    );
-    let full = rows / 8 * 8;
-    for r0 in (0..full).step_by(8) {
-        for c in 0..cols {
-            // SAFETY: the lanes read src[(r0 + l)·cols + c] for l < 8, rows below
-            // `full` ≤ `rows` and a column below `cols`, inside src; the store writes
-            // dst[c·rows + r0 .. + 8], inside dst since r0 + 8 ≤ rows.
+    let (full_r, full_c) = (rows / 8 * 8, cols / 8 * 8);
+    let (sp, dp) = (src.as_ptr(), dst.as_mut_ptr());
+    for r0 in (0..full_r).step_by(8) {
+        for c0 in (0..full_c).step_by(8) {
+            // SAFETY: the loads read src[(r0 + i)·cols + c0 .. + 8] for i < 8, rows below
+            // full_r ≤ rows and columns below full_c ≤ cols, inside src; the stores write
+            // dst[(c0 + i)·rows + r0 .. + 8], columns below cols and r0 + 8 ≤ rows, inside dst.
             unsafe {
-                let base = src.as_ptr().add(r0 * cols + c);
-                let v = _mm256_i32gather_ps::<4>(base, vindex);
-                _mm256_storeu_ps(dst.as_mut_ptr().add(c * rows + r0), v);
+                let r: [__m256; 8] =
+                    std::array::from_fn(|i| _mm256_loadu_ps(sp.add((r0 + i) * cols + c0)));
+                // Pairs of rows interleaved: t[2j] = (a0 b0 a1 b1 | a4 b4 a5 b5), t[2j+1] the
+                // upper halves, for rows a = 2j, b = 2j + 1.
+                let t: [__m256; 8] = std::array::from_fn(|i| {
+                    let (a, b) = (r[i / 2 * 2], r[i / 2 * 2 + 1]);
+                    if i % 2 == 0 {
+                        _mm256_unpacklo_ps(a, b)
+                    } else {
+                        _mm256_unpackhi_ps(a, b)
+                    }
+                });
+                // Four rows per 128-bit lane: u[q] holds column q (lane 0) and q + 4 (lane 1)
+                // of rows 0..4, u[q + 4] the same of rows 4..8.
+                let u: [__m256; 8] = std::array::from_fn(|i| {
+                    let g = i / 4 * 4; // rows 0..4 come from t[0..4], rows 4..8 from t[4..8]
+                    let (x, y) = match i % 4 {
+                        0 | 1 => (t[g], t[g + 2]),
+                        _ => (t[g + 1], t[g + 3]),
+                    };
+                    if i % 2 == 0 {
+                        _mm256_shuffle_ps::<0x44>(x, y)
+                    } else {
+                        _mm256_shuffle_ps::<0xEE>(x, y)
+                    }
+                });
+                for q in 0..4 {
+                    let lo = _mm256_permute2f128_ps::<0x20>(u[q], u[q + 4]);
+                    let hi = _mm256_permute2f128_ps::<0x31>(u[q], u[q + 4]);
+                    _mm256_storeu_ps(dp.add((c0 + q) * rows + r0), lo);
+                    _mm256_storeu_ps(dp.add((c0 + q + 4) * rows + r0), hi);
+                }
+            }
+        }
+        for c in full_c..cols {
+            for r in r0..r0 + 8 {
+                dst[c * rows + r] = src[r * cols + c];
             }
         }
     }
-    for r in full..rows {
+    for r in full_r..rows {
         for c in 0..cols {
             dst[c * rows + r] = src[r * cols + c];
         }
@@ -508,8 +539,69 @@ pub(crate) fn gemv(out: usize, inp: usize, w: &[f32], x: &[f32], bias: &[f32], y
         unsafe { gemv_avx512(out, inp, w, x, bias, y) };
         return;
     }
+    #[cfg(target_arch = "x86_64")]
+    if !cfg!(feature = "matrixmultiply") && isa() == Isa::Avx2Fma {
+        // SAFETY: isa() detected AVX2; the slices were cut to the lengths gemv_avx2 reads
+        // and writes.
+        unsafe { gemv_avx2(out, inp, w, x, bias, y) };
+        return;
+    }
+    gemv_portable(inp, w, x, bias, y);
+}
+
+fn gemv_portable(inp: usize, w: &[f32], x: &[f32], bias: &[f32], y: &mut [f32]) {
     for (o, yo) in y.iter_mut().enumerate() {
         *yo = bias[o] + crate::layers::dot(&w[o * inp..(o + 1) * inp], x);
+    }
+}
+
+/// [`gemv_portable`] bit for bit, four rows at a time: the 16 lanes of
+/// [`crate::layers::dot`] are two ymm accumulators, each product rounded before it is added
+/// (no FMA), the tail summed in order and the lanes reduced in the same pairs. The portable
+/// code compiles to SSE2 for the baseline target (two floats per load); measured on a 2-core
+/// AMD EPYC, this kernel made `srdqn train` faster with identical `model.bin` (see
+/// docs/results.md).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn gemv_avx2(out: usize, inp: usize, w: &[f32], x: &[f32], bias: &[f32], y: &mut [f32]) {
+    use std::arch::x86_64::*;
+    assert!(w.len() >= out * inp && x.len() >= inp && bias.len() >= out && y.len() >= out);
+    const R: usize = 4;
+    let full = inp / 16 * 16;
+    let (wp, xp) = (w.as_ptr(), x.as_ptr());
+    let mut o = 0;
+    while o < out {
+        let rows = R.min(out - o);
+        // Rows past `rows` reread row `o` (in bounds) and are discarded.
+        let row: [usize; R] = std::array::from_fn(|r| if r < rows { o + r } else { o });
+        let mut acc = [[_mm256_setzero_ps(); 2]; R];
+        for i in (0..full).step_by(16) {
+            // SAFETY: i + 16 ≤ full ≤ inp ≤ x.len().
+            let (x0, x1) = unsafe { (_mm256_loadu_ps(xp.add(i)), _mm256_loadu_ps(xp.add(i + 8))) };
+            for r in 0..R {
+                // SAFETY: row[r]·inp + i + 16 ≤ out·inp ≤ w.len().
+                let (w0, w1) = unsafe {
+                    let q = wp.add(row[r] * inp + i);
+                    (_mm256_loadu_ps(q), _mm256_loadu_ps(q.add(8)))
+                };
+                acc[r][0] = _mm256_add_ps(acc[r][0], _mm256_mul_ps(w0, x0));
+                acc[r][1] = _mm256_add_ps(acc[r][1], _mm256_mul_ps(w1, x1));
+            }
+        }
+        for r in 0..rows {
+            let wr = &w[row[r] * inp..(row[r] + 1) * inp];
+            let mut tail = 0.0f32;
+            for (a, b) in wr[full..].iter().zip(&x[full..]) {
+                tail += a * b;
+            }
+            // dot's reduction: lanes i += i + 8, then + 4, + 2, + 1.
+            let v8 = _mm256_add_ps(acc[r][0], acc[r][1]);
+            let v4 = _mm_add_ps(_mm256_castps256_ps128(v8), _mm256_extractf128_ps::<1>(v8));
+            let v2 = _mm_add_ps(v4, _mm_movehl_ps(v4, v4));
+            let v1 = _mm_add_ss(v2, _mm_shuffle_ps::<1>(v2, v2));
+            y[o + r] = bias[o + r] + (_mm_cvtss_f32(v1) + tail);
+        }
+        o += R;
     }
 }
 
@@ -695,6 +787,49 @@ mod tests {
                 for c in 0..cols {
                     assert_eq!(dst[c * rows + r], src[r * cols + c]);
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn transpose_handles_every_block_remainder() {
+        for rows in 1..=19 {
+            for cols in [1, 7, 8, 9, 16, 23, 64, 147] {
+                let src: Vec<f32> = (0..rows * cols).map(|i| i as f32 + 0.5).collect();
+                let mut dst = vec![-1.0; rows * cols];
+                transpose(rows, cols, &src, &mut dst);
+                for r in 0..rows {
+                    for c in 0..cols {
+                        assert_eq!(dst[c * rows + r], src[r * cols + c], "{rows}x{cols}");
+                    }
+                }
+            }
+        }
+    }
+
+    /// The AVX2 gemv gives the portable dot-product loops' bits (acting must not depend on
+    /// which kernel a machine with AVX2 picks).
+    #[test]
+    fn gemv_avx2_equals_the_portable_loops_bit_for_bit() {
+        if !supported(Isa::Avx2Fma) {
+            return;
+        }
+        let mut seed = 3u32;
+        let mut next = || {
+            seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+            (seed >> 8) as f32 / (1u32 << 24) as f32 - 0.5
+        };
+        for out in 1..=9 {
+            for inp in [1, 5, 15, 16, 17, 32, 64, 147] {
+                let w: Vec<f32> = (0..out * inp).map(|_| next()).collect();
+                let x: Vec<f32> = (0..inp).map(|_| next() * 3.0).collect();
+                let bias: Vec<f32> = (0..out).map(|_| next()).collect();
+                let (mut fast, mut portable) = (vec![0.0; out], vec![0.0; out]);
+                // SAFETY: AVX2 is supported (checked above); the slices have the lengths.
+                unsafe { gemv_avx2(out, inp, &w, &x, &bias, &mut fast) };
+                gemv_portable(inp, &w, &x, &bias, &mut portable);
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&fast), bits(&portable), "{out}x{inp}");
             }
         }
     }
