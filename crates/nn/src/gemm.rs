@@ -452,19 +452,36 @@ fn block_avx2<const MR: usize>(g: &Args, i0: usize, rows: usize, c: &mut [f32]) 
                 }
             }
         }
+        // A half of the tile with all 8 lanes in `C` is stored plainly: a masked store is
+        // microcoded on AMD's cores (measured: a fifth of this kernel's time). A half with no
+        // lane in `C` is skipped.
         for r in 0..rows {
-            // SAFETY: as in block_avx512; masked lanes are not accessed.
-            unsafe {
-                let dst = cp.add((i0 + r) * n + j0);
-                for (h, mh) in [(0usize, m0), (1, m1)] {
-                    let d = dst.wrapping_add(8 * h); // fully masked when past the end
+            for (h, mh) in [(0usize, m0), (1, m1)] {
+                let lanes = w.saturating_sub(8 * h).min(8);
+                if lanes == 0 {
+                    continue;
+                }
+                // SAFETY: (i0 + r)·n + j0 + 8h + lanes ≤ m·n ≤ c.len(); a plain access
+                // (lanes == 8) touches exactly those 8 floats, a masked one only `lanes`.
+                unsafe {
+                    let d = cp.add((i0 + r) * n + j0 + 8 * h);
+                    let old = |d| {
+                        if lanes == 8 {
+                            _mm256_loadu_ps(d)
+                        } else {
+                            _mm256_maskload_ps(d, mh)
+                        }
+                    };
                     let v = if g.beta == 0.0 {
                         acc[r][h]
                     } else {
-                        let old = _mm256_maskload_ps(d, mh);
-                        _mm256_fmadd_ps(_mm256_set1_ps(g.beta), old, acc[r][h])
+                        _mm256_fmadd_ps(_mm256_set1_ps(g.beta), old(d), acc[r][h])
                     };
-                    _mm256_maskstore_ps(d, mh, v);
+                    if lanes == 8 {
+                        _mm256_storeu_ps(d, v);
+                    } else {
+                        _mm256_maskstore_ps(d, mh, v);
+                    }
                 }
             }
         }
