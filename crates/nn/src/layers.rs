@@ -110,10 +110,11 @@ pub fn relu_forward(y: &mut [f32]) {
 
 /// ReLU backward in place: `dy[i] = 0` where the ReLU *output* `y[i]` is not positive.
 pub fn relu_backward(y: &[f32], dy: &mut [f32]) {
+    // Written as a select, not a conditional store, so that it compiles to a vector compare
+    // and mask (the branchy form was 8% of a DoorKey run's profile). Same result: `y` is a
+    // ReLU output, never NaN, so `v > 0` is exactly `!(v <= 0)`.
     for (g, &v) in dy.iter_mut().zip(y) {
-        if v <= 0.0 {
-            *g = 0.0;
-        }
+        *g = if v > 0.0 { *g } else { 0.0 };
     }
 }
 
