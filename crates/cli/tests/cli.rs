@@ -136,6 +136,28 @@ fn train_is_deterministic_and_resumes_exactly() {
     ]);
     assert!(eval.status.success());
     assert!(String::from_utf8_lossy(&eval.stdout).contains("over 2 greedy episodes"));
+    // --json: the loops, and where they closed, add up.
+    let eval = srdqn(&[
+        "eval",
+        "--checkpoint",
+        out_a.to_str().unwrap(),
+        "--episodes",
+        "6",
+        "--quiet",
+        "--json",
+    ]);
+    assert!(eval.status.success());
+    let summary: serde_json::Value = serde_json::from_slice(&eval.stdout).unwrap();
+    let by_state = summary["looped_by_state"].as_object().unwrap();
+    let closed: u64 = by_state.values().map(|n| n.as_u64().unwrap()).sum();
+    assert_eq!(closed, summary["looped"].as_u64().unwrap());
+    // This is OfficeWorld: a state says what the agent holds and has visited.
+    for state in by_state.keys() {
+        assert!(
+            state.contains("coffee") && state.contains("visited"),
+            "{state}"
+        );
+    }
     std::fs::remove_dir_all(&tmp).unwrap();
 }
 

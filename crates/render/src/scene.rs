@@ -152,17 +152,41 @@ pub fn doorkey(env: &DoorKey, tile: usize) -> Image {
     img
 }
 
-/// What a DoorKey picture does not show: what the agent carries.
+/// What a DoorKey picture does not show at a glance: what the agent carries, whether that key
+/// opens the door, and the door's state, e.g. `carrying blue key (not the door's), door
+/// locked`. With the paper's five actions there is no `drop`: a key that is not the door's,
+/// once picked up, ends every chance of the episode.
 pub fn doorkey_status(env: &DoorKey) -> String {
-    match env.carrying() {
-        Some(c) => format!(
-            "carrying {} {}",
-            minigrid::COLOR_NAMES.get(c.color as usize).unwrap_or(&"?"),
-            minigrid::OBJECT_NAMES
-                .get(c.object as usize)
-                .unwrap_or(&"?")
-        ),
+    let door = (0..env.height() as i64)
+        .flat_map(|y| (0..env.width() as i64).map(move |x| (x, y)))
+        .map(|(x, y)| env.cell(x, y))
+        .find(|c| c.object == minigrid::DOOR);
+    let name = |table: &[&'static str], code: u8| *table.get(code as usize).unwrap_or(&"?");
+    let carried = match env.carrying() {
+        Some(c) => {
+            let whose = match door {
+                Some(d) if c.object == minigrid::KEY && d.color == c.color => " (the door's)",
+                Some(_) if c.object == minigrid::KEY => " (not the door's)",
+                _ => "",
+            };
+            format!(
+                "carrying {} {}{whose}",
+                name(&minigrid::COLOR_NAMES, c.color),
+                name(&minigrid::OBJECT_NAMES, c.object)
+            )
+        }
         None => "carrying nothing".into(),
+    };
+    match door {
+        Some(d) => {
+            let state = match d.state {
+                minigrid::OPEN => "open",
+                minigrid::LOCKED => "locked",
+                _ => "closed",
+            };
+            format!("{carried}, door {state}")
+        }
+        None => carried,
     }
 }
 

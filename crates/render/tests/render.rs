@@ -1,5 +1,6 @@
 //! Pictures of hand-built states and a GIF of a short episode, decoded again.
 
+use srdqn_env::minigrid::{self, Cell};
 use srdqn_env::officeworld::{HEIGHT, WIDTH};
 use srdqn_env::{ActionSet, DoorKey, DoorKeyConfig, Environment, OfficeWorld, OfficeWorldConfig};
 use srdqn_render::{GifFile, Image, scene};
@@ -95,7 +96,47 @@ fn doorkey_pictures_show_walls_the_view_and_the_heading() {
     // The view's origin: facing +x, the view starts at the agent's column, 3 rows up.
     assert_eq!(scene::view_origin((2, 4), 0), (2, 1));
     assert_eq!(scene::view_origin((4, 4), 3), (1, -2));
-    assert!(scene::doorkey_status(&env).contains("nothing"));
+    assert_eq!(scene::doorkey_status(&env), "carrying nothing, door locked");
+}
+
+#[test]
+fn the_doorkey_status_tells_whether_the_carried_key_opens_the_door() {
+    let mut env = doorkey();
+    let mut obs = vec![0u8; env.spec().obs_len()];
+    env.reset(Some(3), &mut obs);
+    let layout = env.layout();
+    let door = *layout
+        .cells
+        .iter()
+        .find(|c| c.object == minigrid::DOOR)
+        .unwrap();
+    let config = DoorKeyConfig {
+        size: 6,
+        actions: ActionSet::Minigrid,
+        ..DoorKeyConfig::default()
+    };
+    let other = (door.color + 1) % 6;
+    for (color, door_state, want) in [
+        (door.color, minigrid::LOCKED, "the door's), door locked"),
+        (other, minigrid::LOCKED, "not the door's), door locked"),
+        (door.color, minigrid::OPEN, "the door's), door open"),
+    ] {
+        let mut l = layout.clone();
+        for c in &mut l.cells {
+            if c.object == minigrid::DOOR {
+                c.state = door_state;
+            }
+        }
+        l.carrying = Some(Cell::new(minigrid::KEY, color, 0));
+        let env = DoorKey::from_layout(config.clone(), l).unwrap();
+        let status = scene::doorkey_status(&env);
+        assert!(status.starts_with("carrying "), "{status}");
+        assert!(status.ends_with(want), "{status}");
+        assert!(
+            status.contains(minigrid::COLOR_NAMES[color as usize]),
+            "{status}"
+        );
+    }
 }
 
 #[test]

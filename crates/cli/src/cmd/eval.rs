@@ -217,6 +217,9 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
     let mut seen = std::collections::HashSet::new();
     let (mut looped, mut looped_failures, mut length_sum) = (0u64, 0u64, 0u64);
     let mut looped_advised = 0u64;
+    // Where the loops close, by what the picture does not show (DoorKey: what the agent
+    // carries, whether that key is the door's, the door's state).
+    let mut looped_by_state = std::collections::BTreeMap::<String, u64>::new();
     let (mut spread_sum, mut spread_n) = (0.0f64, 0u64);
     let mut gif = args.gif.as_ref().map(|path| Recorder {
         file: None,
@@ -269,6 +272,7 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
             }
             if closes_loop {
                 looped_advised += (guidance.advised_mask() != 0) as u64;
+                *looped_by_state.entry(env.status()).or_default() += 1;
             }
             let action = if eval_epsilon > 0.0 && noise.random::<f64>() < eval_epsilon {
                 noise.random_range(0..q.len())
@@ -341,6 +345,7 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
             } else {
                 None
             },
+            "looped_by_state": if detect_loops { Some(&looped_by_state) } else { None },
             "mean_q_spread": mean_spread,
         });
         writeln!(out, "{summary}")?;
@@ -377,6 +382,12 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
              max Q - min Q is {mean_spread:.4} on average",
             args.episodes
         )?;
+        if !looped_by_state.is_empty() {
+            let mut states: Vec<_> = looped_by_state.iter().collect();
+            states.sort_by(|a, b| b.1.cmp(a.1).then(a.0.cmp(b.0)));
+            let listed: Vec<String> = states.iter().map(|(s, n)| format!("{n} {s}")).collect();
+            writeln!(out, "loops closed where: {}", listed.join("; "))?;
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
