@@ -8,8 +8,8 @@
 # Writes one CSV row per run folder: the folder, then for ε = 0 the success rate, mean return,
 # looped episodes, looped failures, loops closing where the rules advised (None for RM-DQN)
 # and mean max-min Q spread, then the ε = 0.05 success rate and mean return, and last where
-# the greedy loops closed (`srdqn eval`'s state line, e.g. "12 carrying nothing, door locked;
-# 3 carrying blue key (not the door's), door locked"). Needs target/release/srdqn (or
+# the greedy loops closed (`srdqn eval`'s stage line, e.g. "12 carrying nothing, door locked;
+# 3 carrying a key not the door's, door locked"). Needs target/release/srdqn (or
 # SRDQN=path).
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -157,26 +157,58 @@ pub fn doorkey(env: &DoorKey, tile: usize) -> Image {
 /// locked`. With the paper's five actions there is no `drop`: a key that is not the door's,
 /// once picked up, ends every chance of the episode.
 pub fn doorkey_status(env: &DoorKey) -> String {
-    let door = (0..env.height() as i64)
-        .flat_map(|y| (0..env.width() as i64).map(move |x| (x, y)))
-        .map(|(x, y)| env.cell(x, y))
-        .find(|c| c.object == minigrid::DOOR);
     let name = |table: &[&'static str], code: u8| *table.get(code as usize).unwrap_or(&"?");
-    let carried = match env.carrying() {
-        Some(c) => {
-            let whose = match door {
-                Some(d) if c.object == minigrid::KEY && d.color == c.color => " (the door's)",
-                Some(_) if c.object == minigrid::KEY => " (not the door's)",
-                _ => "",
-            };
-            format!(
-                "carrying {} {}{whose}",
-                name(&minigrid::COLOR_NAMES, c.color),
-                name(&minigrid::OBJECT_NAMES, c.object)
-            )
-        }
+    let (carried, door) = (env.carrying(), doorkey_door(env));
+    let carried = match carried {
+        Some(c) => format!(
+            "carrying {} {}{}",
+            name(&minigrid::COLOR_NAMES, c.color),
+            name(&minigrid::OBJECT_NAMES, c.object),
+            match key_opens(c, door) {
+                Some(true) => " (the door's)",
+                Some(false) => " (not the door's)",
+                None => "",
+            }
+        ),
         None => "carrying nothing".into(),
     };
+    with_door_state(carried, door)
+}
+
+/// [`doorkey_status`] without colours: the stage of the task the agent is at, e.g. `carrying
+/// a key not the door's, door locked` (what `srdqn eval` sorts its loops by).
+pub fn doorkey_stage(env: &DoorKey) -> String {
+    let door = doorkey_door(env);
+    let carried = match env.carrying() {
+        Some(c) => match key_opens(c, door) {
+            Some(true) => "carrying the door's key".to_string(),
+            Some(false) => "carrying a key not the door's".to_string(),
+            None => format!(
+                "carrying a {}",
+                minigrid::OBJECT_NAMES
+                    .get(c.object as usize)
+                    .unwrap_or(&"?")
+            ),
+        },
+        None => "carrying nothing".into(),
+    };
+    with_door_state(carried, door)
+}
+
+/// DoorKey's one door, if the map has one.
+fn doorkey_door(env: &DoorKey) -> Option<Cell> {
+    (0..env.height() as i64)
+        .flat_map(|y| (0..env.width() as i64).map(move |x| (x, y)))
+        .map(|(x, y)| env.cell(x, y))
+        .find(|c| c.object == minigrid::DOOR)
+}
+
+/// Whether the carried object is a key of the door's colour (`None`: not a key, or no door).
+fn key_opens(carried: Cell, door: Option<Cell>) -> Option<bool> {
+    (carried.object == minigrid::KEY).then_some(door?.color == carried.color)
+}
+
+fn with_door_state(carried: String, door: Option<Cell>) -> String {
     match door {
         Some(d) => {
             let state = match d.state {

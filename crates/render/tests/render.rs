@@ -131,6 +131,17 @@ fn the_doorkey_status_tells_whether_the_carried_key_opens_the_door() {
         let env = DoorKey::from_layout(config.clone(), l).unwrap();
         let status = scene::doorkey_status(&env);
         assert!(status.starts_with("carrying "), "{status}");
+        let stage = scene::doorkey_stage(&env);
+        assert!(
+            stage.ends_with(&want[want.find(')').unwrap() + 1..]),
+            "{stage}"
+        );
+        let opens = if color == door.color {
+            "the door's key"
+        } else {
+            "a key not the door's"
+        };
+        assert!(stage.contains(opens), "{stage}");
         assert!(status.ends_with(want), "{status}");
         assert!(
             status.contains(minigrid::COLOR_NAMES[color as usize]),

@@ -115,6 +115,10 @@ impl<E: Render> Render for RewardMachineEnv<E> {
             self.machine_state()
         )
     }
+
+    fn stage(&self) -> String {
+        format!("{}  machine {}", self.inner().stage(), self.machine_state())
+    }
 }
 
 trait MachineState {
@@ -140,6 +144,11 @@ pub trait Render {
     fn picture(&self, last_action: Option<usize>) -> Image;
     /// One line on what the picture does not show (what the agent carries, task flags).
     fn status(&self) -> String;
+    /// The stage of the task: [`Render::status`] without what merely tells episodes apart
+    /// (DoorKey: the colours); `srdqn eval` counts its loops by it.
+    fn stage(&self) -> String {
+        self.status()
+    }
 }
 
 impl Render for DoorKey {
@@ -153,6 +162,10 @@ impl Render for DoorKey {
 
     fn status(&self) -> String {
         scene::doorkey_status(self)
+    }
+
+    fn stage(&self) -> String {
+        scene::doorkey_stage(self)
     }
 }
 

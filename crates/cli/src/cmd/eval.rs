@@ -217,8 +217,8 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
     let mut seen = std::collections::HashSet::new();
     let (mut looped, mut looped_failures, mut length_sum) = (0u64, 0u64, 0u64);
     let mut looped_advised = 0u64;
-    // Where the loops close, by what the picture does not show (DoorKey: what the agent
-    // carries, whether that key is the door's, the door's state).
+    // Where the loops close, by the stage of the task (DoorKey: what the agent carries,
+    // whether that key is the door's, the door's state).
     let mut looped_by_state = std::collections::BTreeMap::<String, u64>::new();
     let (mut spread_sum, mut spread_n) = (0.0f64, 0u64);
     let mut gif = args.gif.as_ref().map(|path| Recorder {
@@ -272,7 +272,7 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
             }
             if closes_loop {
                 looped_advised += (guidance.advised_mask() != 0) as u64;
-                *looped_by_state.entry(env.status()).or_default() += 1;
+                *looped_by_state.entry(env.stage()).or_default() += 1;
             }
             let action = if eval_epsilon > 0.0 && noise.random::<f64>() < eval_epsilon {
                 noise.random_range(0..q.len())
