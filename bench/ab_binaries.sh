@@ -10,6 +10,7 @@ set -euo pipefail
 OLD=$(realpath "$1"); NEW=$(realpath "$2"); PAIRS=${3:-3}
 shift 3 2>/dev/null || shift $#
 cd "$(dirname "$0")/.."
+. bench/lib.sh
 ARGS=("$@")
 if [[ ${#ARGS[@]} -eq 0 ]]; then
   ARGS=(--config configs/paper/doorkey.toml --set env.keys=4 --set advisor.mode=both
@@ -17,7 +18,6 @@ if [[ ${#ARGS[@]} -eq 0 ]]; then
 fi
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
-sps() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['steps_per_second'])" "$1/summary.json"; }
 for p in $(seq 1 "$PAIRS"); do
   for v in old new; do
     bin=$OLD; [[ $v == new ]] && bin=$NEW

@@ -10,6 +10,7 @@ set -euo pipefail
 STEPS=${1:-1000000}
 ROUNDS=${2:-3}
 cd "$(dirname "$0")/.."
+. bench/lib.sh
 cargo build --release -q -p srdqn
 BIN=./target/release/srdqn
 TMP=$(mktemp -d)
@@ -25,18 +26,7 @@ for r in $(seq 1 "$ROUNDS"); do
       srdqn_solo) args=(--config configs/doorkey8_srdqn_solo.toml) ;;
     esac
     $BIN train "${args[@]}" "${COMMON[@]}" --out "$TMP/$v-$r" > /dev/null
-    sps=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['steps_per_second'])" "$TMP/$v-$r/summary.json")
-    echo "round $r $v $sps" | tee -a "$TMP/all.txt"
+    echo "round $r $v $(sps "$TMP/$v-$r")" | tee -a "$TMP/all.txt"
   done
 done
-python3 - "$TMP/all.txt" <<'PY'
-import sys, statistics as st
-rows = [l.split() for l in open(sys.argv[1])]
-by = {}
-for _, _, v, sps in rows:
-    by.setdefault(v, []).append(float(sps))
-mean = {v: st.mean(x) for v, x in by.items()}
-for v, x in by.items():
-    print(f"{v:11s} {mean[v]:9.0f} steps/s (min {min(x):.0f}, max {max(x):.0f}, n {len(x)})"
-          f"  {100 * (mean['dqn'] / mean[v] - 1):+6.1f}% time per env step vs DQN")
-PY
+variant_means "$TMP/all.txt" dqn
