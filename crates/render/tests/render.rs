@@ -110,11 +110,7 @@ fn the_doorkey_status_tells_whether_the_carried_key_opens_the_door() {
         .iter()
         .find(|c| c.object == minigrid::DOOR)
         .unwrap();
-    let config = DoorKeyConfig {
-        size: 6,
-        actions: ActionSet::Minigrid,
-        ..DoorKeyConfig::default()
-    };
+    let config = env.config().clone();
     let other = (door.color + 1) % 6;
     for (color, door_state, want) in [
         (door.color, minigrid::LOCKED, "the door's), door locked"),
