@@ -151,6 +151,8 @@ fn train_is_deterministic_and_resumes_exactly() {
     let by_state = summary["looped_by_state"].as_object().unwrap();
     let closed: u64 = by_state.values().map(|n| n.as_u64().unwrap()).sum();
     assert_eq!(closed, summary["looped"].as_u64().unwrap());
+    // A few thousand steps leave a network that loops: the breakdown is not vacuous.
+    assert!(closed > 0, "{summary}");
     // This is OfficeWorld: a state says what the agent holds and has visited.
     for state in by_state.keys() {
         assert!(

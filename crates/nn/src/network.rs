@@ -369,7 +369,7 @@ impl QNetwork {
     }
 
     /// Q-values of one observation (the acting fast path: dense layers compute dot products
-    /// directly on the weight rows, four at a time with AVX-512, without packing).
+    /// directly on the weight rows, four at a time with AVX-512 or AVX2, without packing).
     pub fn q_values_one(&mut self, obs: &[u8]) -> Result<&[f32], NnError> {
         check_len("obs", self.config.obs_len, obs.len())?;
         self.forward(obs)
