@@ -29,6 +29,20 @@ pub enum Policy {
     CnnPolicy,
 }
 
+/// How the observation enters the Q-network.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObsEncoding {
+    /// The raw values (MiniGrid's object, colour and state codes), times `obs_scale`, as SB3
+    /// feeds a flat Box observation.
+    #[default]
+    Raw,
+    /// One-hot per entry: each entry's value selects one of its `high + 1` inputs (for
+    /// MiniGrid, 11 object types, 6 colours and 3 states per cell), so that "a key", "red" or
+    /// "locked" is an input of its own rather than a level of a number. MLP only.
+    OneHot,
+}
+
 /// DQN hyperparameters. Field names and defaults are SB3's `DQN` (2.9.2); additions are marked.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -71,6 +85,11 @@ pub struct DqnConfig {
     pub dueling: bool,
     /// Addition: observation scale (SB3 leaves flat `MlpPolicy` inputs unscaled: 1.0).
     pub obs_scale: f32,
+    /// Addition: how the observation enters the network: `"raw"` (the default, SB3's and the
+    /// paper's) or `"one_hot"` (the first layer then has a weight row per value of each entry,
+    /// at about the cost of the raw layer). (Written to a config only when not raw.)
+    #[serde(skip_serializing_if = "is_raw")]
+    pub obs_encoding: ObsEncoding,
     /// Addition: DQfD's large-margin loss (Hester et al., 2018) teaching the network the
     /// advised actions, so that it keeps them without the advisor: every sampled transition
     /// whose state had advice adds `advice_margin_weight ·
@@ -96,6 +115,10 @@ pub struct DqnConfig {
     /// counterfactual experiences between the steps, every return is one step.
     #[serde(skip_serializing_if = "is_one_step")]
     pub n_step: usize,
+}
+
+fn is_raw(e: &ObsEncoding) -> bool {
+    *e == ObsEncoding::Raw
 }
 
 fn is_one_step(n: &usize) -> bool {
@@ -132,6 +155,7 @@ impl Default for DqnConfig {
             net_arch: vec![64, 64],
             dueling: false,
             obs_scale: 1.0,
+            obs_encoding: ObsEncoding::Raw,
             advice_margin: 0.0,
             advice_margin_weight: 1.0,
             advantage_learning: 0.0,
@@ -192,6 +216,23 @@ impl DqnConfig {
         }
         if !(self.obs_scale > 0.0 && self.obs_scale.is_finite()) {
             return bad("obs_scale", "must be a positive number");
+        }
+        if self.obs_encoding == ObsEncoding::OneHot {
+            if self.policy == Policy::CnnPolicy {
+                return bad("obs_encoding", "\"one_hot\" is for the MlpPolicy only");
+            }
+            if self.net_arch.is_empty() {
+                return bad(
+                    "obs_encoding",
+                    "\"one_hot\" needs at least one net_arch layer",
+                );
+            }
+            if self.obs_scale != 1.0 {
+                return bad(
+                    "obs_scale",
+                    "does not apply to a one-hot observation; leave it at 1",
+                );
+            }
         }
         if !(self.advice_margin >= 0.0 && self.advice_margin.is_finite()) {
             return bad("advice_margin", "must be a number ≥ 0 (0: off)");

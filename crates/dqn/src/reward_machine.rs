@@ -129,6 +129,11 @@ impl<E: Environment + Labelled> RewardMachineEnv<E> {
             name: format!("{}+RM", inner.name),
             obs_shape: vec![env_len + live],
             obs_high: inner.obs_high.max(1),
+            obs_highs: {
+                let mut highs = inner.highs();
+                highs.resize(env_len + live, 1);
+                highs
+            },
             action_names: inner.action_names.clone(),
         };
         let initial = machine.initial();

@@ -12,7 +12,7 @@ use srdqn_nn::{
 };
 
 use crate::augment::Augmentation;
-use crate::config::{Budget, DqnConfig, ExplorationSchedule, Policy, epsilon};
+use crate::config::{Budget, DqnConfig, ExplorationSchedule, ObsEncoding, Policy, epsilon};
 use crate::guidance::Guidance;
 use crate::{Observer, TrainError};
 
@@ -218,6 +218,10 @@ pub fn net_config(config: &DqnConfig, spec: &srdqn_env::EnvSpec) -> Result<NetCo
         n_actions: spec.num_actions(),
         dueling: config.dueling,
         scale: config.obs_scale,
+        one_hot: match config.obs_encoding {
+            ObsEncoding::Raw => None,
+            ObsEncoding::OneHot => Some(spec.highs()),
+        },
     })
 }
 

@@ -1,8 +1,8 @@
 //! DQN: ε schedules, determinism, learning a small task, and the guidance hooks.
 
 use srdqn_dqn::{
-    Budget, DqnConfig, ExplorationSchedule, Guidance, NoGuidance, Recorder, RunSpec, Summary,
-    TrainError, epsilon, train,
+    Budget, DqnConfig, ExplorationSchedule, Guidance, NoGuidance, ObsEncoding, Recorder, RunSpec,
+    Summary, TrainError, epsilon, train,
 };
 use srdqn_env::{EnvSpec, Environment, OfficeWorld, OfficeWorldConfig, Step};
 
@@ -36,6 +36,7 @@ impl Corridor {
                 name: "Corridor".into(),
                 obs_shape: vec![n],
                 obs_high: 1,
+                obs_highs: Vec::new(),
                 action_names: vec!["left", "right"],
             },
             pos: 0,
@@ -433,6 +434,7 @@ fn guided_exploration_follows_its_weights() {
         name: "Counter".into(),
         obs_shape: vec![2],
         obs_high: 2,
+        obs_highs: Vec::new(),
         action_names: vec!["a", "b", "c", "d", "e"],
     };
     let mut env = Counter {
@@ -629,6 +631,7 @@ fn the_advice_margin_teaches_the_network_the_advised_action() {
                 name: "Counter".into(),
                 obs_shape: vec![2],
                 obs_high: 2,
+                obs_highs: Vec::new(),
                 action_names: vec!["a", "b", "c", "d", "e"],
             },
             t: 0,
@@ -672,6 +675,7 @@ fn the_advice_margin_refuses_more_actions_than_a_byte_holds() {
             name: "Wide".into(),
             obs_shape: vec![2],
             obs_high: 2,
+            obs_highs: Vec::new(),
             action_names: vec!["a"; 9],
         },
         t: 0,
@@ -746,5 +750,102 @@ fn n_step_returns_learn_the_true_values() {
             (q - want).abs() < 0.08,
             "cell {cell}: Q(right) {q}, Q* {want}"
         );
+    }
+}
+
+/// One-step episodes: the observation is one number `k` of 0..=9 (its spec says so), and
+/// action `k % 2` earns 1. As one input, parity is a saw-tooth a small ReLU network cannot
+/// draw; one-hot, it is a weight per value.
+#[derive(Clone)]
+struct Parity {
+    spec: EnvSpec,
+    k: u8,
+    draws: u64,
+}
+
+impl srdqn_dqn::Augmentation for Parity {}
+
+impl Environment for Parity {
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+    fn reset(&mut self, _seed: Option<u64>, obs: &mut [u8]) {
+        // A fixed cycle through 0..=9 (7 is prime to 10) keeps every value frequent.
+        self.draws += 1;
+        self.k = (self.draws * 7 % 10) as u8;
+        obs[0] = self.k;
+    }
+    fn step(&mut self, action: usize, obs: &mut [u8]) -> Step {
+        obs[0] = self.k;
+        Step {
+            reward: (action == (self.k % 2) as usize) as u8 as f64,
+            terminated: true,
+            truncated: false,
+        }
+    }
+}
+
+#[test]
+fn one_hot_observations_learn_what_raw_values_hide() {
+    let mut env = Parity {
+        spec: EnvSpec {
+            name: "Parity".into(),
+            obs_shape: vec![1],
+            obs_high: 9,
+            obs_highs: vec![9],
+            action_names: vec!["even", "odd"],
+        },
+        k: 0,
+        draws: 0,
+    };
+    let config = DqnConfig {
+        obs_encoding: ObsEncoding::OneHot,
+        net_arch: vec![8],
+        ..small_config()
+    };
+    let run = RunSpec {
+        budget: Budget::Timesteps(5_000),
+        n_eval_episodes: 0,
+        ..RunSpec::default()
+    };
+    let mut net = train_final(&mut env, &config, &run, &mut NoGuidance);
+    assert_eq!(net.config().input_len(), 10);
+    for k in 0..10u8 {
+        assert_eq!(net.act_greedy(&[k]).unwrap(), (k % 2) as usize, "value {k}");
+    }
+    // Values beyond the spec's highs are refused, not wrapped into another input.
+    assert!(net.q_values_one(&[10]).is_err());
+}
+
+#[test]
+fn one_hot_is_refused_where_it_does_not_apply() {
+    for (config, key) in [
+        (
+            DqnConfig {
+                obs_encoding: ObsEncoding::OneHot,
+                policy: srdqn_dqn::Policy::CnnPolicy,
+                ..DqnConfig::default()
+            },
+            "obs_encoding",
+        ),
+        (
+            DqnConfig {
+                obs_encoding: ObsEncoding::OneHot,
+                net_arch: vec![],
+                ..DqnConfig::default()
+            },
+            "obs_encoding",
+        ),
+        (
+            DqnConfig {
+                obs_encoding: ObsEncoding::OneHot,
+                obs_scale: 0.5,
+                ..DqnConfig::default()
+            },
+            "obs_scale",
+        ),
+    ] {
+        let err = config.validate().unwrap_err();
+        assert!(err.to_string().contains(key), "{err}");
     }
 }

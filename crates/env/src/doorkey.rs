@@ -442,10 +442,19 @@ impl DoorKey {
         if keys != 1 {
             name.push_str(&format!("-{keys}keys"));
         }
+        // Object (up to the agent, 10), colour (up to grey, 5), state (door states up to
+        // locked, 2; the full view also writes the agent's direction, up to 3).
+        let state_high = match config.observation {
+            Observation::Partial => 2,
+            Observation::Full => 3,
+        };
+        let obs_highs = [minigrid::AGENT, minigrid::GREY, state_high]
+            .repeat(obs_shape.iter().product::<usize>() / 3);
         let spec = EnvSpec {
             name,
             obs_shape,
             obs_high: 10,
+            obs_highs,
             action_names: config.actions.actions().iter().map(|a| a.name()).collect(),
         };
         let max_steps = config

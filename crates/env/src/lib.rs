@@ -79,6 +79,9 @@ pub struct EnvSpec {
     pub obs_shape: Vec<usize>,
     /// Largest value any observation entry can take (the `high` of a `Box` space; dtype `u8`).
     pub obs_high: u8,
+    /// The largest value of each entry, in flat order (for a one-hot encoding of the
+    /// observation); empty when every entry may reach `obs_high`. See [`EnvSpec::highs`].
+    pub obs_highs: Vec<u8>,
     /// One name per action id, in id order.
     pub action_names: Vec<&'static str>,
 }
@@ -87,6 +90,15 @@ impl EnvSpec {
     /// Number of `u8` entries of one observation.
     pub fn obs_len(&self) -> usize {
         self.obs_shape.iter().product()
+    }
+
+    /// The largest value of every entry (`obs_len` of them).
+    pub fn highs(&self) -> Vec<u8> {
+        if self.obs_highs.is_empty() {
+            vec![self.obs_high; self.obs_len()]
+        } else {
+            self.obs_highs.clone()
+        }
     }
 
     /// Number of discrete actions.

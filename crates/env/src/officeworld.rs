@@ -503,6 +503,7 @@ impl OfficeWorld {
             name: format!("OfficeWorld-{}", config.task.name()),
             obs_shape: vec![obs_len],
             obs_high: 1,
+            obs_highs: Vec::new(),
             action_names: ACTION_NAMES.to_vec(),
         };
         Ok(OfficeWorld {

@@ -49,8 +49,16 @@ pub struct NetConfig {
     pub dueling: bool,
     /// Each `u8` observation value `x` enters the network as `x as f32 * scale`. SB3 does not
     /// scale flat Box observations for `MlpPolicy` (so 1.0, the default, matches it); SB3's
-    /// `CnnPolicy` on a uint8 image divides by 255 (`scale = 1.0 / 255.0`).
+    /// `CnnPolicy` on a uint8 image divides by 255 (`scale = 1.0 / 255.0`). Not used with
+    /// [`NetConfig::one_hot`].
     pub scale: f32,
+    /// One-hot input: `Some(highs)` gives the largest value of every observation entry
+    /// (`obs_len` of them), and entry `e` with value `v` then enters as a 1 at input
+    /// `Σ_{d<e} (highs[d] + 1) + v` of `Σ_e (highs[e] + 1)` inputs, all others 0. The first
+    /// hidden layer is computed as a sum of weight rows (PyTorch's `EmbeddingBag(mode="sum")`
+    /// plus a bias), which equals an `nn.Linear` on the one-hot vector at the cost of a dense
+    /// layer on the raw values. MLP only, with at least one hidden layer. `None`: the raw values.
+    pub one_hot: Option<Vec<u8>>,
 }
 
 impl NetConfig {
@@ -62,6 +70,7 @@ impl NetConfig {
             n_actions,
             dueling: false,
             scale: 1.0,
+            one_hot: None,
         }
     }
 
@@ -79,6 +88,7 @@ impl NetConfig {
             n_actions,
             dueling: false,
             scale: 1.0,
+            one_hot: None,
         }
     }
 
@@ -94,6 +104,21 @@ impl NetConfig {
     pub fn with_dueling(mut self, dueling: bool) -> Self {
         self.dueling = dueling;
         self
+    }
+
+    /// Feeds the observation one-hot, entry `e` taking values `0..=highs[e]`
+    /// ([`NetConfig::one_hot`]).
+    pub fn with_one_hot(mut self, highs: Vec<u8>) -> Self {
+        self.one_hot = Some(highs);
+        self
+    }
+
+    /// Number of inputs of the first layer: `obs_len`, or the one-hot vector's length.
+    pub fn input_len(&self) -> usize {
+        match &self.one_hot {
+            Some(highs) => highs.iter().map(|&h| h as usize + 1).sum(),
+            None => self.obs_len,
+        }
     }
 
     /// Sets the input scale factor.
@@ -150,6 +175,21 @@ impl NetConfig {
         };
         if let Some(i) = hidden.iter().position(|&h| h == 0) {
             return bad(format!("hidden width {i} is zero"));
+        }
+        if let Some(highs) = &self.one_hot {
+            if !matches!(self.arch, Arch::Mlp { .. }) {
+                return bad("one-hot input is for the MLP only".into());
+            }
+            if hidden.is_empty() {
+                return bad("one-hot input needs at least one hidden layer".into());
+            }
+            if highs.len() != self.obs_len {
+                return bad(format!(
+                    "one-hot input gives the largest value of {} entries but obs_len is {}",
+                    highs.len(),
+                    self.obs_len
+                ));
+            }
         }
         Ok(())
     }

@@ -16,6 +16,20 @@ pub enum NnError {
         /// The length that was given.
         got: usize,
     },
+    /// An observation value is above the largest a one-hot input has room for.
+    #[error(
+        "observation entry {entry} at batch row {row} is {value}, above its largest value {high} of the one-hot input"
+    )]
+    InputOutOfRange {
+        /// Batch row of the bad observation.
+        row: usize,
+        /// The entry of the observation.
+        entry: usize,
+        /// The value given.
+        value: u8,
+        /// The largest value the entry may take.
+        high: u8,
+    },
     /// An action index is not below the number of actions.
     #[error("action {action} at batch row {row} is out of range (n_actions = {n_actions})")]
     ActionOutOfRange {

@@ -101,6 +101,64 @@ pub fn linear_backward(
     }
 }
 
+/// One-hot first layer as a sum of weight rows: `y[b, o] = bias[o] + Σ_e w[idx[b, e], o]`,
+/// `idx` holding for each of the `entries` observation entries of a row the index of its 1 in
+/// the one-hot vector, `w` laid out `[inputs × out]` (a row per one-hot input). Equal to
+/// [`linear_forward`] on the one-hot vector with the transposed weight.
+pub fn one_hot_forward(
+    batch: usize,
+    entries: usize,
+    out: usize,
+    idx: &[u32],
+    w: &[f32],
+    bias: &[f32],
+    y: &mut [f32],
+) {
+    let bias = &bias[..out];
+    for (row, idx) in y[..batch * out]
+        .chunks_exact_mut(out)
+        .zip(idx[..batch * entries].chunks_exact(entries))
+    {
+        row.copy_from_slice(bias);
+        for &i in idx {
+            let i = i as usize * out;
+            for (v, wv) in row.iter_mut().zip(&w[i..i + out]) {
+                *v += wv;
+            }
+        }
+    }
+}
+
+/// Gradients of [`one_hot_forward`]: `dw[i, o] = Σ_{(b, e): idx[b, e] = i} dy[b, o]` (every
+/// other row of `dw` zero) and `db = Σ_b dy`. There is no input gradient.
+pub fn one_hot_backward(
+    batch: usize,
+    entries: usize,
+    out: usize,
+    idx: &[u32],
+    dy: &[f32],
+    dw: &mut [f32],
+    db: &mut [f32],
+) {
+    dw.fill(0.0);
+    let db = &mut db[..out];
+    db.fill(0.0);
+    for (row, idx) in dy[..batch * out]
+        .chunks_exact(out)
+        .zip(idx[..batch * entries].chunks_exact(entries))
+    {
+        for (d, g) in db.iter_mut().zip(row) {
+            *d += g;
+        }
+        for &i in idx {
+            let i = i as usize * out;
+            for (d, g) in dw[i..i + out].iter_mut().zip(row) {
+                *d += g;
+            }
+        }
+    }
+}
+
 /// ReLU in place.
 pub fn relu_forward(y: &mut [f32]) {
     for v in y {

@@ -33,12 +33,22 @@ pub(crate) enum Layer {
     Dueling {
         n: usize,
     },
+    /// The first layer on a one-hot observation: `entries` observation entries, `inputs`
+    /// one-hot inputs, weight `[inputs × out]` (see [`layers::one_hot_forward`]).
+    OneHot {
+        entries: usize,
+        inputs: usize,
+        out: usize,
+        relu: bool,
+        w: usize,
+        b: usize,
+    },
 }
 
 impl Layer {
     fn out_len(&self) -> usize {
         match self {
-            Layer::Linear { out, .. } => *out,
+            Layer::Linear { out, .. } | Layer::OneHot { out, .. } => *out,
             Layer::Conv { shape, .. } => shape.out_len(),
             Layer::MaxPool { h, w, c } => (h / 2) * (w / 2) * c,
             Layer::Dueling { n } => *n,
@@ -51,8 +61,12 @@ impl Layer {
 pub struct ParamInfo {
     /// PyTorch-like name, e.g. `"linear0.weight"`, `"conv1.bias"`, `"head.weight"`.
     pub name: String,
-    /// Shape in PyTorch's layout (`[out, in]`, `[out_c, in_c, k, k]`, `[out]`).
+    /// Shape in PyTorch's layout (`[out, in]`, `[out_c, in_c, k, k]`, `[out]`; a one-hot
+    /// layer's weight is `[inputs, out]`, `EmbeddingBag`'s layout).
     pub shape: Vec<usize>,
+    /// The fan-in of the layer the tensor belongs to (`in`, `in_c·k·k`, a one-hot layer's
+    /// `inputs`), which sets its initial bound.
+    pub fan_in: usize,
     /// Offset of the first value in [`QNetwork::params`].
     pub offset: usize,
     /// Number of values.
@@ -81,6 +95,12 @@ pub struct QNetwork {
     cols: Vec<Vec<f32>>,
     dcols: Vec<Vec<f32>>,
     argmax: Vec<Vec<u32>>,
+    /// One-hot input: the index of each entry's value 0 in the one-hot vector, the largest
+    /// value of each entry, and the one-hot indices of the last forward pass
+    /// (`[batch × obs_len]`); all empty without one-hot input.
+    one_hot_base: Vec<u32>,
+    one_hot_high: Vec<u8>,
+    one_hot_idx: Vec<u32>,
     /// Gradient of the loss with respect to the Q-values.
     dq: Vec<f32>,
     /// Rows the buffers currently hold.
@@ -93,19 +113,15 @@ impl QNetwork {
     /// Builds the network for `config` and initialises it as PyTorch does by default, drawing
     /// from a `Pcg64Mcg` seeded with `seed` (same seed → same weights, bit for bit).
     ///
-    /// Every weight and bias of a layer with fan-in `f` (`in` for linear, `in_c·k·k` for conv)
-    /// is drawn from `U(−1/√f, 1/√f)` — `nn.Linear`/`nn.Conv2d`'s `kaiming_uniform_(a=√5)`
+    /// Every weight and bias of a layer with fan-in `f` (`in` for linear, `in_c·k·k` for conv,
+    /// the one-hot vector's length for a one-hot layer, as `nn.Linear` on that vector) is
+    /// drawn from `U(−1/√f, 1/√f)` — `nn.Linear`/`nn.Conv2d`'s `kaiming_uniform_(a=√5)`
     /// weights and their bias rule — tensor by tensor in [`QNetwork::param_info`] order.
     pub fn new(config: &NetConfig, seed: u64) -> Result<Self, NnError> {
         let mut net = Self::zeroed(config)?;
         let mut rng = Pcg64Mcg::seed_from_u64(seed);
-        // Fan-in of every tensor: a bias uses its layer's weight fan-in.
-        let mut fan = 0usize;
         for info in &net.info {
-            if info.shape.len() > 1 {
-                fan = info.shape[1..].iter().product();
-            }
-            let bound = 1.0 / (fan as f32).sqrt();
+            let bound = 1.0 / (info.fan_in as f32).sqrt();
             for p in &mut net.params[info.offset..info.offset + info.len] {
                 let u: f32 = rng.random();
                 *p = (2.0 * u - 1.0) * bound;
@@ -120,12 +136,13 @@ impl QNetwork {
         let mut layers = Vec::new();
         let mut info = Vec::new();
         let mut n_params = 0usize;
-        let mut add = |name: String, shape: Vec<usize>| -> usize {
+        let mut add = |name: String, shape: Vec<usize>, fan_in: usize| -> usize {
             let len = shape.iter().product();
             let offset = n_params;
             info.push(ParamInfo {
                 name,
                 shape,
+                fan_in,
                 offset,
                 len,
             });
@@ -163,8 +180,13 @@ impl QNetwork {
                     k: 2,
                 };
                 for (i, s) in [c1, c2, c3].into_iter().enumerate() {
-                    let w = add(format!("conv{i}.weight"), vec![s.cout, s.cin, s.k, s.k]);
-                    let b = add(format!("conv{i}.bias"), vec![s.cout]);
+                    let fan = s.kdim();
+                    let w = add(
+                        format!("conv{i}.weight"),
+                        vec![s.cout, s.cin, s.k, s.k],
+                        fan,
+                    );
+                    let b = add(format!("conv{i}.bias"), vec![s.cout], fan);
                     layers.push(Layer::Conv {
                         shape: s,
                         relu: true,
@@ -183,20 +205,34 @@ impl QNetwork {
             }
         };
         for (i, &h) in hidden.iter().enumerate() {
-            let w = add(format!("linear{i}.weight"), vec![h, width]);
-            let b = add(format!("linear{i}.bias"), vec![h]);
-            layers.push(Layer::Linear {
-                inp: width,
-                out: h,
-                relu: true,
-                w,
-                b,
-            });
+            if i == 0 && config.one_hot.is_some() {
+                let inputs = config.input_len();
+                let w = add("onehot0.weight".into(), vec![inputs, h], inputs);
+                let b = add("onehot0.bias".into(), vec![h], inputs);
+                layers.push(Layer::OneHot {
+                    entries: config.obs_len,
+                    inputs,
+                    out: h,
+                    relu: true,
+                    w,
+                    b,
+                });
+            } else {
+                let w = add(format!("linear{i}.weight"), vec![h, width], width);
+                let b = add(format!("linear{i}.bias"), vec![h], width);
+                layers.push(Layer::Linear {
+                    inp: width,
+                    out: h,
+                    relu: true,
+                    w,
+                    b,
+                });
+            }
             width = h;
         }
         let head_out = config.n_actions + usize::from(config.dueling);
-        let w = add("head.weight".into(), vec![head_out, width]);
-        let b = add("head.bias".into(), vec![head_out]);
+        let w = add("head.weight".into(), vec![head_out, width], width);
+        let b = add("head.bias".into(), vec![head_out], width);
         layers.push(Layer::Linear {
             inp: width,
             out: head_out,
@@ -222,6 +258,9 @@ impl QNetwork {
             cols: vec![Vec::new(); n],
             dcols: vec![Vec::new(); n],
             argmax: vec![Vec::new(); n],
+            one_hot_base: Vec::new(),
+            one_hot_high: Vec::new(),
+            one_hot_idx: Vec::new(),
             dq: Vec::new(),
             cap: 0,
             batch: 0,
@@ -234,6 +273,14 @@ impl QNetwork {
                 _ => Vec::new(),
             })
             .collect();
+        if let Some(highs) = &config.one_hot {
+            let mut base = 0u32;
+            for &h in highs {
+                net.one_hot_base.push(base);
+                base += h as u32 + 1;
+            }
+            net.one_hot_high = highs.clone();
+        }
         net.reserve(1);
         Ok(net)
     }
@@ -307,11 +354,27 @@ impl QNetwork {
                 ],
                 Layer::MaxPool { h, w, c } => [3, *h as u64, *w as u64, *c as u64, 0, 0],
                 Layer::Dueling { n } => [4, *n as u64, 0, 0, 0, 0],
+                Layer::OneHot {
+                    entries,
+                    inputs,
+                    out,
+                    relu,
+                    ..
+                } => [
+                    5,
+                    *entries as u64,
+                    *inputs as u64,
+                    *out as u64,
+                    *relu as u64,
+                    0,
+                ],
             };
             for w in words {
                 h.write(&w.to_le_bytes());
             }
         }
+        // Which entry takes how many values decides what each one-hot weight row means.
+        h.write(&self.one_hot_high);
         h.finish()
     }
 
@@ -321,7 +384,11 @@ impl QNetwork {
             return;
         }
         self.cap = batch;
-        self.acts[0].resize(batch * self.config.obs_len, 0.0);
+        if self.config.one_hot.is_some() {
+            self.one_hot_idx.resize(batch * self.config.obs_len, 0);
+        } else {
+            self.acts[0].resize(batch * self.config.obs_len, 0.0);
+        }
         self.dacts[0].clear();
         for (i, l) in self.layers.iter().enumerate() {
             let out = batch * l.out_len();
@@ -351,16 +418,45 @@ impl QNetwork {
     pub fn forward(&mut self, obs: &[u8]) -> Result<&[f32], NnError> {
         let batch = self.batch_of(obs.len())?;
         self.reserve(batch);
-        let scale = self.config.scale;
-        for (x, &o) in self.acts[0].iter_mut().zip(obs) {
-            *x = o as f32 * scale;
+        if self.config.one_hot.is_some() {
+            self.one_hot_indices(obs)?;
+        } else {
+            let scale = self.config.scale;
+            for (x, &o) in self.acts[0].iter_mut().zip(obs) {
+                *x = o as f32 * scale;
+            }
         }
         self.run_forward(batch);
         Ok(self.q())
     }
 
+    /// Writes the one-hot index of every entry of `obs` (rows of `obs_len`).
+    fn one_hot_indices(&mut self, obs: &[u8]) -> Result<(), NnError> {
+        let entries = self.config.obs_len;
+        for (k, (i, &v)) in self.one_hot_idx.iter_mut().zip(obs).enumerate() {
+            let e = k % entries;
+            let high = self.one_hot_high[e];
+            if v > high {
+                return Err(NnError::InputOutOfRange {
+                    row: k / entries,
+                    entry: e,
+                    value: v,
+                    high,
+                });
+            }
+            *i = self.one_hot_base[e] + v as u32;
+        }
+        Ok(())
+    }
+
     /// As [`QNetwork::forward`] on inputs that are already `f32` (the scale is not applied).
+    /// Not for a one-hot network, whose inputs are the `u8` values.
     pub fn forward_f32(&mut self, x: &[f32]) -> Result<&[f32], NnError> {
+        if self.config.one_hot.is_some() {
+            return Err(NnError::InvalidConfig(
+                "a one-hot network takes u8 observations, not f32 inputs".into(),
+            ));
+        }
         let batch = self.batch_of(x.len())?;
         self.reserve(batch);
         self.acts[0][..x.len()].copy_from_slice(x);
@@ -449,6 +545,27 @@ impl QNetwork {
                     layers::maxpool2_forward(batch, h, w, c, x, y, &mut self.argmax[i]);
                 }
                 Layer::Dueling { n } => layers::dueling_forward(batch, n, x, y),
+                Layer::OneHot {
+                    entries,
+                    inputs,
+                    out,
+                    relu,
+                    w,
+                    b,
+                } => {
+                    layers::one_hot_forward(
+                        batch,
+                        entries,
+                        out,
+                        &self.one_hot_idx,
+                        &self.params[w..w + inputs * out],
+                        &self.params[b..b + out],
+                        y,
+                    );
+                    if relu {
+                        layers::relu_forward(&mut y[..batch * out]);
+                    }
+                }
             }
         }
     }
@@ -537,6 +654,20 @@ impl QNetwork {
                     if let Some(dx) = dx {
                         layers::dueling_backward(batch, n, dy, dx);
                     }
+                }
+                Layer::OneHot {
+                    entries,
+                    out,
+                    relu,
+                    w,
+                    b,
+                    ..
+                } => {
+                    if relu {
+                        layers::relu_backward(&y[..batch * out], &mut dy[..batch * out]);
+                    }
+                    let (gw, gb) = self.grads[w..].split_at_mut(b - w);
+                    layers::one_hot_backward(batch, entries, out, &self.one_hot_idx, dy, gw, gb);
                 }
             }
         }

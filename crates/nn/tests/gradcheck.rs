@@ -398,6 +398,7 @@ fn dueling_cnn_on_a_larger_view_gradients() {
         n_actions: 3,
         dueling: true,
         scale: 0.1,
+        one_hot: None,
     };
     check_network(&cfg, 24);
 }

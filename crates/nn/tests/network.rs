@@ -97,6 +97,7 @@ fn bad_configs_and_inputs_are_errors() {
         n_actions: 3,
         dueling: false,
         scale: 1.0,
+        one_hot: None,
     };
     assert!(matches!(
         QNetwork::new(&small, 0),

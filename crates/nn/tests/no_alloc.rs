@@ -106,6 +106,12 @@ fn dueling_mlp_steady_state_allocates_nothing() {
 }
 
 #[test]
+fn one_hot_mlp_steady_state_allocates_nothing() {
+    // The iteration's observations take values up to 10 in every entry.
+    dqn_iteration_allocates_nothing(NetConfig::mlp(147, 7).with_one_hot(vec![10; 147]));
+}
+
+#[test]
 fn cnn_steady_state_allocates_nothing() {
     dqn_iteration_allocates_nothing(NetConfig::minigrid_cnn(7).with_dueling(true));
 }

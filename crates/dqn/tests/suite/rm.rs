@@ -28,6 +28,7 @@ impl Scripted {
                 name: "Scripted".into(),
                 obs_shape: vec![2],
                 obs_high: 9,
+                obs_highs: Vec::new(),
                 action_names: vec!["go"],
             },
             script,

@@ -612,3 +612,39 @@ fn render_gives_every_key_colour_its_own_letter() {
     keys.dedup();
     assert_eq!(keys, ["Ka", "Kb", "Kg", "Kp", "Kr", "Ky"], "{text}");
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// A one-hot encoding sizes itself from `EnvSpec::highs`: no observation may exceed them.
+    #[test]
+    fn observations_stay_within_the_spec_highs(
+        size in 5usize..=10,
+        keys in 1usize..=4,
+        full in any::<bool>(),
+        seed in any::<u64>(),
+        actions in proptest::collection::vec(0usize..7, 0..300),
+    ) {
+        let mut env = DoorKey::new(DoorKeyConfig {
+            size,
+            n_keys: keys.min(max_keys(size)),
+            observation: if full { Observation::Full } else { Observation::Partial },
+            ..DoorKeyConfig::default()
+        })
+        .unwrap();
+        let highs = env.spec().highs();
+        prop_assert_eq!(highs.len(), env.spec().obs_len());
+        let mut obs = vec![0u8; env.spec().obs_len()];
+        env.reset(Some(seed), &mut obs);
+        let mut actions = actions.into_iter();
+        loop {
+            for (e, (&v, &h)) in obs.iter().zip(&highs).enumerate() {
+                prop_assert!(v <= h, "entry {} is {} above {}", e, v, h);
+            }
+            match actions.next() {
+                Some(a) if !env.step(a, &mut obs).terminated => {}
+                _ => break,
+            }
+        }
+    }
+}

@@ -1,0 +1,165 @@
+//! The one-hot input layer against a dense MLP fed the explicit one-hot vector.
+
+use srdqn_nn::{Adam, AdamConfig, NetConfig, NnError, QNetwork};
+
+/// MiniGrid's partial view: 49 cells of (object ≤ 10, colour ≤ 5, state ≤ 2).
+fn minigrid_highs() -> Vec<u8> {
+    [10u8, 5, 2].repeat(49)
+}
+
+fn observations(highs: &[u8], rows: usize) -> Vec<u8> {
+    (0..rows * highs.len())
+        .map(|k| ((k * 7919 + k / 13) % (highs[k % highs.len()] as usize + 1)) as u8)
+        .collect()
+}
+
+/// The one-hot vector of each row, as a dense network would read it.
+fn explicit_one_hot(highs: &[u8], obs: &[u8]) -> Vec<f32> {
+    let width: usize = highs.iter().map(|&h| h as usize + 1).sum();
+    let mut x = Vec::new();
+    for row in obs.chunks(highs.len()) {
+        let mut v = vec![0.0f32; width];
+        let mut base = 0;
+        for (&value, &high) in row.iter().zip(highs) {
+            v[base + value as usize] = 1.0;
+            base += high as usize + 1;
+        }
+        x.extend(v);
+    }
+    x
+}
+
+/// The dense network's parameters for the one-hot network's: the first weight transposed
+/// from `[inputs, out]` to PyTorch's `[out, inputs]`, everything else as it is.
+fn dense_params(one_hot: &QNetwork, inputs: usize, out: usize) -> Vec<f32> {
+    let p = one_hot.params();
+    let mut dense = p.to_vec();
+    for i in 0..inputs {
+        for o in 0..out {
+            dense[o * inputs + i] = p[i * out + o];
+        }
+    }
+    dense
+}
+
+fn close(a: &[f32], b: &[f32], tol: f32, what: &str) {
+    assert_eq!(a.len(), b.len(), "{what}: lengths");
+    for (k, (x, y)) in a.iter().zip(b).enumerate() {
+        assert!(
+            (x - y).abs() <= tol * (1.0 + y.abs()),
+            "{what}[{k}]: {x} against {y}"
+        );
+    }
+}
+
+#[test]
+fn one_hot_layer_equals_a_linear_layer_on_the_one_hot_vector() {
+    let highs = minigrid_highs();
+    let cfg = NetConfig::mlp(147, 5)
+        .with_hidden(vec![64, 64])
+        .with_one_hot(highs.clone());
+    let inputs = cfg.input_len();
+    assert_eq!(inputs, 49 * 20);
+    let mut net = QNetwork::new(&cfg, 11).unwrap();
+    let info = &net.param_info()[0];
+    assert_eq!(
+        (info.name.as_str(), &info.shape[..], info.fan_in),
+        ("onehot0.weight", &[inputs, 64][..], inputs)
+    );
+    let dense_cfg = NetConfig::mlp(inputs, 5).with_hidden(vec![64, 64]);
+    let mut dense = QNetwork::new(&dense_cfg, 0).unwrap();
+    assert_eq!(dense.num_params(), net.num_params());
+    dense.set_params(&dense_params(&net, inputs, 64)).unwrap();
+
+    let obs = observations(&highs, 32);
+    let x = explicit_one_hot(&highs, &obs);
+    let q = net.forward(&obs).unwrap().to_vec();
+    close(&q, dense.forward_f32(&x).unwrap(), 1e-5, "Q");
+    // The acting path (one row) gives the batch path's values.
+    close(
+        net.q_values_one(&obs[..147]).unwrap(),
+        &q[..5],
+        1e-6,
+        "one row",
+    );
+
+    // Five Adam steps on both: the same parameters after them (the first weight transposed).
+    let actions: Vec<usize> = (0..32).map(|i| i % 5).collect();
+    let targets: Vec<f32> = (0..32).map(|i| (i as f32 * 0.37).sin()).collect();
+    let mut adam = Adam::new(net.num_params(), AdamConfig::default());
+    let mut dense_adam = Adam::new(dense.num_params(), AdamConfig::default());
+    for _ in 0..5 {
+        let a = net
+            .train_step(&mut adam, &obs, &actions, &targets, Some(10.0))
+            .unwrap();
+        // The dense network learns from the f32 one-hot vector: forward, then backward.
+        dense.forward_f32(&x).unwrap();
+        let b = dense.loss_backward(&actions, &targets).unwrap();
+        dense.clip_grad_norm(10.0);
+        let (p, g) = dense.params_and_grads();
+        dense_adam.step(p, g);
+        close(
+            &[a.loss, a.grad_norm],
+            &[b.loss, b.grad_norm],
+            1e-5,
+            "loss and norm",
+        );
+    }
+    close(
+        &dense_params(&net, inputs, 64),
+        dense.params(),
+        1e-5,
+        "params after training",
+    );
+}
+
+#[test]
+fn one_hot_inputs_are_checked() {
+    let highs = vec![1u8, 3, 2];
+    let mut net = QNetwork::new(
+        &NetConfig::mlp(3, 2)
+            .with_hidden(vec![4])
+            .with_one_hot(highs.clone()),
+        0,
+    )
+    .unwrap();
+    assert_eq!(net.config().input_len(), 2 + 4 + 3);
+    assert!(net.forward(&[1, 3, 2, 0, 0, 0]).is_ok());
+    assert!(matches!(
+        net.forward(&[1, 3, 2, 0, 4, 0]),
+        Err(NnError::InputOutOfRange {
+            row: 1,
+            entry: 1,
+            value: 4,
+            high: 3
+        })
+    ));
+    assert!(matches!(
+        net.forward_f32(&[0.0; 3]),
+        Err(NnError::InvalidConfig(_))
+    ));
+    // The highs are part of the architecture: a network of other highs does not take these
+    // parameters, even with as many inputs.
+    let other = QNetwork::new(
+        &NetConfig::mlp(3, 2)
+            .with_hidden(vec![4])
+            .with_one_hot(vec![3, 1, 2]),
+        0,
+    )
+    .unwrap();
+    assert_eq!(other.num_params(), net.num_params());
+    assert!(net.copy_params_from(&other).is_err());
+    // Needs a hidden layer, the MLP, and a high per entry.
+    for bad in [
+        NetConfig::mlp(3, 2)
+            .with_hidden(vec![])
+            .with_one_hot(highs.clone()),
+        NetConfig::mlp(3, 2).with_one_hot(vec![1, 1]),
+        NetConfig::minigrid_cnn(5).with_one_hot(vec![1; 147]),
+    ] {
+        assert!(matches!(
+            QNetwork::new(&bad, 0),
+            Err(NnError::InvalidConfig(_))
+        ));
+    }
+}
