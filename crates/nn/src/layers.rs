@@ -101,10 +101,15 @@ pub fn linear_backward(
     }
 }
 
+/// Output columns a one-hot kernel keeps in registers at once (8 AVX2 vectors).
+const ONE_HOT_BLOCK: usize = 64;
+
 /// One-hot first layer as a sum of weight rows: `y[b, o] = bias[o] + Σ_e w[idx[b, e], o]`,
 /// `idx` holding for each of the `entries` observation entries of a row the index of its 1 in
 /// the one-hot vector, `w` laid out `[inputs × out]` (a row per one-hot input). Equal to
-/// [`linear_forward`] on the one-hot vector with the transposed weight.
+/// [`linear_forward`] on the one-hot vector with the transposed weight. The sums run in entry
+/// order from the bias in every code path, so the result is the same bit for bit on every
+/// machine.
 pub fn one_hot_forward(
     batch: usize,
     entries: usize,
@@ -114,23 +119,72 @@ pub fn one_hot_forward(
     bias: &[f32],
     y: &mut [f32],
 ) {
-    let bias = &bias[..out];
-    for (row, idx) in y[..batch * out]
-        .chunks_exact_mut(out)
-        .zip(idx[..batch * entries].chunks_exact(entries))
-    {
-        row.copy_from_slice(bias);
-        for &i in idx {
-            let i = i as usize * out;
-            for (v, wv) in row.iter_mut().zip(&w[i..i + out]) {
-                *v += wv;
+    let (idx, bias, y) = (&idx[..batch * entries], &bias[..out], &mut y[..batch * out]);
+    #[cfg(target_arch = "x86_64")]
+    if crate::gemm::use_avx2() {
+        // SAFETY: use_avx2() is true only after AVX2 was detected at run time.
+        unsafe { one_hot_forward_avx2(entries, out, idx, w, bias, y) };
+        return;
+    }
+    one_hot_forward_loop(entries, out, idx, w, bias, y);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn one_hot_forward_avx2(
+    entries: usize,
+    out: usize,
+    idx: &[u32],
+    w: &[f32],
+    bias: &[f32],
+    y: &mut [f32],
+) {
+    one_hot_forward_loop(entries, out, idx, w, bias, y)
+}
+
+#[inline(always)]
+fn one_hot_forward_loop(
+    entries: usize,
+    out: usize,
+    idx: &[u32],
+    w: &[f32],
+    bias: &[f32],
+    y: &mut [f32],
+) {
+    for (row, idx) in y.chunks_exact_mut(out).zip(idx.chunks_exact(entries)) {
+        let mut c0 = 0;
+        while c0 < out {
+            let width = (out - c0).min(ONE_HOT_BLOCK);
+            if width == ONE_HOT_BLOCK {
+                // A fixed-size accumulator the compiler keeps in registers.
+                let mut acc = [0.0f32; ONE_HOT_BLOCK];
+                acc.copy_from_slice(&bias[c0..c0 + ONE_HOT_BLOCK]);
+                for &i in idx {
+                    let at = i as usize * out + c0;
+                    let wr: &[f32; ONE_HOT_BLOCK] =
+                        w[at..at + ONE_HOT_BLOCK].try_into().expect("block");
+                    for j in 0..ONE_HOT_BLOCK {
+                        acc[j] += wr[j];
+                    }
+                }
+                row[c0..c0 + ONE_HOT_BLOCK].copy_from_slice(&acc);
+            } else {
+                let acc = &mut row[c0..c0 + width];
+                acc.copy_from_slice(&bias[c0..c0 + width]);
+                for &i in idx {
+                    let at = i as usize * out + c0;
+                    for (v, wv) in acc.iter_mut().zip(&w[at..at + width]) {
+                        *v += wv;
+                    }
+                }
             }
+            c0 += width;
         }
     }
 }
 
 /// Gradients of [`one_hot_forward`]: `dw[i, o] = Σ_{(b, e): idx[b, e] = i} dy[b, o]` (every
-/// other row of `dw` zero) and `db = Σ_b dy`. There is no input gradient.
+/// other row of `dw` zero) and `db = Σ_b dy`, summed in row order. There is no input gradient.
 pub fn one_hot_backward(
     batch: usize,
     entries: usize,
@@ -140,21 +194,69 @@ pub fn one_hot_backward(
     dw: &mut [f32],
     db: &mut [f32],
 ) {
+    let (idx, dy, db) = (&idx[..batch * entries], &dy[..batch * out], &mut db[..out]);
+    #[cfg(target_arch = "x86_64")]
+    if crate::gemm::use_avx2() {
+        // SAFETY: use_avx2() is true only after AVX2 was detected at run time.
+        unsafe { one_hot_backward_avx2(entries, out, idx, dy, dw, db) };
+        return;
+    }
+    one_hot_backward_loop(entries, out, idx, dy, dw, db);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn one_hot_backward_avx2(
+    entries: usize,
+    out: usize,
+    idx: &[u32],
+    dy: &[f32],
+    dw: &mut [f32],
+    db: &mut [f32],
+) {
+    one_hot_backward_loop(entries, out, idx, dy, dw, db)
+}
+
+#[inline(always)]
+fn one_hot_backward_loop(
+    entries: usize,
+    out: usize,
+    idx: &[u32],
+    dy: &[f32],
+    dw: &mut [f32],
+    db: &mut [f32],
+) {
     dw.fill(0.0);
-    let db = &mut db[..out];
     db.fill(0.0);
-    for (row, idx) in dy[..batch * out]
-        .chunks_exact(out)
-        .zip(idx[..batch * entries].chunks_exact(entries))
-    {
+    for (row, idx) in dy.chunks_exact(out).zip(idx.chunks_exact(entries)) {
         for (d, g) in db.iter_mut().zip(row) {
             *d += g;
         }
-        for &i in idx {
-            let i = i as usize * out;
-            for (d, g) in dw[i..i + out].iter_mut().zip(row) {
-                *d += g;
+        let mut c0 = 0;
+        while c0 < out {
+            let width = (out - c0).min(ONE_HOT_BLOCK);
+            if width == ONE_HOT_BLOCK {
+                // The row's gradient block stays in registers across the entries.
+                let g: [f32; ONE_HOT_BLOCK] =
+                    row[c0..c0 + ONE_HOT_BLOCK].try_into().expect("block");
+                for &i in idx {
+                    let at = i as usize * out + c0;
+                    let d: &mut [f32; ONE_HOT_BLOCK] =
+                        (&mut dw[at..at + ONE_HOT_BLOCK]).try_into().expect("block");
+                    for j in 0..ONE_HOT_BLOCK {
+                        d[j] += g[j];
+                    }
+                }
+            } else {
+                let g = &row[c0..c0 + width];
+                for &i in idx {
+                    let at = i as usize * out + c0;
+                    for (d, gv) in dw[at..at + width].iter_mut().zip(g) {
+                        *d += gv;
+                    }
+                }
             }
+            c0 += width;
         }
     }
 }

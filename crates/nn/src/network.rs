@@ -433,18 +433,22 @@ impl QNetwork {
     /// Writes the one-hot index of every entry of `obs` (rows of `obs_len`).
     fn one_hot_indices(&mut self, obs: &[u8]) -> Result<(), NnError> {
         let entries = self.config.obs_len;
-        for (k, (i, &v)) in self.one_hot_idx.iter_mut().zip(obs).enumerate() {
-            let e = k % entries;
-            let high = self.one_hot_high[e];
-            if v > high {
-                return Err(NnError::InputOutOfRange {
-                    row: k / entries,
-                    entry: e,
-                    value: v,
-                    high,
-                });
+        let rows = self.one_hot_idx.chunks_exact_mut(entries);
+        for (row, (idx, values)) in rows.zip(obs.chunks_exact(entries)).enumerate() {
+            let per_entry = self.one_hot_base.iter().zip(&self.one_hot_high);
+            for (entry, ((i, &v), (&base, &high))) in
+                idx.iter_mut().zip(values).zip(per_entry).enumerate()
+            {
+                if v > high {
+                    return Err(NnError::InputOutOfRange {
+                        row,
+                        entry,
+                        value: v,
+                        high,
+                    });
+                }
+                *i = base + v as u32;
             }
-            *i = self.one_hot_base[e] + v as u32;
         }
         Ok(())
     }

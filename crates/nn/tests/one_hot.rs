@@ -54,9 +54,17 @@ fn close(a: &[f32], b: &[f32], tol: f32, what: &str) {
 
 #[test]
 fn one_hot_layer_equals_a_linear_layer_on_the_one_hot_vector() {
+    // 64 wide: one register block; 70: a block and a tail; 20: a tail only.
+    for hidden in [vec![64, 64], vec![70, 16], vec![20]] {
+        equals_a_linear_layer(hidden);
+    }
+}
+
+fn equals_a_linear_layer(hidden: Vec<usize>) {
+    let width = hidden[0];
     let highs = minigrid_highs();
     let cfg = NetConfig::mlp(147, 5)
-        .with_hidden(vec![64, 64])
+        .with_hidden(hidden.clone())
         .with_one_hot(highs.clone());
     let inputs = cfg.input_len();
     assert_eq!(inputs, 49 * 20);
@@ -64,12 +72,14 @@ fn one_hot_layer_equals_a_linear_layer_on_the_one_hot_vector() {
     let info = &net.param_info()[0];
     assert_eq!(
         (info.name.as_str(), &info.shape[..], info.fan_in),
-        ("onehot0.weight", &[inputs, 64][..], inputs)
+        ("onehot0.weight", &[inputs, width][..], inputs)
     );
-    let dense_cfg = NetConfig::mlp(inputs, 5).with_hidden(vec![64, 64]);
+    let dense_cfg = NetConfig::mlp(inputs, 5).with_hidden(hidden);
     let mut dense = QNetwork::new(&dense_cfg, 0).unwrap();
     assert_eq!(dense.num_params(), net.num_params());
-    dense.set_params(&dense_params(&net, inputs, 64)).unwrap();
+    dense
+        .set_params(&dense_params(&net, inputs, width))
+        .unwrap();
 
     let obs = observations(&highs, 32);
     let x = explicit_one_hot(&highs, &obs);
@@ -106,7 +116,7 @@ fn one_hot_layer_equals_a_linear_layer_on_the_one_hot_vector() {
         );
     }
     close(
-        &dense_params(&net, inputs, 64),
+        &dense_params(&net, inputs, width),
         dense.params(),
         1e-5,
         "params after training",
