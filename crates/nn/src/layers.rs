@@ -104,6 +104,10 @@ pub fn linear_backward(
 /// Output columns a one-hot kernel keeps in registers at once (8 AVX2 vectors).
 const ONE_HOT_BLOCK: usize = 64;
 
+/// Observation entries a one-hot kernel takes through the whole batch at once: for MiniGrid,
+/// 16 entries own about 110 weight rows (28 KB at 64 columns), an L1's worth.
+const ONE_HOT_GROUP: usize = 16;
+
 /// One-hot first layer as a sum of weight rows: `y[b, o] = bias[o] + Σ_e w[idx[b, e], o]`,
 /// `idx` holding for each of the `entries` observation entries of a row the index of its 1 in
 /// the one-hot vector, `w` laid out `[inputs × out]` (a row per one-hot input). Equal to
@@ -151,40 +155,59 @@ fn one_hot_forward_loop(
     bias: &[f32],
     y: &mut [f32],
 ) {
-    for (row, idx) in y.chunks_exact_mut(out).zip(idx.chunks_exact(entries)) {
-        let mut c0 = 0;
-        while c0 < out {
-            let width = (out - c0).min(ONE_HOT_BLOCK);
-            if width == ONE_HOT_BLOCK {
-                // A fixed-size accumulator the compiler keeps in registers.
-                let mut acc = [0.0f32; ONE_HOT_BLOCK];
-                acc.copy_from_slice(&bias[c0..c0 + ONE_HOT_BLOCK]);
-                for &i in idx {
-                    let at = i as usize * out + c0;
-                    let wr: &[f32; ONE_HOT_BLOCK] =
-                        w[at..at + ONE_HOT_BLOCK].try_into().expect("block");
-                    for j in 0..ONE_HOT_BLOCK {
-                        acc[j] += wr[j];
+    // Entries in groups, each group over all rows: a group's weight rows (the rows of its
+    // entries' values) stay in L1 while every row of the batch reads them, instead of each
+    // row fetching all of its rows from L2 or beyond. Every output still sums the bias, then
+    // the entries in order.
+    for (row, _) in y.chunks_exact_mut(out).zip(idx.chunks_exact(entries)) {
+        row.copy_from_slice(bias);
+    }
+    let mut e0 = 0;
+    while e0 < entries {
+        let e1 = (e0 + ONE_HOT_GROUP).min(entries);
+        for (row, idx) in y.chunks_exact_mut(out).zip(idx.chunks_exact(entries)) {
+            let idx = &idx[e0..e1];
+            let mut c0 = 0;
+            while c0 < out {
+                let width = (out - c0).min(ONE_HOT_BLOCK);
+                if width == ONE_HOT_BLOCK {
+                    // A fixed-size accumulator the compiler keeps in registers.
+                    let acc: &mut [f32; ONE_HOT_BLOCK] = (&mut row[c0..c0 + ONE_HOT_BLOCK])
+                        .try_into()
+                        .expect("block");
+                    let mut sum = *acc;
+                    for &i in idx {
+                        let at = i as usize * out + c0;
+                        let wr: &[f32; ONE_HOT_BLOCK] =
+                            w[at..at + ONE_HOT_BLOCK].try_into().expect("block");
+                        for j in 0..ONE_HOT_BLOCK {
+                            sum[j] += wr[j];
+                        }
+                    }
+                    *acc = sum;
+                } else {
+                    let acc = &mut row[c0..c0 + width];
+                    for &i in idx {
+                        let at = i as usize * out + c0;
+                        for (v, wv) in acc.iter_mut().zip(&w[at..at + width]) {
+                            *v += wv;
+                        }
                     }
                 }
-                row[c0..c0 + ONE_HOT_BLOCK].copy_from_slice(&acc);
-            } else {
-                let acc = &mut row[c0..c0 + width];
-                acc.copy_from_slice(&bias[c0..c0 + width]);
-                for &i in idx {
-                    let at = i as usize * out + c0;
-                    for (v, wv) in acc.iter_mut().zip(&w[at..at + width]) {
-                        *v += wv;
-                    }
-                }
+                c0 += width;
             }
-            c0 += width;
         }
+        e0 = e1;
     }
 }
 
 /// Gradients of [`one_hot_forward`]: `dw[i, o] = Σ_{(b, e): idx[b, e] = i} dy[b, o]` (every
 /// other row of `dw` zero) and `db = Σ_b dy`, summed in row order. There is no input gradient.
+///
+/// `touched` flags the rows of `dw` that may be non-zero: on entry, those of the last call
+/// (every other row must be zero), which are cleared; on return, the rows this batch used.
+/// So only used rows are ever written, and an optimizer may skip the others.
+#[allow(clippy::too_many_arguments)]
 pub fn one_hot_backward(
     batch: usize,
     entries: usize,
@@ -193,8 +216,18 @@ pub fn one_hot_backward(
     dy: &[f32],
     dw: &mut [f32],
     db: &mut [f32],
+    touched: &mut [bool],
 ) {
     let (idx, dy, db) = (&idx[..batch * entries], &dy[..batch * out], &mut db[..out]);
+    for (row, t) in dw.chunks_exact_mut(out).zip(touched.iter_mut()) {
+        if *t {
+            row.fill(0.0);
+            *t = false;
+        }
+    }
+    for &i in idx {
+        touched[i as usize] = true;
+    }
     #[cfg(target_arch = "x86_64")]
     if crate::gemm::use_avx2() {
         // SAFETY: use_avx2() is true only after AVX2 was detected at run time.
@@ -226,38 +259,48 @@ fn one_hot_backward_loop(
     dw: &mut [f32],
     db: &mut [f32],
 ) {
-    dw.fill(0.0);
     db.fill(0.0);
-    for (row, idx) in dy.chunks_exact(out).zip(idx.chunks_exact(entries)) {
+    for row in dy.chunks_exact(out) {
         for (d, g) in db.iter_mut().zip(row) {
             *d += g;
         }
-        let mut c0 = 0;
-        while c0 < out {
-            let width = (out - c0).min(ONE_HOT_BLOCK);
-            if width == ONE_HOT_BLOCK {
-                // The row's gradient block stays in registers across the entries.
-                let g: [f32; ONE_HOT_BLOCK] =
-                    row[c0..c0 + ONE_HOT_BLOCK].try_into().expect("block");
-                for &i in idx {
-                    let at = i as usize * out + c0;
-                    let d: &mut [f32; ONE_HOT_BLOCK] =
-                        (&mut dw[at..at + ONE_HOT_BLOCK]).try_into().expect("block");
-                    for j in 0..ONE_HOT_BLOCK {
-                        d[j] += g[j];
+    }
+    // Entries in groups as in the forward pass, so that a group's gradient rows stay in L1
+    // while the whole batch adds into them. Each gradient row (one value of one entry) sums
+    // the batch's rows in order.
+    let mut e0 = 0;
+    while e0 < entries {
+        let e1 = (e0 + ONE_HOT_GROUP).min(entries);
+        for (row, idx) in dy.chunks_exact(out).zip(idx.chunks_exact(entries)) {
+            let idx = &idx[e0..e1];
+            let mut c0 = 0;
+            while c0 < out {
+                let width = (out - c0).min(ONE_HOT_BLOCK);
+                if width == ONE_HOT_BLOCK {
+                    // The row's gradient block stays in registers across the group.
+                    let g: [f32; ONE_HOT_BLOCK] =
+                        row[c0..c0 + ONE_HOT_BLOCK].try_into().expect("block");
+                    for &i in idx {
+                        let at = i as usize * out + c0;
+                        let d: &mut [f32; ONE_HOT_BLOCK] =
+                            (&mut dw[at..at + ONE_HOT_BLOCK]).try_into().expect("block");
+                        for j in 0..ONE_HOT_BLOCK {
+                            d[j] += g[j];
+                        }
+                    }
+                } else {
+                    let g = &row[c0..c0 + width];
+                    for &i in idx {
+                        let at = i as usize * out + c0;
+                        for (d, gv) in dw[at..at + width].iter_mut().zip(g) {
+                            *d += gv;
+                        }
                     }
                 }
-            } else {
-                let g = &row[c0..c0 + width];
-                for &i in idx {
-                    let at = i as usize * out + c0;
-                    for (d, gv) in dw[at..at + width].iter_mut().zip(g) {
-                        *d += gv;
-                    }
-                }
+                c0 += width;
             }
-            c0 += width;
         }
+        e0 = e1;
     }
 }
 

@@ -80,6 +80,8 @@ pub use loss::{
     td_targets,
 };
 pub use network::{AdviceMargin, ParamInfo, QNetwork, TrainStats};
-pub use optim::{Adam, AdamConfig, DEFAULT_MAX_GRAD_NORM, clip_grad_norm, grad_norm, polyak};
+pub use optim::{
+    Adam, AdamConfig, DEFAULT_MAX_GRAD_NORM, LazyRows, clip_grad_norm, grad_norm, polyak,
+};
 pub use replay::{NO_STATE, ReplayBatch, ReplayBuffer, ReplayError, Transition};
 pub use serialize::{decode_into, encode};

@@ -7,7 +7,7 @@ use crate::NnError;
 use crate::config::{Arch, NetConfig};
 use crate::layers::{self, ConvShape};
 use crate::loss::{self, check_len};
-use crate::optim::{self, Adam};
+use crate::optim::{self, Adam, LazyRows};
 
 /// One layer of the compiled network. Offsets index the flat parameter vector.
 #[derive(Debug, Clone, PartialEq)]
@@ -101,6 +101,10 @@ pub struct QNetwork {
     one_hot_base: Vec<u32>,
     one_hot_high: Vec<u8>,
     one_hot_idx: Vec<u32>,
+    /// Per one-hot input, whether the last backward pass gave its weight row a gradient. The
+    /// other rows' gradients are zero, so a backward pass clears only the rows it flagged
+    /// before, and the optimizer updates only the flagged rows ([`Adam::step_lazy`]).
+    one_hot_touched: Vec<bool>,
     /// Gradient of the loss with respect to the Q-values.
     dq: Vec<f32>,
     /// Rows the buffers currently hold.
@@ -261,6 +265,7 @@ impl QNetwork {
             one_hot_base: Vec::new(),
             one_hot_high: Vec::new(),
             one_hot_idx: Vec::new(),
+            one_hot_touched: Vec::new(),
             dq: Vec::new(),
             cap: 0,
             batch: 0,
@@ -280,6 +285,7 @@ impl QNetwork {
                 base += h as u32 + 1;
             }
             net.one_hot_high = highs.clone();
+            net.one_hot_touched = vec![false; base as usize];
         }
         net.reserve(1);
         Ok(net)
@@ -671,7 +677,16 @@ impl QNetwork {
                         layers::relu_backward(&y[..batch * out], &mut dy[..batch * out]);
                     }
                     let (gw, gb) = self.grads[w..].split_at_mut(b - w);
-                    layers::one_hot_backward(batch, entries, out, &self.one_hot_idx, dy, gw, gb);
+                    layers::one_hot_backward(
+                        batch,
+                        entries,
+                        out,
+                        &self.one_hot_idx,
+                        dy,
+                        gw,
+                        gb,
+                        &mut self.one_hot_touched,
+                    );
                 }
             }
         }
@@ -717,7 +732,19 @@ impl QNetwork {
         if let Some(max) = max_grad_norm {
             optim::scale_to_max_norm(&mut self.grads, stats.grad_norm, max);
         }
-        opt.step(&mut self.params, &self.grads);
+        match self.layers.first() {
+            // The one-hot rows are an embedding table: Adam moves the rows the batch used.
+            Some(&Layer::OneHot { w, out, .. }) => opt.step_lazy(
+                &mut self.params,
+                &self.grads,
+                LazyRows {
+                    offset: w,
+                    row_len: out,
+                    touched: &self.one_hot_touched,
+                },
+            ),
+            _ => opt.step(&mut self.params, &self.grads),
+        }
         Ok(stats)
     }
 

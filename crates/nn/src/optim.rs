@@ -80,39 +80,93 @@ impl Adam {
     pub fn step(&mut self, params: &mut [f32], grads: &[f32]) {
         assert_eq!(params.len(), self.m.len(), "Adam: params length");
         assert_eq!(grads.len(), self.m.len(), "Adam: grads length");
+        let k = self.scalars();
+        adam_apply(&k, params, grads, &mut self.m, &mut self.v);
+    }
+
+    /// One Adam step in which a block of rows is updated lazily: a row of `lazy` whose
+    /// `touched` flag is false keeps its parameters and moments as they are (PyTorch's
+    /// `SparseAdam`, TensorFlow's `LazyAdam`: an embedding table's rows move only when a
+    /// batch uses them); everything outside the block is updated as by [`Adam::step`]. The
+    /// bias corrections count every step, as `SparseAdam`'s do.
+    ///
+    /// # Panics
+    /// If the lengths do not match or the block runs past the parameters (programming
+    /// errors).
+    pub fn step_lazy(&mut self, params: &mut [f32], grads: &[f32], lazy: LazyRows<'_>) {
+        assert_eq!(params.len(), self.m.len(), "Adam: params length");
+        assert_eq!(grads.len(), self.m.len(), "Adam: grads length");
+        let (start, len) = (lazy.offset, lazy.row_len);
+        let end = start + lazy.touched.len() * len;
+        assert!(end <= params.len(), "Adam: lazy rows past the parameters");
+        let k = self.scalars();
+        let (m, v) = (&mut self.m, &mut self.v);
+        for range in [0..start, end..params.len()] {
+            let r = range.clone();
+            adam_apply(
+                &k,
+                &mut params[r.clone()],
+                &grads[r.clone()],
+                &mut m[r.clone()],
+                &mut v[range],
+            );
+        }
+        for (row, _) in lazy.touched.iter().enumerate().filter(|(_, t)| **t) {
+            let r = start + row * len..start + (row + 1) * len;
+            adam_apply(
+                &k,
+                &mut params[r.clone()],
+                &grads[r.clone()],
+                &mut m[r.clone()],
+                &mut v[r],
+            );
+        }
+    }
+
+    /// Counts the step and returns its scalars.
+    fn scalars(&mut self) -> AdamScalars {
         self.step += 1;
         let c = self.config;
         let t = self.step as f64;
         let bias_correction1 = 1.0 - c.beta1.powf(t);
         let bias_correction2 = 1.0 - c.beta2.powf(t);
-        let step_size = (c.lr / bias_correction1) as f32;
-        let bc2_sqrt = bias_correction2.sqrt() as f32;
-        let w1 = (1.0 - c.beta1) as f32;
-        let b2 = c.beta2 as f32;
-        let w2 = (1.0 - c.beta2) as f32;
-        let eps = c.eps as f32;
-        let k = AdamScalars {
-            step_size,
-            bc2_sqrt,
-            w1,
-            b2,
-            w2,
-            eps,
-        };
-        #[cfg(target_arch = "x86_64")]
-        if crate::gemm::use_avx512() {
-            // SAFETY: use_avx512() is true only after AVX-512F was detected at run time.
-            unsafe { adam_avx512(&k, params, grads, &mut self.m, &mut self.v) };
-            return;
+        AdamScalars {
+            step_size: (c.lr / bias_correction1) as f32,
+            bc2_sqrt: bias_correction2.sqrt() as f32,
+            w1: (1.0 - c.beta1) as f32,
+            b2: c.beta2 as f32,
+            w2: (1.0 - c.beta2) as f32,
+            eps: c.eps as f32,
         }
-        #[cfg(target_arch = "x86_64")]
-        if crate::gemm::use_avx2() {
-            // SAFETY: use_avx2() is true only after AVX2 was detected at run time.
-            unsafe { adam_avx2(&k, params, grads, &mut self.m, &mut self.v) };
-            return;
-        }
-        adam_loop(&k, params, grads, &mut self.m, &mut self.v);
     }
+}
+
+/// A block of rows of the parameter vector for [`Adam::step_lazy`].
+#[derive(Debug, Clone, Copy)]
+pub struct LazyRows<'a> {
+    /// Where the block starts in the parameters.
+    pub offset: usize,
+    /// Values per row.
+    pub row_len: usize,
+    /// Per row, whether this step's gradient touched it.
+    pub touched: &'a [bool],
+}
+
+/// The update on one stretch of parameters, with the best instructions this CPU has.
+fn adam_apply(k: &AdamScalars, params: &mut [f32], grads: &[f32], m: &mut [f32], v: &mut [f32]) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::gemm::use_avx512() {
+        // SAFETY: use_avx512() is true only after AVX-512F was detected at run time.
+        unsafe { adam_avx512(k, params, grads, m, v) };
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
+    if crate::gemm::use_avx2() {
+        // SAFETY: use_avx2() is true only after AVX2 was detected at run time.
+        unsafe { adam_avx2(k, params, grads, m, v) };
+        return;
+    }
+    adam_loop(k, params, grads, m, v);
 }
 
 struct AdamScalars {

@@ -94,6 +94,8 @@ fn equals_a_linear_layer(hidden: Vec<usize>) {
     );
 
     // Five Adam steps on both: the same parameters after them (the first weight transposed).
+    // The batch is the same each step, so the rows the lazy one-hot update skips never had a
+    // gradient, and dense Adam leaves them where they are too.
     let actions: Vec<usize> = (0..32).map(|i| i % 5).collect();
     let targets: Vec<f32> = (0..32).map(|i| (i as f32 * 0.37).sin()).collect();
     let mut adam = Adam::new(net.num_params(), AdamConfig::default());
@@ -172,4 +174,34 @@ fn one_hot_inputs_are_checked() {
             Err(NnError::InvalidConfig(_))
         ));
     }
+}
+
+#[test]
+fn adam_moves_only_the_one_hot_rows_a_batch_used() {
+    const W: usize = 16;
+    let highs = vec![3u8, 3];
+    let cfg = NetConfig::mlp(2, 2)
+        .with_hidden(vec![W])
+        .with_one_hot(highs);
+    let fresh = QNetwork::new(&cfg, 5).unwrap();
+    let mut net = fresh.clone();
+    let mut adam = Adam::new(net.num_params(), AdamConfig::default());
+    let row = |net: &QNetwork, input: usize| net.params()[input * W..(input + 1) * W].to_vec();
+    // Inputs 0..4 are entry 0's values, 4..8 entry 1's. The first batch uses 1 and 4 + 2.
+    net.train_step(&mut adam, &[1, 2], &[0], &[1.0], None)
+        .unwrap();
+    let (used, unused) = (row(&net, 1), row(&net, 0));
+    assert_ne!(used, row(&fresh, 1), "a used row stayed");
+    assert_eq!(unused, row(&fresh, 0));
+    // The second uses 3 and 4 + 2: row 1 has moments now but no gradient, and stays.
+    net.train_step(&mut adam, &[3, 2], &[0], &[1.0], None)
+        .unwrap();
+    assert_eq!(row(&net, 1), used, "a row the batch did not use moved");
+    assert_eq!(row(&net, 0), unused);
+    assert_ne!(row(&net, 3), row(&fresh, 3), "a used row stayed");
+    // The gradient of a pass is that batch's alone: row 1's is zero again.
+    net.forward(&[3, 2]).unwrap();
+    net.loss_backward(&[0], &[1.0]).unwrap();
+    assert!(net.grads()[W..2 * W].iter().all(|&g| g == 0.0));
+    assert!(net.grads()[3 * W..4 * W].iter().any(|&g| g != 0.0));
 }
