@@ -56,8 +56,9 @@ pub struct NetConfig {
     /// (`obs_len` of them), and entry `e` with value `v` then enters as a 1 at input
     /// `Σ_{d<e} (highs[d] + 1) + v` of `Σ_e (highs[e] + 1)` inputs, all others 0. The first
     /// hidden layer is computed as a sum of weight rows (PyTorch's `EmbeddingBag(mode="sum")`
-    /// plus a bias), which equals an `nn.Linear` on the one-hot vector at the cost of a dense
-    /// layer on the raw values. MLP only, with at least one hidden layer. `None`: the raw values.
+    /// plus a bias), which equals an `nn.Linear` on the one-hot vector in values and gradients;
+    /// [`crate::QNetwork::train_step`] moves only the rows a batch used (SparseAdam). MLP only,
+    /// with at least one hidden layer. `None`: the raw values.
     pub one_hot: Option<Vec<u8>>,
 }
 
