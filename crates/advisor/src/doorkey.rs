@@ -55,6 +55,11 @@ struct Preds {
     blocked: Option<PredId>,
 }
 
+/// The current view of an observation: the view itself, or the first (newest) of a stack.
+fn current_view(obs: &[u8]) -> Option<&[u8; VIEW_LEN]> {
+    obs.get(..VIEW_LEN)?.try_into().ok()
+}
+
 /// The agent's cell in the view (column 3, bottom row), as a cell index `i * VIEW + j`.
 const ME: usize = (VIEW / 2) * VIEW + VIEW - 1;
 
@@ -168,14 +173,16 @@ impl FeatureMap for DoorKeyFeatures {
     }
 
     fn check(&self, spec: &EnvSpec) -> Result<(), AdvisorError> {
-        if spec.obs_shape != [VIEW, VIEW, 3] {
-            return Err(AdvisorError::Config(format!(
+        // The view, or a stack of views with the newest first (`FrameStack`): the rules
+        // speak of the current view.
+        match spec.obs_shape[..] {
+            [VIEW, VIEW, 3] | [_, VIEW, VIEW, 3] => Ok(()),
+            _ => Err(AdvisorError::Config(format!(
                 "the DoorKey advisor reads the 7x7x3 partial view; {} observes {:?} \
                  (set the observation to `partial`)",
                 spec.name, spec.obs_shape
-            )));
+            ))),
         }
-        Ok(())
     }
 
     fn bind(&mut self, r: &mut Reasoner) -> Result<(), AdvisorError> {
@@ -221,7 +228,7 @@ impl FeatureMap for DoorKeyFeatures {
     /// class (`samecolor` follows from the kinds and colours). It shares the private `scan`
     /// of the view and `spatial` classification with `write`, so it determines the facts.
     fn signature(&mut self, obs: &[u8], key: &mut Signature) -> bool {
-        let Ok(view) = <&[u8; VIEW_LEN]>::try_from(obs) else {
+        let Some(view) = current_view(obs) else {
             return false;
         };
         let scan = self.scan(view);
@@ -245,7 +252,7 @@ impl FeatureMap for DoorKeyFeatures {
     }
 
     fn write(&mut self, obs: &[u8], facts: &mut Facts) {
-        let Ok(view) = <&[u8; VIEW_LEN]>::try_from(obs) else {
+        let Some(view) = current_view(obs) else {
             debug_assert!(false, "the observation's shape is checked by `check`");
             return;
         };

@@ -846,3 +846,54 @@ fn officeworld_paper_rules_memoised_answers_equal_fresh_ones() {
         assert!(hits > 10 * misses, "{task:?}: hits {hits}, misses {misses}");
     }
 }
+
+#[test]
+fn a_stack_of_views_is_advised_by_its_newest_view() {
+    use srdqn_env::FrameStack;
+    // Played side by side, the advisor of a 3-frame stack suggests at every step what the
+    // advisor of the view alone does.
+    let config = DoorKeyConfig {
+        n_keys: 2,
+        ..paper()
+    };
+    let mut alone = DoorKey::new(config.clone()).unwrap();
+    let mut stack = FrameStack::new(DoorKey::new(config).unwrap(), 3).unwrap();
+    let mut a = doorkey_advisor(&alone, 0.8, Mode::Both);
+    let rules = [
+        ("policy.lp", rules::DOORKEY_POLICY),
+        ("action_map.lp", rules::DOORKEY_ACTION_MAP),
+    ];
+    let mut b = Advisor::new(
+        DoorKeyFeatures::new(),
+        &rules,
+        stack.spec(),
+        0.8,
+        Mode::Both,
+    )
+    .unwrap();
+    let mut view = vec![0u8; alone.spec().obs_len()];
+    let mut obs = vec![0u8; stack.spec().obs_len()];
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(4);
+    let mut advised = 0;
+    for episode in 0..20 {
+        alone.reset(Some(episode), &mut view);
+        stack.reset(Some(episode), &mut obs);
+        a.on_reset(&view);
+        b.on_reset(&obs);
+        for _ in 0..100 {
+            a.advise(&view);
+            b.advise(&obs);
+            let (sa, sb): (Vec<usize>, Vec<usize>) =
+                (a.suggested().collect(), b.suggested().collect());
+            assert_eq!(sa, sb);
+            advised += usize::from(!sa.is_empty());
+            let action = rng.random_range(0..alone.spec().num_actions());
+            let done = alone.step(action, &mut view).done();
+            stack.step(action, &mut obs);
+            if done {
+                break;
+            }
+        }
+    }
+    assert!(advised > 50, "only {advised} states had advice");
+}

@@ -195,6 +195,42 @@ fn config_errors_name_file_key_and_line() {
     ]);
     assert_eq!(out.status.code(), Some(65));
     assert!(String::from_utf8_lossy(&out.stderr).contains("gamma"));
+    for sets in [
+        &["env.frame_stack=0"][..],
+        &[
+            "env.frame_stack=2",
+            "agent.obs_encoding=one_hot_cells",
+            "env.observation=full",
+            "advisor.mode=both",
+        ],
+        &["env.frame_stack=2"],
+        &["agent.obs_encoding=one_hot_cells"],
+    ] {
+        let mut args = vec!["train".to_string()];
+        if sets.len() == 1 && sets[0] != "env.frame_stack=0" {
+            // Only DoorKey stacks its views, or has cells to encode.
+            let office = Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../../configs/officeworld_coffee_dqn.toml");
+            args.extend(["--config".to_string(), office.to_str().unwrap().to_string()]);
+        }
+        for s in sets {
+            args.extend(["--set".to_string(), s.to_string()]);
+        }
+        args.extend([
+            "--out".to_string(),
+            tmp.join("o").to_str().unwrap().to_string(),
+        ]);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let out = srdqn(&args);
+        assert_eq!(out.status.code(), Some(65), "{sets:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            ["frame_stack", "partial", "obs_encoding"]
+                .iter()
+                .any(|key| err.contains(key)),
+            "{sets:?}: {err}"
+        );
+    }
     assert!(!tmp.join("o").exists(), "nothing written on bad input");
     std::fs::remove_dir_all(&tmp).unwrap();
 }

@@ -41,6 +41,11 @@ pub enum ObsEncoding {
     /// MiniGrid, 11 object types, 6 colours and 3 states per cell), so that "a key", "red" or
     /// "locked" is an input of its own rather than a level of a number. MLP only.
     OneHot,
+    /// One-hot per cell: the values along the observation's last axis together (for MiniGrid,
+    /// a cell's object, colour and state: one of 198 inputs), so that "a yellow key" or "a
+    /// locked yellow door" is an input of its own. Needs an observation of at least two axes.
+    /// MLP only.
+    OneHotCells,
 }
 
 /// DQN hyperparameters. Field names and defaults are SB3's `DQN` (2.9.2); additions are marked.
@@ -86,8 +91,9 @@ pub struct DqnConfig {
     /// Addition: observation scale (SB3 leaves flat `MlpPolicy` inputs unscaled: 1.0).
     pub obs_scale: f32,
     /// Addition: how the observation enters the network: `"raw"` (the default, SB3's and the
-    /// paper's) or `"one_hot"` (the first layer then has a weight row per value of each entry,
-    /// at about the cost of the raw layer). (Written to a config only when not raw.)
+    /// paper's), `"one_hot"` (a weight row per value of each entry) or `"one_hot_cells"` (a
+    /// weight row per value of each cell's channels together); the one-hot layers cost about
+    /// what the raw layer does per entry. (Written to a config only when not raw.)
     #[serde(skip_serializing_if = "is_raw")]
     pub obs_encoding: ObsEncoding,
     /// Addition: DQfD's large-margin loss (Hester et al., 2018) teaching the network the
@@ -217,14 +223,17 @@ impl DqnConfig {
         if !(self.obs_scale > 0.0 && self.obs_scale.is_finite()) {
             return bad("obs_scale", "must be a positive number");
         }
-        if self.obs_encoding == ObsEncoding::OneHot {
+        if self.obs_encoding != ObsEncoding::Raw {
             if self.policy == Policy::CnnPolicy {
-                return bad("obs_encoding", "\"one_hot\" is for the MlpPolicy only");
+                return bad(
+                    "obs_encoding",
+                    "a one-hot encoding is for the MlpPolicy only",
+                );
             }
             if self.net_arch.is_empty() {
                 return bad(
                     "obs_encoding",
-                    "\"one_hot\" needs at least one net_arch layer",
+                    "a one-hot encoding needs at least one net_arch layer",
                 );
             }
             if self.obs_scale != 1.0 {

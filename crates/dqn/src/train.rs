@@ -7,8 +7,8 @@ use std::time::Instant;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use srdqn_nn::{
-    Adam, AdamConfig, AdviceMargin, Arch, Discount, NetConfig, QNetwork, ReplayBatch, ReplayBuffer,
-    argmax, double_td_targets, td_targets,
+    Adam, AdamConfig, AdviceMargin, Arch, Discount, NetConfig, OneHot, QNetwork, ReplayBatch,
+    ReplayBuffer, argmax, double_td_targets, td_targets,
 };
 
 use crate::augment::Augmentation;
@@ -220,7 +220,25 @@ pub fn net_config(config: &DqnConfig, spec: &srdqn_env::EnvSpec) -> Result<NetCo
         scale: config.obs_scale,
         one_hot: match config.obs_encoding {
             ObsEncoding::Raw => None,
-            ObsEncoding::OneHot => Some(spec.highs()),
+            ObsEncoding::OneHot => Some(OneHot {
+                highs: spec.highs(),
+                group: 1,
+            }),
+            ObsEncoding::OneHotCells => match spec.obs_shape[..] {
+                [_, .., cell] => Some(OneHot {
+                    highs: spec.highs(),
+                    group: cell,
+                }),
+                _ => {
+                    return Err(TrainError::Config {
+                        key: "obs_encoding",
+                        message: format!(
+                            "\"one_hot_cells\" needs an observation of cells (at least two axes), {} has shape {:?}",
+                            spec.name, spec.obs_shape
+                        ),
+                    });
+                }
+            },
         },
     })
 }

@@ -785,9 +785,8 @@ impl Environment for Parity {
     }
 }
 
-#[test]
-fn one_hot_observations_learn_what_raw_values_hide() {
-    let mut env = Parity {
+fn parity() -> Parity {
+    Parity {
         spec: EnvSpec {
             name: "Parity".into(),
             obs_shape: vec![1],
@@ -797,7 +796,12 @@ fn one_hot_observations_learn_what_raw_values_hide() {
         },
         k: 0,
         draws: 0,
-    };
+    }
+}
+
+#[test]
+fn one_hot_observations_learn_what_raw_values_hide() {
+    let mut env = parity();
     let config = DqnConfig {
         obs_encoding: ObsEncoding::OneHot,
         net_arch: vec![8],
@@ -848,4 +852,14 @@ fn one_hot_is_refused_where_it_does_not_apply() {
         let err = config.validate().unwrap_err();
         assert!(err.to_string().contains(key), "{err}");
     }
+    // One-hot cells need cells: a flat observation has none.
+    let config = DqnConfig {
+        obs_encoding: ObsEncoding::OneHotCells,
+        ..small_config()
+    };
+    let Err(err) = train_recorded(&mut parity(), &config, &RunSpec::default(), &mut NoGuidance)
+    else {
+        panic!("one-hot cells on a flat observation");
+    };
+    assert!(err.to_string().contains("obs_encoding"), "{err}");
 }

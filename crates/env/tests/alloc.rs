@@ -2,7 +2,8 @@
 //! global allocator (its own test binary, so no other test's allocations are counted).
 
 use srdqn_env::{
-    ActionSet, DoorKey, DoorKeyConfig, Environment, Observation, OfficeWorld, OfficeWorldConfig,
+    ActionSet, DoorKey, DoorKeyConfig, Environment, FrameStack, Observation, OfficeWorld,
+    OfficeWorldConfig,
 };
 
 #[global_allocator]
@@ -41,6 +42,7 @@ fn step_and_reset_allocate_nothing() {
             .unwrap(),
         ),
         Box::new(OfficeWorld::new(OfficeWorldConfig::default()).unwrap()),
+        Box::new(FrameStack::new(DoorKey::new(DoorKeyConfig::default()).unwrap(), 4).unwrap()),
     ];
     for env in &mut envs {
         let name = env.spec().name.clone();

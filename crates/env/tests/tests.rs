@@ -2,6 +2,8 @@
 
 #[path = "suite/doorkey.rs"]
 mod doorkey;
+#[path = "suite/frame_stack.rs"]
+mod frame_stack;
 #[path = "suite/labels.rs"]
 mod labels;
 #[path = "suite/officeworld.rs"]

@@ -52,14 +52,55 @@ pub struct NetConfig {
     /// `CnnPolicy` on a uint8 image divides by 255 (`scale = 1.0 / 255.0`). Not used with
     /// [`NetConfig::one_hot`].
     pub scale: f32,
-    /// One-hot input: `Some(highs)` gives the largest value of every observation entry
-    /// (`obs_len` of them), and entry `e` with value `v` then enters as a 1 at input
-    /// `Σ_{d<e} (highs[d] + 1) + v` of `Σ_e (highs[e] + 1)` inputs, all others 0. The first
-    /// hidden layer is computed as a sum of weight rows (PyTorch's `EmbeddingBag(mode="sum")`
-    /// plus a bias), which equals an `nn.Linear` on the one-hot vector in values and gradients;
-    /// [`crate::QNetwork::train_step`] moves only the rows a batch used (SparseAdam). MLP only,
-    /// with at least one hidden layer. `None`: the raw values.
-    pub one_hot: Option<Vec<u8>>,
+    /// One-hot input ([`OneHot`]); `None`: the raw values.
+    pub one_hot: Option<OneHot>,
+}
+
+/// A one-hot encoding of the observation. The entries are taken in groups of `group`
+/// consecutive entries; the tuple of a group's values selects one of its `Π (high + 1)`
+/// inputs (row-major over the group, the last entry fastest), all the group's others are 0.
+/// With `group = 1` each entry is one-hot on its own (entry `e` with value `v` is input
+/// `Σ_{d<e} (highs[d] + 1) + v`); with a MiniGrid cell's 3 channels as the group, each cell's
+/// (object, colour, state) is one of 198 inputs.
+///
+/// The first hidden layer is computed as a sum of one weight row per group (PyTorch's
+/// `EmbeddingBag(mode="sum")` plus a bias), which equals an `nn.Linear` on the one-hot vector
+/// in values and gradients; [`crate::QNetwork::train_step`] moves only the rows a batch used
+/// (SparseAdam). MLP only, with at least one hidden layer.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct OneHot {
+    /// The largest value of every observation entry (`obs_len` of them).
+    pub highs: Vec<u8>,
+    /// Entries per group (1: each entry on its own); divides `obs_len`.
+    pub group: usize,
+}
+
+/// The most one-hot inputs a network takes (a million rows of weights).
+pub const MAX_ONE_HOT_INPUTS: usize = 1 << 20;
+
+impl OneHot {
+    /// Inputs of each group, or `None` past [`MAX_ONE_HOT_INPUTS`] (or a group of 0).
+    pub fn group_inputs(&self) -> Option<Vec<usize>> {
+        if self.group == 0 {
+            return None;
+        }
+        let mut total = 0usize;
+        let mut out = Vec::with_capacity(self.highs.len() / self.group);
+        for g in self.highs.chunks(self.group) {
+            let mut n = 1usize;
+            for &h in g {
+                n = n
+                    .checked_mul(h as usize + 1)
+                    .filter(|&n| n <= MAX_ONE_HOT_INPUTS)?;
+            }
+            total += n;
+            if total > MAX_ONE_HOT_INPUTS {
+                return None;
+            }
+            out.push(n);
+        }
+        Some(out)
+    }
 }
 
 impl NetConfig {
@@ -107,17 +148,23 @@ impl NetConfig {
         self
     }
 
-    /// Feeds the observation one-hot, entry `e` taking values `0..=highs[e]`
-    /// ([`NetConfig::one_hot`]).
-    pub fn with_one_hot(mut self, highs: Vec<u8>) -> Self {
-        self.one_hot = Some(highs);
+    /// Feeds the observation one-hot entry by entry, entry `e` taking values `0..=highs[e]`
+    /// ([`OneHot`] with groups of 1).
+    pub fn with_one_hot(self, highs: Vec<u8>) -> Self {
+        self.with_one_hot_groups(highs, 1)
+    }
+
+    /// Feeds the observation one-hot by groups of `group` consecutive entries ([`OneHot`]).
+    pub fn with_one_hot_groups(mut self, highs: Vec<u8>, group: usize) -> Self {
+        self.one_hot = Some(OneHot { highs, group });
         self
     }
 
-    /// Number of inputs of the first layer: `obs_len`, or the one-hot vector's length.
+    /// Number of inputs of the first layer: `obs_len`, or the one-hot vector's length (0 if
+    /// the one-hot encoding is not valid).
     pub fn input_len(&self) -> usize {
         match &self.one_hot {
-            Some(highs) => highs.iter().map(|&h| h as usize + 1).sum(),
+            Some(o) => o.group_inputs().map_or(0, |g| g.iter().sum()),
             None => self.obs_len,
         }
     }
@@ -177,18 +224,30 @@ impl NetConfig {
         if let Some(i) = hidden.iter().position(|&h| h == 0) {
             return bad(format!("hidden width {i} is zero"));
         }
-        if let Some(highs) = &self.one_hot {
+        if let Some(one_hot) = &self.one_hot {
             if !matches!(self.arch, Arch::Mlp { .. }) {
                 return bad("one-hot input is for the MLP only".into());
             }
             if hidden.is_empty() {
                 return bad("one-hot input needs at least one hidden layer".into());
             }
-            if highs.len() != self.obs_len {
+            if one_hot.highs.len() != self.obs_len {
                 return bad(format!(
                     "one-hot input gives the largest value of {} entries but obs_len is {}",
-                    highs.len(),
+                    one_hot.highs.len(),
                     self.obs_len
+                ));
+            }
+            if one_hot.group == 0 || !self.obs_len.is_multiple_of(one_hot.group) {
+                return bad(format!(
+                    "one-hot groups of {} entries do not divide obs_len {}",
+                    one_hot.group, self.obs_len
+                ));
+            }
+            if one_hot.group_inputs().is_none() {
+                return bad(format!(
+                    "one-hot groups of {} entries make more than {MAX_ONE_HOT_INPUTS} inputs",
+                    one_hot.group
                 ));
             }
         }

@@ -71,7 +71,7 @@ mod optim;
 pub mod replay;
 mod serialize;
 
-pub use config::{Arch, NetConfig};
+pub use config::{Arch, MAX_ONE_HOT_INPUTS, NetConfig, OneHot};
 pub use denormal::{FlushDenormals, denormals_flushed, flush_denormals, set_flush_denormals};
 pub use error::NnError;
 pub use gemm::kernel_name;

@@ -33,10 +33,11 @@ pub(crate) enum Layer {
     Dueling {
         n: usize,
     },
-    /// The first layer on a one-hot observation: `entries` observation entries, `inputs`
-    /// one-hot inputs, weight `[inputs × out]` (see [`layers::one_hot_forward`]).
+    /// The first layer on a one-hot observation: `groups` groups of observation entries (a
+    /// weight row summed per group), `inputs` one-hot inputs, weight `[inputs × out]` (see
+    /// [`layers::one_hot_forward`]).
     OneHot {
-        entries: usize,
+        groups: usize,
         inputs: usize,
         out: usize,
         relu: bool,
@@ -95,11 +96,12 @@ pub struct QNetwork {
     cols: Vec<Vec<f32>>,
     dcols: Vec<Vec<f32>>,
     argmax: Vec<Vec<u32>>,
-    /// One-hot input: the index of each entry's value 0 in the one-hot vector, the largest
-    /// value of each entry, and the one-hot indices of the last forward pass
-    /// (`[batch × obs_len]`); all empty without one-hot input.
+    /// One-hot input: per group its first input, per entry its largest value and its stride
+    /// within the group, and the one-hot indices of the last forward pass (`[batch × groups]`);
+    /// all empty without one-hot input.
     one_hot_base: Vec<u32>,
     one_hot_high: Vec<u8>,
+    one_hot_stride: Vec<u32>,
     one_hot_idx: Vec<u32>,
     /// Per one-hot input, whether the last backward pass gave its weight row a gradient. The
     /// other rows' gradients are zero, so a backward pass clears only the rows it flagged
@@ -214,7 +216,7 @@ impl QNetwork {
                 let w = add("onehot0.weight".into(), vec![inputs, h], inputs);
                 let b = add("onehot0.bias".into(), vec![h], inputs);
                 layers.push(Layer::OneHot {
-                    entries: config.obs_len,
+                    groups: config.obs_len / config.one_hot.as_ref().map_or(1, |o| o.group),
                     inputs,
                     out: h,
                     relu: true,
@@ -264,6 +266,7 @@ impl QNetwork {
             argmax: vec![Vec::new(); n],
             one_hot_base: Vec::new(),
             one_hot_high: Vec::new(),
+            one_hot_stride: Vec::new(),
             one_hot_idx: Vec::new(),
             one_hot_touched: Vec::new(),
             dq: Vec::new(),
@@ -278,13 +281,20 @@ impl QNetwork {
                 _ => Vec::new(),
             })
             .collect();
-        if let Some(highs) = &config.one_hot {
+        if let Some(one_hot) = &config.one_hot {
+            // validate() has checked the sizes.
             let mut base = 0u32;
-            for &h in highs {
+            let per_group = one_hot.group_inputs().unwrap_or_default();
+            for (g, n) in one_hot.highs.chunks(one_hot.group).zip(per_group) {
                 net.one_hot_base.push(base);
-                base += h as u32 + 1;
+                base += n as u32;
+                let mut stride = vec![1u32; g.len()];
+                for j in (0..g.len().saturating_sub(1)).rev() {
+                    stride[j] = stride[j + 1] * (g[j + 1] as u32 + 1);
+                }
+                net.one_hot_stride.extend(stride);
             }
-            net.one_hot_high = highs.clone();
+            net.one_hot_high = one_hot.highs.clone();
             net.one_hot_touched = vec![false; base as usize];
         }
         net.reserve(1);
@@ -361,14 +371,14 @@ impl QNetwork {
                 Layer::MaxPool { h, w, c } => [3, *h as u64, *w as u64, *c as u64, 0, 0],
                 Layer::Dueling { n } => [4, *n as u64, 0, 0, 0, 0],
                 Layer::OneHot {
-                    entries,
+                    groups,
                     inputs,
                     out,
                     relu,
                     ..
                 } => [
                     5,
-                    *entries as u64,
+                    *groups as u64,
                     *inputs as u64,
                     *out as u64,
                     *relu as u64,
@@ -381,6 +391,11 @@ impl QNetwork {
         }
         // Which entry takes how many values decides what each one-hot weight row means.
         h.write(&self.one_hot_high);
+        // ...and how they are grouped (groups of 1 add nothing, as before there were groups).
+        let group = self.config.one_hot.as_ref().map_or(1, |o| o.group);
+        if group != 1 {
+            h.write(&(group as u64).to_le_bytes());
+        }
         h.finish()
     }
 
@@ -391,7 +406,7 @@ impl QNetwork {
         }
         self.cap = batch;
         if self.config.one_hot.is_some() {
-            self.one_hot_idx.resize(batch * self.config.obs_len, 0);
+            self.one_hot_idx.resize(batch * self.one_hot_base.len(), 0);
         } else {
             self.acts[0].resize(batch * self.config.obs_len, 0.0);
         }
@@ -436,24 +451,37 @@ impl QNetwork {
         Ok(self.q())
     }
 
-    /// Writes the one-hot index of every entry of `obs` (rows of `obs_len`).
+    /// Writes the one-hot index of every group of `obs` (rows of `obs_len`).
     fn one_hot_indices(&mut self, obs: &[u8]) -> Result<(), NnError> {
         let entries = self.config.obs_len;
-        let rows = self.one_hot_idx.chunks_exact_mut(entries);
+        let groups = self.one_hot_base.len();
+        let group = entries / groups;
+        let rows = self.one_hot_idx.chunks_exact_mut(groups);
         for (row, (idx, values)) in rows.zip(obs.chunks_exact(entries)).enumerate() {
-            let per_entry = self.one_hot_base.iter().zip(&self.one_hot_high);
-            for (entry, ((i, &v), (&base, &high))) in
-                idx.iter_mut().zip(values).zip(per_entry).enumerate()
+            let per_group = values
+                .chunks_exact(group)
+                .zip(self.one_hot_high.chunks_exact(group))
+                .zip(self.one_hot_stride.chunks_exact(group));
+            for (g, ((i, &base), ((values, highs), strides))) in idx
+                .iter_mut()
+                .zip(&self.one_hot_base)
+                .zip(per_group)
+                .enumerate()
             {
-                if v > high {
-                    return Err(NnError::InputOutOfRange {
-                        row,
-                        entry,
-                        value: v,
-                        high,
-                    });
+                let mut at = base;
+                for (j, ((&v, &high), &stride)) in values.iter().zip(highs).zip(strides).enumerate()
+                {
+                    if v > high {
+                        return Err(NnError::InputOutOfRange {
+                            row,
+                            entry: g * group + j,
+                            value: v,
+                            high,
+                        });
+                    }
+                    at += v as u32 * stride;
                 }
-                *i = base + v as u32;
+                *i = at;
             }
         }
         Ok(())
@@ -556,7 +584,7 @@ impl QNetwork {
                 }
                 Layer::Dueling { n } => layers::dueling_forward(batch, n, x, y),
                 Layer::OneHot {
-                    entries,
+                    groups,
                     inputs,
                     out,
                     relu,
@@ -565,7 +593,7 @@ impl QNetwork {
                 } => {
                     layers::one_hot_forward(
                         batch,
-                        entries,
+                        groups,
                         out,
                         &self.one_hot_idx,
                         &self.params[w..w + inputs * out],
@@ -666,7 +694,7 @@ impl QNetwork {
                     }
                 }
                 Layer::OneHot {
-                    entries,
+                    groups,
                     out,
                     relu,
                     w,
@@ -679,7 +707,7 @@ impl QNetwork {
                     let (gw, gb) = self.grads[w..].split_at_mut(b - w);
                     layers::one_hot_backward(
                         batch,
-                        entries,
+                        groups,
                         out,
                         &self.one_hot_idx,
                         dy,

@@ -13,16 +13,24 @@ fn observations(highs: &[u8], rows: usize) -> Vec<u8> {
         .collect()
 }
 
-/// The one-hot vector of each row, as a dense network would read it.
-fn explicit_one_hot(highs: &[u8], obs: &[u8]) -> Vec<f32> {
-    let width: usize = highs.iter().map(|&h| h as usize + 1).sum();
+/// The one-hot vector of each row, as a dense network would read it: per group of `group`
+/// entries, the row-major position of the group's values among its `Π (high + 1)` inputs.
+fn explicit_one_hot(highs: &[u8], group: usize, obs: &[u8]) -> Vec<f32> {
+    let sizes: Vec<usize> = highs
+        .chunks(group)
+        .map(|g| g.iter().map(|&h| h as usize + 1).product())
+        .collect();
+    let width: usize = sizes.iter().sum();
     let mut x = Vec::new();
     for row in obs.chunks(highs.len()) {
         let mut v = vec![0.0f32; width];
         let mut base = 0;
-        for (&value, &high) in row.iter().zip(highs) {
-            v[base + value as usize] = 1.0;
-            base += high as usize + 1;
+        for ((values, hs), size) in row.chunks(group).zip(highs.chunks(group)).zip(&sizes) {
+            let at = values.iter().zip(hs).fold(0, |at, (&value, &high)| {
+                at * (high as usize + 1) + value as usize
+            });
+            v[base + at] = 1.0;
+            base += size;
         }
         x.extend(v);
     }
@@ -56,18 +64,26 @@ fn close(a: &[f32], b: &[f32], tol: f32, what: &str) {
 fn one_hot_layer_equals_a_linear_layer_on_the_one_hot_vector() {
     // 64 wide: one register block; 70: a block and a tail; 20: a tail only.
     for hidden in [vec![64, 64], vec![70, 16], vec![20]] {
-        equals_a_linear_layer(hidden);
+        equals_a_linear_layer(hidden, 1, 49 * 20);
     }
 }
 
-fn equals_a_linear_layer(hidden: Vec<usize>) {
+#[test]
+fn one_hot_cells_equal_a_linear_layer_on_their_one_hot_vector() {
+    // Each cell's (object, colour, state) together: 11 · 6 · 3 = 198 inputs per cell.
+    for hidden in [vec![64, 64], vec![70, 16]] {
+        equals_a_linear_layer(hidden, 3, 49 * 198);
+    }
+}
+
+fn equals_a_linear_layer(hidden: Vec<usize>, group: usize, want_inputs: usize) {
     let width = hidden[0];
     let highs = minigrid_highs();
     let cfg = NetConfig::mlp(147, 5)
         .with_hidden(hidden.clone())
-        .with_one_hot(highs.clone());
+        .with_one_hot_groups(highs.clone(), group);
     let inputs = cfg.input_len();
-    assert_eq!(inputs, 49 * 20);
+    assert_eq!(inputs, want_inputs);
     let mut net = QNetwork::new(&cfg, 11).unwrap();
     let info = &net.param_info()[0];
     assert_eq!(
@@ -82,7 +98,7 @@ fn equals_a_linear_layer(hidden: Vec<usize>) {
         .unwrap();
 
     let obs = observations(&highs, 32);
-    let x = explicit_one_hot(&highs, &obs);
+    let x = explicit_one_hot(&highs, group, &obs);
     let q = net.forward(&obs).unwrap().to_vec();
     close(&q, dense.forward_f32(&x).unwrap(), 1e-5, "Q");
     // The acting path (one row) gives the batch path's values.
@@ -161,13 +177,17 @@ fn one_hot_inputs_are_checked() {
     .unwrap();
     assert_eq!(other.num_params(), net.num_params());
     assert!(net.copy_params_from(&other).is_err());
-    // Needs a hidden layer, the MLP, and a high per entry.
+    // Needs a hidden layer, the MLP, a high per entry, groups that divide the entries, and
+    // not more than a million inputs.
     for bad in [
         NetConfig::mlp(3, 2)
             .with_hidden(vec![])
             .with_one_hot(highs.clone()),
         NetConfig::mlp(3, 2).with_one_hot(vec![1, 1]),
         NetConfig::minigrid_cnn(5).with_one_hot(vec![1; 147]),
+        NetConfig::mlp(3, 2).with_one_hot_groups(highs.clone(), 2),
+        NetConfig::mlp(3, 2).with_one_hot_groups(highs.clone(), 0),
+        NetConfig::mlp(21, 2).with_one_hot_groups(vec![1; 21], 21),
     ] {
         assert!(matches!(
             QNetwork::new(&bad, 0),

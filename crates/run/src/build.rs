@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 use srdqn_advisor::{Advisor, DoorKeyFeatures, FeatureMap, Mode, OfficeFeatures, rules};
 use srdqn_dqn::{Augmentation, RewardMachineEnv, RmOptions};
-use srdqn_env::{DoorKey, Environment, Labelled, OfficeTask, OfficeWorld};
+use srdqn_env::{DoorKey, Environment, FrameStack, Labelled, OfficeTask, OfficeWorld};
 use srdqn_render::{Image, scene};
 use srdqn_rm::RewardMachine;
 
@@ -151,6 +151,24 @@ pub trait Render {
     }
 }
 
+impl<E: Environment + Render> Render for FrameStack<E> {
+    fn render(&self) -> String {
+        self.inner().render()
+    }
+
+    fn picture(&self, last_action: Option<usize>) -> Image {
+        self.inner().picture(last_action)
+    }
+
+    fn status(&self) -> String {
+        self.inner().status()
+    }
+
+    fn stage(&self) -> String {
+        self.inner().stage()
+    }
+}
+
 impl Render for DoorKey {
     fn render(&self) -> String {
         DoorKey::render(self)
@@ -246,6 +264,12 @@ pub fn build<V: WithRun>(
         }
     };
     if let Some(rm) = &config.reward_machine {
+        if config.env.frame_stack.is_some_and(|k| k != 1) {
+            return Err(RunError::Config(
+                "[env] frame_stack: a reward machine's run observes one frame; leave it at 1"
+                    .into(),
+            ));
+        }
         if section.is_some() {
             return Err(RunError::Config(
                 "[reward_machine]: an RM-DQN run has no advisor".into(),
@@ -266,17 +290,16 @@ pub fn build<V: WithRun>(
             }
         };
     }
+    let frames = config.env.frame_stack.unwrap_or(1);
     match config.env_config()? {
         EnvConfig::DoorKey(c) => {
             let env = DoorKey::new(c).map_err(|e| RunError::Config(format!("[env] {e}")))?;
-            let built = match &section {
-                Some(s) => {
-                    let sources = doorkey_sources(s)?;
-                    with_advisor(env, DoorKeyFeatures::new(), sources, s)?
-                }
-                None => without_advisor(env),
-            };
-            Ok(visitor.run(built))
+            if frames > 1 {
+                let env = FrameStack::new(env, frames)
+                    .map_err(|e| RunError::Config(format!("[env] {e}")))?;
+                return Ok(visitor.run(doorkey_built(env, &section)?));
+            }
+            Ok(visitor.run(doorkey_built(env, &section)?))
         }
         EnvConfig::Office(c) => {
             let env = OfficeWorld::new(c).map_err(|e| RunError::Config(format!("[env] {e}")))?;
@@ -291,6 +314,20 @@ pub fn build<V: WithRun>(
             Ok(visitor.run(built))
         }
     }
+}
+
+/// A DoorKey run (its view alone, or a stack of views) with the advisor `section` asks for.
+fn doorkey_built<E: Environment>(
+    env: E,
+    section: &Option<AdvisorSection>,
+) -> Result<Built<E, DoorKeyFeatures>, RunError> {
+    Ok(match section {
+        Some(s) => {
+            let sources = doorkey_sources(s)?;
+            with_advisor(env, DoorKeyFeatures::new(), sources, s)?
+        }
+        None => without_advisor(env),
+    })
 }
 
 fn without_advisor<E, F: FeatureMap>(env: E) -> Built<E, F> {

@@ -353,6 +353,9 @@ pub struct EnvSection {
     /// Step limit.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_steps: Option<u32>,
+    /// DoorKey: observe the last this many views at once, newest first (1: the view alone).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frame_stack: Option<usize>,
 }
 
 /// The environment a configuration builds: the one place its keys become an environment.
@@ -382,6 +385,14 @@ impl EnvSection {
         };
         if e.max_steps == Some(0) {
             return Err("[env] max_steps: must be at least 1".into());
+        }
+        if let Some(k) = e.frame_stack
+            && !(1..=srdqn_env::frame_stack::MAX_FRAMES).contains(&k)
+        {
+            return Err(format!(
+                "[env] frame_stack: {k} is not in 1..={}",
+                srdqn_env::frame_stack::MAX_FRAMES
+            ));
         }
         match e.name {
             EnvName::Doorkey => {
@@ -421,6 +432,7 @@ impl EnvSection {
                 only("size", e.size.is_some())?;
                 only("keys", e.keys.is_some())?;
                 only("actions", e.actions.is_some())?;
+                only("frame_stack", e.frame_stack.is_some_and(|k| k != 1))?;
                 let observation = match e.observation {
                     None | Some(ObservationName::Flags) => OfficeObservation::PositionAndFlags,
                     Some(ObservationName::Position) => OfficeObservation::Position,

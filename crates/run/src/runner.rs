@@ -85,6 +85,11 @@ pub fn train(
     options: TrainOptions,
     progress: &mut dyn Progress,
 ) -> Result<Trained, RunError> {
+    if !matches!(options.start, Start::Resume) {
+        // Bad input writes nothing: the environment and the advisor (its rules) are built
+        // once before the folder is made (a resumed run's configuration is in its folder).
+        build(config, AdvisorUse::AsConfigured, Check(&config.agent))??;
+    }
     let folder = RunFolder::lock(dir)?;
     let status = folder.status();
     let (config, resume) = match options.start {
@@ -152,6 +157,17 @@ pub fn train(
         progress,
     };
     build(&config, AdvisorUse::AsConfigured, job)?.map(Trained::Finished)
+}
+
+/// Builds a run's environment and advisor, checks that its network fits the environment's
+/// observations, and drops them: the check of [`train`].
+struct Check<'a>(&'a srdqn_dqn::DqnConfig);
+
+impl WithRun for Check<'_> {
+    type Output = Result<(), TrainError>;
+    fn run<E: RunEnv, F: FeatureMap + Send + 'static>(self, built: Built<E, F>) -> Self::Output {
+        srdqn_dqn::net_config(self.0, built.env.spec()).map(|_| ())
+    }
 }
 
 struct Job<'a, 'p> {
