@@ -92,8 +92,9 @@ pub struct DqnConfig {
     pub obs_scale: f32,
     /// Addition: how the observation enters the network: `"raw"` (the default, SB3's and the
     /// paper's), `"one_hot"` (a weight row per value of each entry) or `"one_hot_cells"` (a
-    /// weight row per value of each cell's channels together); the one-hot layers cost about
-    /// what the raw layer does per entry. (Written to a config only when not raw.)
+    /// weight row per value of each cell's channels together); a one-hot run takes longer per
+    /// env step than a raw one (docs/agents.md measures it). (Written to a config only when
+    /// not raw.)
     #[serde(skip_serializing_if = "is_raw")]
     pub obs_encoding: ObsEncoding,
     /// Addition: DQfD's large-margin loss (Hester et al., 2018) teaching the network the

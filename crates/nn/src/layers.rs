@@ -146,6 +146,34 @@ fn one_hot_forward_avx2(
     one_hot_forward_loop(entries, out, idx, w, bias, y)
 }
 
+/// The traversal both one-hot kernels share: entries in groups of [`ONE_HOT_GROUP`], each
+/// group over all `rows` of the batch, each row's columns in blocks of [`ONE_HOT_BLOCK`] and a
+/// narrower tail, calling `block(row, the row's indices of the group, first column, width)`.
+/// A group's weight rows (the rows of its entries' values) so stay in L1 while the whole batch
+/// uses them, instead of each row fetching all of its weight rows from L2 or beyond; and every
+/// output column sees the entries in order.
+#[inline(always)]
+fn one_hot_walk(
+    entries: usize,
+    out: usize,
+    idx: &[u32],
+    mut block: impl FnMut(usize, &[u32], usize, usize),
+) {
+    let mut e0 = 0;
+    while e0 < entries {
+        let e1 = (e0 + ONE_HOT_GROUP).min(entries);
+        for (row, idx) in idx.chunks_exact(entries).enumerate() {
+            let mut c0 = 0;
+            while c0 < out {
+                let width = (out - c0).min(ONE_HOT_BLOCK);
+                block(row, &idx[e0..e1], c0, width);
+                c0 += width;
+            }
+        }
+        e0 = e1;
+    }
+}
+
 #[inline(always)]
 fn one_hot_forward_loop(
     entries: usize,
@@ -155,50 +183,32 @@ fn one_hot_forward_loop(
     bias: &[f32],
     y: &mut [f32],
 ) {
-    // Entries in groups, each group over all rows: a group's weight rows (the rows of its
-    // entries' values) stay in L1 while every row of the batch reads them, instead of each
-    // row fetching all of its rows from L2 or beyond. Every output still sums the bias, then
-    // the entries in order.
-    for (row, _) in y.chunks_exact_mut(out).zip(idx.chunks_exact(entries)) {
+    for row in y.chunks_exact_mut(out) {
         row.copy_from_slice(bias);
     }
-    let mut e0 = 0;
-    while e0 < entries {
-        let e1 = (e0 + ONE_HOT_GROUP).min(entries);
-        for (row, idx) in y.chunks_exact_mut(out).zip(idx.chunks_exact(entries)) {
-            let idx = &idx[e0..e1];
-            let mut c0 = 0;
-            while c0 < out {
-                let width = (out - c0).min(ONE_HOT_BLOCK);
-                if width == ONE_HOT_BLOCK {
-                    // A fixed-size accumulator the compiler keeps in registers.
-                    let acc: &mut [f32; ONE_HOT_BLOCK] = (&mut row[c0..c0 + ONE_HOT_BLOCK])
-                        .try_into()
-                        .expect("block");
-                    let mut sum = *acc;
-                    for &i in idx {
-                        let at = i as usize * out + c0;
-                        let wr: &[f32; ONE_HOT_BLOCK] =
-                            w[at..at + ONE_HOT_BLOCK].try_into().expect("block");
-                        for j in 0..ONE_HOT_BLOCK {
-                            sum[j] += wr[j];
-                        }
-                    }
-                    *acc = sum;
-                } else {
-                    let acc = &mut row[c0..c0 + width];
-                    for &i in idx {
-                        let at = i as usize * out + c0;
-                        for (v, wv) in acc.iter_mut().zip(&w[at..at + width]) {
-                            *v += wv;
-                        }
-                    }
+    one_hot_walk(entries, out, idx, |row, idx, c0, width| {
+        let acc = &mut y[row * out + c0..row * out + c0 + width];
+        if let Ok(acc) = <&mut [f32; ONE_HOT_BLOCK]>::try_from(&mut *acc) {
+            // A fixed-size accumulator the compiler keeps in registers.
+            let mut sum = *acc;
+            for &i in idx {
+                let at = i as usize * out + c0;
+                let wr: &[f32; ONE_HOT_BLOCK] =
+                    w[at..at + ONE_HOT_BLOCK].try_into().expect("block");
+                for j in 0..ONE_HOT_BLOCK {
+                    sum[j] += wr[j];
                 }
-                c0 += width;
+            }
+            *acc = sum;
+        } else {
+            for &i in idx {
+                let at = i as usize * out + c0;
+                for (v, wv) in acc.iter_mut().zip(&w[at..at + width]) {
+                    *v += wv;
+                }
             }
         }
-        e0 = e1;
-    }
+    });
 }
 
 /// Gradients of [`one_hot_forward`]: `dw[i, o] = Σ_{(b, e): idx[b, e] = i} dy[b, o]` (every
@@ -265,43 +275,28 @@ fn one_hot_backward_loop(
             *d += g;
         }
     }
-    // Entries in groups as in the forward pass, so that a group's gradient rows stay in L1
-    // while the whole batch adds into them. Each gradient row (one value of one entry) sums
-    // the batch's rows in order.
-    let mut e0 = 0;
-    while e0 < entries {
-        let e1 = (e0 + ONE_HOT_GROUP).min(entries);
-        for (row, idx) in dy.chunks_exact(out).zip(idx.chunks_exact(entries)) {
-            let idx = &idx[e0..e1];
-            let mut c0 = 0;
-            while c0 < out {
-                let width = (out - c0).min(ONE_HOT_BLOCK);
-                if width == ONE_HOT_BLOCK {
-                    // The row's gradient block stays in registers across the group.
-                    let g: [f32; ONE_HOT_BLOCK] =
-                        row[c0..c0 + ONE_HOT_BLOCK].try_into().expect("block");
-                    for &i in idx {
-                        let at = i as usize * out + c0;
-                        let d: &mut [f32; ONE_HOT_BLOCK] =
-                            (&mut dw[at..at + ONE_HOT_BLOCK]).try_into().expect("block");
-                        for j in 0..ONE_HOT_BLOCK {
-                            d[j] += g[j];
-                        }
-                    }
-                } else {
-                    let g = &row[c0..c0 + width];
-                    for &i in idx {
-                        let at = i as usize * out + c0;
-                        for (d, gv) in dw[at..at + width].iter_mut().zip(g) {
-                            *d += gv;
-                        }
-                    }
+    // Each gradient row (one value of one entry) sums the batch's rows in order.
+    one_hot_walk(entries, out, idx, |row, idx, c0, width| {
+        let g = &dy[row * out + c0..row * out + c0 + width];
+        if let Ok(g) = <[f32; ONE_HOT_BLOCK]>::try_from(g) {
+            // The row's gradient block stays in registers across the group.
+            for &i in idx {
+                let at = i as usize * out + c0;
+                let d: &mut [f32; ONE_HOT_BLOCK] =
+                    (&mut dw[at..at + ONE_HOT_BLOCK]).try_into().expect("block");
+                for j in 0..ONE_HOT_BLOCK {
+                    d[j] += g[j];
                 }
-                c0 += width;
+            }
+        } else {
+            for &i in idx {
+                let at = i as usize * out + c0;
+                for (d, gv) in dw[at..at + width].iter_mut().zip(g) {
+                    *d += gv;
+                }
             }
         }
-        e0 = e1;
-    }
+    });
 }
 
 /// ReLU in place.

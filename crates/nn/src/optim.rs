@@ -100,25 +100,17 @@ impl Adam {
         let end = start + lazy.touched.len() * len;
         assert!(end <= params.len(), "Adam: lazy rows past the parameters");
         let k = self.scalars();
-        let (m, v) = (&mut self.m, &mut self.v);
-        for range in [0..start, end..params.len()] {
-            let r = range.clone();
+        // The dense stretches around the block, then the block's touched rows.
+        let rows = (lazy.touched.iter().enumerate())
+            .filter(|(_, t)| **t)
+            .map(|(row, _)| start + row * len..start + (row + 1) * len);
+        for r in [0..start, end..params.len()].into_iter().chain(rows) {
             adam_apply(
                 &k,
                 &mut params[r.clone()],
                 &grads[r.clone()],
-                &mut m[r.clone()],
-                &mut v[range],
-            );
-        }
-        for (row, _) in lazy.touched.iter().enumerate().filter(|(_, t)| **t) {
-            let r = start + row * len..start + (row + 1) * len;
-            adam_apply(
-                &k,
-                &mut params[r.clone()],
-                &grads[r.clone()],
-                &mut m[r.clone()],
-                &mut v[r],
+                &mut self.m[r.clone()],
+                &mut self.v[r],
             );
         }
     }
