@@ -81,7 +81,8 @@ pub use loss::{
 };
 pub use network::{AdviceMargin, ParamInfo, QNetwork, TrainStats};
 pub use optim::{
-    Adam, AdamConfig, DEFAULT_MAX_GRAD_NORM, LazyRows, clip_grad_norm, grad_norm, polyak,
+    Adam, AdamConfig, DEFAULT_MAX_GRAD_NORM, LazyRows, clip_grad_norm, grad_norm, grad_norm_rows,
+    polyak,
 };
 pub use replay::{NO_STATE, ReplayBatch, ReplayBuffer, ReplayError, Transition};
 pub use serialize::{decode_into, encode};

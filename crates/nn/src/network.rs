@@ -757,21 +757,21 @@ impl QNetwork {
         }
         self.forward(obs)?;
         let stats = self.loss_backward_advised(actions, targets, margin)?;
-        if let Some(max) = max_grad_norm {
-            optim::scale_to_max_norm(&mut self.grads, stats.grad_norm, max);
-        }
-        match self.layers.first() {
-            // The one-hot rows are an embedding table: Adam moves the rows the batch used.
-            Some(&Layer::OneHot { w, out, .. }) => opt.step_lazy(
-                &mut self.params,
-                &self.grads,
-                LazyRows {
-                    offset: w,
-                    row_len: out,
-                    touched: &self.one_hot_touched,
-                },
-            ),
-            _ => opt.step(&mut self.params, &self.grads),
+        // The one-hot rows are an embedding table: clipping and Adam visit the rows the
+        // batch used (the others' gradients are zero).
+        match lazy_rows(&self.layers, &self.one_hot_touched) {
+            Some(lazy) => {
+                if let Some(max) = max_grad_norm {
+                    optim::scale_rows_to_max_norm(&mut self.grads, lazy, stats.grad_norm, max);
+                }
+                opt.step_lazy(&mut self.params, &self.grads, lazy);
+            }
+            None => {
+                if let Some(max) = max_grad_norm {
+                    optim::scale_to_max_norm(&mut self.grads, stats.grad_norm, max);
+                }
+                opt.step(&mut self.params, &self.grads);
+            }
         }
         Ok(stats)
     }
@@ -818,7 +818,10 @@ impl QNetwork {
         Ok(TrainStats {
             loss,
             margin_loss,
-            grad_norm: optim::grad_norm(&self.grads),
+            grad_norm: match lazy_rows(&self.layers, &self.one_hot_touched) {
+                Some(lazy) => optim::grad_norm_rows(&self.grads, lazy),
+                None => optim::grad_norm(&self.grads),
+            },
         })
     }
 
@@ -856,6 +859,19 @@ impl QNetwork {
             ));
         }
         Ok(())
+    }
+}
+
+/// The one-hot table's rows and which of them the last backward pass wrote (`touched`), if
+/// the network starts with a one-hot layer.
+fn lazy_rows<'a>(layers: &[Layer], touched: &'a [bool]) -> Option<LazyRows<'a>> {
+    match layers.first() {
+        Some(&Layer::OneHot { w, out, .. }) => Some(LazyRows {
+            offset: w,
+            row_len: out,
+            touched,
+        }),
+        _ => None,
     }
 }
 

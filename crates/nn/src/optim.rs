@@ -96,15 +96,8 @@ impl Adam {
     pub fn step_lazy(&mut self, params: &mut [f32], grads: &[f32], lazy: LazyRows<'_>) {
         assert_eq!(params.len(), self.m.len(), "Adam: params length");
         assert_eq!(grads.len(), self.m.len(), "Adam: grads length");
-        let (start, len) = (lazy.offset, lazy.row_len);
-        let end = start + lazy.touched.len() * len;
-        assert!(end <= params.len(), "Adam: lazy rows past the parameters");
         let k = self.scalars();
-        // The dense stretches around the block, then the block's touched rows.
-        let rows = (lazy.touched.iter().enumerate())
-            .filter(|(_, t)| **t)
-            .map(|(row, _)| start + row * len..start + (row + 1) * len);
-        for r in [0..start, end..params.len()].into_iter().chain(rows) {
+        for r in lazy.stretches(params.len()) {
             adam_apply(
                 &k,
                 &mut params[r.clone()],
@@ -214,17 +207,83 @@ pub const DEFAULT_MAX_GRAD_NORM: f32 = 10.0;
 
 /// L2 norm of all gradients (16 `f32` partial sums of squares, combined in `f64`).
 pub fn grad_norm(grads: &[f32]) -> f32 {
-    let mut acc = [0.0f32; 16];
-    let chunks = grads.chunks_exact(16);
-    let tail = chunks.remainder();
-    for c in chunks {
-        for i in 0..16 {
-            acc[i] += c[i] * c[i];
+    let mut sums = SquareSums::new(grads.len());
+    sums.add(grads, 0..grads.len());
+    sums.norm()
+}
+
+/// [`grad_norm`] when the gradients of the rows `lazy` does not flag are zero: it reads the
+/// flagged rows and the dense stretches around the block only, and returns the same bits,
+/// since every value meets the same partial sum in the same order and the skipped zeros add
+/// nothing. A one-hot table holds most of a network's gradients and a batch flags few of its
+/// rows, so this is what keeps clipping cheap.
+pub fn grad_norm_rows(grads: &[f32], lazy: LazyRows<'_>) -> f32 {
+    let mut sums = SquareSums::new(grads.len());
+    for r in lazy.stretches(grads.len()) {
+        sums.add(grads, r);
+    }
+    sums.norm()
+}
+
+/// [`LazyRows`]'s stretches of a parameter vector of `len` values in increasing order: the
+/// dense stretch before the block, the flagged rows, the dense stretch after.
+impl LazyRows<'_> {
+    fn stretches(self, len: usize) -> impl Iterator<Item = std::ops::Range<usize>> {
+        let (start, row_len) = (self.offset, self.row_len);
+        let end = start + self.touched.len() * row_len;
+        assert!(end <= len, "lazy rows past the parameters");
+        let rows = (self.touched.iter().enumerate())
+            .filter(|(_, t)| **t)
+            .map(move |(row, _)| start + row * row_len..start + (row + 1) * row_len);
+        std::iter::once(0..start)
+            .chain(rows)
+            .chain(std::iter::once(end..len))
+    }
+}
+
+/// The partial sums of [`grad_norm`]: the value at index `i` goes to lane `i % 16` unless it is
+/// one of the last `len % 16`, which are summed in `f64`.
+struct SquareSums {
+    acc: [f32; 16],
+    tail: f64,
+    main_end: usize,
+}
+
+impl SquareSums {
+    fn new(len: usize) -> Self {
+        SquareSums {
+            acc: [0.0; 16],
+            tail: 0.0,
+            main_end: len - len % 16,
         }
     }
-    let mut total: f64 = acc.iter().map(|&x| x as f64).sum();
-    total += tail.iter().map(|&g| (g as f64) * (g as f64)).sum::<f64>();
-    total.sqrt() as f32
+
+    /// Adds the squares of `grads[range]`; ranges must come in increasing order.
+    fn add(&mut self, grads: &[f32], range: std::ops::Range<usize>) {
+        let split = range.end.min(self.main_end).max(range.start);
+        let mut i = range.start;
+        while i < split && i % 16 != 0 {
+            self.acc[i % 16] += grads[i] * grads[i];
+            i += 1;
+        }
+        let whole = i + (split - i) / 16 * 16;
+        for c in grads[i..whole].chunks_exact(16) {
+            for lane in 0..16 {
+                self.acc[lane] += c[lane] * c[lane];
+            }
+        }
+        for j in whole..split {
+            self.acc[j % 16] += grads[j] * grads[j];
+        }
+        for &g in &grads[split..range.end] {
+            self.tail += (g as f64) * (g as f64);
+        }
+    }
+
+    fn norm(&self) -> f32 {
+        let total: f64 = self.acc.iter().map(|&x| x as f64).sum::<f64>() + self.tail;
+        total.sqrt() as f32
+    }
 }
 
 /// `torch.nn.utils.clip_grad_norm_` over all gradients: if the total L2 norm exceeds
@@ -242,6 +301,23 @@ pub(crate) fn scale_to_max_norm(grads: &mut [f32], norm: f32, max_norm: f32) {
     if coef < 1.0 {
         for g in grads {
             *g *= coef;
+        }
+    }
+}
+
+/// [`scale_to_max_norm`] on the stretches of [`grad_norm_rows`] only (zeros stay zero).
+pub(crate) fn scale_rows_to_max_norm(
+    grads: &mut [f32],
+    lazy: LazyRows<'_>,
+    norm: f32,
+    max_norm: f32,
+) {
+    let coef = max_norm / (norm + 1e-6);
+    if coef < 1.0 {
+        for r in lazy.stretches(grads.len()) {
+            for g in &mut grads[r] {
+                *g *= coef;
+            }
         }
     }
 }

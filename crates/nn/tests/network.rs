@@ -185,6 +185,50 @@ fn target_updates() {
     assert_eq!(v, [2.0, 3.0]);
 }
 
+/// The row-aware norm must give `grad_norm`'s bits whenever the unflagged rows are zero,
+/// whatever the block's offset, row length and the vector's tail.
+#[test]
+fn the_norm_over_flagged_rows_is_the_full_norm_bit_for_bit() {
+    let mut state = 0x9e37_79b9_u32;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 17;
+        state ^= state << 5;
+        state
+    };
+    for (offset, row_len, rows, after) in [
+        (0, 64, 40, 195),
+        (5, 7, 30, 3),
+        (16, 16, 9, 0),
+        (3, 1, 50, 17),
+    ] {
+        let len = offset + row_len * rows + after;
+        let touched: Vec<bool> = (0..rows).map(|_| next() % 3 == 0).collect();
+        let grads: Vec<f32> = (0..len)
+            .map(|i| {
+                let in_block = (offset..offset + row_len * rows).contains(&i);
+                if in_block && !touched[(i - offset) / row_len] {
+                    0.0
+                } else {
+                    (next() % 20_001) as f32 / 1000.0 - 10.0
+                }
+            })
+            .collect();
+        let lazy = srdqn_nn::LazyRows {
+            offset,
+            row_len,
+            touched: &touched,
+        };
+        let full = srdqn_nn::grad_norm(&grads);
+        assert!(full > 0.0);
+        assert_eq!(
+            srdqn_nn::grad_norm_rows(&grads, lazy).to_bits(),
+            full.to_bits(),
+            "{offset} {row_len}"
+        );
+    }
+}
+
 #[test]
 fn clipping_rescales_to_max_norm() {
     let mut g = vec![3.0f32, 4.0];
