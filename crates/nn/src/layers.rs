@@ -211,10 +211,62 @@ fn one_hot_forward_loop(
     });
 }
 
+/// The rows of a one-hot weight table that a backward pass gave a gradient, in ascending
+/// order, so that clearing, clipping and the optimizer visit those rows only
+/// ([`one_hot_backward`], [`crate::LazyRows`]). Holds room for every row: marking never
+/// allocates.
+#[derive(Debug, Clone, Default)]
+pub struct TouchedRows {
+    flags: Vec<bool>,
+    rows: Vec<u32>,
+}
+
+impl TouchedRows {
+    /// None of a table of `rows` rows touched.
+    pub fn new(rows: usize) -> Self {
+        TouchedRows {
+            flags: vec![false; rows],
+            rows: Vec::with_capacity(rows),
+        }
+    }
+
+    /// Rows in the table.
+    pub fn table_rows(&self) -> usize {
+        self.flags.len()
+    }
+
+    /// The touched rows, ascending, each once.
+    pub fn rows(&self) -> &[u32] {
+        &self.rows
+    }
+
+    /// Zeroes the touched rows of `dw` (rows of `out`) and forgets them.
+    fn clear(&mut self, dw: &mut [f32], out: usize) {
+        for &r in &self.rows {
+            let r = r as usize;
+            dw[r * out..(r + 1) * out].fill(0.0);
+            self.flags[r] = false;
+        }
+        self.rows.clear();
+    }
+
+    /// Marks the rows `idx` names.
+    fn mark(&mut self, idx: &[u32]) {
+        for &i in idx {
+            let flag = &mut self.flags[i as usize];
+            if !*flag {
+                *flag = true;
+                self.rows.push(i);
+            }
+        }
+        self.rows.sort_unstable();
+    }
+}
+
 /// Gradients of [`one_hot_forward`]: `dw[i, o] = Σ_{(b, e): idx[b, e] = i} dy[b, o]` (every
 /// other row of `dw` zero) and `db = Σ_b dy`, summed in row order. There is no input gradient.
 ///
-/// `touched` flags the rows of `dw` that may be non-zero: on entry, those of the last call
+/// `touched` holds the rows of `dw` that may be non-zero: on entry, those of the last call
 /// (every other row must be zero), which are cleared; on return, the rows this batch used.
 /// So only used rows are ever written, and an optimizer may skip the others.
 #[allow(clippy::too_many_arguments)]
@@ -226,18 +278,11 @@ pub fn one_hot_backward(
     dy: &[f32],
     dw: &mut [f32],
     db: &mut [f32],
-    touched: &mut [bool],
+    touched: &mut TouchedRows,
 ) {
     let (idx, dy, db) = (&idx[..batch * entries], &dy[..batch * out], &mut db[..out]);
-    for (row, t) in dw.chunks_exact_mut(out).zip(touched.iter_mut()) {
-        if *t {
-            row.fill(0.0);
-            *t = false;
-        }
-    }
-    for &i in idx {
-        touched[i as usize] = true;
-    }
+    touched.clear(dw, out);
+    touched.mark(idx);
     #[cfg(target_arch = "x86_64")]
     if crate::gemm::use_avx2() {
         // SAFETY: use_avx2() is true only after AVX2 was detected at run time.

@@ -103,10 +103,10 @@ pub struct QNetwork {
     one_hot_high: Vec<u8>,
     one_hot_stride: Vec<u32>,
     one_hot_idx: Vec<u32>,
-    /// Per one-hot input, whether the last backward pass gave its weight row a gradient. The
-    /// other rows' gradients are zero, so a backward pass clears only the rows it flagged
-    /// before, and the optimizer updates only the flagged rows ([`Adam::step_lazy`]).
-    one_hot_touched: Vec<bool>,
+    /// The one-hot inputs whose weight rows the last backward pass gave a gradient. The
+    /// other rows' gradients are zero, so a backward pass clears only the rows it marked
+    /// before, and the optimizer updates only the marked rows ([`Adam::step_lazy`]).
+    one_hot_touched: layers::TouchedRows,
     /// Gradient of the loss with respect to the Q-values.
     dq: Vec<f32>,
     /// Rows the buffers currently hold.
@@ -268,7 +268,7 @@ impl QNetwork {
             one_hot_high: Vec::new(),
             one_hot_stride: Vec::new(),
             one_hot_idx: Vec::new(),
-            one_hot_touched: Vec::new(),
+            one_hot_touched: layers::TouchedRows::default(),
             dq: Vec::new(),
             cap: 0,
             batch: 0,
@@ -295,7 +295,7 @@ impl QNetwork {
                 net.one_hot_stride.extend(stride);
             }
             net.one_hot_high = one_hot.highs.clone();
-            net.one_hot_touched = vec![false; base as usize];
+            net.one_hot_touched = layers::TouchedRows::new(base as usize);
         }
         net.reserve(1);
         Ok(net)
@@ -453,9 +453,21 @@ impl QNetwork {
 
     /// Writes the one-hot index of every group of `obs` (rows of `obs_len`).
     fn one_hot_indices(&mut self, obs: &[u8]) -> Result<(), NnError> {
+        let groups = self.one_hot_base.len();
+        // The group sizes the observations have, with the size known to the compiler (the
+        // indices of a batch take a tenth of a training step otherwise).
+        match self.config.obs_len / groups {
+            1 => self.one_hot_indices_of::<1>(obs),
+            3 => self.one_hot_indices_of::<3>(obs),
+            _ => self.one_hot_indices_of::<0>(obs),
+        }
+    }
+
+    /// [`QNetwork::one_hot_indices`] for groups of `G` entries (0: any size).
+    fn one_hot_indices_of<const G: usize>(&mut self, obs: &[u8]) -> Result<(), NnError> {
         let entries = self.config.obs_len;
         let groups = self.one_hot_base.len();
-        let group = entries / groups;
+        let group = if G == 0 { entries / groups } else { G };
         let rows = self.one_hot_idx.chunks_exact_mut(groups);
         for (row, (idx, values)) in rows.zip(obs.chunks_exact(entries)).enumerate() {
             let per_group = values
@@ -469,17 +481,19 @@ impl QNetwork {
                 .enumerate()
             {
                 let mut at = base;
-                for (j, ((&v, &high), &stride)) in values.iter().zip(highs).zip(strides).enumerate()
-                {
-                    if v > high {
-                        return Err(NnError::InputOutOfRange {
-                            row,
-                            entry: g * group + j,
-                            value: v,
-                            high,
-                        });
-                    }
-                    at += v as u32 * stride;
+                let mut over = false;
+                for j in 0..group {
+                    over |= values[j] > highs[j];
+                    at += values[j] as u32 * strides[j];
+                }
+                if over {
+                    let j = (0..group).find(|&j| values[j] > highs[j]).unwrap_or(0);
+                    return Err(NnError::InputOutOfRange {
+                        row,
+                        entry: g * group + j,
+                        value: values[j],
+                        high: highs[j],
+                    });
                 }
                 *i = at;
             }
@@ -864,12 +878,13 @@ impl QNetwork {
 
 /// The one-hot table's rows and which of them the last backward pass wrote (`touched`), if
 /// the network starts with a one-hot layer.
-fn lazy_rows<'a>(layers: &[Layer], touched: &'a [bool]) -> Option<LazyRows<'a>> {
+fn lazy_rows<'a>(layers: &[Layer], touched: &'a layers::TouchedRows) -> Option<LazyRows<'a>> {
     match layers.first() {
         Some(&Layer::OneHot { w, out, .. }) => Some(LazyRows {
             offset: w,
             row_len: out,
-            touched,
+            table_rows: touched.table_rows(),
+            rows: touched.rows(),
         }),
         _ => None,
     }

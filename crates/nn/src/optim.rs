@@ -133,8 +133,11 @@ pub struct LazyRows<'a> {
     pub offset: usize,
     /// Values per row.
     pub row_len: usize,
-    /// Per row, whether this step's gradient touched it.
-    pub touched: &'a [bool],
+    /// Rows in the block.
+    pub table_rows: usize,
+    /// The rows this step's gradient touched, ascending, each once (the others' gradients
+    /// are zero).
+    pub rows: &'a [u32],
 }
 
 /// The update on one stretch of parameters, with the best instructions this CPU has.
@@ -230,11 +233,14 @@ pub fn grad_norm_rows(grads: &[f32], lazy: LazyRows<'_>) -> f32 {
 impl LazyRows<'_> {
     fn stretches(self, len: usize) -> impl Iterator<Item = std::ops::Range<usize>> {
         let (start, row_len) = (self.offset, self.row_len);
-        let end = start + self.touched.len() * row_len;
+        let end = start + self.table_rows * row_len;
         assert!(end <= len, "lazy rows past the parameters");
-        let rows = (self.touched.iter().enumerate())
-            .filter(|(_, t)| **t)
-            .map(move |(row, _)| start + row * row_len..start + (row + 1) * row_len);
+        let table_rows = self.table_rows;
+        let rows = (self.rows.iter()).map(move |&r| {
+            assert!((r as usize) < table_rows, "lazy row past the block");
+            let at = start + r as usize * row_len;
+            at..at + row_len
+        });
         std::iter::once(0..start)
             .chain(rows)
             .chain(std::iter::once(end..len))
@@ -262,18 +268,18 @@ impl SquareSums {
     fn add(&mut self, grads: &[f32], range: std::ops::Range<usize>) {
         let split = range.end.min(self.main_end).max(range.start);
         let mut i = range.start;
-        while i < split && i % 16 != 0 {
+        while i < split && !i.is_multiple_of(16) {
             self.acc[i % 16] += grads[i] * grads[i];
             i += 1;
         }
         let whole = i + (split - i) / 16 * 16;
         for c in grads[i..whole].chunks_exact(16) {
-            for lane in 0..16 {
-                self.acc[lane] += c[lane] * c[lane];
+            for (a, &g) in self.acc.iter_mut().zip(c) {
+                *a += g * g;
             }
         }
-        for j in whole..split {
-            self.acc[j % 16] += grads[j] * grads[j];
+        for (lane, &g) in (whole % 16..).zip(&grads[whole..split]) {
+            self.acc[lane] += g * g;
         }
         for &g in &grads[split..range.end] {
             self.tail += (g as f64) * (g as f64);

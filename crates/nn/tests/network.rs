@@ -214,10 +214,12 @@ fn the_norm_over_flagged_rows_is_the_full_norm_bit_for_bit() {
                 }
             })
             .collect();
+        let marked: Vec<u32> = (0..rows as u32).filter(|&r| touched[r as usize]).collect();
         let lazy = srdqn_nn::LazyRows {
             offset,
             row_len,
-            touched: &touched,
+            table_rows: rows,
+            rows: &marked,
         };
         let full = srdqn_nn::grad_norm(&grads);
         assert!(full > 0.0);
