@@ -61,7 +61,7 @@ use std::path::PathBuf;
 pub use build::{AdvisorUse, Built, Render, RunEnv, Sources, WithRun, build};
 pub use config::{EnvConfig, KeepFinal, RuleSet, RunConfig};
 pub use folder::{RunFolder, Status};
-pub use runner::{Progress, Silent, Start, TrainOptions, Trained, train};
+pub use runner::{Progress, Silent, Start, TrainOptions, Trained, check, train};
 
 /// Why a run could not be configured, built, trained or read.
 #[derive(Debug, thiserror::Error)]

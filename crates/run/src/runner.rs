@@ -88,7 +88,7 @@ pub fn train(
     if !matches!(options.start, Start::Resume) {
         // Bad input writes nothing: the environment and the advisor (its rules) are built
         // once before the folder is made (a resumed run's configuration is in its folder).
-        build(config, AdvisorUse::AsConfigured, Check(&config.agent))??;
+        check(config)?;
     }
     let folder = RunFolder::lock(dir)?;
     let status = folder.status();
@@ -159,8 +159,15 @@ pub fn train(
     build(&config, AdvisorUse::AsConfigured, job)?.map(Trained::Finished)
 }
 
-/// Builds a run's environment and advisor, checks that its network fits the environment's
-/// observations, and drops them: the check of [`train`].
+/// Whether `config` would train: builds its environment and advisor (reading its rule files),
+/// checks that its network fits the environment's observations, and drops them. [`train`]
+/// calls it before it makes the run's folder, so that bad input writes nothing.
+pub fn check(config: &RunConfig) -> Result<(), RunError> {
+    build(config, AdvisorUse::AsConfigured, Check(&config.agent))??;
+    Ok(())
+}
+
+/// The visitor of [`check`].
 struct Check<'a>(&'a srdqn_dqn::DqnConfig);
 
 impl WithRun for Check<'_> {

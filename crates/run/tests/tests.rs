@@ -539,3 +539,50 @@ fn an_archived_run_reports_what_the_full_run_does_and_a_sweep_skips_it() {
     );
     std::fs::remove_dir_all(&root).unwrap();
 }
+
+/// Every `*.toml` under `dir`, recursively, in a fixed order.
+fn toml_files(dir: &Path) -> Vec<PathBuf> {
+    let mut files = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.extension().is_some_and(|e| e == "toml") {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+/// The configurations and experiment files the project ships are what the README and the
+/// docs tell users to run: each must load, and each of its runs must pass the check `train`
+/// makes before it writes anything (environment, rules, network against the observation).
+#[test]
+fn every_shipped_config_and_experiment_would_train() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let configs = toml_files(&root.join("configs"));
+    assert!(configs.len() >= 10, "{configs:?}");
+    for path in &configs {
+        let config =
+            RunConfig::load(path, &[]).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        srdqn_run::check(&config).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    }
+    let experiments = toml_files(&root.join("experiments"));
+    assert!(experiments.len() >= 20, "{experiments:?}");
+    let mut runs = 0;
+    for path in &experiments {
+        let exp = Experiment::load(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        for run in
+            plan(&exp, Path::new("OUT")).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        {
+            srdqn_run::check(&run.config)
+                .unwrap_or_else(|e| panic!("{} {}: {e}", path.display(), run.id));
+            runs += 1;
+        }
+    }
+    assert!(runs >= 100, "{runs}");
+}
