@@ -215,10 +215,10 @@ pub fn grad_norm(grads: &[f32]) -> f32 {
     sums.norm()
 }
 
-/// [`grad_norm`] when the gradients of the rows `lazy` does not flag are zero: it reads the
-/// flagged rows and the dense stretches around the block only, and returns the same bits,
+/// [`grad_norm`] when the gradients of the block's rows that `lazy` does not list are zero: it
+/// reads the listed rows and the dense stretches around the block only, and returns the same bits,
 /// since every value meets the same partial sum in the same order and the skipped zeros add
-/// nothing. A one-hot table holds most of a network's gradients and a batch flags few of its
+/// nothing. A one-hot table holds most of a network's gradients and a batch uses few of its
 /// rows, so this is what keeps clipping cheap.
 pub fn grad_norm_rows(grads: &[f32], lazy: LazyRows<'_>) -> f32 {
     let mut sums = SquareSums::new(grads.len());
@@ -228,14 +228,18 @@ pub fn grad_norm_rows(grads: &[f32], lazy: LazyRows<'_>) -> f32 {
     sums.norm()
 }
 
-/// [`LazyRows`]'s stretches of a parameter vector of `len` values in increasing order: the
-/// dense stretch before the block, the flagged rows, the dense stretch after.
 impl LazyRows<'_> {
+    /// The stretches of a parameter vector of `len` values to visit, in increasing order: the
+    /// dense stretch before the block, the listed rows, the dense stretch after.
     fn stretches(self, len: usize) -> impl Iterator<Item = std::ops::Range<usize>> {
         let (start, row_len) = (self.offset, self.row_len);
         let end = start + self.table_rows * row_len;
         assert!(end <= len, "lazy rows past the parameters");
         let table_rows = self.table_rows;
+        debug_assert!(
+            self.rows.windows(2).all(|w| w[0] < w[1]),
+            "lazy rows out of order"
+        );
         let rows = (self.rows.iter()).map(move |&r| {
             assert!((r as usize) < table_rows, "lazy row past the block");
             let at = start + r as usize * row_len;
