@@ -221,15 +221,13 @@ def test_existing_run_needs_force(tiny_run, tmp_path):
     assert (copy / "model.bin").read_bytes() != before
 
 
-# Evaluations flush episodes.csv, and the Ctrl-C test waits for its first row: an early first
-# evaluation leaves most of the run for the interrupt to land in, however loaded the machine.
 LONG = """seed = 7
 [env]
 name = "officeworld"
 [budget]
 total_timesteps = 200000
 [eval]
-eval_freq = 10000
+eval_freq = 50000
 n_eval_episodes = 2
 [agent]
 learning_starts = 1000
