@@ -236,6 +236,17 @@ buffer_size = 20000
 
 
 def test_ctrl_c_checkpoints_and_resume_completes_the_same_run(tmp_path):
+    # Python installs its KeyboardInterrupt handler only if SIGINT was not ignored at start,
+    # and a shell ignores SIGINT in the commands it starts in the background (`cmd &`): set
+    # the handler this test is about, whatever the process inherited.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        ctrl_c_then_resume(tmp_path)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def ctrl_c_then_resume(tmp_path):
     out = tmp_path / "interrupted"
     episodes = out / "episodes.csv"
     started = threading.Event()
