@@ -454,9 +454,9 @@ impl QNetwork {
     /// Writes the one-hot index of every group of `obs` (rows of `obs_len`).
     fn one_hot_indices(&mut self, obs: &[u8]) -> Result<(), NnError> {
         let groups = self.one_hot_base.len();
-        // The group sizes the observations have, with the size known to the compiler: in a
-        // profile of the two-view DoorKey learner the generic loop took about a tenth of the
-        // training time.
+        // The group sizes the observations have, with the size known to the compiler so the
+        // inner loop unrolls. (In `perf` profiles of the two-view DoorKey learner,
+        // `QNetwork::forward`, mostly this loop, took 10% of the time before, 8.5% after.)
         match self.config.obs_len / groups {
             1 => self.one_hot_indices_of::<1>(obs),
             3 => self.one_hot_indices_of::<3>(obs),
