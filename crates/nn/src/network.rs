@@ -774,19 +774,13 @@ impl QNetwork {
         let stats = self.loss_backward_advised(actions, targets, margin)?;
         // The one-hot rows are an embedding table: clipping and Adam visit the rows the
         // batch used (the others' gradients are zero).
-        match lazy_rows(&self.layers, &self.one_hot_touched) {
-            Some(lazy) => {
-                if let Some(max) = max_grad_norm {
-                    optim::scale_rows_to_max_norm(&mut self.grads, lazy, stats.grad_norm, max);
-                }
-                opt.step_lazy(&mut self.params, &self.grads, lazy);
-            }
-            None => {
-                if let Some(max) = max_grad_norm {
-                    optim::scale_to_max_norm(&mut self.grads, stats.grad_norm, max);
-                }
-                opt.step(&mut self.params, &self.grads);
-            }
+        let lazy = lazy_rows(&self.layers, &self.one_hot_touched);
+        if let Some(max) = max_grad_norm {
+            optim::scale_to_max_norm(&mut self.grads, lazy, stats.grad_norm, max);
+        }
+        match lazy {
+            Some(lazy) => opt.step_lazy(&mut self.params, &self.grads, lazy),
+            None => opt.step(&mut self.params, &self.grads),
         }
         Ok(stats)
     }

@@ -301,33 +301,28 @@ impl SquareSums {
 /// clipping.
 pub fn clip_grad_norm(grads: &mut [f32], max_norm: f32) -> f32 {
     let norm = grad_norm(grads);
-    scale_to_max_norm(grads, norm, max_norm);
+    scale_to_max_norm(grads, None, norm, max_norm);
     norm
 }
 
 /// The scaling step of [`clip_grad_norm`] for an already computed `norm`.
-pub(crate) fn scale_to_max_norm(grads: &mut [f32], norm: f32, max_norm: f32) {
-    let coef = max_norm / (norm + 1e-6);
-    if coef < 1.0 {
-        for g in grads {
-            *g *= coef;
-        }
-    }
-}
-
-/// [`scale_to_max_norm`] on the stretches of [`grad_norm_rows`] only (zeros stay zero).
-pub(crate) fn scale_rows_to_max_norm(
+/// With `lazy`, on its stretches only ([`grad_norm_rows`]; the other gradients are zero).
+pub(crate) fn scale_to_max_norm(
     grads: &mut [f32],
-    lazy: LazyRows<'_>,
+    lazy: Option<LazyRows<'_>>,
     norm: f32,
     max_norm: f32,
 ) {
     let coef = max_norm / (norm + 1e-6);
     if coef < 1.0 {
-        for r in lazy.stretches(grads.len()) {
-            for g in &mut grads[r] {
-                *g *= coef;
+        let scale = |gs: &mut [f32]| gs.iter_mut().for_each(|g| *g *= coef);
+        match lazy {
+            Some(lazy) => {
+                for r in lazy.stretches(grads.len()) {
+                    scale(&mut grads[r]);
+                }
             }
+            None => scale(grads),
         }
     }
 }
