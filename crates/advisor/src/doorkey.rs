@@ -173,10 +173,12 @@ impl FeatureMap for DoorKeyFeatures {
     }
 
     fn check(&self, spec: &EnvSpec) -> Result<(), AdvisorError> {
-        // The view, or a stack of views with the newest first (`FrameStack`): the rules
-        // speak of the current view.
+        // The view, or a stack of views with the newest first (`FrameStack`), or either as
+        // a list of cells followed by more (`ObjectMemory`): the rules speak of the current
+        // view, the first 49 cells.
         match spec.obs_shape[..] {
             [VIEW, VIEW, 3] | [_, VIEW, VIEW, 3] => Ok(()),
+            [cells, 3] if cells >= VIEW * VIEW => Ok(()),
             _ => Err(AdvisorError::Config(format!(
                 "the DoorKey advisor reads the 7x7x3 partial view; {} observes {:?} \
                  (set the observation to `partial`)",

@@ -848,16 +848,22 @@ fn officeworld_paper_rules_memoised_answers_equal_fresh_ones() {
 }
 
 #[test]
-fn a_stack_of_views_is_advised_by_its_newest_view() {
-    use srdqn_env::FrameStack;
-    // Played side by side, the advisor of a 3-frame stack suggests at every step what the
-    // advisor of the view alone does.
+fn a_stack_of_views_or_views_with_memory_is_advised_by_its_newest_view() {
+    use srdqn_env::{FrameStack, ObjectMemory};
     let config = DoorKeyConfig {
         n_keys: 2,
         ..paper()
     };
+    let doorkey = || DoorKey::new(config.clone()).unwrap();
+    advised_by_the_newest_view(FrameStack::new(doorkey(), 3).unwrap(), &config);
+    let stacked = FrameStack::new(doorkey(), 2).unwrap();
+    advised_by_the_newest_view(ObjectMemory::new(stacked, 49).unwrap(), &config);
+}
+
+/// Played side by side, the advisor of `wrapped` (DoorKey with `config` inside) suggests at
+/// every step what the advisor of the view alone does.
+fn advised_by_the_newest_view(mut wrapped: impl Environment, config: &DoorKeyConfig) {
     let mut alone = DoorKey::new(config.clone()).unwrap();
-    let mut stack = FrameStack::new(DoorKey::new(config).unwrap(), 3).unwrap();
     let mut a = doorkey_advisor(&alone, 0.8, Mode::Both);
     let rules = [
         ("policy.lp", rules::DOORKEY_POLICY),
@@ -866,18 +872,18 @@ fn a_stack_of_views_is_advised_by_its_newest_view() {
     let mut b = Advisor::new(
         DoorKeyFeatures::new(),
         &rules,
-        stack.spec(),
+        wrapped.spec(),
         0.8,
         Mode::Both,
     )
     .unwrap();
     let mut view = vec![0u8; alone.spec().obs_len()];
-    let mut obs = vec![0u8; stack.spec().obs_len()];
+    let mut obs = vec![0u8; wrapped.spec().obs_len()];
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(4);
     let mut advised = 0;
     for episode in 0..20 {
         alone.reset(Some(episode), &mut view);
-        stack.reset(Some(episode), &mut obs);
+        wrapped.reset(Some(episode), &mut obs);
         a.on_reset(&view);
         b.on_reset(&obs);
         for _ in 0..100 {
@@ -885,11 +891,11 @@ fn a_stack_of_views_is_advised_by_its_newest_view() {
             b.advise(&obs);
             let (sa, sb): (Vec<usize>, Vec<usize>) =
                 (a.suggested().collect(), b.suggested().collect());
-            assert_eq!(sa, sb);
+            assert_eq!(sa, sb, "{}", wrapped.spec().name);
             advised += usize::from(!sa.is_empty());
             let action = rng.random_range(0..alone.spec().num_actions());
             let done = alone.step(action, &mut view).done();
-            stack.step(action, &mut obs);
+            wrapped.step(action, &mut obs);
             if done {
                 break;
             }

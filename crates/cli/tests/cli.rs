@@ -205,6 +205,9 @@ fn config_errors_name_file_key_and_line() {
         ],
         &["env.frame_stack=2"],
         &["agent.obs_encoding=one_hot_cells"],
+        &["env.object_memory=true"],
+        &["env.object_memory=true", "env.observation=full"],
+        &["env.object_memory=true", "agent.policy=CnnPolicy"],
     ] {
         let mut args = vec!["train".to_string()];
         if sets.len() == 1 && sets[0] != "env.frame_stack=0" {
@@ -225,9 +228,15 @@ fn config_errors_name_file_key_and_line() {
         assert_eq!(out.status.code(), Some(65), "{sets:?}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(
-            ["frame_stack", "partial", "obs_encoding"]
-                .iter()
-                .any(|key| err.contains(key)),
+            [
+                "frame_stack",
+                "partial",
+                "obs_encoding",
+                "object_memory",
+                "CnnPolicy"
+            ]
+            .iter()
+            .any(|key| err.contains(key)),
             "{sets:?}: {err}"
         );
     }

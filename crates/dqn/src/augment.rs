@@ -4,7 +4,7 @@
 //! experience by the replay buffer) and extra experiences per step (CRM). Plain environments
 //! add nothing: [`Augmentation`]'s defaults, implemented here for `DoorKey` and `OfficeWorld`.
 
-use srdqn_env::{DoorKey, Environment, FrameStack, OfficeWorld, Step};
+use srdqn_env::{DoorKey, Environment, FrameStack, ObjectMemory, OfficeWorld, Step};
 
 /// One extra experience of the last step, on the same observation pair as the real one but
 /// with other one-hot states ([`srdqn_nn::NO_STATE`]: all zeros).
@@ -49,3 +49,5 @@ impl Augmentation for DoorKey {}
 impl Augmentation for OfficeWorld {}
 /// A stack of plain observations: no state slots, no extra experiences.
 impl Augmentation for FrameStack<DoorKey> {}
+/// Views with the objects seen: no state slots, no extra experiences.
+impl Augmentation for ObjectMemory<FrameStack<DoorKey>> {}

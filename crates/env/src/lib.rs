@@ -24,7 +24,9 @@
 //! Both environments also implement [`Labelled`]: the propositions that hold after each step,
 //! as a `u32` bit set (bit `i` = letter `'a' + i`), for reward machines (`srdqn-rm`).
 //!
-//! [`FrameStack`] wraps either to observe its last `k` observations at once, newest first.
+//! [`FrameStack`] wraps either to observe its last `k` observations at once, newest first;
+//! [`ObjectMemory`] wraps a DoorKey view (or a stack of them) to add the last object of each
+//! kind seen in the episode.
 //!
 //! Randomness comes from a PCG generator seeded from the `u64` seed, so an episode is a pure
 //! function of its seed and actions. MiniGrid's numpy stream is not reproduced; its
@@ -49,10 +51,12 @@
 pub mod doorkey;
 pub mod frame_stack;
 pub mod minigrid;
+pub mod object_memory;
 pub mod officeworld;
 
 pub use doorkey::{ActionSet, DoorKey, DoorKeyConfig, Observation};
 pub use frame_stack::{FrameStack, FrameStackError};
+pub use object_memory::{ObjectMemory, ObjectMemoryError};
 pub use officeworld::{OfficeObservation, OfficeTask, OfficeWorld, OfficeWorldConfig};
 
 /// The result of one [`Environment::step`], as Gymnasium's `(reward, terminated, truncated)`.

@@ -2,8 +2,8 @@
 //! global allocator (its own test binary, so no other test's allocations are counted).
 
 use srdqn_env::{
-    ActionSet, DoorKey, DoorKeyConfig, Environment, FrameStack, Observation, OfficeWorld,
-    OfficeWorldConfig,
+    ActionSet, DoorKey, DoorKeyConfig, Environment, FrameStack, ObjectMemory, Observation,
+    OfficeWorld, OfficeWorldConfig,
 };
 
 #[global_allocator]
@@ -43,6 +43,13 @@ fn step_and_reset_allocate_nothing() {
         ),
         Box::new(OfficeWorld::new(OfficeWorldConfig::default()).unwrap()),
         Box::new(FrameStack::new(DoorKey::new(DoorKeyConfig::default()).unwrap(), 4).unwrap()),
+        Box::new(
+            ObjectMemory::new(
+                FrameStack::new(DoorKey::new(DoorKeyConfig::default()).unwrap(), 2).unwrap(),
+                49,
+            )
+            .unwrap(),
+        ),
     ];
     for env in &mut envs {
         let name = env.spec().name.clone();

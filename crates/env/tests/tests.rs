@@ -6,6 +6,8 @@ mod doorkey;
 mod frame_stack;
 #[path = "suite/labels.rs"]
 mod labels;
+#[path = "suite/object_memory.rs"]
+mod object_memory;
 #[path = "suite/officeworld.rs"]
 mod officeworld;
 #[path = "suite/traces.rs"]

@@ -9,7 +9,9 @@ use std::path::PathBuf;
 
 use srdqn_advisor::{Advisor, DoorKeyFeatures, FeatureMap, Mode, OfficeFeatures, rules};
 use srdqn_dqn::{Augmentation, RewardMachineEnv, RmOptions};
-use srdqn_env::{DoorKey, Environment, FrameStack, Labelled, OfficeTask, OfficeWorld};
+use srdqn_env::{
+    DoorKey, Environment, FrameStack, Labelled, ObjectMemory, OfficeTask, OfficeWorld,
+};
 use srdqn_render::{Image, scene};
 use srdqn_rm::RewardMachine;
 
@@ -169,6 +171,24 @@ impl<E: Environment + Render> Render for FrameStack<E> {
     }
 }
 
+impl<E: Environment + Render> Render for ObjectMemory<E> {
+    fn render(&self) -> String {
+        self.inner().render()
+    }
+
+    fn picture(&self, last_action: Option<usize>) -> Image {
+        self.inner().picture(last_action)
+    }
+
+    fn status(&self) -> String {
+        self.inner().status()
+    }
+
+    fn stage(&self) -> String {
+        self.inner().stage()
+    }
+}
+
 impl Render for DoorKey {
     fn render(&self) -> String {
         DoorKey::render(self)
@@ -270,6 +290,13 @@ pub fn build<V: WithRun>(
                     .into(),
             ));
         }
+        if config.env.object_memory == Some(true) {
+            return Err(RunError::Config(
+                "[env] object_memory: a reward machine's run observes the view alone; \
+                 leave it off"
+                    .into(),
+            ));
+        }
         if section.is_some() {
             return Err(RunError::Config(
                 "[reward_machine]: an RM-DQN run has no advisor".into(),
@@ -294,6 +321,16 @@ pub fn build<V: WithRun>(
     match config.env_config()? {
         EnvConfig::DoorKey(c) => {
             let env = DoorKey::new(c).map_err(|e| RunError::Config(format!("[env] {e}")))?;
+            if config.env.object_memory == Some(true) {
+                // Always over a stack (of one frame, a copy, when not asked for), so that one
+                // more environment type is compiled, not two.
+                let env = FrameStack::new(env, frames)
+                    .map_err(|e| RunError::Config(format!("[env] {e}")))?;
+                let view_cells = env.inner().spec().obs_len() / 3;
+                let env = ObjectMemory::new(env, view_cells)
+                    .map_err(|e| RunError::Config(format!("[env] object_memory: {e}")))?;
+                return Ok(visitor.run(doorkey_built(env, &section)?));
+            }
             if frames > 1 {
                 let env = FrameStack::new(env, frames)
                     .map_err(|e| RunError::Config(format!("[env] {e}")))?;

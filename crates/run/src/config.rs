@@ -356,6 +356,10 @@ pub struct EnvSection {
     /// DoorKey: observe the last this many views at once, newest first (1: the view alone).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub frame_stack: Option<usize>,
+    /// DoorKey, partial view: also observe the last door, key, ball, box, goal and lava seen
+    /// in the episode, one cell each after the view(s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub object_memory: Option<bool>,
 }
 
 /// The environment a configuration builds: the one place its keys become an environment.
@@ -408,6 +412,13 @@ impl EnvSection {
                         ));
                     }
                 };
+                if e.object_memory == Some(true) && observation == Observation::Full {
+                    return Err(
+                        "[env] object_memory: the full observation already shows every object; \
+                         remember objects of the `partial` view"
+                            .into(),
+                    );
+                }
                 let size = e.size.unwrap_or(8);
                 if size > MAX_DOORKEY_SIZE {
                     return Err(format!(
@@ -433,6 +444,7 @@ impl EnvSection {
                 only("keys", e.keys.is_some())?;
                 only("actions", e.actions.is_some())?;
                 only("frame_stack", e.frame_stack.is_some_and(|k| k != 1))?;
+                only("object_memory", e.object_memory == Some(true))?;
                 let observation = match e.observation {
                     None | Some(ObservationName::Flags) => OfficeObservation::PositionAndFlags,
                     Some(ObservationName::Position) => OfficeObservation::Position,

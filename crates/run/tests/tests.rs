@@ -586,3 +586,25 @@ fn every_shipped_config_and_experiment_would_train() {
     }
     assert!(runs >= 100, "{runs}");
 }
+
+/// Memory of past views is for the learner of a view: an RM-DQN run, whose machine state is
+/// its memory, refuses both, by key, before it writes anything.
+#[test]
+fn a_reward_machine_run_refuses_stacked_views_and_object_memory() {
+    let doorkey = |set: Option<&str>| {
+        let sets: Vec<String> = set.into_iter().map(String::from).collect();
+        let text = "[env]\nname = \"doorkey\"\n[reward_machine]\ncrm = false\n";
+        RunConfig::parse(text, "rm.toml", &sets).unwrap()
+    };
+    assert_eq!(doorkey(None).method(), "RM-DQN");
+    assert!(srdqn_run::check(&doorkey(None)).is_ok());
+    for (set, key) in [
+        ("env.frame_stack=2", "frame_stack"),
+        ("env.object_memory=true", "object_memory"),
+    ] {
+        let err = srdqn_run::check(&doorkey(Some(set)))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(key), "{set}: {err}");
+    }
+}
