@@ -2,7 +2,8 @@
 # The cost of the agent that solves DoorKey on its own (configs/doorkey8_srdqn_solo.toml:
 # SR-DQN with the advice margin and 3-step returns) against the paper's DQN and SR-DQN on the
 # same setting, DoorKey-8x8 with 1 key, and that learner with one-hot observations (per entry,
-# per cell, and per cell with two views stacked): the variants are trained in alternation, ROUNDS times
+# per cell, per cell with two views stacked, and per cell with the object memory, with one view
+# and with two): the variants are trained in alternation, ROUNDS times
 # each, same seed, no evaluations, so slow drifts of the machine hit all of them alike.
 # Prints the steps per second (summary.json, training time only) of every run, each
 # variant's mean, and its time per env step relative to DQN's.
@@ -19,7 +20,8 @@ trap 'rm -rf "$TMP"' EXIT
 COMMON=(--set budget.total_timesteps="$STEPS" --set eval.n_eval_episodes=0 --quiet)
 SR=(--set advisor.mode=both --set advisor.rho=0.8)
 for r in $(seq 1 "$ROUNDS"); do
-  for v in dqn dqn_nstep3 srdqn srdqn_solo srdqn_solo_onehot srdqn_solo_cells srdqn_solo_cells_stack2; do
+  for v in dqn dqn_nstep3 srdqn srdqn_solo srdqn_solo_onehot srdqn_solo_cells srdqn_solo_cells_stack2 \
+           srdqn_solo_cells_objmem srdqn_solo_cells_stack2_objmem; do
     case $v in
       dqn) args=(--config configs/paper/doorkey.toml) ;;
       dqn_nstep3) args=(--config configs/paper/doorkey.toml --set agent.n_step=3) ;;
@@ -28,6 +30,8 @@ for r in $(seq 1 "$ROUNDS"); do
       srdqn_solo_onehot) args=(--config configs/doorkey8_srdqn_solo.toml --set agent.obs_encoding=one_hot) ;;
       srdqn_solo_cells) args=(--config configs/doorkey8_srdqn_solo.toml --set agent.obs_encoding=one_hot_cells) ;;
       srdqn_solo_cells_stack2) args=(--config configs/doorkey8_srdqn_solo.toml --set agent.obs_encoding=one_hot_cells --set env.frame_stack=2) ;;
+      srdqn_solo_cells_objmem) args=(--config configs/doorkey8_srdqn_solo.toml --set agent.obs_encoding=one_hot_cells --set env.object_memory=true) ;;
+      srdqn_solo_cells_stack2_objmem) args=(--config configs/doorkey8_srdqn_solo.toml --set agent.obs_encoding=one_hot_cells --set env.frame_stack=2 --set env.object_memory=true) ;;
     esac
     $BIN train "${args[@]}" "${COMMON[@]}" --out "$TMP/$v-$r" > /dev/null
     echo "round $r $v $(sps "$TMP/$v-$r")" | tee -a "$TMP/all.txt"
