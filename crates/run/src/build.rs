@@ -153,41 +153,30 @@ pub trait Render {
     }
 }
 
-impl<E: Environment + Render> Render for FrameStack<E> {
-    fn render(&self) -> String {
-        self.inner().render()
-    }
+/// Observation wrappers look like the world inside them.
+macro_rules! render_as_inner {
+    ($($wrapper:ident),*) => {$(
+        impl<E: Environment + Render> Render for $wrapper<E> {
+            fn render(&self) -> String {
+                self.inner().render()
+            }
 
-    fn picture(&self, last_action: Option<usize>) -> Image {
-        self.inner().picture(last_action)
-    }
+            fn picture(&self, last_action: Option<usize>) -> Image {
+                self.inner().picture(last_action)
+            }
 
-    fn status(&self) -> String {
-        self.inner().status()
-    }
+            fn status(&self) -> String {
+                self.inner().status()
+            }
 
-    fn stage(&self) -> String {
-        self.inner().stage()
-    }
+            fn stage(&self) -> String {
+                self.inner().stage()
+            }
+        }
+    )*};
 }
 
-impl<E: Environment + Render> Render for ObjectMemory<E> {
-    fn render(&self) -> String {
-        self.inner().render()
-    }
-
-    fn picture(&self, last_action: Option<usize>) -> Image {
-        self.inner().picture(last_action)
-    }
-
-    fn status(&self) -> String {
-        self.inner().status()
-    }
-
-    fn stage(&self) -> String {
-        self.inner().stage()
-    }
-}
+render_as_inner!(FrameStack, ObjectMemory);
 
 impl Render for DoorKey {
     fn render(&self) -> String {
