@@ -608,3 +608,30 @@ fn a_reward_machine_run_refuses_stacked_views_and_object_memory() {
         assert!(err.contains(key), "{set}: {err}");
     }
 }
+
+/// A run whose observation remembers (stacked views, the object memory) resumes exactly: the
+/// memory starts afresh with each episode, and checkpoints fall between episodes.
+#[test]
+fn a_run_with_stacked_views_and_object_memory_resumes_exactly() {
+    let dir = tmp("resume-memory");
+    let text = "seed = 3\ncheckpoint_freq = 700\ncheckpoint_secs = 0\n\
+        [env]\nname = \"doorkey\"\nsize = 6\nkeys = 2\nframe_stack = 2\nobject_memory = true\n\
+        [budget]\ntotal_timesteps = 4000\n[eval]\neval_freq = 2000\nn_eval_episodes = 2\n\
+        [agent]\nlearning_starts = 300\ntrain_freq = 4\nobs_encoding = \"one_hot_cells\"\n\
+        [advisor]\nmode = \"both\"\nrho = 0.8\n";
+    let c = RunConfig::parse(text, "memory.toml", &[]).unwrap();
+    let whole = dir.join("whole");
+    train(&c, &whole, fresh(false), &mut Silent).unwrap();
+    let expected = learning_record(&whole);
+    for k in [1, 3] {
+        let piece = dir.join(format!("piece{k}"));
+        train(&c, &piece, stop_after(k), &mut Silent).unwrap_err();
+        train(&c, &piece, resume(), &mut Silent).unwrap();
+        assert_eq!(
+            learning_record(&piece),
+            expected,
+            "resumed after checkpoint {k}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
