@@ -23,6 +23,10 @@ COMMON=(--set budget.total_timesteps="$STEPS" --set eval.n_eval_episodes=0 --qui
 VARIANTS=${VARIANTS:-dqn dqn_nstep3 srdqn srdqn_solo srdqn_solo_onehot srdqn_solo_cells \
   srdqn_solo_cells_stack2 srdqn_solo_cells_objmem srdqn_solo_cells_objmem_al \
   srdqn_solo_cells_stack2_objmem srdqn_solo_cells_stack2_al}
+case " $VARIANTS " in
+  *" dqn "*) ;;
+  *) echo "bench/agent_speed.sh: VARIANTS must include dqn, the base of every ratio" >&2; exit 2 ;;
+esac
 SR=(--set advisor.mode=both --set advisor.rho=0.8)
 for r in $(seq 1 "$ROUNDS"); do
   for v in $VARIANTS; do

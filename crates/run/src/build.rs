@@ -310,20 +310,20 @@ pub fn build<V: WithRun>(
     match config.env_config()? {
         EnvConfig::DoorKey(c) => {
             let env = DoorKey::new(c).map_err(|e| RunError::Config(format!("[env] {e}")))?;
+            let stacked = |env| {
+                FrameStack::new(env, frames).map_err(|e| RunError::Config(format!("[env] {e}")))
+            };
             if config.env.object_memory == Some(true) {
                 // Always over a stack (of one frame, a copy, when not asked for), so that one
                 // more environment type is compiled, not two.
-                let env = FrameStack::new(env, frames)
-                    .map_err(|e| RunError::Config(format!("[env] {e}")))?;
+                let env = stacked(env)?;
                 let view_cells = env.inner().spec().obs_len() / 3;
                 let env = ObjectMemory::new(env, view_cells)
                     .map_err(|e| RunError::Config(format!("[env] object_memory: {e}")))?;
                 return Ok(visitor.run(doorkey_built(env, &section)?));
             }
             if frames > 1 {
-                let env = FrameStack::new(env, frames)
-                    .map_err(|e| RunError::Config(format!("[env] {e}")))?;
-                return Ok(visitor.run(doorkey_built(env, &section)?));
+                return Ok(visitor.run(doorkey_built(stacked(env)?, &section)?));
             }
             Ok(visitor.run(doorkey_built(env, &section)?))
         }

@@ -151,18 +151,29 @@ fn an_rm_dqn_run_resumed_from_a_checkpoint_equals_the_uninterrupted_one() {
         let again = dir.join(format!("{name}-again"));
         train(&c, &again, fresh(false), &mut Silent).unwrap();
         assert_eq!(learning_record(&again), expected, "{name}: rerun");
-        for k in [1, 3] {
-            let piece = dir.join(format!("{name}-piece{k}"));
-            train(&c, &piece, stop_after(k), &mut Silent).unwrap_err();
-            train(&c, &piece, resume(), &mut Silent).unwrap();
-            assert_eq!(
-                learning_record(&piece),
-                expected,
-                "{name}: resumed after {k}"
-            );
-        }
+        resumed_after_checkpoints_1_and_3_equal(&c, &dir, name, &expected);
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Runs `c` in pieces, stopped at checkpoint 1 (then 3) and resumed, into `dir/NAME-pieceK`,
+/// and checks that each ends with the `expected` learning record.
+fn resumed_after_checkpoints_1_and_3_equal(
+    c: &RunConfig,
+    dir: &Path,
+    name: &str,
+    expected: &[String],
+) {
+    for k in [1, 3] {
+        let piece = dir.join(format!("{name}-piece{k}"));
+        train(c, &piece, stop_after(k), &mut Silent).unwrap_err();
+        train(c, &piece, resume(), &mut Silent).unwrap();
+        assert_eq!(
+            learning_record(&piece),
+            expected,
+            "{name}: resumed after {k}"
+        );
+    }
 }
 
 #[test]
@@ -623,15 +634,6 @@ fn a_run_with_stacked_views_and_object_memory_resumes_exactly() {
     let whole = dir.join("whole");
     train(&c, &whole, fresh(false), &mut Silent).unwrap();
     let expected = learning_record(&whole);
-    for k in [1, 3] {
-        let piece = dir.join(format!("piece{k}"));
-        train(&c, &piece, stop_after(k), &mut Silent).unwrap_err();
-        train(&c, &piece, resume(), &mut Silent).unwrap();
-        assert_eq!(
-            learning_record(&piece),
-            expected,
-            "resumed after checkpoint {k}"
-        );
-    }
+    resumed_after_checkpoints_1_and_3_equal(&c, &dir, "memory", &expected);
     std::fs::remove_dir_all(&dir).unwrap();
 }
