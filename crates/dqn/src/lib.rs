@@ -40,7 +40,7 @@ mod train;
 pub use augment::{Augmentation, Extra};
 pub use config::{Budget, DqnConfig, ExplorationSchedule, ObsEncoding, Policy, epsilon};
 pub use guidance::{Guidance, GuidanceStats, NoGuidance};
-pub use reward_machine::{RewardMachineEnv, RmEnvError, RmOptions};
+pub use reward_machine::{RewardMachineEnv, RmEnvError, RmOptions, Shaping};
 pub use train::{
     EpisodeRow, EvalRow, RunSpec, Summary, TrainState, episode_seed, eval_noise_seed, eval_seed,
     evaluate, initial_state, net_config, train,

@@ -6,8 +6,10 @@
 //!   the machine's non-terminal states (all zeros once the machine has ended), as the
 //!   reference. The shape is flat (`[env_len + live states]`), so `CnnPolicy` does not apply.
 //! * **Reward**: the environment's plus the machine transition's, plus with shaping
-//!   γ·Φ(u′) − Φ(u) (Φ = −V by value iteration, `rs_gamma`; u′ counts as terminal when the
-//!   environment's episode ends). [`Augmentation::split_reward`] reports the two parts, so
+//!   γ·Φ(u′) − Φ(u) with the learner's γ (Φ = −V by value iteration with `rs_gamma` over the
+//!   transitions the environment's label sets can take, `Labelled::label_sets`; u′ counts as
+//!   terminal when the machine ends or the environment's episode *terminates*, not when it is
+//!   truncated, since the learner bootstraps there). [`Augmentation::split_reward`] reports the two parts, so
 //!   `episodes.csv` keeps the environment's return and the machine's apart.
 //! * **End**: `terminated` when the environment terminates or the machine reaches a terminal
 //!   state or falls off (no transition matched); `truncated` as the environment's.
@@ -32,8 +34,17 @@ use crate::augment::{Augmentation, Extra};
 pub struct RmOptions {
     /// Counterfactual experiences (CRM).
     pub crm: bool,
-    /// Potential-based shaping with this `rs_gamma` (`None`: off).
-    pub shaping: Option<f64>,
+    /// Potential-based shaping (`None`: off).
+    pub shaping: Option<Shaping>,
+}
+
+/// The two discounts of potential-based shaping, as the reference uses them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shaping {
+    /// The discount of the value iteration that gives Φ (`rs_gamma`, the reference's 0.9).
+    pub rs_gamma: f64,
+    /// The learner's discount, which multiplies Φ(u′) in F = γ·Φ(u′) − Φ(u).
+    pub gamma: f64,
 }
 
 /// Errors building a [`RewardMachineEnv`].
@@ -77,18 +88,19 @@ pub struct RewardMachineEnv<E> {
     env: E,
     machine: RewardMachine,
     potentials: Option<Potentials>,
+    /// The learner's γ of the shaping term.
+    shaping_gamma: f64,
     crm: bool,
     spec: EnvSpec,
     env_len: usize,
     /// The machine state (`None`: it fell off).
     state: Option<StateId>,
     /// The last step: the state it left, its labels, the environment's reward and whether
-    /// its episode ended, and the added reward.
+    /// its episode terminated, and the added reward.
     from: StateId,
     labels: Labels,
     env_reward: f64,
     env_terminated: bool,
-    env_done: bool,
     added: f64,
 }
 
@@ -117,10 +129,21 @@ impl<E: Environment + Labelled> RewardMachineEnv<E> {
             });
         }
         let potentials = match options.shaping {
-            Some(gamma) => Some(machine.potentials(gamma).map_err(|e| RmEnvError::Shaping {
-                name: name.clone(),
-                message: e.to_string(),
-            })?),
+            Some(shaping) => {
+                let label_sets: Vec<Labels> = env
+                    .label_sets()
+                    .into_iter()
+                    .map(Labels::from_bits)
+                    .collect();
+                Some(
+                    machine
+                        .potentials_on(shaping.rs_gamma, &label_sets)
+                        .map_err(|e| RmEnvError::Shaping {
+                            name: name.clone(),
+                            message: e.to_string(),
+                        })?,
+                )
+            }
             None => None,
         };
         let inner = env.spec();
@@ -141,6 +164,7 @@ impl<E: Environment + Labelled> RewardMachineEnv<E> {
             env,
             machine,
             potentials,
+            shaping_gamma: options.shaping.map_or(1.0, |s| s.gamma),
             crm: options.crm,
             spec,
             env_len,
@@ -149,7 +173,6 @@ impl<E: Environment + Labelled> RewardMachineEnv<E> {
             labels: Labels::EMPTY,
             env_reward: 0.0,
             env_terminated: false,
-            env_done: false,
             added: 0.0,
         })
     }
@@ -187,12 +210,23 @@ impl<E> RewardMachineEnv<E> {
         }
     }
 
-    /// The added reward of a machine transition from `from`: its reward plus the shaping.
+    /// The potentials of the shaping, if on.
+    pub fn potentials(&self) -> Option<&Potentials> {
+        self.potentials.as_ref()
+    }
+
+    /// The added reward of a machine transition from `from`: its reward plus the shaping. The
+    /// terminal potential (0) stands for u′ when the environment terminated; after a
+    /// truncation u′ is the machine's next state, as the learner bootstraps from it.
     fn machine_reward(&self, from: StateId, t: Transition) -> f64 {
         match &self.potentials {
             Some(p) => {
-                let to = if self.env_done { None } else { t.next(from) };
-                t.reward() + p.shaping(from, to)
+                let to = if self.env_terminated {
+                    None
+                } else {
+                    t.next(from)
+                };
+                t.reward() + p.shaping(from, to, self.shaping_gamma)
             }
             None => t.reward(),
         }
@@ -224,7 +258,7 @@ impl<E: Environment + Labelled> Environment for RewardMachineEnv<E> {
         let from = self.state.unwrap_or(self.from);
         self.labels = Labels::from_bits(self.env.labels());
         (self.from, self.env_reward) = (from, s.reward);
-        (self.env_terminated, self.env_done) = (s.terminated, s.done());
+        self.env_terminated = s.terminated;
         let t = self.machine.step(from, self.labels);
         self.added = self.machine_reward(from, t);
         self.state = t.next(from);

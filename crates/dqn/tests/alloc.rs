@@ -104,7 +104,10 @@ fn training_steps_allocate_nothing() {
     let machine = |text: &str| RewardMachine::parse("m.txt", text).unwrap();
     let options = RmOptions {
         crm: true,
-        shaping: Some(0.9),
+        shaping: Some(srdqn_dqn::Shaping {
+            rs_gamma: 0.9,
+            gamma: 0.95,
+        }),
     };
     check(
         RewardMachineEnv::new(

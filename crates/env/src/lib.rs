@@ -169,6 +169,28 @@ pub trait Labelled {
 
     /// The propositions that hold now, as a bit set (bit `i` = letter `'a' + i`).
     fn labels(&self) -> u32;
+
+    /// Every bit set that [`Labelled::labels`] can return in this environment (a superset is
+    /// allowed), in any order. Reward-machine shaping values a machine over the transitions
+    /// that these label sets take, so a guard no state can satisfy (coffee and office at once
+    /// on a map where they never share a cell) is no shortcut. The default is every subset of
+    /// [`Labelled::propositions`].
+    fn label_sets(&self) -> Vec<u32> {
+        let letters: Vec<u32> = self
+            .propositions()
+            .iter()
+            .map(|p| label_bit(p.letter))
+            .collect();
+        (0..1u32 << letters.len())
+            .map(|subset| {
+                letters
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, _)| subset & (1 << i) != 0)
+                    .fold(0, |bits, (_, b)| bits | b)
+            })
+            .collect()
+    }
 }
 
 /// Builds the environment's generator from a seed. One place, so that every environment draws

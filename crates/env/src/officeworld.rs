@@ -736,27 +736,40 @@ impl Labelled for OfficeWorld {
     }
 
     fn labels(&self) -> u32 {
-        let cell = self.labels[index(self.pos)];
-        let mut labels = 0;
-        if cell & COFFEE != 0 {
-            labels |= label_bit('f');
-        }
-        if cell & MAIL != 0 {
-            labels |= label_bit('e');
-        }
-        if cell & OFFICE != 0 {
-            labels |= label_bit('g');
-        }
-        if cell & DECORATION != 0 {
-            labels |= label_bit('n');
-        }
-        for r in 0..4 {
-            if cell & (ROOM << r) != 0 {
-                labels |= label_bit('a') << r;
-            }
-        }
-        labels
+        cell_labels(self.labels[index(self.pos)])
     }
+
+    /// The labels of the map's cells: one letter per cell (or none) on the paper's map, more
+    /// where a random map puts several objects on one cell.
+    fn label_sets(&self) -> Vec<u32> {
+        let mut sets: Vec<u32> = self.labels.iter().map(|&c| cell_labels(c)).collect();
+        sets.sort_unstable();
+        sets.dedup();
+        sets
+    }
+}
+
+/// The propositions of a cell's contents (the bits of [`OfficeWorld`]'s label table).
+fn cell_labels(cell: u8) -> u32 {
+    let mut labels = 0;
+    if cell & COFFEE != 0 {
+        labels |= label_bit('f');
+    }
+    if cell & MAIL != 0 {
+        labels |= label_bit('e');
+    }
+    if cell & OFFICE != 0 {
+        labels |= label_bit('g');
+    }
+    if cell & DECORATION != 0 {
+        labels |= label_bit('n');
+    }
+    for r in 0..4 {
+        if cell & (ROOM << r) != 0 {
+            labels |= label_bit('a') << r;
+        }
+    }
+    labels
 }
 
 impl fmt::Display for OfficeWorld {

@@ -20,10 +20,10 @@ fn step_counterfactuals_and_shaping_allocate_nothing() {
             .wrapping_add(1442695040888963407);
         let labels = Labels::from_bits(1 << ((state >> 33) % 8));
         for c in rm.counterfactuals(labels) {
-            total += c.reward() + phi.shaping(c.from, c.next());
+            total += c.reward() + phi.shaping(c.from, c.next(), 0.95);
         }
         let t = rm.step(u, labels);
-        total += phi.shaping(u, t.next(u));
+        total += phi.shaping(u, t.next(u), 0.95);
         u = match t.next(u) {
             Some(next) if !t.is_done() => next,
             _ => rm.initial(),

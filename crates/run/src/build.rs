@@ -8,7 +8,7 @@
 use std::path::PathBuf;
 
 use srdqn_advisor::{Advisor, DoorKeyFeatures, FeatureMap, Mode, OfficeFeatures, rules};
-use srdqn_dqn::{Augmentation, RewardMachineEnv, RmOptions};
+use srdqn_dqn::{Augmentation, RewardMachineEnv, RmOptions, Shaping};
 use srdqn_env::{
     DoorKey, Environment, FrameStack, Labelled, ObjectMemory, OfficeTask, OfficeWorld,
 };
@@ -87,11 +87,15 @@ fn with_machine<E: Environment + Labelled>(
     env: E,
     section: &RewardMachineSection,
     default: (&str, &str),
+    gamma: f64,
 ) -> Result<RewardMachineEnv<E>, RunError> {
     let machine = load_machine(section, default)?;
     let options = RmOptions {
         crm: section.crm,
-        shaping: section.shaping.then_some(section.rs_gamma),
+        shaping: section.shaping.then_some(Shaping {
+            rs_gamma: section.rs_gamma,
+            gamma,
+        }),
     };
     RewardMachineEnv::new(env, machine, options)
         .map_err(|e| RunError::Config(format!("[reward_machine] {e}")))
@@ -294,14 +298,14 @@ pub fn build<V: WithRun>(
         return match config.env_config()? {
             EnvConfig::DoorKey(c) => {
                 let env = DoorKey::new(c).map_err(|e| RunError::Config(format!("[env] {e}")))?;
-                let env = with_machine(env, rm, machines::DOORKEY)?;
+                let env = with_machine(env, rm, machines::DOORKEY, config.agent.gamma)?;
                 Ok(visitor.run(without_advisor::<_, DoorKeyFeatures>(env)))
             }
             EnvConfig::Office(c) => {
                 let env =
                     OfficeWorld::new(c).map_err(|e| RunError::Config(format!("[env] {e}")))?;
                 let default = office_machine(env.task());
-                let env = with_machine(env, rm, default)?;
+                let env = with_machine(env, rm, default, config.agent.gamma)?;
                 Ok(visitor.run(without_advisor::<_, OfficeFeatures>(env)))
             }
         };

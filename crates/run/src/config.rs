@@ -628,6 +628,23 @@ impl RunConfig {
                     rm.rs_gamma
                 ));
             }
+            if rm.crm
+                && self.env.name == EnvName::Officeworld
+                && self.env.observation != Some(ObservationName::Position)
+            {
+                // CRM replays each step once per machine state; with the flags observation
+                // (coffee, mail, rooms visited) most of those experiences pair a state of
+                // progress with a machine state that contradicts it. Rewriting the flags per
+                // machine state cannot be done in general: they also carry progress that the
+                // task's machine does not track (PatrolABC's has no coffee).
+                return Err(
+                    "[reward_machine] crm = true with [env] observation = \"flags\": the \
+                     flags carry the task's progress, so CRM's counterfactual experiences \
+                     would pair them with machine states that contradict them; use [env] \
+                     observation = \"position\" (the reference's RM-DQN) or crm = false"
+                        .into(),
+                );
+            }
             if self.guided() {
                 return Err(
                     "[reward_machine]: RM-DQN and SR-DQN are separate methods; drop \
@@ -936,6 +953,31 @@ mod tests {
             e.contains("[reward_machine] file") && e.contains("no/such.txt"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn crm_with_the_flags_observation_is_refused_naming_both_keys() {
+        let office = "[env]\nname = \"officeworld\"\n";
+        for observation in ["", "observation = \"flags\"\n"] {
+            let e = err(&format!(
+                "{office}{observation}[reward_machine]\ncrm = true\n"
+            ));
+            assert!(
+                e.contains("[reward_machine] crm") && e.contains("[env] observation"),
+                "{e}"
+            );
+        }
+        // The reference's observation, or no CRM, is fine.
+        let position =
+            format!("{office}observation = \"position\"\n[reward_machine]\ncrm = true\n");
+        assert!(RunConfig::parse(&position, "t.toml", &[]).is_ok());
+        let no_crm = format!("{office}[reward_machine]\ncrm = false\n");
+        assert!(RunConfig::parse(&no_crm, "t.toml", &[]).is_ok());
+        // A --set that turns CRM on over the flags is refused too.
+        let e = RunConfig::parse(&no_crm, "t.toml", &["reward_machine.crm=true".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("[env] observation"), "{e}");
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 use srdqn_dqn::{
     Augmentation, Budget, DqnConfig, Extra, NoGuidance, Observer, Recorder, RewardMachineEnv,
-    RmOptions, RunSpec, TrainError, TrainState, train,
+    RmOptions, RunSpec, Shaping, TrainError, TrainState, train,
 };
 use srdqn_env::{
     EnvSpec, Environment, Labelled, OfficeWorld, OfficeWorldConfig, Proposition, Step, label_bit,
@@ -13,12 +13,16 @@ use srdqn_rm::RewardMachine;
 
 const T1: &str = include_str!("../../../../machines/officeworld/deliver_coffee.txt");
 
-/// Replays a label script: step `t` reports `script[t]` with env reward `0.5` on the last.
+/// Replays a label script: step `t` reports `script[t]` with env reward `0.5` on the last,
+/// which terminates the episode (or, with `truncate`, truncates it with reward 0). Its label
+/// sets are its script's words and those of `also`.
 #[derive(Clone)]
 struct Scripted {
     spec: EnvSpec,
     script: Vec<&'static str>,
     t: usize,
+    truncate: bool,
+    also: &'static [&'static str],
 }
 
 impl Scripted {
@@ -33,6 +37,8 @@ impl Scripted {
             },
             script,
             t: 0,
+            truncate: false,
+            also: &[],
         }
     }
 }
@@ -50,9 +56,9 @@ impl Environment for Scripted {
         obs.copy_from_slice(&[7, self.t as u8]);
         let last = self.t + 1 >= self.script.len();
         Step {
-            reward: if last { 0.5 } else { 0.0 },
-            terminated: last,
-            truncated: false,
+            reward: if last && !self.truncate { 0.5 } else { 0.0 },
+            terminated: last && !self.truncate,
+            truncated: last && self.truncate,
         }
     }
 }
@@ -72,15 +78,24 @@ const PROPS: [Proposition; 3] = [
     },
 ];
 
+fn word_bits(word: &str) -> u32 {
+    word.chars().map(label_bit).fold(0, |a, b| a | b)
+}
+
 impl Labelled for Scripted {
     fn propositions(&self) -> &'static [Proposition] {
         &PROPS
     }
     fn labels(&self) -> u32 {
-        self.script[self.t]
-            .chars()
-            .map(label_bit)
-            .fold(0, |a, b| a | b)
+        word_bits(self.script[self.t])
+    }
+    /// The label sets of its script.
+    fn label_sets(&self) -> Vec<u32> {
+        let words = self.script.iter().chain(self.also);
+        let mut sets: Vec<u32> = words.map(|w| word_bits(w)).collect();
+        sets.sort_unstable();
+        sets.dedup();
+        sets
     }
 }
 
@@ -146,26 +161,84 @@ fn reset_labels_step_the_machine() {
     assert_eq!(obs, [7, 0, 0, 1]);
 }
 
+/// Shaping with rs_gamma 0.9 for Φ and the learner's γ = 0.5 in F, so that the two cannot be
+/// mistaken for each other.
+const SHAPING: Option<Shaping> = Some(Shaping {
+    rs_gamma: 0.9,
+    gamma: 0.5,
+});
+
 #[test]
-fn shaping_adds_gamma_phi_next_minus_phi() {
-    // The shipped DeliverCoffee machine has 0 –f&g→ T (reward 1) too, so with rs_gamma 0.9
-    // V = (1, 1, 0), Φ = (−1, −1, 0). Self-loop at 0: 0.9·(−1) + 1 = 0.1.
+fn shaping_adds_gamma_phi_next_minus_phi_with_the_learners_gamma() {
+    // The shipped DeliverCoffee machine has 0 –f&g→ T too, but this environment never reports
+    // f and g at once, so Φ is the reference's t1's: Φ(0) = −0.9, Φ(1) = −1 (rs_gamma 0.9).
     let mut env = t1_env(
         vec!["", "", "f", "g"],
         RmOptions {
             crm: false,
-            shaping: Some(0.9),
+            shaping: SHAPING,
         },
     );
+    let phi = env.potentials().unwrap().as_slice().to_vec();
+    assert_eq!(phi, [-0.9, -1.0, 0.0]);
     let mut obs = [0u8; 4];
     env.reset(None, &mut obs);
-    let s = env.step(0, &mut obs);
-    assert!((env.split_reward(&s).1 - 0.1).abs() < 1e-12, "{s:?}");
-    let s = env.step(0, &mut obs); // 0 → 1: 0.9·(−1) + 1 = 0.1
-    assert!((env.split_reward(&s).1 - 0.1).abs() < 1e-12);
-    let s = env.step(0, &mut obs); // 1 → T with reward 1, env done: 1 + 0 + 1 = 2
+    let s = env.step(0, &mut obs); // self-loop at 0: 0.5·(−0.9) + 0.9 = 0.45
+    assert!((env.split_reward(&s).1 - 0.45).abs() < 1e-12, "{s:?}");
+    let s = env.step(0, &mut obs); // 0 → 1: 0.5·(−1) + 0.9 = 0.4
+    assert!((env.split_reward(&s).1 - 0.4).abs() < 1e-12);
+    let s = env.step(0, &mut obs); // 1 → T with reward 1, terminal: 1 + 0.5·0 + 1 = 2
     assert!((env.split_reward(&s).1 - 2.0).abs() < 1e-12);
     assert_eq!(env.split_reward(&s).0, 0.5);
+}
+
+#[test]
+fn potentials_count_a_both_at_once_guard_only_where_the_environment_reports_it() {
+    // With a coffee on the office cell ("fg" in the script) the shortcut 0 –f&g→ T is real:
+    // V(0) = 1, as V(1).
+    let env = t1_env(
+        vec!["", "fg", "f", "g"],
+        RmOptions {
+            crm: false,
+            shaping: SHAPING,
+        },
+    );
+    assert_eq!(env.potentials().unwrap().as_slice(), [-1.0, -1.0, 0.0]);
+}
+
+#[test]
+fn a_truncated_episode_keeps_the_next_potential() {
+    // The episode is cut after the coffee: the learner bootstraps from machine state 1, so the
+    // last step's shaping is γ·Φ(1) − Φ(0) = 0.5·(−1) + 0.9, not 0 − Φ(0) = 0.9.
+    let mut scripted = Scripted::new(vec!["", "", "f"]);
+    scripted.truncate = true;
+    scripted.also = &["g"];
+    let machine = RewardMachine::parse("t1", T1).unwrap();
+    let options = RmOptions {
+        crm: true,
+        shaping: SHAPING,
+    };
+    let mut env = RewardMachineEnv::new(scripted, machine, options).unwrap();
+    let mut obs = [0u8; 4];
+    env.reset(None, &mut obs);
+    env.step(0, &mut obs);
+    let s = env.step(0, &mut obs);
+    assert!(s.truncated && !s.terminated, "{s:?}");
+    assert!((env.split_reward(&s).1 - 0.4).abs() < 1e-12, "{s:?}");
+    // CRM's counterfactual from state 1 on "f": its self-loop, γ·Φ(1) − Φ(1) = 0.5.
+    let x = env.extra(0).unwrap();
+    assert_eq!((x.state, x.next_state, x.terminated), (1, 1, false));
+    assert!((x.reward - 0.5).abs() < 1e-12, "{x:?}");
+    // Terminated instead: the terminal potential, 0 − Φ(0) = 0.9, and the env's 0.5.
+    let mut scripted = Scripted::new(vec!["", "", "f"]);
+    scripted.also = &["g"];
+    let machine = RewardMachine::parse("t1", T1).unwrap();
+    let mut env = RewardMachineEnv::new(scripted, machine, options).unwrap();
+    env.reset(None, &mut obs);
+    env.step(0, &mut obs);
+    let s = env.step(0, &mut obs);
+    assert!(s.terminated);
+    assert!((env.split_reward(&s).1 - 0.9).abs() < 1e-12, "{s:?}");
 }
 
 #[test]

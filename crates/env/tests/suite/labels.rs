@@ -247,3 +247,28 @@ fn doorkey_generated_multikey_labels_agree_with_the_public_state() {
     assert!(seen[1] > 100 && seen[3] > 100, "{seen:?}");
     assert_eq!(env.cell(0, 0).object, WALL);
 }
+
+#[test]
+fn label_sets_are_every_cells_labels() {
+    // The paper's map: one letter per cell, or none.
+    let office = OfficeWorld::new(OfficeWorldConfig::default()).unwrap();
+    let sets: Vec<String> = office.label_sets().into_iter().map(letters).collect();
+    assert_eq!(sets, ["", "a", "b", "c", "d", "e", "f", "g", "n"]);
+    // A map with shared cells: coffee in room A, coffee on the office, mail in room B.
+    let mut map = OfficeMap::paper();
+    map.coffees = vec![(1, 1), (4, 4)];
+    map.mail = (10, 1);
+    let office = OfficeWorld::new(OfficeWorldConfig {
+        map: MapSource::Given(map),
+        ..OfficeWorldConfig::default()
+    })
+    .unwrap();
+    let mut sets: Vec<String> = office.label_sets().into_iter().map(letters).collect();
+    sets.sort();
+    assert_eq!(sets, ["", "af", "be", "c", "d", "fg", "n"]);
+    // DoorKey: every subset of its three propositions (the default).
+    let doorkey = DoorKey::new(DoorKeyConfig::default()).unwrap();
+    let mut sets: Vec<String> = doorkey.label_sets().into_iter().map(letters).collect();
+    sets.sort();
+    assert_eq!(sets, ["", "g", "gk", "gko", "go", "k", "ko", "o"]);
+}

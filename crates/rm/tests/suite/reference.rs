@@ -105,11 +105,14 @@ fn t1_potentials_are_the_references() {
     assert_eq!(phi.phi(u0), -0.9);
     assert_eq!(phi.phi(u1), -1.0);
     assert_eq!(phi.phi(t), 0.0);
-    assert!((phi.shaping(u0, Some(u0)) - 0.09).abs() < 1e-12);
-    assert!(phi.shaping(u0, Some(u1)).abs() < 1e-12);
-    assert_eq!(1.0 + phi.shaping(u1, Some(t)), 2.0);
-    // Env done (or fell off): the terminal potential, 0.
-    assert_eq!(phi.shaping(u1, None), 1.0);
+    assert!((phi.shaping(u0, Some(u0), 0.9) - 0.09).abs() < 1e-12);
+    assert!(phi.shaping(u0, Some(u1), 0.9).abs() < 1e-12);
+    assert_eq!(1.0 + phi.shaping(u1, Some(t), 0.9), 2.0);
+    // Terminal (fell off, or the env terminated): the terminal potential, 0.
+    assert_eq!(phi.shaping(u1, None, 0.9), 1.0);
+    // The learner's γ multiplies Φ(u′); rs_gamma only made Φ: with γ = 0.5 the self-loop at
+    // 0 is 0.5·(−0.9) + 0.9.
+    assert!((phi.shaping(u0, Some(u0), 0.5) - 0.45).abs() < 1e-12);
 }
 
 #[test]

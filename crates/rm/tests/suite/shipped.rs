@@ -224,3 +224,104 @@ fn doorkey_key_door_goal() {
         [-0.81, -0.9, -1.0, 0.0]
     );
 }
+
+/// The label sets the paper's OfficeWorld map can produce: one letter per cell, or none
+/// (`srdqn-env`'s `OfficeWorld::label_sets` on that map, checked there).
+const PAPER_MAP_LABEL_SETS: [&str; 9] = ["", "a", "b", "c", "d", "e", "f", "g", "n"];
+
+/// The reference's own potentials, recorded by `tools/reference_potentials.py` from
+/// RodrigoToroIcarte/reward_machines: (task number, rs_gamma, state number, Φ).
+fn reference_potentials() -> Vec<(usize, f64, u32, f64)> {
+    include_str!("../data/reference_potentials.txt")
+        .lines()
+        .filter(|line| !line.starts_with('#') && !line.is_empty())
+        .map(|line| {
+            let f: Vec<&str> = line.split_whitespace().collect();
+            (
+                f[0].trim_start_matches('t').parse().unwrap(),
+                f[1].parse().unwrap(),
+                f[2].parse().unwrap(),
+                f[3].parse().unwrap(),
+            )
+        })
+        .collect()
+}
+
+/// The state reached from the initial one by a word of label sets ("e f": mail, then coffee).
+fn reached(rm: &RewardMachine, word: &str) -> srdqn_rm::StateId {
+    word.split_whitespace().fold(rm.initial(), |u, w| {
+        rm.step(u, l(w))
+            .next(u)
+            .expect("the word stays on the machine")
+    })
+}
+
+#[test]
+fn office_potentials_on_the_paper_map_equal_the_references() {
+    // Each reference state by a word that reaches it in both machines; every shipped machine's
+    // Φ over the paper map's label sets equals the reference's value iteration on its own file
+    // (its printed numbers, recorded from its code), for three rs_gamma.
+    let label_sets: Vec<_> = PAPER_MAP_LABEL_SETS.iter().map(|w| l(w)).collect();
+    let words: [(usize, &str, &[(u32, &str)]); 4] = [
+        (1, "officeworld/deliver_coffee", &[(0, ""), (1, "f")]),
+        (2, "officeworld/deliver_mail", &[(0, ""), (1, "e")]),
+        (
+            3,
+            "officeworld/deliver_coffee_and_mail",
+            &[(0, ""), (2, "e"), (3, "f"), (4, "e f")],
+        ),
+        (
+            4,
+            "officeworld/patrol_abcd",
+            &[(0, ""), (1, "a"), (2, "a b"), (3, "a b c")],
+        ),
+    ];
+    let recorded = reference_potentials();
+    assert_eq!(recorded.len(), 3 * (2 + 2 + 4 + 4));
+    for (n, rs_gamma, number, expected) in recorded {
+        let (_, path, states) = words.iter().find(|w| w.0 == n).unwrap();
+        let (ours, theirs) = (shipped(path), reference(n));
+        let word = states.iter().find(|s| s.0 == number).unwrap().1;
+        let phi = ours.potentials_on(rs_gamma, &label_sets).unwrap();
+        let got = phi.phi(reached(&ours, word));
+        assert!(
+            (got - expected).abs() < 1e-9,
+            "{path} state {number} (t{n}), rs_gamma {rs_gamma}: {got} against the reference's {expected}"
+        );
+        // Our reading of the reference's algorithm on its own file gives the same.
+        let phi = theirs.potentials(rs_gamma).unwrap();
+        assert!((phi.phi(reached(&theirs, word)) - expected).abs() < 1e-9);
+    }
+    // The shortcut guards (f&g, e&g, e&f&g) are why the file's edges alone are not enough:
+    // counted as moves they give Φ(0) = −1 where the reference has −0.9.
+    let coffee = shipped("officeworld/deliver_coffee");
+    assert_eq!(coffee.potentials(0.9).unwrap().phi(coffee.initial()), -1.0);
+}
+
+#[test]
+fn potentials_of_machines_without_shortcuts_are_the_files_value_iteration() {
+    // PatrolAB, PatrolABC and DoorKey's key → door → goal have no reference file; every guard
+    // is satisfiable, so the reference's value iteration over the file's edges is theirs.
+    let office: Vec<_> = PAPER_MAP_LABEL_SETS.iter().map(|w| l(w)).collect();
+    let doorkey: Vec<_> = ["", "k", "o", "g", "ko", "kg", "og", "kog"]
+        .iter()
+        .map(|w| l(w))
+        .collect();
+    for (path, sets) in [
+        ("officeworld/patrol_ab", &office),
+        ("officeworld/patrol_abc", &office),
+        ("doorkey/key_door_goal", &doorkey),
+    ] {
+        let rm = shipped(path);
+        for rs_gamma in [0.5, 0.9, 0.99] {
+            let a = rm.potentials_on(rs_gamma, sets).unwrap();
+            let b = rm.potentials(rs_gamma).unwrap();
+            for (x, y) in a.as_slice().iter().zip(b.as_slice()) {
+                assert!(
+                    (x - y).abs() < 1e-9,
+                    "{path} rs_gamma {rs_gamma}: {a:?} {b:?}"
+                );
+            }
+        }
+    }
+}
