@@ -17,6 +17,8 @@
 //!   deterministic folders, run on N threads, sharded for a cluster, resumable after a kill;
 //! * [`report`]: per-run and per-group summaries of run folders (the learning curve by tenth
 //!   of the run, final evaluations, throughput);
+//! * [`ceiling`]: what an optimal agent earns in a setting, greedy and at the run's final ε
+//!   (the reports' yardstick);
 //! * [`stats`]: mean, sample std, IQM and a seeded bootstrap interval of few runs;
 //! * [`archive`]: complete runs condensed to what reports read (kept in a repository, so a
 //!   reproduction goes on in another sitting);
@@ -48,6 +50,7 @@
 
 pub mod archive;
 pub mod build;
+pub mod ceiling;
 pub mod config;
 pub mod folder;
 pub mod paper;
