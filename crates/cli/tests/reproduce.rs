@@ -56,7 +56,7 @@ fn tiny_reproduction_writes_every_figure_table_and_verdict() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{stderr}");
     assert!(
-        stderr.contains("46 of 46 planned runs complete; 13 of 13 figures drawn"),
+        stderr.contains("59 of 59 planned runs complete; 13 of 13 figures drawn"),
         "{stderr}"
     );
     let report_dir = out.join("report");
@@ -83,6 +83,8 @@ fn tiny_reproduction_writes_every_figure_table_and_verdict() {
         for file in [
             format!("{p}_train.png"),
             format!("{p}_train.svg"),
+            format!("{p}_train_return.png"),
+            format!("{p}_train_return.svg"),
             format!("{p}_eval.png"),
             format!("{p}_eval.svg"),
         ] {
@@ -100,8 +102,9 @@ fn tiny_reproduction_writes_every_figure_table_and_verdict() {
     for (name, rows) in [
         ("tune_doorkey", 4),
         ("tune_office", 8),
-        ("office", 8),
+        ("office", 12),
         ("doorkey", 15),
+        ("doorkey_baselines", 9),
         ("ablation_components", 4),
         ("ablation_epsilon", 6),
         ("ablation_rho", 5),
@@ -119,14 +122,15 @@ fn tiny_reproduction_writes_every_figure_table_and_verdict() {
         .lines()
         .filter(|l| l.starts_with("| ") && l.contains("**"))
         .collect();
-    assert_eq!(claims.len(), 8, "{claims:#?}");
+    // Claim 6 is judged in two parts.
+    assert_eq!(claims.len(), 9, "{claims:#?}");
     assert!(
         claims.iter().all(|c| !c.contains("**not run**")),
         "{claims:#?}"
     );
     let runs_csv = std::fs::read_to_string(report_dir.join("runs.csv")).unwrap();
-    assert_eq!(runs_csv.lines().count(), 1 + 46);
-    assert_eq!(runs_csv.matches(",complete,").count(), 46);
+    assert_eq!(runs_csv.lines().count(), 1 + 59);
+    assert_eq!(runs_csv.matches(",complete,").count(), 59);
 
     // Partial results: one run removed, the report says so and judges nothing from guesses.
     std::fs::remove_dir_all(out.join("doorkey/srdqn/setting=8x8_4keys/seed0")).unwrap();
@@ -153,7 +157,11 @@ fn tiny_reproduction_writes_every_figure_table_and_verdict() {
         .map(|l| l.split(" |").next().unwrap_or(""))
         .collect();
     // Claims 2, 5, 6 and 7 read DoorKey 8x8 with 4 keys' SR-DQN, and 8 every SR-DQN time.
-    assert_eq!(not_run, ["| 2", "| 5", "| 6", "| 7", "| 8"], "{report}");
+    assert_eq!(
+        not_run,
+        ["| 2", "| 5", "| 6a", "| 6b", "| 7", "| 8"],
+        "{report}"
+    );
     assert!(
         table_rows(&report, "doorkey")
             .iter()

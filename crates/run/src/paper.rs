@@ -15,20 +15,29 @@ use std::path::{Path, PathBuf};
 use srdqn_advisor::Mode;
 
 use crate::RunError;
+use crate::ceiling::Ceiling;
 use crate::config::RunConfig;
 use crate::folder::{EPISODES_FILE, SUMMARY_FILE};
 use crate::report::RunReport;
 use crate::stats;
 use crate::sweep::{Experiment, PlannedRun, plan};
 
+mod claims;
+
+pub use claims::{
+    ACCEPTABLE_SHARE, BASELINE_VARIANTS, Baselines, CLOSE, Claim, Judgement, LEARNS_SHARE, Metric,
+    OVERHEAD_PERCENT, SIMILAR, SettingCeiling, Side, Verdict, claims, variant_label,
+};
+
 /// The experiment files of the reproduction (`experiments/paper/<name>.toml`), in the order
 /// they run: the tuning searches first (their results fix the base configs), then the
 /// scalability studies, then the ablations.
-pub const EXPERIMENTS: [&str; 7] = [
+pub const EXPERIMENTS: [&str; 8] = [
     "tune_doorkey",
     "tune_office",
     "office",
     "doorkey",
+    "doorkey_baselines",
     "ablation_components",
     "ablation_epsilon",
     "ablation_rho",
@@ -173,11 +182,11 @@ pub fn method_of(config: &RunConfig) -> &'static str {
 }
 
 /// A group's method as its table row names it: OfficeWorld's SR-DQN with the shipped rules
-/// apart from the one with the paper's.
+/// apart from the one with the paper's, and each baseline variant by its own name.
 fn method_label(g: &Group) -> &'static str {
     match OFFICE_SHIPPED_RULES.iter().find(|(v, _)| *v == g.variant) {
         Some((_, label)) => label,
-        None => g.method,
+        None => variant_label(&g.experiment, &g.variant).unwrap_or(g.method),
     }
 }
 
@@ -225,6 +234,8 @@ pub struct RunRecord {
     pub status: RunStatus,
     /// Mean discounted return of the training episodes per tenth of the run (complete runs).
     pub tenths: [Option<f64>; 10],
+    /// Mean undiscounted return of the same episodes.
+    pub tenths_undiscounted: [Option<f64>; 10],
     /// The last greedy evaluation's mean return (complete runs).
     pub final_eval: Option<f64>,
     /// Seconds of training (`seconds` of `summary.json`).
@@ -241,6 +252,14 @@ impl RunRecord {
     /// the last tenth of the run's env steps.
     pub fn final_train(&self) -> Option<f64> {
         self.tenths[9]
+    }
+
+    /// The tenths under a metric.
+    pub fn tenths_of(&self, metric: Metric) -> &[Option<f64>; 10] {
+        match metric {
+            Metric::Discounted => &self.tenths,
+            Metric::Undiscounted => &self.tenths_undiscounted,
+        }
     }
 
     fn group(&self) -> (&str, &str, &str) {
@@ -263,6 +282,7 @@ pub fn collect(plans: &[ExperimentPlan]) -> Vec<RunRecord> {
                 dir: run.dir.clone(),
                 status: RunStatus::Missing,
                 tenths: [None; 10],
+                tenths_undiscounted: [None; 10],
                 final_eval: None,
                 seconds: None,
                 advisor_share: None,
@@ -272,8 +292,9 @@ pub fn collect(plans: &[ExperimentPlan]) -> Vec<RunRecord> {
                 match RunReport::read(&run.dir) {
                     Ok(r) => {
                         record.status = RunStatus::Complete;
-                        for (t, s) in record.tenths.iter_mut().zip(r.tenths) {
-                            *t = s.map(|s| s.discounted);
+                        for (i, s) in r.tenths.iter().enumerate() {
+                            record.tenths[i] = s.map(|s| s.discounted);
+                            record.tenths_undiscounted[i] = s.map(|s| s.ret);
                         }
                         record.final_eval = r.final_eval();
                         record.seconds = r.seconds;
@@ -342,15 +363,12 @@ pub struct Group {
     pub incomplete: usize,
     /// Final training discounted return (last tenth) over complete runs.
     pub train: Option<Stat>,
+    /// Final training undiscounted return over complete runs.
+    pub train_undiscounted: Option<Stat>,
     /// Last greedy evaluation over complete runs.
     pub eval: Option<Stat>,
-    /// Mean over complete runs of the first tenth's discounted return.
-    pub first_tenth: Option<f64>,
-    /// Mean over complete runs of the mean of the ten tenths (the area under the curve).
-    pub auc: Option<f64>,
-    /// Mean over complete runs of the std of the last five tenths (oscillation late in the
-    /// run).
-    pub late_oscillation: Option<f64>,
+    /// The complete runs, for the claims' per-seed comparisons.
+    pub runs: Vec<RunRecord>,
     /// Mean training seconds over complete runs.
     pub seconds: Option<f64>,
     /// Mean over complete runs of the advisor's share of the training time.
@@ -361,6 +379,40 @@ impl Group {
     /// Whether some run is complete (the group has numbers).
     pub fn has_numbers(&self) -> bool {
         self.complete > 0
+    }
+
+    /// One value per complete run (runs without it left out).
+    fn per_run(&self, metric: Metric, f: impl Fn(&[Option<f64>; 10]) -> Option<f64>) -> Vec<f64> {
+        self.runs
+            .iter()
+            .filter_map(|r| f(r.tenths_of(metric)))
+            .filter(|x| x.is_finite())
+            .collect()
+    }
+
+    /// The final returns (last tenth) of the complete runs.
+    pub fn finals(&self, metric: Metric) -> Vec<f64> {
+        self.per_run(metric, |t| t[9])
+    }
+
+    /// The first tenth's returns.
+    pub fn first_tenths(&self, metric: Metric) -> Vec<f64> {
+        self.per_run(metric, |t| t[0])
+    }
+
+    /// The mean of each run's ten tenths: the area under its curve.
+    pub fn aucs(&self, metric: Metric) -> Vec<f64> {
+        self.per_run(metric, |t| {
+            stats::mean(&t.iter().flatten().copied().collect::<Vec<_>>())
+        })
+    }
+
+    /// Each run's late oscillation: the (population) standard deviation of its last five
+    /// tenths' returns.
+    pub fn late_stds(&self, metric: Metric) -> Vec<f64> {
+        self.per_run(metric, |t| {
+            population_std(&t[5..].iter().flatten().copied().collect::<Vec<_>>())
+        })
     }
 }
 
@@ -388,11 +440,6 @@ pub fn groups(records: &[RunRecord]) -> Vec<Group> {
             let pick = |f: &dyn Fn(&RunRecord) -> Option<f64>| -> Vec<f64> {
                 done.iter().filter_map(|r| f(r)).collect()
             };
-            let auc =
-                pick(&|r| stats::mean(&r.tenths.iter().flatten().copied().collect::<Vec<_>>()));
-            let late = pick(&|r| {
-                population_std(&r.tenths[5..].iter().flatten().copied().collect::<Vec<_>>())
-            });
             Group {
                 experiment: key.0.to_string(),
                 variant: key.1.to_string(),
@@ -405,10 +452,9 @@ pub fn groups(records: &[RunRecord]) -> Vec<Group> {
                     .filter(|r| r.status == RunStatus::Incomplete)
                     .count(),
                 train: Stat::of(&pick(&RunRecord::final_train)),
+                train_undiscounted: Stat::of(&pick(&|r| r.tenths_undiscounted[9])),
                 eval: Stat::of(&pick(&|r| r.final_eval)),
-                first_tenth: stats::mean(&pick(&|r| r.tenths[0])),
-                auc: stats::mean(&auc),
-                late_oscillation: stats::mean(&late),
+                runs: done.iter().map(|r| (*r).clone()).collect(),
                 seconds: stats::mean(&pick(&|r| r.seconds)),
                 advisor_share: stats::mean(&pick(&|r| r.advisor_share)),
             }
@@ -443,8 +489,9 @@ pub struct PanelLine {
     pub dirs: Vec<PathBuf>,
 }
 
-/// One figure: a panel of the paper (or a tuning search), drawn twice — training discounted
-/// return and greedy evaluation return — each as PNG and SVG.
+/// One figure: a panel of the paper (or a tuning search), drawn three times — training
+/// discounted return, training undiscounted return and greedy evaluation return — each as PNG
+/// and SVG.
 #[derive(Clone, Debug)]
 pub struct Panel {
     /// File stem: `figures/<name>_train.png` and so on.
@@ -457,8 +504,9 @@ pub struct Panel {
     pub lines: Vec<PanelLine>,
 }
 
-/// The two charts of a panel.
-pub const PANEL_METRICS: [&str; 2] = ["train", "eval"];
+/// The three charts of a panel: training discounted return (the paper's), training return
+/// (undiscounted), greedy evaluation.
+pub const PANEL_METRICS: [&str; 3] = ["train", "train_return", "eval"];
 
 impl Panel {
     /// The file of a chart: `figures/<name>_<metric>.<ext>`, relative to the report.
@@ -553,7 +601,8 @@ pub fn panels(plans: &[ExperimentPlan]) -> Vec<Panel> {
                 "DoorKey figure".into()
             },
             // OfficeWorld's SR-DQN runs with the paper's rules as printed; its runs with the
-            // shipped variants of those rules are drawn beside them.
+            // shipped variants of those rules are drawn beside them, and so are the baselines'
+            // variants where they run.
             lines: METHODS
                 .iter()
                 .chain(
@@ -562,6 +611,14 @@ pub fn panels(plans: &[ExperimentPlan]) -> Vec<Panel> {
                         .filter(|_| experiment == "office"),
                 )
                 .map(|(v, label)| line(plans, label, experiment, v, setting))
+                .chain(
+                    BASELINE_VARIANTS
+                        .iter()
+                        .filter(|(e, v, _)| {
+                            plan_groups(plans, e).contains(&(v.to_string(), setting.to_string()))
+                        })
+                        .map(|(e, v, label)| line(plans, label, e, v, setting)),
+                )
                 .collect(),
         });
     }
@@ -681,345 +738,12 @@ pub fn panels(plans: &[ExperimentPlan]) -> Vec<Panel> {
 /// What became of a panel's charts: `None` when drawn, else why not (no data yet).
 pub type FigureOutcome = Option<String>;
 
-/// A claim's verdict.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Verdict {
-    /// The rule holds.
-    Reproduced,
-    /// The rule fails.
-    NotReproduced,
-    /// Some group the rule needs has no complete run.
-    NotRun,
-}
-
-impl Verdict {
-    /// As the report writes it.
-    pub fn text(self) -> &'static str {
-        match self {
-            Verdict::Reproduced => "reproduced",
-            Verdict::NotReproduced => "not reproduced",
-            Verdict::NotRun => "not run",
-        }
-    }
-}
-
-/// One claim of the paper, judged.
-#[derive(Clone, Debug)]
-pub struct Claim {
-    /// 1 to 8.
-    pub number: u32,
-    /// The paper's claim.
-    pub claim: &'static str,
-    /// The rule that decides it.
-    pub rule: &'static str,
-    /// The numbers the rule read (or what is missing).
-    pub numbers: String,
-    /// The verdict.
-    pub verdict: Verdict,
-    /// Whether some group it read has fewer complete runs than planned.
-    pub partial: bool,
-}
-
-/// Looks groups up for a claim, remembering what is missing or partial.
-struct Needs<'a> {
-    groups: &'a [Group],
-    missing: Vec<String>,
-    partial: bool,
-}
-
-impl<'a> Needs<'a> {
-    fn get(&mut self, experiment: &str, variant: &str, setting: &str) -> Option<&'a Group> {
-        let g = find(self.groups, experiment, variant, setting).filter(|g| g.has_numbers());
-        match g {
-            Some(g) => {
-                self.partial |= g.complete < g.planned;
-                Some(g)
-            }
-            None => {
-                let name = if setting.is_empty() {
-                    format!("{experiment}/{variant}")
-                } else {
-                    format!("{experiment}/{variant}/{setting}")
-                };
-                self.missing.push(name);
-                None
-            }
-        }
-    }
-}
-
-fn train_mean(g: &Group) -> f64 {
-    g.train.map_or(f64::NAN, |s| s.mean)
-}
-
-fn claim(
-    number: u32,
-    claim: &'static str,
-    rule: &'static str,
-    groups: &[Group],
-    judge: impl FnOnce(&mut Needs<'_>) -> Option<(bool, String)>,
-) -> Claim {
-    let mut needs = Needs {
-        groups,
-        missing: Vec::new(),
-        partial: false,
-    };
-    let judged = judge(&mut needs);
-    let (verdict, numbers) = match judged {
-        Some((ok, numbers)) if needs.missing.is_empty() => (
-            if ok {
-                Verdict::Reproduced
-            } else {
-                Verdict::NotReproduced
-            },
-            numbers,
-        ),
-        _ => (
-            Verdict::NotRun,
-            format!("no complete run of {}", needs.missing.join(", ")),
-        ),
-    };
-    Claim {
-        number,
-        claim,
-        rule,
-        numbers,
-        verdict,
-        partial: needs.partial && verdict != Verdict::NotRun,
-    }
-}
-
-/// Threshold of claim 1: every method within this share of the best.
-pub const SIMILAR: f64 = 0.8;
-/// Threshold of claim 3: a final greedy return at least this is acceptable.
-pub const ACCEPTABLE: f64 = 0.5;
-/// Threshold of claim 5: exploitation alone "comes close": at least this share of SR-DQN's.
-pub const CLOSE: f64 = 0.9;
-/// Threshold of claim 8: SR's time overhead, in percent.
-pub const OVERHEAD_PERCENT: f64 = 5.0;
-
-/// Every claim of the paper (issue 12, item 7), judged on `groups`.
-pub fn claims(groups: &[Group]) -> Vec<Claim> {
-    let dk = "doorkey";
-    let mut out = Vec::new();
-    out.push(claim(
-        1,
-        "DoorKey 8x8 with 1 key: all methods similar.",
-        "the final return of each of DQN, RM-DQN, SR-DQN at 8x8_1key is at least 0.8 × the best of the three",
-        groups,
-        |n| {
-            let v: Vec<(&str, f64)> = METHODS
-                .iter()
-                .map(|(var, label)| {
-                    n.get(dk, var, "setting=8x8_1key")
-                        .map(|g| (*label, train_mean(g)))
-                })
-                .collect::<Vec<_>>()
-                .into_iter()
-                .flatten()
-                .collect();
-            if v.len() < 3 {
-                return None;
-            }
-            let best = v.iter().map(|x| x.1).fold(f64::NEG_INFINITY, f64::max);
-            let worst = v.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
-            Some((
-                worst >= SIMILAR * best,
-                format!(
-                    "{}; min/max = {}",
-                    fmt_pairs(&v),
-                    if best > 0.0 {
-                        format!("{:.2}", worst / best)
-                    } else {
-                        "– (best is 0)".into()
-                    }
-                ),
-            ))
-        },
-    ));
-    out.push(claim(
-        2,
-        "DoorKey 8x8 with 2 and 4 keys: SR-DQN's final return more than twice DQN's and above RM-DQN's.",
-        "in both 8x8_2keys and 8x8_4keys: final return of SR-DQN > 2 × DQN's and > RM-DQN's",
-        groups,
-        |n| {
-            let mut ok = true;
-            let mut text = Vec::new();
-            for s in ["setting=8x8_2keys", "setting=8x8_4keys"] {
-                let (d, r, sr) = (n.get(dk, "dqn", s), n.get(dk, "rm_dqn", s), n.get(dk, "srdqn", s));
-                let (d, r, sr) = (train_mean(d?), train_mean(r?), train_mean(sr?));
-                ok &= sr > 2.0 * d && sr > r;
-                // A ratio only where DQN earned something: with 0 it would print NaN or inf.
-                let ratio = if d > 0.0 { format!(" (×{:.1})", sr / d) } else { String::new() };
-                text.push(format!("{}: SR-DQN {sr:.3}, DQN {d:.3}{ratio}, RM-DQN {r:.3}", short(s)));
-            }
-            Some((ok, text.join("; ")))
-        },
-    ));
-    out.push(claim(
-        3,
-        "DoorKey 16x16 with 1 and 2 keys: only SR-DQN reaches an acceptable return.",
-        "in both 16x16 settings: SR-DQN's final greedy evaluation return ≥ 0.5 (it solves most layouts), DQN's and RM-DQN's < 0.5",
-        groups,
-        |n| {
-            let mut ok = true;
-            let mut text = Vec::new();
-            for s in ["setting=16x16_1key", "setting=16x16_2keys"] {
-                let e = |g: &Group| g.eval.map_or(f64::NAN, |s| s.mean);
-                let (d, r, sr) = (n.get(dk, "dqn", s), n.get(dk, "rm_dqn", s), n.get(dk, "srdqn", s));
-                let (d, r, sr) = (e(d?), e(r?), e(sr?));
-                ok &= sr >= ACCEPTABLE && d < ACCEPTABLE && r < ACCEPTABLE;
-                text.push(format!("{}: greedy SR-DQN {sr:.3}, DQN {d:.3}, RM-DQN {r:.3}", short(s)));
-            }
-            Some((ok, text.join("; ")))
-        },
-    ));
-    out.push(claim(
-        4,
-        "OfficeWorld, both tasks: SR-DQN has the highest final return with lower spread than DQN; RM-DQN converges slower and lower.",
-        "in both tasks: SR-DQN's final return > DQN's and > RM-DQN's; its std over seeds < DQN's; RM-DQN's final return and its mean over the ten tenths (area under the curve) < SR-DQN's",
-        groups,
-        |n| {
-            let mut ok = true;
-            let mut text = Vec::new();
-            for s in ["env.task=DeliverCoffeeAndMail", "env.task=PatrolABC"] {
-                let (d, r, sr) = (n.get("office", "dqn", s), n.get("office", "rm_dqn", s), n.get("office", "srdqn", s));
-                let (d, r, sr) = (d?, r?, sr?);
-                let sd = |g: &Group| g.train.map_or(f64::NAN, |s| s.std);
-                let auc = |g: &Group| g.auc.unwrap_or(f64::NAN);
-                ok &= train_mean(sr) > train_mean(d)
-                    && train_mean(sr) > train_mean(r)
-                    && sd(sr) < sd(d)
-                    && auc(r) < auc(sr);
-                text.push(format!(
-                    "{}: final SR-DQN {:.3} ± {:.3}, DQN {:.3} ± {:.3}, RM-DQN {:.3}; area SR-DQN {:.3}, RM-DQN {:.3}",
-                    short(s), train_mean(sr), sd(sr), train_mean(d), sd(d), train_mean(r), auc(sr), auc(r)
-                ));
-            }
-            Some((ok, text.join("; ")))
-        },
-    ));
-    out.push(claim(
-        5,
-        "Each SR component alone beats DQN; exploitation alone comes close to the full method; exploration alone grows faster at the very start.",
-        "DoorKey 8x8, 4 keys: final return of SR-Exploration > DQN's and of SR-Exploitation > DQN's; SR-Exploitation's ≥ 0.9 × SR-DQN's; SR-Exploration's first-tenth return > SR-Exploitation's",
-        groups,
-        |n| {
-            let d = n.get(dk, "dqn", ABLATION_REFERENCE);
-            let full = n.get(dk, "srdqn", ABLATION_REFERENCE);
-            let x = n.get("ablation_components", "exploration", "");
-            let t = n.get("ablation_components", "exploitation", "");
-            let (d, full, x, t) = (d?, full?, x?, t?);
-            let first = |g: &Group| g.first_tenth.unwrap_or(f64::NAN);
-            let ok = train_mean(x) > train_mean(d)
-                && train_mean(t) > train_mean(d)
-                && train_mean(t) >= CLOSE * train_mean(full)
-                && first(x) > first(t);
-            Some((
-                ok,
-                format!(
-                    "final DQN {:.3}, SR-Exploration {:.3}, SR-Exploitation {:.3}, SR-DQN {:.3}; first tenth SR-Exploration {:.3}, SR-Exploitation {:.3}",
-                    train_mean(d), train_mean(x), train_mean(t), train_mean(full), first(x), first(t)
-                ),
-            ))
-        },
-    ));
-    out.push(claim(
-        6,
-        "Lower ε_f and ε_r degrade the result; too high an ε_f makes it unstable.",
-        "DoorKey 8x8, 4 keys: the final returns at ε_f/ε_r = 0.1/0.1 and 0.2/0.2 < at 0.3/0.3; and at ε_f = 0.5 (0.5/0.3 or 0.5/0.5) the late oscillation (std of the last five tenths' returns within a run, mean over seeds) > at 0.3/0.3",
-        groups,
-        |n| {
-            let e = "ablation_epsilon";
-            let reference = n.get(dk, "srdqn", ABLATION_REFERENCE);
-            let low1 = n.get(e, "run", "epsilon=f0.1_r0.1");
-            let low2 = n.get(e, "run", "epsilon=f0.2_r0.2");
-            let hi1 = n.get(e, "run", "epsilon=f0.5_r0.3");
-            let hi2 = n.get(e, "run", "epsilon=f0.5_r0.5");
-            let (reference, low1, low2, hi1, hi2) = (reference?, low1?, low2?, hi1?, hi2?);
-            let osc = |g: &Group| g.late_oscillation.unwrap_or(f64::NAN);
-            let ok = train_mean(low1) < train_mean(reference)
-                && train_mean(low2) < train_mean(reference)
-                && (osc(hi1) > osc(reference) || osc(hi2) > osc(reference));
-            Some((
-                ok,
-                format!(
-                    "final 0.1/0.1 {:.3}, 0.2/0.2 {:.3}, 0.3/0.3 {:.3}; late oscillation 0.3/0.3 {:.4}, 0.5/0.3 {:.4}, 0.5/0.5 {:.4}",
-                    train_mean(low1), train_mean(low2), train_mean(reference), osc(reference), osc(hi1), osc(hi2)
-                ),
-            ))
-        },
-    ));
-    out.push(claim(
-        7,
-        "ρ ≤ 0.5 and ρ near 1 do worse than 0.8.",
-        "DoorKey 8x8, 4 keys: the final returns at ρ = 0.5 and at ρ = 0.99 < at ρ = 0.8",
-        groups,
-        |n| {
-            let reference = n.get(dk, "srdqn", ABLATION_REFERENCE);
-            let low = n.get("ablation_rho", "run", "advisor.rho=0.5");
-            let high = n.get("ablation_rho", "run", "advisor.rho=0.99");
-            let (reference, low, high) = (reference?, low?, high?);
-            Some((
-                train_mean(low) < train_mean(reference) && train_mean(high) < train_mean(reference),
-                format!(
-                    "final ρ 0.5 {:.3}, ρ 0.8 {:.3}, ρ 0.99 {:.3}",
-                    train_mean(low),
-                    train_mean(reference),
-                    train_mean(high)
-                ),
-            ))
-        },
-    ));
-    out.push(claim(
-        8,
-        "SR's time overhead stays within 5% (the authors': within 1%).",
-        "in every scalability setting: SR's overhead — the advisor's time (feature map, \
-         reasoning), timed inside each SR-DQN run, over the rest of its training time, mean \
-         over seeds — ≤ 5%. The wall-time increment over DQN is shown beside it, not judged: \
-         it also carries the methods' different episodes and evaluations, and whatever else \
-         the machine ran",
-        groups,
-        |n| {
-            let (mut worst, mut worst_wall) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
-            let mut all = true;
-            for (e, s, _) in SCALABILITY {
-                let (Some(d), Some(sr)) = (n.get(e, "dqn", s), n.get(e, "srdqn", s)) else {
-                    all = false;
-                    continue;
-                };
-                match sr.advisor_share {
-                    Some(share) => worst = worst.max(overhead_percent(share)),
-                    None => all = false,
-                }
-                if let (Some(a), Some(b)) = (d.seconds, sr.seconds) {
-                    worst_wall = worst_wall.max(100.0 * (b - a) / a);
-                }
-            }
-            all.then(|| {
-                (
-                    worst <= OVERHEAD_PERCENT,
-                    format!(
-                        "largest overhead {worst:+.2}% (within 1%: {}); largest wall-time \
-                         increment over DQN {worst_wall:+.1}%",
-                        if worst <= 1.0 { "yes" } else { "no" }
-                    ),
-                )
-            })
-        },
-    ));
-    out
-}
-
 fn short(setting: &str) -> &str {
     setting.split_once('=').map_or(setting, |(_, v)| v)
 }
 
-fn fmt_pairs(v: &[(&str, f64)]) -> String {
-    v.iter()
-        .map(|(l, x)| format!("{l} {x:.3}"))
-        .collect::<Vec<_>>()
-        .join(", ")
+fn train_mean(g: &Group) -> f64 {
+    g.train.map_or(f64::NAN, |s| s.mean)
 }
 
 /// One row of the execution-time table.
@@ -1169,6 +893,60 @@ pub struct Reproduction {
     pub records: Vec<RunRecord>,
     /// The groups of the records.
     pub groups: Vec<Group>,
+    /// The ceiling of each scalability setting, per final ε its runs use.
+    pub ceilings: Vec<CeilingRow>,
+}
+
+/// The ceiling of one setting at one final ε.
+#[derive(Clone, Debug)]
+pub struct CeilingRow {
+    /// The experiment.
+    pub experiment: String,
+    /// The setting (as the groups name it).
+    pub setting: String,
+    /// The setting's title (and the ε).
+    pub title: String,
+    /// The ceiling.
+    pub ceiling: Ceiling,
+}
+
+/// Layouts of the report's ceilings (the tests' tiny scale uses 2).
+pub const CEILING_LAYOUTS: usize = 100;
+/// Episodes per layout of the ε-ceiling (the tests' tiny scale uses 2).
+pub const CEILING_EPISODES: usize = 20;
+
+/// The ceilings of the scalability settings: for each, every distinct final ε among its planned
+/// runs, from the configuration of the first run that uses it.
+pub fn ceilings(plans: &[ExperimentPlan], scale: Scale) -> Result<Vec<CeilingRow>, RunError> {
+    let (layouts, episodes) = match scale {
+        Scale::Tiny => (2, 2),
+        Scale::Full | Scale::Quick => (CEILING_LAYOUTS, CEILING_EPISODES),
+    };
+    let mut out: Vec<CeilingRow> = Vec::new();
+    for (experiment, setting, title) in SCALABILITY {
+        let runs = plans
+            .iter()
+            .filter(|p| {
+                p.name == experiment || (experiment == "doorkey" && p.name == "doorkey_baselines")
+            })
+            .flat_map(|p| p.runs.iter())
+            .filter(|r| split_id(&r.id).1 == setting);
+        for run in runs {
+            let eps = run.config.agent.exploration_final_eps;
+            if out.iter().any(|c| {
+                c.experiment == experiment && c.setting == setting && c.ceiling.epsilon == eps
+            }) {
+                continue;
+            }
+            out.push(CeilingRow {
+                experiment: experiment.to_string(),
+                setting: setting.to_string(),
+                title: title.to_string(),
+                ceiling: crate::ceiling::ceiling(&run.config, layouts, episodes)?,
+            });
+        }
+    }
+    Ok(out)
 }
 
 impl Reproduction {
@@ -1182,13 +960,40 @@ impl Reproduction {
         let plans = plan_all(experiments_dir, runs_root, scale)?;
         let records = collect(&plans);
         let groups = groups(&records);
+        let ceilings = ceilings(&plans, scale)?;
         Ok(Reproduction {
             runs_root: runs_root.to_path_buf(),
             scale,
             plans,
             records,
             groups,
+            ceilings,
         })
+    }
+
+    /// The ε-ceilings claim 3 reads: of each setting at the ε the SR-DQN runs use.
+    pub fn setting_ceilings(&self) -> Vec<SettingCeiling> {
+        self.ceilings
+            .iter()
+            .filter(|c| {
+                self.plans
+                    .iter()
+                    .filter(|p| p.name == c.experiment)
+                    .flat_map(|p| p.runs.iter())
+                    .any(|r| {
+                        split_id(&r.id) == ("srdqn".to_string(), c.setting.clone())
+                            && r.config.agent.exploration_final_eps == c.ceiling.epsilon
+                    })
+            })
+            .map(|c| SettingCeiling {
+                experiment: c.experiment.clone(),
+                setting: c.setting.clone(),
+                with_epsilon: [
+                    c.ceiling.with_epsilon.discounted,
+                    c.ceiling.with_epsilon.undiscounted,
+                ],
+            })
+            .collect()
     }
 
     /// The report's figures.
@@ -1199,13 +1004,13 @@ impl Reproduction {
     /// `runs.csv`: one line per planned run.
     pub fn runs_csv(&self) -> String {
         let mut s = String::from(
-            "experiment,variant,setting,seed,method,status,steps,final_train_discounted_return,final_eval_return,seconds\n",
+            "experiment,variant,setting,seed,method,status,steps,final_train_discounted_return,final_train_return,final_eval_return,seconds\n",
         );
         for r in &self.records {
             let o = |x: Option<f64>| x.map_or(String::new(), |x| format!("{x}"));
             let _ = writeln!(
                 s,
-                "{},{},\"{}\",{},{},{},{},{},{},{}",
+                "{},{},\"{}\",{},{},{},{},{},{},{},{}",
                 r.experiment,
                 r.variant,
                 r.setting,
@@ -1214,6 +1019,7 @@ impl Reproduction {
                 r.status.name(),
                 r.steps,
                 o(r.final_train()),
+                o(r.tenths_undiscounted[9]),
                 o(r.final_eval),
                 o(r.seconds)
             );
@@ -1224,7 +1030,7 @@ impl Reproduction {
     /// `final_returns.csv`: one line per setting and method.
     pub fn groups_csv(&self) -> String {
         let mut s = String::from(
-            "experiment,variant,setting,method,planned,complete,train_mean,train_std,train_ci_low,train_ci_high,train_iqm,eval_mean,eval_std,eval_ci_low,eval_ci_high,eval_iqm,seconds\n",
+            "experiment,variant,setting,method,planned,complete,train_mean,train_std,train_ci_low,train_ci_high,train_iqm,train_undiscounted_mean,train_undiscounted_std,train_undiscounted_ci_low,train_undiscounted_ci_high,train_undiscounted_iqm,eval_mean,eval_std,eval_ci_low,eval_ci_high,eval_iqm,seconds\n",
         );
         let o = |x: Option<f64>| x.map_or(String::new(), |x| format!("{x}"));
         for g in &self.groups {
@@ -1240,7 +1046,7 @@ impl Reproduction {
             };
             let _ = writeln!(
                 s,
-                "{},{},\"{}\",{},{},{},{},{},{}",
+                "{},{},\"{}\",{},{},{},{},{},{},{}",
                 g.experiment,
                 g.variant,
                 g.setting,
@@ -1248,6 +1054,7 @@ impl Reproduction {
                 g.planned,
                 g.complete,
                 st(g.train),
+                st(g.train_undiscounted),
                 st(g.eval),
                 o(g.seconds)
             );
@@ -1329,18 +1136,37 @@ impl Reproduction {
         let _ = writeln!(s, "## Definitions\n");
         let _ = writeln!(
             s,
-            "- **Final return** of a run: the mean discounted return (the run's γ, the paper's \
-             metric) of the training episodes that ended in the last tenth of its env steps. \
-             **Final greedy return**: the mean return of its last greedy evaluation.\n\
+            "- **Final return** of a run: the mean return of the training episodes that ended \
+             in the last tenth of its env steps, **discounted** (Σ γᵗ·rₜ with the run's γ, the \
+             paper's metric) and **undiscounted** (Σ rₜ, MiniGrid's own). **Final greedy \
+             return**: the mean (undiscounted) return of its last greedy evaluation.\n\
              - Only complete runs (`summary.json` written) count; a row with fewer complete \
              runs than planned is marked *partial*, one with none *not run* (or *running*).\n\
              - Over the seeds of a setting and method: mean ± sample standard deviation \
              (n − 1); 95% percentile-bootstrap interval of the mean ({} resamples, seed {}); \
              IQM, the interquartile mean (mean of the middle 50%: ⌊n/4⌋ runs cut from each \
              end, scipy's `trim_mean(x, 0.25)`), as rliable recommends.\n\
-             - Figures: x = env steps; y = training discounted return, mean per 1% of the \
-             steps, smoothed over 5 such bins, mean over seeds with a ± std band clipped to \
-             the seeds' range; beside it the greedy evaluations (mean ± std over seeds).\n",
+             - **Ceiling** of a setting: an optimal agent (breadth-first search for the \
+             shortest rewarded episode) on {CEILING_LAYOUTS} of the runs' evaluation layouts, \
+             and the same agent taking a uniformly random action with the run's final ε \
+             ({CEILING_EPISODES} episodes per layout): the most a training return could reach.\n\
+             - **Verdicts**: every ordering of a rule (a > k·b) is judged on the 95% bootstrap \
+             interval of mean(a) − k·mean(b) over seeds (each method resampled apart, {} \
+             resamples, seed {}): on the paper's side when the whole interval is above 0, \
+             against it when below, inconclusive otherwise. A claim is *reproduced* when every \
+             ordering is on the paper's side, *contradicted* when one is against it, else \
+             *inconclusive*. Each claim is judged on both returns, against the reproduction's \
+             own baselines and against the strongest variant of each baseline in each setting \
+             (DoorKey-8x8: DQN and RM-DQN with Stable-Baselines3's ε, RM-DQN with shaping; \
+             OfficeWorld: RM-DQN with shaping and over the flags observation); the headline \
+             verdict is the paper's metric against the strongest baselines, whose numbers are \
+             shown.\n\
+             - Figures: x = env steps; y = training return (discounted, and undiscounted \
+             beside it), mean per 1% of the steps, smoothed over 5 such bins, mean over seeds \
+             with a ± std band clipped to the seeds' range; then the greedy evaluations (mean ± \
+             std over seeds).\n",
+            stats::BOOTSTRAP_RESAMPLES,
+            BOOTSTRAP_SEED,
             stats::BOOTSTRAP_RESAMPLES,
             BOOTSTRAP_SEED
         );
@@ -1348,18 +1174,46 @@ impl Reproduction {
         let _ = writeln!(s, "## Claims\n");
         let _ = writeln!(
             s,
-            "| # | claim | rule | numbers | verdict |\n|---|---|---|---|---|"
+            "| # | claim | rule | numbers (discounted, strongest baselines) | verdict | \
+             discounted, default baselines | undiscounted, default baselines | undiscounted, \
+             strongest baselines |\n|---|---|---|---|---|---|---|---|"
         );
-        for c in claims(&self.groups) {
+        for c in claims(&self.groups, &self.setting_ceilings()) {
+            let other = |m, b| c.judgement(m, b).verdict.text();
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} | **{}**{} |",
-                c.number,
+                "| {} | {} | {} | {} | **{}**{} | {} | {} | {} |",
+                c.id,
                 c.claim,
                 c.rule,
-                c.numbers,
-                c.verdict.text(),
-                if c.partial { " (partial runs)" } else { "" }
+                c.headline().numbers,
+                c.verdict().text(),
+                if c.partial { " (partial runs)" } else { "" },
+                other(Metric::Discounted, Baselines::Default),
+                other(Metric::Undiscounted, Baselines::Default),
+                other(Metric::Undiscounted, Baselines::Strongest),
+            );
+        }
+        s.push('\n');
+        // Ceilings.
+        let _ = writeln!(s, "## Ceilings\n");
+        let _ = writeln!(
+            s,
+            "| setting | layouts solvable | optimal: discounted | optimal: undiscounted | ε | \
+             with ε random actions: discounted | with ε: undiscounted |\n|---|---|---|---|---|---|---|"
+        );
+        for c in &self.ceilings {
+            let _ = writeln!(
+                s,
+                "| {} | {}/{} | {:.3} | {:.3} | {} | {:.3} | {:.3} |",
+                c.title,
+                c.ceiling.solvable,
+                c.ceiling.layouts,
+                c.ceiling.optimal.discounted,
+                c.ceiling.optimal.undiscounted,
+                c.ceiling.epsilon,
+                c.ceiling.with_epsilon.discounted,
+                c.ceiling.with_epsilon.undiscounted,
             );
         }
         s.push('\n');
@@ -1398,13 +1252,15 @@ impl Reproduction {
                 None => {
                     let _ = writeln!(
                         s,
-                        "| training discounted return | greedy evaluation |\n|---|---|\n| ![]({}) | ![]({}) |\n\nSVG: [{}]({}), [{}]({})\n",
+                        "| training discounted return | training return (undiscounted) | greedy evaluation |\n|---|---|---|\n| ![]({}) | ![]({}) | ![]({}) |\n\nSVG: {}\n",
                         panel.file("train", "png").display(),
+                        panel.file("train_return", "png").display(),
                         panel.file("eval", "png").display(),
-                        panel.file("train", "svg").display(),
-                        panel.file("train", "svg").display(),
-                        panel.file("eval", "svg").display(),
-                        panel.file("eval", "svg").display(),
+                        PANEL_METRICS
+                            .iter()
+                            .map(|m| format!("[{0}]({0})", panel.file(m, "svg").display()))
+                            .collect::<Vec<_>>()
+                            .join(", "),
                     );
                 }
                 Some(why) => {
@@ -1431,20 +1287,24 @@ impl Reproduction {
             }
             let _ = writeln!(
                 s,
-                "| setting | method | runs | final return mean ± std | 95% CI | IQM | final greedy mean ± std | 95% CI | IQM |\n|---|---|---|---|---|---|---|---|---|"
+                "| setting | method | runs | final return, discounted: mean ± std | 95% CI | IQM | undiscounted: mean ± std | 95% CI | IQM | final greedy mean ± std | 95% CI | IQM |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
             );
             for (g, note) in table_rows(&self.groups, &p.name) {
                 let t = stat_cells(g.train);
+                let u = stat_cells(g.train_undiscounted);
                 let e = stat_cells(g.eval);
                 let _ = writeln!(
                     s,
-                    "| {}{note} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                    "| {}{note} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                     setting_text(g),
                     method_label(g),
                     runs_cell(g),
                     t[0],
                     t[1],
                     t[2],
+                    u[0],
+                    u[1],
+                    u[2],
                     e[0],
                     e[1],
                     e[2]
@@ -1473,6 +1333,42 @@ mod tests {
         assert_eq!(epsilon_label("epsilon=f0.5_r0.3"), "ε_f = 0.5, ε_r = 0.3");
     }
 
+    /// A group of complete runs whose every tenth is `discounted[i]` (and `undiscounted[i]`
+    /// undiscounted), 5 planned, `complete` of them counted complete.
+    fn group_with(
+        experiment: &str,
+        variant: &str,
+        setting: &str,
+        discounted: &[f64],
+        undiscounted: &[f64],
+        complete: usize,
+    ) -> Group {
+        let records: Vec<RunRecord> = discounted
+            .iter()
+            .zip(undiscounted)
+            .enumerate()
+            .map(|(seed, (&d, &u))| RunRecord {
+                experiment: experiment.into(),
+                variant: variant.into(),
+                setting: setting.into(),
+                seed: seed as u64,
+                method: "DQN",
+                dir: PathBuf::new(),
+                status: RunStatus::Complete,
+                tenths: [Some(d); 10],
+                tenths_undiscounted: [Some(u); 10],
+                final_eval: Some(u),
+                seconds: Some(100.0),
+                advisor_share: Some(0.0),
+                steps: 1000,
+            })
+            .collect();
+        let mut g = groups(&records).remove(0);
+        g.planned = 5;
+        g.complete = complete;
+        g
+    }
+
     fn group(
         experiment: &str,
         variant: &str,
@@ -1480,22 +1376,14 @@ mod tests {
         train: &[f64],
         complete: usize,
     ) -> Group {
-        Group {
-            experiment: experiment.into(),
-            variant: variant.into(),
-            setting: setting.into(),
-            method: "DQN",
-            planned: 5,
-            complete,
-            incomplete: 0,
-            train: Stat::of(train),
-            eval: Stat::of(train),
-            first_tenth: Some(0.0),
-            auc: stats::mean(train),
-            late_oscillation: Some(0.0),
-            seconds: Some(100.0),
-            advisor_share: Some(0.0),
-        }
+        group_with(experiment, variant, setting, train, train, complete)
+    }
+
+    fn claim_of(groups: &[Group], id: &str) -> Claim {
+        claims(groups, &[])
+            .into_iter()
+            .find(|c| c.id == id)
+            .unwrap()
     }
 
     #[test]
@@ -1506,25 +1394,141 @@ mod tests {
             g.push(group("doorkey", "rm_dqn", s, &[0.2], 5));
             g.push(group("doorkey", "srdqn", s, &[0.3, 0.31], 5));
         }
-        let c = &claims(&g)[1];
-        assert_eq!(c.verdict, Verdict::Reproduced, "{}", c.numbers);
+        let c = claim_of(&g, "2");
+        assert_eq!(c.verdict(), Verdict::Reproduced, "{}", c.headline().numbers);
         assert!(!c.partial);
-        // SR-DQN at 2.1× DQN... then below twice DQN in one setting.
+        // SR-DQN about twice DQN in one setting: its interval of SR − 2×DQN straddles 0.
         g[5] = group("doorkey", "srdqn", "setting=8x8_4keys", &[0.2, 0.21], 3);
-        let c = &claims(&g)[1];
-        assert_eq!(c.verdict, Verdict::NotReproduced, "{}", c.numbers);
+        let c = claim_of(&g, "2");
+        assert_eq!(
+            c.verdict(),
+            Verdict::Inconclusive,
+            "{}",
+            c.headline().numbers
+        );
         assert!(c.partial, "3 of 5 runs");
+        // Clearly below twice DQN: contradicted.
+        g[5] = group("doorkey", "srdqn", "setting=8x8_4keys", &[0.15, 0.16], 5);
+        assert_eq!(claim_of(&g, "2").verdict(), Verdict::Contradicted);
         // No complete run of one group: not run, never guessed.
         g[3].complete = 0;
-        let c = &claims(&g)[1];
-        assert_eq!(c.verdict, Verdict::NotRun);
+        let c = claim_of(&g, "2");
+        assert_eq!(c.verdict(), Verdict::NotRun);
         assert!(
-            c.numbers.contains("doorkey/dqn/setting=8x8_4keys"),
+            c.headline()
+                .numbers
+                .contains("doorkey/dqn/setting=8x8_4keys"),
             "{}",
-            c.numbers
+            c.headline().numbers
         );
-        // Nothing at all: every claim is not run.
-        assert!(claims(&[]).iter().all(|c| c.verdict == Verdict::NotRun));
+        // Nothing at all: every claim is not run, under every metric and baselines.
+        assert!(
+            claims(&[], &[])
+                .iter()
+                .all(|c| c.judgements.iter().all(|j| j.verdict == Verdict::NotRun))
+        );
+    }
+
+    #[test]
+    fn the_strongest_baseline_and_the_metric_can_each_flip_a_verdict() {
+        let mut g = Vec::new();
+        for s in ["setting=8x8_2keys", "setting=8x8_4keys"] {
+            // Discounted: SR-DQN well above twice DQN; undiscounted: not.
+            g.push(group_with(
+                "doorkey",
+                "dqn",
+                s,
+                &[0.05, 0.06],
+                &[0.4, 0.42],
+                5,
+            ));
+            g.push(group("doorkey", "rm_dqn", s, &[0.02, 0.03], 5));
+            g.push(group_with(
+                "doorkey",
+                "srdqn",
+                s,
+                &[0.3, 0.31],
+                &[0.5, 0.52],
+                5,
+            ));
+        }
+        let c = claim_of(&g, "2");
+        let v = |m, b| c.judgement(m, b).verdict;
+        assert_eq!(
+            v(Metric::Discounted, Baselines::Default),
+            Verdict::Reproduced
+        );
+        assert_eq!(
+            v(Metric::Undiscounted, Baselines::Default),
+            Verdict::Contradicted
+        );
+        // Without the SB3-ε runs the strongest baseline is the default one.
+        assert_eq!(
+            v(Metric::Discounted, Baselines::Strongest),
+            Verdict::Reproduced
+        );
+        // DQN with SB3's ε, far stronger: judged against it, the claim is contradicted, and
+        // the numbers name it.
+        for s in ["setting=8x8_2keys", "setting=8x8_4keys"] {
+            g.push(group(
+                "doorkey_baselines",
+                "dqn_sb3_eps",
+                s,
+                &[0.25, 0.26],
+                5,
+            ));
+        }
+        let c = claim_of(&g, "2");
+        assert_eq!(
+            c.verdict(),
+            Verdict::Contradicted,
+            "{}",
+            c.headline().numbers
+        );
+        assert!(
+            c.headline().numbers.contains("DQN (SB3 ε)"),
+            "{}",
+            c.headline().numbers
+        );
+        assert_eq!(
+            c.judgement(Metric::Discounted, Baselines::Default).verdict,
+            Verdict::Reproduced
+        );
+    }
+
+    #[test]
+    fn claim_four_counts_the_seeds_that_learn() {
+        let mut g = Vec::new();
+        for s in ["env.task=DeliverCoffeeAndMail", "env.task=PatrolABC"] {
+            // DQN: two of five seeds learn; SR-DQN all five, and above RM-DQN throughout.
+            g.push(group("office", "dqn", s, &[0.0, 0.0, 0.0, 0.2, 0.25], 5));
+            g.push(group(
+                "office",
+                "rm_dqn",
+                s,
+                &[0.01, 0.02, 0.0, 0.01, 0.02],
+                5,
+            ));
+            g.push(group(
+                "office",
+                "srdqn",
+                s,
+                &[0.3, 0.28, 0.31, 0.29, 0.3],
+                5,
+            ));
+        }
+        let c = claim_of(&g, "4");
+        assert_eq!(c.verdict(), Verdict::Reproduced, "{}", c.headline().numbers);
+        assert!(c.headline().numbers.contains("SR-DQN 5/5, DQN 2/5"));
+        // DQN learning in every seed as well: the spread no longer tells them apart.
+        g[0] = group(
+            "office",
+            "dqn",
+            "env.task=DeliverCoffeeAndMail",
+            &[0.1; 5],
+            5,
+        );
+        assert_eq!(claim_of(&g, "4").verdict(), Verdict::Inconclusive);
     }
 
     #[test]
@@ -1556,28 +1560,20 @@ mod tests {
         let records = collect(&plans);
         let mut g = groups(&records);
         for x in &mut g {
-            x.complete = x.planned;
-            x.train = Stat::of(&[0.5]);
-            x.eval = Stat::of(&[0.5]);
-            x.first_tenth = Some(0.1);
-            x.auc = Some(0.3);
-            x.late_oscillation = Some(0.01);
-            x.seconds = Some(10.0);
+            let (e, v, st) = (x.experiment.clone(), x.variant.clone(), x.setting.clone());
+            *x = group(&e, &v, &st, &[0.5, 0.5, 0.5], 5);
+            x.planned = 5;
             x.advisor_share = Some(0.005);
+            x.seconds = Some(10.0);
         }
-        for c in claims(&g) {
-            assert_ne!(
-                c.verdict,
-                Verdict::NotRun,
-                "claim {}: {}",
-                c.number,
-                c.numbers
-            );
+        for c in claims(&g, &[]) {
+            for j in &c.judgements {
+                assert_ne!(j.verdict, Verdict::NotRun, "claim {}: {}", c.id, j.numbers);
+            }
         }
         // Claim 1 holds for equal returns, claim 2 does not.
-        let c = claims(&g);
-        assert_eq!(c[0].verdict, Verdict::Reproduced);
-        assert_eq!(c[1].verdict, Verdict::NotReproduced);
+        assert_eq!(claim_of(&g, "1").verdict(), Verdict::Reproduced);
+        assert_eq!(claim_of(&g, "2").verdict(), Verdict::Contradicted);
         assert!(records.iter().all(|r| r.status == RunStatus::Missing));
         // Quick: 2 seeds, budgets ÷ 10.
         let quick = plan_experiment(
@@ -1609,19 +1605,24 @@ mod tests {
                 sr.seconds = Some(sr_seconds);
                 g.push(sr);
             }
-            claims(&g).remove(7)
+            claim_of(&g, "8")
         };
         // 0.5% of the time in the advisor: within 5%, however much longer the runs took.
         let c = setup(0.005, 130.0);
-        assert_eq!(c.verdict, Verdict::Reproduced, "{}", c.numbers);
+        assert_eq!(c.verdict(), Verdict::Reproduced, "{}", c.headline().numbers);
         assert!(
-            c.numbers.contains("+30.0%"),
+            c.headline().numbers.contains("+30.0%"),
             "the wall time is shown: {}",
-            c.numbers
+            c.headline().numbers
         );
         // A tenth of the time: 11% over the rest, however fast the runs were.
         let c = setup(0.1, 90.0);
-        assert_eq!(c.verdict, Verdict::NotReproduced, "{}", c.numbers);
+        assert_eq!(
+            c.verdict(),
+            Verdict::Contradicted,
+            "{}",
+            c.headline().numbers
+        );
     }
 
     #[test]

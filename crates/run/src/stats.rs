@@ -78,6 +78,41 @@ pub fn bootstrap_ci(values: &[f64], level: f64, resamples: usize, seed: u64) -> 
     ))
 }
 
+/// A percentile-bootstrap confidence interval at `level` of mean(a) − k·mean(b), for two
+/// independent samples (the seeds of two methods): each resample draws `a` and `b` apart, with
+/// replacement. With `k = 1` it is the interval of the difference of the means; with `k = 2`
+/// "a is more than twice b" holds on the whole interval exactly when it lies above 0, which,
+/// unlike a ratio, stays defined when b's resampled mean is 0 (a baseline that never earns a
+/// reward). Seeded as [`bootstrap_ci`]; `None` if either sample is empty.
+pub fn bootstrap_diff_ci(
+    a: &[f64],
+    b: &[f64],
+    k: f64,
+    level: f64,
+    resamples: usize,
+    seed: u64,
+) -> Option<(f64, f64)> {
+    if a.is_empty() || b.is_empty() || resamples == 0 {
+        return None;
+    }
+    let mut rng = SplitMix64(seed);
+    let mean_of = |v: &[f64], rng: &mut SplitMix64| {
+        (0..v.len()).map(|_| v[rng.below(v.len())]).sum::<f64>() / v.len() as f64
+    };
+    let mut diffs: Vec<f64> = (0..resamples)
+        .map(|_| {
+            let ma = mean_of(a, &mut rng);
+            ma - k * mean_of(b, &mut rng)
+        })
+        .collect();
+    diffs.sort_by(f64::total_cmp);
+    let alpha = (1.0 - level.clamp(0.0, 1.0)) / 2.0;
+    Some((
+        quantile_sorted(&diffs, alpha)?,
+        quantile_sorted(&diffs, 1.0 - alpha)?,
+    ))
+}
+
 /// SplitMix64 (Steele, Lea and Flood 2014): small, fast, and the same sequence everywhere.
 struct SplitMix64(u64);
 
@@ -102,6 +137,33 @@ mod tests {
 
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() < 1e-12
+    }
+
+    #[test]
+    fn the_difference_interval_lies_on_the_side_of_a_clear_difference() {
+        let a = [0.30, 0.32, 0.28, 0.31, 0.29];
+        let b = [0.10, 0.12, 0.09, 0.11, 0.10];
+        let (lo, hi) = bootstrap_diff_ci(&a, &b, 1.0, 0.95, 10_000, 0).unwrap();
+        assert!(
+            lo > 0.15 && hi < 0.23 && lo < 0.196 && 0.196 < hi,
+            "{lo} {hi}"
+        );
+        // Twice b is below a as well, four times b is above: the interval moves to the other
+        // side of 0.
+        assert!(bootstrap_diff_ci(&a, &b, 2.0, 0.95, 10_000, 0).unwrap().0 > 0.0);
+        assert!(bootstrap_diff_ci(&a, &b, 4.0, 0.95, 10_000, 0).unwrap().1 < 0.0);
+        // Overlapping noisy samples: the interval straddles 0.
+        let c = [0.0, 0.4, 0.1, 0.3, 0.2];
+        let d = [0.3, 0.0, 0.2, 0.1, 0.35];
+        let (lo, hi) = bootstrap_diff_ci(&c, &d, 1.0, 0.95, 10_000, 0).unwrap();
+        assert!(lo < 0.0 && hi > 0.0, "{lo} {hi}");
+        // A baseline that never earns anything: defined, and the same as the one-sample interval.
+        let zero = [0.0; 5];
+        assert_eq!(
+            bootstrap_diff_ci(&a, &zero, 2.0, 0.95, 1000, 3).map(|x| x.0 > 0.0),
+            Some(true)
+        );
+        assert_eq!(bootstrap_diff_ci(&a, &[], 1.0, 0.95, 1000, 0), None);
     }
 
     #[test]

@@ -98,7 +98,8 @@ pub fn write(repro: &Reproduction, out: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Draws a panel's two charts (training discounted return, smoothed; greedy evaluations) as
+/// Draws a panel's three charts (training return discounted and undiscounted, smoothed; greedy
+/// evaluations) as
 /// PNG and SVG; `Some(reason)` when they could not all be drawn.
 fn draw_panel(panel: &Panel, out: &Path) -> FigureOutcome {
     let mut notes = Vec::new();
@@ -132,6 +133,11 @@ fn draw_panel(panel: &Panel, out: &Path) -> FigureOutcome {
             Metric::TrainDiscounted,
             "train",
             "training discounted return",
+        ),
+        (
+            Metric::Train,
+            "train_return",
+            "training return (undiscounted)",
         ),
         (Metric::Eval, "eval", "greedy evaluation return"),
     ] {

@@ -256,13 +256,17 @@ fn reached(rm: &RewardMachine, word: &str) -> srdqn_rm::StateId {
     })
 }
 
+/// A reference machine's number, the shipped file that encodes it, and a word reaching each of
+/// its states (by number).
+type ReferenceWords = (usize, &'static str, &'static [(u32, &'static str)]);
+
 #[test]
 fn office_potentials_on_the_paper_map_equal_the_references() {
     // Each reference state by a word that reaches it in both machines; every shipped machine's
     // Φ over the paper map's label sets equals the reference's value iteration on its own file
     // (its printed numbers, recorded from its code), for three rs_gamma.
     let label_sets: Vec<_> = PAPER_MAP_LABEL_SETS.iter().map(|w| l(w)).collect();
-    let words: [(usize, &str, &[(u32, &str)]); 4] = [
+    let words: [ReferenceWords; 4] = [
         (1, "officeworld/deliver_coffee", &[(0, ""), (1, "f")]),
         (2, "officeworld/deliver_mail", &[(0, ""), (1, "e")]),
         (
