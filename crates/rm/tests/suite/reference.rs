@@ -129,3 +129,63 @@ fn potentials_of_t3_and_t4_follow_the_chain() {
         assert!((phi.phi(state(&rm, n)) + v).abs() < 1e-9, "t3 state {n}");
     }
 }
+
+#[test]
+fn traces_of_the_reference_replay_with_the_same_states_and_shaped_rewards() {
+    // 400 episodes of random labels stepped through the reference's own RewardMachine with
+    // shaping (γ 0.95, rs_gamma 0.9), recorded by tools/reference_rm_traces.py. Every step
+    // here reaches the same state (−1: ended) and the same shaped reward, but for the
+    // reference's one quirk, kept apart on purpose: falling off (a plant) from a state whose
+    // transition into the terminal state pays r pays r there too; here it pays nothing.
+    let mut phi = Vec::new();
+    for n in 1..=4 {
+        let rm = reference(n);
+        let p = rm.potentials(0.9).unwrap();
+        phi.push((rm, p));
+    }
+    let (mut steps, mut quirks, mut ends) = (0, 0, 0);
+    let mut current: Option<(usize, u32, srdqn_rm::StateId)> = None;
+    for line in include_str!("../data/reference_traces.txt").lines() {
+        if line.starts_with('#') {
+            continue;
+        }
+        let f: Vec<&str> = line.split_whitespace().collect();
+        let n: usize = f[0].trim_start_matches('t').parse().unwrap();
+        let episode: u32 = f[1].parse().unwrap();
+        let (rm, p) = &phi[n - 1];
+        let u = match current {
+            Some((cn, ce, u)) if cn == n && ce == episode => u,
+            _ => rm.initial(),
+        };
+        assert_eq!(rm.state_number(u).to_string(), f[4], "{line}");
+        let labels = l(f[3].trim_matches('-'));
+        let t = rm.step(u, labels);
+        let reward = t.reward() + p.shaping(u, t.next(u), 0.95);
+        let (to, expected, done): (i64, f64, bool) =
+            (f[5].parse().unwrap(), f[6].parse().unwrap(), f[7] == "1");
+        assert_eq!(t.is_done(), done, "{line}");
+        if done {
+            assert_eq!(to, -1, "{line}");
+            ends += 1;
+        } else {
+            assert_eq!(i64::from(rm.state_number(t.next(u).unwrap())), to, "{line}");
+        }
+        let quirk = match t {
+            Transition::FellOff => rm
+                .rules_from(u)
+                .find(|r| rm.is_terminal(r.to))
+                .map_or(0.0, |r| r.reward),
+            _ => 0.0,
+        };
+        quirks += (quirk != 0.0) as usize;
+        assert!(
+            (reward + quirk - expected).abs() < 1e-12,
+            "{line}: {reward} (+ {quirk}) against {expected}"
+        );
+        current = t.next(u).filter(|_| !done).map(|next| (n, episode, next));
+        steps += 1;
+    }
+    assert_eq!(steps, 7801);
+    assert!(ends > 300, "{ends} episodes end on the machine");
+    assert!(quirks > 0, "the traces hold the reference's plant quirk");
+}
