@@ -125,7 +125,11 @@ fn an_rm_dqn_run_resumed_from_a_checkpoint_equals_the_uninterrupted_one() {
     for (name, sets) in [
         (
             "crm",
-            &["reward_machine.crm=true", "reward_machine.shaping=true"][..],
+            &[
+                "reward_machine.crm=true",
+                "reward_machine.shaping=true",
+                "env.observation=position",
+            ][..],
         ),
         ("plain", &["reward_machine.crm=false"][..]),
     ] {
@@ -143,7 +147,7 @@ fn an_rm_dqn_run_resumed_from_a_checkpoint_equals_the_uninterrupted_one() {
             .skip(1)
             .map(|l| l.split(',').nth(col).unwrap().parse::<f64>().unwrap())
             .sum();
-        // Shaping adds γ·Φ(u′) − Φ(u) = 0.1 at every self-loop of state 0.
+        // Shaping adds γ·Φ(u′) − Φ(u) > 0 at every self-loop of state 0.
         if name == "crm" {
             assert!(added > 0.0, "{name}: no machine reward recorded");
         }
