@@ -672,6 +672,60 @@ pub fn train<E: Augmentation, G: Guidance>(
     })
 }
 
+/// One evaluation episode's outcome: the environment's reward alone.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EvalEpisode {
+    /// Σ rₜ.
+    pub ret: f64,
+    /// Σ γᵗ·rₜ.
+    pub discounted: f64,
+    /// Steps.
+    pub length: u64,
+    /// Whether it ended by termination (not the step limit).
+    pub terminated: bool,
+}
+
+/// Evaluation episode `k` of a run with seed `seed`: the network acting greedily (a random
+/// action at probability `epsilon`, from the episode's own generator) on the layout of
+/// `eval_seed(seed, k)`; `gamma` discounts the returned `discounted`. The training loop's
+/// evaluations and every consumer of a trained network (`srdqn eval`, Python) play the same
+/// episodes through this function.
+pub fn evaluation_episode<E: Augmentation>(
+    env: &mut E,
+    online: &mut QNetwork,
+    obs: &mut [u8],
+    seed: u64,
+    k: u64,
+    epsilon: f64,
+    gamma: f64,
+) -> Result<EvalEpisode, TrainError> {
+    env.reset(Some(eval_seed(seed, k)), obs);
+    let mut noise = Pcg64Mcg::seed_from_u64(eval_noise_seed(seed, k));
+    let (mut ret, mut discounted, mut discount, mut length) = (0.0, 0.0, 1.0, 0u64);
+    loop {
+        let greedy = online.act_greedy(obs)?;
+        let action = if epsilon > 0.0 && noise.random::<f64>() < epsilon {
+            noise.random_range(0..online.n_actions())
+        } else {
+            greedy
+        };
+        let outcome = env.step(action, obs);
+        let reward = env.split_reward(&outcome).0;
+        ret += reward;
+        discounted += discount * reward;
+        discount *= gamma;
+        length += 1;
+        if outcome.done() {
+            return Ok(EvalEpisode {
+                ret,
+                discounted,
+                length,
+                terminated: outcome.terminated,
+            });
+        }
+    }
+}
+
 /// `run.n_eval_episodes` greedy episodes on the fixed evaluation seeds, the network alone (no
 /// guidance), with a random action at probability `run.eval_epsilon` (its own generator per
 /// episode, so the same episodes at every evaluation count). Returns count the environment's
@@ -686,27 +740,11 @@ pub fn evaluate<E: Augmentation>(
     let n = run.n_eval_episodes;
     let (mut sum, mut sum_sq, mut len_sum, mut wins) = (0.0, 0.0, 0.0, 0u64);
     for k in 0..n {
-        env.reset(Some(eval_seed(run.seed, k)), &mut obs);
-        let mut noise = Pcg64Mcg::seed_from_u64(eval_noise_seed(run.seed, k));
-        let (mut ret, mut length) = (0.0, 0u64);
-        loop {
-            let greedy = online.act_greedy(&obs)?;
-            let action = if run.eval_epsilon > 0.0 && noise.random::<f64>() < run.eval_epsilon {
-                noise.random_range(0..online.n_actions())
-            } else {
-                greedy
-            };
-            let outcome = env.step(action, &mut obs);
-            ret += env.split_reward(&outcome).0;
-            length += 1;
-            if outcome.done() {
-                break;
-            }
-        }
-        sum += ret;
-        sum_sq += ret * ret;
-        len_sum += length as f64;
-        wins += (ret > 0.0) as u64;
+        let e = evaluation_episode(env, online, &mut obs, run.seed, k, run.eval_epsilon, 1.0)?;
+        sum += e.ret;
+        sum_sq += e.ret * e.ret;
+        len_sum += e.length as f64;
+        wins += (e.ret > 0.0) as u64;
     }
     let mean = sum / n as f64;
     Ok(EvalRow {

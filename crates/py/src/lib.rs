@@ -31,6 +31,7 @@
 
 use pyo3::prelude::*;
 
+mod built;
 mod env;
 mod reasoner;
 mod train;
@@ -38,6 +39,7 @@ mod train;
 /// The native module `srdqn._srdqn`.
 #[pymodule]
 fn _srdqn(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<built::BuiltEnv>()?;
     m.add_class::<env::DoorKey>()?;
     m.add_class::<env::OfficeWorld>()?;
     m.add_class::<env::VecEnv>()?;

@@ -18,13 +18,10 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use srdqn_advisor::FeatureMap;
 use srdqn_env::officeworld::MapSource;
-use srdqn_env::{ActionSet, EnvSpec, Observation, OfficeObservation};
+use srdqn_env::{ActionSet, Observation, OfficeObservation};
 use srdqn_nn::QNetwork;
-use srdqn_run::{
-    AdvisorUse, Built, EnvConfig, RunConfig, RunEnv, Silent, Start, TrainOptions, WithRun,
-};
+use srdqn_run::{EnvConfig, RunConfig, Silent, Start, TrainOptions, TrainedPolicy};
 
 create_exception!(
     _srdqn,
@@ -221,45 +218,11 @@ pub fn eval_seed(seed: u64, k: u64) -> u64 {
     srdqn_dqn::eval_seed(seed, k)
 }
 
-/// The spec of the environment a configuration builds (with a reward machine's state, if any).
-struct SpecOf;
-
-impl WithRun for SpecOf {
-    type Output = EnvSpec;
-    fn run<E: RunEnv, F: FeatureMap + Send + 'static>(self, built: Built<E, F>) -> EnvSpec {
-        built.env.spec().clone()
-    }
-}
-
 /// A trained Q-network with its run's configuration and environment spec.
 #[pyclass(module = "srdqn._srdqn")]
 pub struct Policy {
+    trained: TrainedPolicy,
     net: QNetwork,
-    spec: EnvSpec,
-    config: RunConfig,
-    model: PathBuf,
-}
-
-/// The config and model files of a run folder, or of a checkpoint folder inside one.
-fn locate(dir: &Path) -> PyResult<(PathBuf, PathBuf)> {
-    for (config, model) in [
-        (dir.join("config.toml"), dir.join("model.bin")),
-        (dir.join("../config.toml"), dir.join("online.bin")),
-    ] {
-        if config.is_file() && model.is_file() {
-            return Ok((config, model));
-        }
-    }
-    Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
-        "{} holds no trained model (expected config.toml and model.bin of a complete run, or \
-         a checkpoint folder with online.bin inside a run folder)",
-        dir.display()
-    )))
-}
-
-fn read(path: &Path) -> PyResult<Vec<u8>> {
-    std::fs::read(path)
-        .map_err(|e| PyOSError::new_err(format!("cannot read {}: {e}", path.display())))
 }
 
 #[pymethods]
@@ -268,34 +231,45 @@ impl Policy {
     /// folder inside one (its ``online.bin``).
     #[new]
     fn new(run_dir: PathBuf) -> PyResult<Self> {
-        let (config_path, model) = locate(&run_dir)?;
-        let text = String::from_utf8(read(&config_path)?)
-            .map_err(|e| ConfigError::new_err(format!("{}: {e}", config_path.display())))?;
-        // The recorded config's rule paths are absolute already.
-        let config = RunConfig::parse(&text, &config_path.display().to_string(), &[])
-            .map_err(|e| run_error(&e))?;
-        let spec =
-            srdqn_run::build(&config, AdvisorUse::Never, SpecOf).map_err(|e| run_error(&e))?;
-        let net_config = srdqn_dqn::net_config(&config.agent, &spec)
-            .map_err(|e| RunError::new_err(format!("{}: {e}", config_path.display())))?;
-        let mut net = QNetwork::zeroed(&net_config)
-            .map_err(|e| RunError::new_err(format!("{}: {e}", config_path.display())))?;
-        let bytes = read(&model)?;
-        // A checkpoint's online.bin also holds the optimizer's state: read it and drop it.
-        let mut adam = srdqn_nn::Adam::new(net.num_params(), srdqn_nn::AdamConfig::default());
-        let optimizer = model.ends_with("online.bin").then_some(&mut adam);
-        srdqn_nn::decode_into(&bytes, &mut net, optimizer).map_err(|e| {
-            RunError::new_err(format!(
-                "{}: not a model of this run's network ({e})",
-                model.display()
-            ))
+        let trained = TrainedPolicy::load(&run_dir).map_err(|e| match e {
+            srdqn_run::RunError::NoModel { .. } => {
+                pyo3::exceptions::PyFileNotFoundError::new_err(e.to_string())
+            }
+            e => run_error(&e),
         })?;
-        Ok(Policy {
-            net,
-            spec,
-            config,
-            model,
-        })
+        let net = trained.network();
+        Ok(Policy { trained, net })
+    }
+
+    /// Returns of episodes ``first..first + n_episodes`` of the run's evaluation layouts,
+    /// played in Rust on the environment the network was trained on (every wrapper its
+    /// configuration asks for), with a random action at probability ``epsilon``: the run's
+    /// own evaluations are ``first = 0``, ``n_episodes = n_eval_episodes``. Each episode as
+    /// ``(return, discounted_return, length)``.
+    #[pyo3(signature = (n_episodes, first = 0, epsilon = 0.0))]
+    fn evaluate(
+        &self,
+        n_episodes: u64,
+        first: u64,
+        epsilon: f64,
+    ) -> PyResult<Vec<(f64, f64, u64)>> {
+        if !(0.0..=1.0).contains(&epsilon) {
+            return Err(PyValueError::new_err(format!(
+                "epsilon: {epsilon} is not a probability in [0, 1]"
+            )));
+        }
+        let options = srdqn_run::EvalOptions {
+            first,
+            episodes: n_episodes,
+            epsilon,
+            seed: None,
+        };
+        let report = self.trained.evaluate(options).map_err(|e| run_error(&e))?;
+        Ok(report
+            .episodes
+            .iter()
+            .map(|e| (e.ret, e.discounted, e.length))
+            .collect())
     }
 
     /// Q-values of a batch of flat observations, ``(n, obs_len)`` uint8 → ``(n, n_actions)``
@@ -306,14 +280,14 @@ impl Policy {
         obs: PyReadonlyArray2<'py, u8>,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let (n, len) = (obs.shape()[0], obs.shape()[1]);
-        if len != self.spec.obs_len() {
+        if len != self.trained.spec.obs_len() {
             return Err(PyValueError::new_err(format!(
                 "observations of {len} entries; the network takes {} (shape {:?})",
-                self.spec.obs_len(),
-                self.spec.obs_shape
+                self.trained.spec.obs_len(),
+                self.trained.spec.obs_shape
             )));
         }
-        let actions = self.spec.num_actions();
+        let actions = self.trained.spec.num_actions();
         let view = obs.as_array();
         let mut out = Array2::<f32>::zeros((n, actions));
         let mut row = vec![0u8; len];
@@ -335,61 +309,61 @@ impl Policy {
     /// The environment's name, e.g. ``DoorKey-8x8``.
     #[getter]
     fn name(&self) -> String {
-        self.spec.name.clone()
+        self.trained.spec.name.clone()
     }
 
     /// Shape of one observation the network was trained on.
     #[getter]
     fn obs_shape(&self) -> Vec<usize> {
-        self.spec.obs_shape.clone()
+        self.trained.spec.obs_shape.clone()
     }
 
     /// Largest value of an observation entry.
     #[getter]
     fn obs_high(&self) -> u8 {
-        self.spec.obs_high
+        self.trained.spec.obs_high
     }
 
     /// One name per action id.
     #[getter]
     fn action_names(&self) -> Vec<&'static str> {
-        self.spec.action_names.clone()
+        self.trained.spec.action_names.clone()
     }
 
     /// The run's seed (its evaluation seeds are ``eval_seed(seed, k)``).
     #[getter]
     fn seed(&self) -> u64 {
-        self.config.seed
+        self.trained.config.seed
     }
 
     /// Greedy episodes of each evaluation of the run.
     #[getter]
     fn n_eval_episodes(&self) -> u64 {
-        self.config.eval.n_eval_episodes
+        self.trained.config.eval.n_eval_episodes
     }
 
     /// Whether the run had a reward machine (its observations end with the machine state).
     #[getter]
     fn reward_machine(&self) -> bool {
-        self.config.reward_machine.is_some()
+        self.trained.config.reward_machine.is_some()
     }
 
     /// The model file read.
     #[getter]
     fn model_path(&self) -> PathBuf {
-        self.model.clone()
+        self.trained.model_path.clone()
     }
 
     /// The run's configuration as ``config.toml`` records it.
     #[getter]
     fn config_toml(&self) -> PyResult<String> {
-        self.config.to_toml().map_err(|e| run_error(&e))
+        self.trained.config.to_toml().map_err(|e| run_error(&e))
     }
 
     /// The run's configuration as JSON.
     #[getter]
     fn config_json(&self) -> PyResult<String> {
-        serde_json::to_string(&self.config)
+        serde_json::to_string(&self.trained.config)
             .map_err(|e| PyRuntimeError::new_err(format!("cannot print the config: {e}")))
     }
 
@@ -397,7 +371,12 @@ impl Policy {
     /// take it (``"doorkey"`` → ``DoorKeyEnv``, ``"officeworld"`` → ``OfficeWorldEnv``).
     fn env_kwargs<'py>(&self, py: Python<'py>) -> PyResult<(&'static str, Bound<'py, PyDict>)> {
         let kwargs = PyDict::new(py);
-        let kind = match self.config.env_config().map_err(|e| run_error(&e))? {
+        let kind = match self
+            .trained
+            .config
+            .env_config()
+            .map_err(|e| run_error(&e))?
+        {
             EnvConfig::DoorKey(c) => {
                 kwargs.set_item("size", c.size)?;
                 kwargs.set_item("n_keys", c.n_keys)?;

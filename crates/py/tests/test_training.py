@@ -331,3 +331,52 @@ def test_folder_being_written_is_locked(tmp_path):
         t.join()
     assert not errors
     assert (out / "summary.json").is_file()
+
+
+WRAPPED = {
+    # Two stacked views and the object memory: 2 × 49 + 6 cells of 3 entries.
+    "stacked_views_and_memory": {
+        "seed": 2,
+        "env": {"name": "doorkey", "size": 5, "frame_stack": 2, "object_memory": True},
+        "budget": {"total_timesteps": 2000},
+        "eval": {"eval_freq": 2000, "n_eval_episodes": 4},
+        "agent": {"learning_starts": 500, "buffer_size": 5000},
+    },
+    # RM-DQN as its authors run it: the position, then the machine state; CRM.
+    "reward_machine": {
+        "seed": 4,
+        "env": {"name": "officeworld", "observation": "position"},
+        "budget": {"total_timesteps": 2000},
+        "eval": {"eval_freq": 2000, "n_eval_episodes": 3},
+        "agent": {"learning_starts": 500, "buffer_size": 5000},
+        "reward_machine": {"crm": True},
+    },
+}
+
+
+@pytest.mark.parametrize("name", sorted(WRAPPED))
+def test_a_wrapped_run_loads_makes_its_environment_and_evaluates(tmp_path, name):
+    from gymnasium.utils.env_checker import check_env
+
+    run = srdqn.train(WRAPPED[name], tmp_path / name)
+    policy = srdqn.load(run)
+    row = last_eval(run / "evals.csv")
+    # In Rust, on the run's own environment: the run's final evaluation.
+    returns = policy.evaluate()
+    assert len(returns) == policy.config["eval"]["n_eval_episodes"]
+    assert np.isclose(np.mean(returns), float(row["mean_return"]))
+    # From Python, through make_env: the same episodes.
+    env = policy.make_env()
+    assert isinstance(env, srdqn.envs.RunEnv)
+    assert env.observation_space.shape == policy.obs_shape
+    assert policy.play() == returns
+    check_env(env, skip_render_check=True)
+    # Layouts past the run's own, and ε-greedy episodes, are there too.
+    assert len(policy.evaluate(2, first=10, epsilon=0.1)) == 2
+    with pytest.raises(TypeError, match="render_mode"):
+        policy.make_env(obs_mode="image")
+    if name == "stacked_views_and_memory":
+        assert int(np.prod(policy.obs_shape)) == (2 * 49 + 6) * 3
+        rgb = srdqn.envs.RunEnv(policy.config_toml, render_mode="rgb_array")
+        rgb.reset(seed=0)
+        assert rgb.render().ndim == 3

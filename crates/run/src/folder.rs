@@ -367,6 +367,12 @@ impl RunFolder {
         })
     }
 
+    /// The trained network of the run folder `dir`, or of the checkpoint folder `dir` inside
+    /// one, with its configuration ([`crate::TrainedPolicy::load`]; takes no lock).
+    pub fn load_policy(dir: &Path) -> Result<crate::TrainedPolicy, RunError> {
+        crate::TrainedPolicy::load(dir)
+    }
+
     /// The folder.
     pub fn dir(&self) -> &Path {
         &self.dir

@@ -54,6 +54,7 @@ pub mod ceiling;
 pub mod config;
 pub mod folder;
 pub mod paper;
+pub mod policy;
 pub mod report;
 pub mod runner;
 pub mod stats;
@@ -64,6 +65,7 @@ use std::path::PathBuf;
 pub use build::{AdvisorUse, Built, Render, RunEnv, Sources, WithRun, build};
 pub use config::{EnvConfig, KeepFinal, RuleSet, RunConfig};
 pub use folder::{RunFolder, Status};
+pub use policy::{BuiltEnv, EvalOptions, EvalReport, TrainedPolicy, build_env};
 pub use runner::{Progress, Silent, Start, TrainOptions, Trained, check, train};
 
 /// Why a run could not be configured, built, trained or read.
@@ -95,6 +97,16 @@ pub enum RunError {
     )]
     Locked {
         /// The run folder.
+        dir: PathBuf,
+    },
+    /// A folder holds no trained network.
+    #[error(
+        "{} holds no trained model (expected config.toml and model.bin of a complete run, or \
+         a checkpoint folder with online.bin inside a run folder)",
+        dir.display()
+    )]
+    NoModel {
+        /// The folder.
         dir: PathBuf,
     },
     /// A fresh run was asked for in a folder that holds one.

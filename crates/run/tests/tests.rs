@@ -641,3 +641,54 @@ fn a_run_with_stacked_views_and_object_memory_resumes_exactly() {
     resumed_after_checkpoints_1_and_3_equal(&c, &dir, "memory", &expected);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_loaded_policy_replays_the_runs_own_final_evaluation_on_its_wrapped_environment() {
+    // A DoorKey run with two stacked views and the object memory, and an RM-DQN run: the
+    // loaded network plays the environment it was trained on (wrappers and machine state
+    // included), so its evaluation of the run's evaluation layouts is the run's last one.
+    let dir = tmp("policy");
+    let doorkey = "seed = 3\nkeep_final = \"full\"\n[env]\nname = \"doorkey\"\nsize = 5\n\
+                   frame_stack = 2\nobject_memory = true\n[budget]\ntotal_timesteps = 3000\n\
+                   [eval]\neval_freq = 3000\nn_eval_episodes = 4\n[agent]\nlearning_starts = 500\n\
+                   obs_encoding = \"one_hot_cells\"\n";
+    let office = format!("{CONFIG}[reward_machine]\ncrm = false\n");
+    for (name, text) in [("doorkey", doorkey.to_string()), ("rm", office)] {
+        let c = RunConfig::parse(&text, "t.toml", &[]).unwrap();
+        let run = dir.join(name);
+        train(&c, &run, fresh(false), &mut Silent).unwrap();
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).unwrap())
+                .unwrap();
+        let recorded = summary["final_eval_mean_return"].as_f64().unwrap();
+        for folder in [run.clone(), run.join("checkpoint")] {
+            if !folder.exists() {
+                continue;
+            }
+            let policy = RunFolder::load_policy(&folder).unwrap();
+            let options = srdqn_run::EvalOptions {
+                first: 0,
+                episodes: c.eval.n_eval_episodes,
+                epsilon: c.eval.epsilon,
+                seed: None,
+            };
+            let report = policy.evaluate(options).unwrap();
+            assert_eq!(report.episodes.len(), c.eval.n_eval_episodes as usize);
+            assert_eq!(
+                report.mean_return(),
+                recorded,
+                "{name}: {}",
+                folder.display()
+            );
+        }
+        // Its environment, type-erased, is the one it was trained on.
+        let policy = RunFolder::load_policy(&run).unwrap();
+        let env = srdqn_run::build_env(&policy.config).unwrap();
+        assert_eq!(env.spec().obs_len(), policy.spec.obs_len());
+    }
+    assert!(dir.join("doorkey/checkpoint").is_dir(), "keep_final = full");
+    // A folder without a model is refused by name.
+    let e = RunFolder::load_policy(&dir).unwrap_err();
+    assert!(matches!(e, RunError::NoModel { .. }), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -4,17 +4,16 @@
 //! into a loop, and how far apart the network's Q-values are (`--json` for scripts).
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::{Context, bail};
 use clap::Args;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use srdqn_advisor::{Advisor, FeatureMap};
-use srdqn_dqn::{Guidance, eval_noise_seed, eval_seed, net_config};
-use srdqn_nn::{QNetwork, argmax};
-use srdqn_run::{AdvisorUse, Built, RunConfig, RunEnv, WithRun, build};
+use srdqn_dqn::{Guidance, eval_noise_seed, eval_seed};
+use srdqn_nn::argmax;
+use srdqn_run::{AdvisorUse, Built, RunEnv, TrainedPolicy, WithRun, build};
 
 /// Arguments of `srdqn eval`.
 #[derive(Args)]
@@ -68,50 +67,26 @@ fn probability(text: &str) -> Result<f64, String> {
 
 /// Runs `srdqn eval`.
 pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
-    let (config_path, model) = locate(&args.checkpoint)?;
-    let config = RunConfig::load(&config_path, &[])?;
-    let bytes =
-        std::fs::read(&model).with_context(|| format!("cannot read {}", model.display()))?;
+    let policy = TrainedPolicy::load(&args.checkpoint)?;
     // Unguided, the advisor only looks on (mode observe): the network acts alone, and the
     // loops are told apart by whether the rules had advice where they closed. RM-DQN runs
     // have no advisor.
     let advisor = if args.guided {
         AdvisorUse::Always(None)
-    } else if config.reward_machine.is_none() {
+    } else if policy.config.reward_machine.is_none() {
         AdvisorUse::Always(Some(srdqn_advisor::Mode::Observe))
     } else {
         AdvisorUse::Never
     };
     let job = Evaluate {
-        config: &config,
-        bytes: &bytes,
-        model: &model,
+        policy: &policy,
         args: &args,
     };
-    build(&config, advisor, job)?
-}
-
-/// The config and model files of a run folder, or of a checkpoint folder inside one.
-fn locate(dir: &Path) -> anyhow::Result<(PathBuf, PathBuf)> {
-    for (config, model) in [
-        (dir.join("config.toml"), dir.join("model.bin")),
-        (dir.join("../config.toml"), dir.join("online.bin")),
-    ] {
-        if config.exists() && model.exists() {
-            return Ok((config, model));
-        }
-    }
-    bail!(
-        "{} holds no trained model (expected config.toml and model.bin from `srdqn train`, or \
-         a checkpoint folder with online.bin inside a run folder)",
-        dir.display()
-    )
+    build(&policy.config, advisor, job)?
 }
 
 struct Evaluate<'a> {
-    config: &'a RunConfig,
-    bytes: &'a [u8],
-    model: &'a Path,
+    policy: &'a TrainedPolicy,
     args: &'a EvalArgs,
 }
 
@@ -122,14 +97,7 @@ impl WithRun for Evaluate<'_> {
         let Built {
             env, mut advisor, ..
         } = built;
-        evaluate(
-            env,
-            self.config,
-            self.bytes,
-            self.model,
-            self.args,
-            &mut advisor,
-        )
+        evaluate(env, self.policy, self.args, &mut advisor)
     }
 }
 
@@ -189,20 +157,13 @@ impl Recorder {
 
 fn evaluate<E: RunEnv, F: FeatureMap>(
     mut env: E,
-    config: &RunConfig,
-    bytes: &[u8],
-    model: &Path,
+    policy: &TrainedPolicy,
     args: &EvalArgs,
     guidance: &mut Option<Advisor<F>>,
 ) -> anyhow::Result<ExitCode> {
+    let config = &policy.config;
     let epsilon = args.epsilon.unwrap_or(config.agent.exploration_final_eps);
-    let net = net_config(&config.agent, env.spec())?;
-    let mut online = QNetwork::zeroed(&net)?;
-    // A checkpoint's online.bin also holds the optimizer's state: read it and drop it.
-    let mut adam = srdqn_nn::Adam::new(online.num_params(), srdqn_nn::AdamConfig::default());
-    let optimizer = model.ends_with("online.bin").then_some(&mut adam);
-    srdqn_nn::decode_into(bytes, &mut online, optimizer)
-        .with_context(|| format!("{}: not a model of this config's network", model.display()))?;
+    let mut online = policy.network();
     let names = env.spec().action_names.clone();
     let mut obs = vec![0u8; env.spec().obs_len()];
     let mut q = vec![0f32; env.spec().num_actions()];

@@ -7,12 +7,11 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::Context;
 use clap::Args;
 use srdqn_advisor::{Advisor, FeatureMap};
 use srdqn_dqn::{Guidance, eval_seed, net_config};
 use srdqn_nn::{QNetwork, argmax};
-use srdqn_run::{AdvisorUse, Built, RunConfig, RunEnv, WithRun, build};
+use srdqn_run::{AdvisorUse, Built, RunConfig, RunEnv, TrainedPolicy, WithRun, build};
 
 /// Arguments of `srdqn explain`.
 #[derive(Args)]
@@ -91,28 +90,39 @@ fn explain<E: RunEnv, F: FeatureMap>(
     let net = net_config(&config.agent, env.spec())?;
     let mut online = match &args.checkpoint {
         Some(dir) => {
+            // A run folder or a checkpoint folder inside one, as `srdqn eval` takes.
+            let trained = TrainedPolicy::load(dir)?;
             // A network of the right shape may still come from another environment: say so.
-            if let Ok(trained) = RunConfig::load(&dir.join("config.toml"), &[]) {
-                let built = |c: &RunConfig| c.env_config().map(|e| format!("{e:?}")).ok();
-                let (a, b) = (toml::to_string(&trained.env), toml::to_string(&config.env));
-                if built(&trained) != built(config) {
-                    eprintln!(
-                        "note: {} was trained on another environment than {} describes:\n  \
-                         trained: {}\n  explained: {}",
-                        dir.display(),
-                        args.config.display(),
-                        a.unwrap_or_default().trim().replace('\n', ", "),
-                        b.unwrap_or_default().trim().replace('\n', ", ")
-                    );
-                }
+            let built = |c: &RunConfig| c.env_config().map(|e| format!("{e:?}")).ok();
+            if built(&trained.config) != built(config) {
+                let (a, b) = (
+                    toml::to_string(&trained.config.env),
+                    toml::to_string(&config.env),
+                );
+                eprintln!(
+                    "note: {} was trained on another environment than {} describes:\n  \
+                     trained: {}\n  explained: {}",
+                    dir.display(),
+                    args.config.display(),
+                    a.unwrap_or_default().trim().replace('\n', ", "),
+                    b.unwrap_or_default().trim().replace('\n', ", ")
+                );
             }
-            let path = dir.join("model.bin");
-            let bytes =
-                std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
-            let mut q = QNetwork::zeroed(&net)?;
-            srdqn_nn::decode_into(&bytes, &mut q, None)
-                .with_context(|| format!("{}: not a model of this config", path.display()))?;
-            q
+            if trained.spec.obs_len() != env.spec().obs_len()
+                || trained.spec.num_actions() != env.spec().num_actions()
+            {
+                anyhow::bail!(
+                    "{}: the network takes {} observation entries and {} actions; {} \
+                     builds {} and {}",
+                    trained.model_path.display(),
+                    trained.spec.obs_len(),
+                    trained.spec.num_actions(),
+                    args.config.display(),
+                    env.spec().obs_len(),
+                    env.spec().num_actions()
+                );
+            }
+            trained.network()
         }
         None => QNetwork::new(&net, config.seed)?,
     };

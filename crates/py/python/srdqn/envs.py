@@ -252,3 +252,49 @@ class OfficeWorldEnv(gym.Env):
         if self.render_mode == "rgb_array":
             return _render.office_rgb(self.core, self.tile_size)
         return None
+
+
+class RunEnv(gym.Env):
+    """The environment a run trained on, built from its ``config.toml`` as training builds it:
+    stacked views (``[env] frame_stack``), the object memory (``[env] object_memory``) and a
+    reward machine's one-hot state (RM-DQN) included, so its observations are exactly those
+    the run's network takes. Rewards are the environment's own (a reward machine's share is
+    left out, as evaluations count it).
+
+    Args:
+        config_toml: a run's ``config.toml`` text (``Policy.config_toml``).
+        render_mode: ``None``, ``"rgb_array"`` (the MiniGrid-style picture of ``srdqn eval
+            --gif``) or ``"ansi"``.
+
+    :meth:`srdqn.Policy.make_env` returns one for runs that this package's other classes do
+    not make on their own.
+    """
+
+    metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 10}
+
+    def __init__(self, config_toml: str, render_mode: Optional[str] = None):
+        _check_render_mode(render_mode, self.metadata["render_modes"])
+        self.core = native.BuiltEnv(config_toml)
+        self.render_mode = render_mode
+        highs = np.frombuffer(self.core.obs_highs, dtype=np.uint8).reshape(tuple(self.core.obs_shape))
+        self.observation_space = spaces.Box(
+            low=0, high=highs, shape=tuple(self.core.obs_shape), dtype=np.uint8
+        )
+        self.action_space = spaces.Discrete(len(self.core.action_names))
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        """Gymnasium's reset: ``seed`` chooses the layout, as in training."""
+        super().reset(seed=seed)
+        return self.core.reset(seed), {}
+
+    def step(self, action):
+        obs, reward, terminated, truncated = self.core.step(int(action))
+        return obs, float(reward), bool(terminated), bool(truncated), {}
+
+    def render(self):
+        """``"ansi"``: the text rendering; ``"rgb_array"``: the picture."""
+        if self.render_mode == "ansi":
+            return self.core.render()
+        if self.render_mode == "rgb_array":
+            return self.core.picture()
+        return None

@@ -111,7 +111,8 @@ class Policy:
     :meth:`make_env` builds the run's environment with matching observations.
 
     Runs with a reward machine (RM-DQN) take the environment's observation followed by the
-    one-hot machine state; :meth:`make_env` does not add it.
+    one-hot machine state, and runs with stacked views or the object memory take those:
+    :meth:`make_env` builds such environments as training did.
     """
 
     def __init__(self, run_dir: Union[str, "os.PathLike[str]"]) -> None:
@@ -175,11 +176,29 @@ class Policy:
         return np.argmax(q, axis=1)
 
     def make_env(self, **kwargs: Any):
-        """The run's environment as this package's Gymnasium class, with observations this
-        policy takes (DoorKey: ``obs_mode="flat"`` unless given). ``kwargs`` are passed on
-        (``render_mode``, ...)."""
-        from srdqn.envs import DoorKeyEnv, OfficeWorldEnv
+        """The run's environment, with the observations this policy takes.
 
+        A run of the plain environment gets this package's Gymnasium class (DoorKey:
+        ``obs_mode="flat"`` unless given), ``kwargs`` passed on (``render_mode``, ...). A run
+        whose configuration wraps the environment (stacked views, the object memory, a reward
+        machine's state) gets :class:`srdqn.envs.RunEnv`, built as training built it (only
+        ``render_mode`` is taken then)."""
+        from srdqn.envs import DoorKeyEnv, OfficeWorldEnv, RunEnv
+
+        env = self.config.get("env", {})
+        wrapped = (
+            int(env.get("frame_stack", 1)) != 1
+            or bool(env.get("object_memory", False))
+            or "reward_machine" in self.config
+        )
+        if wrapped:
+            unknown = set(kwargs) - {"render_mode"}
+            if unknown:
+                raise TypeError(
+                    f"make_env of a run with a wrapped environment takes render_mode only, "
+                    f"not {sorted(unknown)}"
+                )
+            return RunEnv(self.config_toml, **kwargs)
         kind, env_kwargs = self._core.env_kwargs()
         env_kwargs = dict(env_kwargs)
         env_kwargs.update(kwargs)
@@ -194,9 +213,22 @@ class Policy:
         n = self._core.n_eval_episodes if n is None else int(n)
         return [native.eval_seed(self.seed, k) for k in range(n)]
 
-    def evaluate(self, n_episodes: Optional[int] = None) -> List[float]:
+    def evaluate(
+        self, n_episodes: Optional[int] = None, *, first: int = 0, epsilon: float = 0.0
+    ) -> List[float]:
+        """Returns of the network's episodes on the run's evaluation layouts ``first`` to
+        ``first + n_episodes - 1`` (``n_episodes`` default: the run's ``n_eval_episodes``), a
+        random action at probability ``epsilon``; played in Rust on the environment the run
+        trained on, as the run's own evaluations (``evals.csv``) and ``srdqn eval`` play them.
+        With the defaults, the mean is the run's final greedy evaluation."""
+        n = self._core.n_eval_episodes if n_episodes is None else int(n_episodes)
+        if n < 0 or first < 0:
+            raise ValueError(f"n_episodes {n} and first {first} must be at least 0")
+        return [ret for ret, _, _ in self._core.evaluate(n, int(first), float(epsilon))]
+
+    def play(self, n_episodes: Optional[int] = None) -> List[float]:
         """Returns of greedy episodes on the run's evaluation seeds, stepped from Python
-        through :meth:`make_env` (the run's ``evals.csv`` evaluates the same way in Rust)."""
+        through :meth:`make_env` and :meth:`act`: the same returns as :meth:`evaluate`."""
         env = self.make_env()
         returns = []
         for s in self.eval_seeds(n_episodes):
