@@ -6,6 +6,7 @@ import os
 import signal
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -380,3 +381,47 @@ def test_a_wrapped_run_loads_makes_its_environment_and_evaluates(tmp_path, name)
         rgb = srdqn.envs.RunEnv(policy.config_toml, render_mode="rgb_array")
         rgb.reset(seed=0)
         assert rgb.render().ndim == 3
+
+
+ROOT = Path(__file__).resolve().parents[3]
+SHIPPED_CONFIGS = sorted((ROOT / "configs").glob("**/*.toml"))
+# A tiny budget and short episodes, the rest of each shipped configuration as it is.
+TINY_SETS = [
+    "budget.total_timesteps=600",
+    "eval.eval_freq=600",
+    "eval.n_eval_episodes=2",
+    "env.max_steps=60",
+    "agent.learning_starts=200",
+    "agent.buffer_size=1000",
+]
+
+
+def _cli():
+    """The srdqn binary `cargo test` built beside this package, if there is one."""
+    for profile in ("debug", "release"):
+        path = ROOT / "target" / profile / "srdqn"
+        if path.is_file():
+            return path
+    return None
+
+
+@pytest.mark.parametrize("config", SHIPPED_CONFIGS, ids=lambda p: p.stem)
+def test_every_shipped_config_trains_loads_and_evaluates_as_its_run_did(tmp_path, config):
+    import subprocess
+
+    run = srdqn.train(config, tmp_path / "run", sets=TINY_SETS)
+    policy = srdqn.load(run)
+    row = last_eval(run / "evals.csv")
+    returns = policy.evaluate()
+    assert np.isclose(np.mean(returns), float(row["mean_return"]))
+    assert policy.play() == returns
+    cli = _cli()
+    if cli is not None:
+        out = subprocess.run(
+            [str(cli), "eval", "--checkpoint", str(run), "--episodes", "2", "--json"],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        summary = json.loads(out.stdout.strip().splitlines()[-1])
+        assert np.isclose(summary["mean_return"], np.mean(returns)), out.stdout
