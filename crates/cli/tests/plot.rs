@@ -114,3 +114,176 @@ fn plot_reports_the_bad_line() {
     assert!(!out.exists());
     let _ = fs::remove_dir_all(&dir);
 }
+
+/// The `srdqn plot` and `srdqn summary` commands of docs/sweeps.md and docs/results.md, run
+/// as written from a folder holding runs where their patterns point (`*` in the middle of a
+/// path among them).
+#[test]
+fn documented_plot_and_summary_commands_run_as_written() {
+    let dir = temp_dir("docs");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut commands = Vec::new();
+    for doc in ["docs/sweeps.md", "docs/results.md"] {
+        let text = fs::read_to_string(root.join(doc)).unwrap();
+        for line in text.lines() {
+            for start in ["srdqn plot ", "srdqn summary "] {
+                let Some(at) = line.find(start) else { continue };
+                // To the end of the inline code, or of the command before its comment.
+                let rest = &line[at + "srdqn ".len()..];
+                let rest = rest.split('`').next().unwrap();
+                let rest = rest.split("  #").next().unwrap().trim();
+                commands.push(shell_words(rest));
+            }
+        }
+    }
+    let shown: Vec<String> = commands.iter().map(|c| c.join(" ")).collect();
+    assert!(
+        shown
+            .iter()
+            .any(|c| c.contains("runs/example/srdqn/*/seed*")),
+        "{shown:#?}"
+    );
+    for command in &commands {
+        // The runs the command names: each pattern made concrete (two folders for a `*` in
+        // the middle of a path, seeds 0 and 1 for the last part), a summary's folder holding
+        // two seeds of one variant.
+        let mut expected = Vec::new();
+        let mut args = command[1..].iter();
+        while let Some(arg) = args.next() {
+            if arg.starts_with("--") {
+                args.next(); // the option's value
+                continue;
+            }
+            let runs = match arg.split_once('=') {
+                Some((label, pattern)) => {
+                    let runs = concrete(pattern);
+                    expected.push(format!("{label}: {} runs;", runs.len()));
+                    runs
+                }
+                None => concrete(&format!("{arg}/dqn/seed*")),
+            };
+            for run in runs {
+                write_run(&dir, &run, 0.5);
+            }
+        }
+        let o = Command::new(env!("CARGO_BIN_EXE_srdqn"))
+            .args(command)
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            o.status.success(),
+            "{command:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        if command[0] == "plot" {
+            assert!(stdout.contains("wrote "), "{command:?}: {stdout}");
+            for e in &expected {
+                assert!(stdout.contains(e), "{command:?}: {e}: {stdout}");
+            }
+        } else {
+            assert!(stdout.contains("dqn (2)"), "{command:?}: {stdout}");
+        }
+    }
+    let _ = fs::remove_dir_all(&dir);
+}
+
+/// A command line split as a shell does for the plain words and "double quotes" of the docs.
+fn shell_words(line: &str) -> Vec<String> {
+    let (mut words, mut word, mut quoted) = (Vec::new(), String::new(), false);
+    for c in line.chars() {
+        match c {
+            '"' => quoted = !quoted,
+            ' ' if !quoted => {
+                if !word.is_empty() {
+                    words.push(std::mem::take(&mut word));
+                }
+            }
+            c => word.push(c),
+        }
+    }
+    words.extend((!word.is_empty()).then_some(word));
+    words
+}
+
+/// Two concrete paths for each `*` of a pattern: `a`/`b` in a folder's name, `0`/`1` in the
+/// last part.
+fn concrete(pattern: &str) -> Vec<String> {
+    let parts: Vec<&str> = pattern.split('/').collect();
+    let mut paths = vec![String::new()];
+    for (i, part) in parts.iter().enumerate() {
+        let fills: &[&str] = if !part.contains('*') {
+            &[""]
+        } else if i + 1 == parts.len() {
+            &["0", "1"]
+        } else {
+            &["a", "b"]
+        };
+        paths = paths
+            .iter()
+            .flat_map(|p| {
+                fills.iter().map(move |f| {
+                    let part = part.replace('*', f);
+                    if p.is_empty() {
+                        part
+                    } else {
+                        format!("{p}/{part}")
+                    }
+                })
+            })
+            .collect();
+    }
+    paths
+}
+
+/// A chart that cannot be written is one line naming the file and the OS's reason, also for
+/// root (for whom a read-only mode does not stop writes): a folder where no file can be made
+/// (`/proc`), a folder below a file, and a file name that is a folder.
+#[test]
+fn an_unwritable_chart_is_a_one_line_error_naming_the_file() {
+    let dir = temp_dir("unwritable");
+    write_run(&dir, "r", 0.5);
+    let run = format!("R={}", dir.join("r").display());
+    fs::write(dir.join("somefile"), "a file").unwrap();
+    fs::create_dir_all(dir.join("taken.png/inside")).unwrap();
+    fs::create_dir_all(dir.join("taken.svg/inside")).unwrap();
+    let mut cases = vec![
+        (dir.join("somefile/x.png"), "somefile"),
+        (dir.join("taken.png"), "taken.png"),
+        (dir.join("taken.svg"), "taken.svg"),
+    ];
+    if Path::new("/proc/self").is_dir() {
+        cases.push((
+            PathBuf::from("/proc/srdqn-chart.png"),
+            "/proc/srdqn-chart.png",
+        ));
+        cases.push((
+            PathBuf::from("/proc/srdqn-chart.svg"),
+            "/proc/srdqn-chart.svg",
+        ));
+    }
+    for (out, reason) in cases {
+        let o = srdqn(&["plot", "--out", out.to_str().unwrap(), &run]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(65), "{stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{stderr}");
+        assert!(stderr.starts_with("error: "), "{stderr}");
+        assert!(
+            stderr.contains(reason) && stderr.contains("(os error "),
+            "{stderr}"
+        );
+        assert!(
+            !stderr.contains("Os {") && !stderr.contains("Error("),
+            "{stderr}"
+        );
+    }
+    // Nothing left behind: no temporary chart beside the folder in the way.
+    let left: Vec<_> = fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+    let _ = fs::remove_dir_all(&dir);
+}

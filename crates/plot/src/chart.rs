@@ -179,42 +179,60 @@ pub fn draw_chart(
     };
     ensure_font().map_err(draw_err)?;
     let size = (options.width, options.height);
-    let tmp = temp_path(out, format);
-    let result = match format {
+    let bytes = match format {
         Format::Png => {
-            let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-            render(root, &drawn, options).map_err(draw_err)
+            // Drawn in memory and encoded here, so that writing the file fails as a file does
+            // (with the OS's reason), not as a drawing backend.
+            let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
+            {
+                let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
+                render(root, &drawn, options).map_err(draw_err)?;
+            }
+            encode_png(&pixels, size).map_err(draw_err)?
         }
         Format::Svg => {
             let mut text = String::new();
-            let rendered = {
+            {
                 let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
-                render(root, &drawn, options).map_err(draw_err)
-            };
-            rendered.and_then(|()| {
-                fs::write(&tmp, &text).map_err(|source| PlotError::Io {
-                    path: tmp.clone(),
-                    action: "cannot write",
-                    source,
-                })
-            })
+                render(root, &drawn, options).map_err(draw_err)?;
+            }
+            text.into_bytes()
         }
     };
-    let result = result.and_then(|()| {
-        fs::rename(&tmp, out).map_err(|source| PlotError::Io {
+    // Under a temporary name in the same folder, then renamed: never half a chart.
+    let tmp = temp_path(out, format);
+    let result = fs::write(&tmp, &bytes)
+        .map_err(|source| PlotError::Io {
             path: out.to_path_buf(),
-            action: "cannot rename the temporary chart into place",
+            action: "cannot write",
             source,
         })
-    });
+        .and_then(|()| {
+            fs::rename(&tmp, out).map_err(|source| PlotError::Io {
+                path: out.to_path_buf(),
+                action: "cannot rename the temporary chart into place",
+                source,
+            })
+        });
     if result.is_err() {
         let _ = fs::remove_file(&tmp);
     }
     result
 }
 
-/// `DIR/.NAME.tmp-PID-N.EXT`: hidden, unique within the process, and with the real extension
-/// (the PNG encoder picks its format by extension).
+/// RGB pixels, rows top first, as a PNG file's bytes.
+fn encode_png(rgb: &[u8], (width, height): (u32, u32)) -> Result<Vec<u8>, String> {
+    let mut bytes = Vec::new();
+    let mut encoder = png::Encoder::new(&mut bytes, width, height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+    writer.write_image_data(rgb).map_err(|e| e.to_string())?;
+    writer.finish().map_err(|e| e.to_string())?;
+    Ok(bytes)
+}
+
+/// `DIR/.NAME.tmp-PID-N.EXT`: hidden, unique within the process, with the real extension.
 fn temp_path(out: &Path, format: Format) -> PathBuf {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);

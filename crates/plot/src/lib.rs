@@ -14,7 +14,7 @@
 //! Main types:
 //! - [`Run`]: one run folder or CSV file, with its [`EvalPoint`]s and [`EpisodePoint`]s.
 //! - [`Curve`]: labelled runs; [`group_by_label`] builds curves from labelled runs, and
-//!   [`CurveSpec`] parses the command line's `LABEL=PATH[,PATH...]` (and `DIR/PREFIX*`).
+//!   [`CurveSpec`] parses the command line's `LABEL=PATH[,PATH...]` (with `*` patterns).
 //! - [`Series`] of [`BandPoint`]s: a curve reduced to one [`Metric`] by [`eval_series`] (greedy
 //!   evaluation return per evaluation step) or [`train_series`] (training return, binned by step).
 //! - [`draw_chart`] with [`ChartOptions`] writes the chart atomically; [`PlotError`] names the

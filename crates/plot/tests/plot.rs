@@ -430,17 +430,67 @@ fn curve_specs_list_paths_and_expand_prefixes() {
     let spec = CurveSpec::parse("A=x,y").unwrap();
     assert_eq!(spec.paths, [PathBuf::from("x"), PathBuf::from("y")]);
 
+    // `*` anywhere in the last component.
+    let spec = CurveSpec::parse(&format!("A={d}/*seed0")).unwrap();
+    assert_eq!(spec.paths, [dir.join("dqn-seed0"), dir.join("srdqn-seed0")]);
+
     for bad in [
         "no-label".to_string(),
         "=x".to_string(),
         "A=x,,y".to_string(),
-        format!("A={d}/*seed0"),
         format!("A={d}/ppo*"),
+        format!("A={d}/*/seed*"),
     ] {
         assert!(
             matches!(CurveSpec::parse(&bad), Err(PlotError::Spec { .. })),
             "{bad}"
         );
+    }
+}
+
+#[test]
+fn curve_specs_expand_stars_in_the_middle_of_a_path() {
+    // A sweep's folders: OUT/VARIANT/AXES/seedN (docs/sweeps.md).
+    let tmp = TempDir::new("spec-mid");
+    let dir = tmp.path();
+    for axes in ["agent.gamma=0.9", "agent.gamma=0.99"] {
+        for variant in ["dqn", "srdqn"] {
+            for seed in ["seed0", "seed1"] {
+                write_run(&dir.join(variant).join(axes), seed, &[(1, 0.0)], &[]);
+            }
+        }
+    }
+    write_run(&dir.join("srdqn/.hidden"), "seed0", &[(1, 0.0)], &[]);
+    fs::write(dir.join("srdqn/notes.txt"), "not a folder").unwrap();
+    let d = dir.display();
+    let spec = CurveSpec::parse(&format!("SR-DQN={d}/srdqn/*/seed*")).unwrap();
+    let g = |axes: &str, seed: &str| dir.join("srdqn").join(axes).join(seed);
+    assert_eq!(
+        spec.paths,
+        [
+            g("agent.gamma=0.9", "seed0"),
+            g("agent.gamma=0.9", "seed1"),
+            g("agent.gamma=0.99", "seed0"),
+            g("agent.gamma=0.99", "seed1"),
+        ]
+    );
+    // Stars in several components, and a fixed last component.
+    let spec = CurveSpec::parse(&format!("S={d}/*/agent.gamma=0.9*/seed1")).unwrap();
+    assert_eq!(spec.paths.len(), 4, "{:?}", spec.paths);
+    assert!(spec.paths.iter().all(|p| p.ends_with("seed1")));
+    let spec = CurveSpec::parse(&format!("S={d}/*/agent.gamma=0.99/seed0")).unwrap();
+    assert_eq!(
+        spec.paths,
+        [
+            dir.join("dqn/agent.gamma=0.99/seed0"),
+            dir.join("srdqn/agent.gamma=0.99/seed0"),
+        ]
+    );
+    match CurveSpec::parse(&format!("S={d}/ppo/*/seed*")) {
+        Err(PlotError::Spec { message, .. }) => {
+            assert!(message.contains("matches no run"), "{message}")
+        }
+        other => panic!("{other:?}"),
     }
 }
 

@@ -1,5 +1,6 @@
 //! `srdqn plot`: learning curves of run folders (and SB3 evaluation CSVs) as PNG or SVG.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -37,8 +38,9 @@ pub struct PlotArgs {
     #[arg(long, default_value_t = 540)]
     height: u32,
     /// Curves: `LABEL=PATH[,PATH...]`, each PATH a run folder of `srdqn train` or an SB3
-    /// evaluation CSV; `DIR/PREFIX*` stands for every run in DIR whose name starts with PREFIX.
-    /// Arguments with the same label are one curve.
+    /// evaluation CSV, or a pattern with `*` in any of its parts (quoted, so that the shell
+    /// leaves it alone): `runs/x/srdqn/*/seed*` stands for every run it matches. Arguments
+    /// with the same label are one curve.
     #[arg(required = true, value_name = "LABEL=PATH[,PATH...]")]
     curves: Vec<String>,
 }
@@ -83,6 +85,8 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
         std::fs::create_dir_all(parent)
             .with_context(|| format!("cannot create {}", parent.display()))?;
     }
+    // Through `?`, so a closed pipe (`srdqn plot ... | head`) is not a panic.
+    let mut stdout = std::io::stdout().lock();
     for &metric in metrics {
         let out = if metrics.len() > 1 {
             suffixed(&args.out, metric.name())
@@ -111,9 +115,9 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
         }
         let series: Vec<_> = curves.iter().map(|c| metric.series(c, args.bins)).collect();
         draw_chart(&series, &options, metric, &out)?;
-        println!("wrote {}", out.display());
+        writeln!(stdout, "wrote {}", out.display())?;
         for (curve, s) in curves.iter().zip(&series) {
-            println!("  {}", summary(curve, s, metric));
+            writeln!(stdout, "  {}", summary(curve, s, metric))?;
         }
     }
     Ok(ExitCode::SUCCESS)
