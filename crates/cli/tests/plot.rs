@@ -237,6 +237,30 @@ fn concrete(pattern: &str) -> Vec<String> {
     paths
 }
 
+#[test]
+fn summary_of_one_run_folder_is_labelled_with_its_name() {
+    let dir = temp_dir("summary-one");
+    write_run(&dir, "runs/x/dqn/seed3", 0.5);
+    write_run(&dir, "runs/x/dqn/seed4", 0.25);
+    let o = srdqn(&["summary", dir.join("runs/x/dqn/seed3").to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("  seed3 (1)"), "{stdout}");
+    // Seeds right below the folder: one group, the folder's name.
+    let o = srdqn(&["summary", dir.join("runs/x/dqn").to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("  dqn (2)"), "{stdout}");
+    // From inside the folder, `.` is named as the folder is.
+    let o = Command::new(env!("CARGO_BIN_EXE_srdqn"))
+        .args(["summary", "."])
+        .current_dir(dir.join("runs/x/dqn/seed4"))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("  seed4 (1)"), "{stdout}");
+    let _ = fs::remove_dir_all(&dir);
+}
+
 /// A chart that cannot be written is one line naming the file and the OS's reason, also for
 /// root (for whom a read-only mode does not stop writes): a folder where no file can be made
 /// (`/proc`), a folder below a file, and a file name that is a folder.
