@@ -477,10 +477,63 @@ impl RunFolder {
     /// Writes `state` as `checkpoint/`, with the tables' row counts: built in
     /// `checkpoint.tmp/`, then swapped in by renames, so a crash at any point leaves a
     /// checkpoint that [`RunFolder::read_checkpoint`] finds.
+    ///
+    /// When a write fails (a full disk), the partial `checkpoint.tmp/` is removed and the
+    /// previous checkpoint stays; when the swap fails, the previous one is put back if it
+    /// can be. [`RunFolder::checkpoint_step`] then says which checkpoint a resume reads.
     pub fn write_checkpoint(&self, state: &TrainState, rows: (u64, u64)) -> Result<(), RunError> {
         let tmp = self.path("checkpoint.tmp");
         remove_dir(&tmp)?;
-        fs::create_dir_all(&tmp).map_err(io_err("cannot create", &tmp))?;
+        if let Err(e) = self.build_checkpoint(&tmp, state, rows) {
+            let _ = remove_dir(&tmp);
+            return Err(e);
+        }
+        let live = self.path(CHECKPOINT_DIR);
+        let old = self.path("checkpoint.old");
+        remove_dir(&old)?;
+        if live.exists() {
+            fs::rename(&live, &old).map_err(io_err("cannot rename", &live))?;
+        }
+        let swapped = failpoint("checkpoint-swapped-out")
+            .and_then(|()| fs::rename(&tmp, &live))
+            .map_err(io_err("cannot rename", &tmp));
+        if let Err(e) = swapped {
+            // The previous checkpoint back in its place, the new one dropped: what is left
+            // is what a resume reads, and a kill here is recovered all the same.
+            if old.exists() && fs::rename(&old, &live).is_ok() {
+                let _ = remove_dir(&tmp);
+            }
+            return Err(e);
+        }
+        failpoint("checkpoint-swapped-in").map_err(io_err("cannot remove", &old))?;
+        remove_dir(&old)?;
+        Ok(())
+    }
+
+    /// The step of the checkpoint a resume would continue from, as
+    /// [`RunFolder::read_checkpoint`] finds it (`checkpoint/`, else a complete
+    /// `checkpoint.tmp/` or `checkpoint.old/`); `None` if there is none.
+    pub fn checkpoint_step(&self) -> Option<u64> {
+        let live = self.path(CHECKPOINT_DIR);
+        if live.join("state.json").is_file() {
+            let bytes = fs::read(live.join("state.json")).ok()?;
+            let meta: CheckpointMeta = serde_json::from_slice(&bytes).ok()?;
+            return Some(meta.step);
+        }
+        ["checkpoint.tmp", "checkpoint.old"]
+            .iter()
+            .find_map(|name| verify(&self.path(name)).ok())
+            .map(|meta| meta.step)
+    }
+
+    /// The files of a checkpoint of `state`, written into `tmp` (`state.json` last).
+    fn build_checkpoint(
+        &self,
+        tmp: &Path,
+        state: &TrainState,
+        rows: (u64, u64),
+    ) -> Result<(), RunError> {
+        fs::create_dir_all(tmp).map_err(io_err("cannot create", tmp))?;
         let mut files = Vec::new();
         let mut put = |name: &str, bytes: &[u8]| -> Result<(), RunError> {
             let path = tmp.join(name);
@@ -549,19 +602,7 @@ impl RunFolder {
         f.write_all(&json).map_err(io_err("cannot write", &path))?;
         f.sync_all()
             .and_then(|()| failpoint("checkpoint-written"))
-            .map_err(io_err("cannot write", &path))?;
-        let live = self.path(CHECKPOINT_DIR);
-        let old = self.path("checkpoint.old");
-        remove_dir(&old)?;
-        if live.exists() {
-            fs::rename(&live, &old).map_err(io_err("cannot rename", &live))?;
-        }
-        failpoint("checkpoint-swapped-out")
-            .and_then(|()| fs::rename(&tmp, &live))
-            .map_err(io_err("cannot rename", &tmp))?;
-        failpoint("checkpoint-swapped-in").map_err(io_err("cannot remove", &old))?;
-        remove_dir(&old)?;
-        Ok(())
+            .map_err(io_err("cannot write", &path))
     }
 
     /// Reads the checkpoint back into a state for `config` on an environment with `spec`,

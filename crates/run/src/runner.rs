@@ -38,6 +38,9 @@ pub trait Progress {
     fn update(&mut self, _step: u64, _episodes: u64, _recent_return: Option<f64>) {}
     /// A line for the user (also in the run's `run.log`).
     fn message(&mut self, _text: &str) {}
+    /// The folder holds a checkpoint at env step `step`, the one a resume continues from:
+    /// the one a resumed run started from, then each one written.
+    fn checkpointed(&mut self, _step: u64) {}
     /// Training is over (the final files follow).
     fn finish(&mut self) {}
 }
@@ -218,6 +221,7 @@ impl WithRun for Job<'_, '_> {
                 });
             };
             let tables = folder.reopen_tables(rows)?;
+            progress.checkpointed(state.step);
             say(
                 progress,
                 &format!(
@@ -293,6 +297,16 @@ impl WithRun for Job<'_, '_> {
                 });
             }
             Err(TrainError::Output(message)) => {
+                // What is on disk is what a resume reads: say which checkpoint that is.
+                let message = match folder.checkpoint_step() {
+                    _ if folder.status() == Status::Complete => message,
+                    Some(step) => format!(
+                        "{message}; the last checkpoint, at step {step}, is kept: `srdqn train \
+                         --resume --out {}` continues from it",
+                        folder.dir().display()
+                    ),
+                    None => format!("{message}; no checkpoint was written yet"),
+                };
                 folder.log(&format!("error: {message}"))?;
                 return Err(RunError::Output(message));
             }
@@ -359,6 +373,7 @@ impl Observer for Recorder<'_, '_> {
         self.folder
             .write_checkpoint(state, self.tables.rows())
             .map_err(output)?;
+        self.progress.checkpointed(state.step);
         self.checkpoints += 1;
         if self.options.stop_after_checkpoint == Some(self.checkpoints) {
             return Err(TrainError::Output(format!(

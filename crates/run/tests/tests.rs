@@ -690,5 +690,32 @@ fn a_loaded_policy_replays_the_runs_own_final_evaluation_on_its_wrapped_environm
     // A folder without a model is refused by name.
     let e = RunFolder::load_policy(&dir).unwrap_err();
     assert!(matches!(e, RunError::NoModel { .. }), "{e}");
+
+/// A `Progress` that keeps the steps of the checkpoints it is told of.
+#[derive(Default)]
+struct Checkpoints(Vec<u64>);
+
+impl srdqn_run::Progress for Checkpoints {
+    fn checkpointed(&mut self, step: u64) {
+        self.0.push(step);
+    }
+}
+
+#[test]
+fn progress_is_told_of_each_checkpoint_a_resume_would_read() {
+    let dir = tmp("told");
+    let c = config(&[]);
+    let run = dir.join("run");
+    let mut told = Checkpoints::default();
+    train(&c, &run, stop_after(3), &mut told).unwrap_err();
+    assert_eq!(told.0.len(), 3, "{:?}", told.0);
+    assert!(told.0.windows(2).all(|w| w[0] < w[1]), "{:?}", told.0);
+    let folder = RunFolder::lock(&run).unwrap();
+    assert_eq!(folder.checkpoint_step(), told.0.last().copied());
+    drop(folder);
+    // A resumed run first names the checkpoint it started from.
+    let mut resumed = Checkpoints::default();
+    train(&c, &run, resume(), &mut resumed).unwrap();
+    assert_eq!(resumed.0.first(), told.0.last());
     std::fs::remove_dir_all(&dir).unwrap();
 }
