@@ -51,6 +51,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    quiet_on_closed_pipes();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Env(c) => cmd::env::run(c),
@@ -80,10 +81,51 @@ fn main() -> ExitCode {
             ExitCode::from(130)
         }
         Err(err) => {
-            eprintln!("error: {err:#}");
+            let text = format!("{err:#}");
+            // A rule file's error is already clingo's line, `FILE:LINE:COL: error: ...`.
+            if is_diagnostic(&text) {
+                eprintln!("{text}");
+            } else {
+                eprintln!("error: {text}");
+            }
             ExitCode::from(cmd::EXIT_INPUT_ERROR)
         }
     }
+}
+
+/// Whether `text` starts as a diagnostic of `srdqn_asp` does: `FILE:LINE:COL: error: `.
+fn is_diagnostic(text: &str) -> bool {
+    let first = text.lines().next().unwrap_or("");
+    let Some(at) = first.find(": error: ") else {
+        return false;
+    };
+    let mut fields = first[..at].rsplitn(3, ':');
+    let number =
+        |f: Option<&str>| f.is_some_and(|f| !f.is_empty() && f.bytes().all(|b| b.is_ascii_digit()));
+    number(fields.next()) && number(fields.next()) && fields.next().is_some_and(|f| !f.is_empty())
+}
+
+/// A closed pipe on standard output or error (`srdqn ... | head`, `2>&1 | head`) ends the
+/// process quietly, as SIGPIPE ends other tools, wherever it is met: the commands write
+/// through `?` (see `main`), and a `println!` or `eprintln!` that meets one panics, which this
+/// hook turns into a quiet exit. Every other panic is reported as before.
+fn quiet_on_closed_pipes() {
+    let report = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        // std's message: "failed printing to stdout: Broken pipe (os error 32)".
+        if message.starts_with("failed printing to std")
+            && message.to_lowercase().contains("broken pipe")
+        {
+            std::process::exit(0);
+        }
+        report(info);
+    }));
 }
 
 fn is_broken_pipe(err: &anyhow::Error) -> bool {
@@ -91,4 +133,23 @@ fn is_broken_pipe(err: &anyhow::Error) -> bool {
         e.downcast_ref::<std::io::Error>()
             .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn diagnostics_are_told_apart_by_file_line_and_column() {
+        for (text, expected) in [
+            ("rules/syn.lp:16:19: error: syntax error", true),
+            ("/tmp/a b.lp:1:2: error: unsafe variables in:\nmore", true),
+            ("<facts>:3:1: error: syntax error", true),
+            ("cannot read x.toml: error: no", false),
+            ("x.lp:16: error: no column", false),
+            ("x.lp:a:1: error: not a line", false),
+            (":1:1: error: no file", false),
+            ("stopped at step 5", false),
+        ] {
+            assert_eq!(super::is_diagnostic(text), expected, "{text}");
+        }
+    }
 }

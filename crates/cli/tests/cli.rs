@@ -244,6 +244,44 @@ fn config_errors_name_file_key_and_line() {
     std::fs::remove_dir_all(&tmp).unwrap();
 }
 
+/// A rule file with a syntax error is clingo's one line, `FILE:LINE:COL: error: ...`, not
+/// prefixed with a second `error:`.
+#[test]
+fn a_rule_syntax_error_says_error_once() {
+    let tmp = std::env::temp_dir().join(format!("srdqn-syn-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).unwrap();
+    let rules = tmp.join("syn.lp");
+    std::fs::write(
+        &rules,
+        "do(left) :- notcarrying.\ndo(right) :- carrying\nx.\n",
+    )
+    .unwrap();
+    let policy = format!("advisor.policy={}", rules.display());
+    let out = srdqn(&[
+        "train",
+        "--set",
+        "advisor.mode=both",
+        "--set",
+        &policy,
+        "--out",
+        tmp.join("o").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(65));
+    let err = String::from_utf8_lossy(&out.stderr);
+    let first = err.lines().next().unwrap_or("");
+    assert!(
+        first.starts_with(&format!("{}:3:1: error: syntax error", rules.display())),
+        "{err}"
+    );
+    assert_eq!(err.matches("error:").count(), 1, "{err}");
+    // Other errors keep their prefix.
+    let out = srdqn(&["train", "--config", tmp.join("none.toml").to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&out.stderr).starts_with("error: "));
+    assert!(!tmp.join("o").exists(), "nothing written on bad input");
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
 #[test]
 fn env_replay_reproduces_minigrid_traces() {
     let traces =
@@ -285,6 +323,43 @@ fn env_replay_reproduces_minigrid_traces() {
         String::from_utf8_lossy(&out.stdout),
         std::fs::read_to_string(&traces).unwrap()
     );
+    // The verdict, on standard error.
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.ends_with("88 episodes replayed identically, 0 differed\n"),
+        "{stderr}"
+    );
+    // Traces that our DoorKey does not replay: a recorded step's direction and the initial
+    // image altered, and a line without recorded steps.
+    let tmp = std::env::temp_dir().join(format!("srdqn-replay-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let mut lines: Vec<serde_json::Map<String, serde_json::Value>> = theirs
+        .iter()
+        .take(4)
+        .map(|t| t.as_object().unwrap().clone())
+        .collect();
+    let dir = lines[1]["steps"][2]["dir"].as_u64().unwrap();
+    lines[1]["steps"][2]["dir"] = ((dir + 1) % 4).into();
+    lines[3]["image"][0] = 9.into();
+    lines[2].remove("steps");
+    let text: Vec<String> = lines
+        .iter()
+        .map(|l| serde_json::Value::Object(l.clone()).to_string())
+        .collect();
+    let altered = tmp.join("altered.jsonl");
+    std::fs::write(&altered, text.join("\n") + "\n").unwrap();
+    let out = srdqn(&["env", "replay", altered.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains(
+            "1 episode replayed identically, 2 differed (line 2: step 3: dir; line 4: \
+             initial image), 1 without recorded steps to compare"
+        ),
+        "{stderr}"
+    );
+    assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 4);
+    std::fs::remove_dir_all(&tmp).unwrap();
     let bad = srdqn(&["env", "replay", "/nonexistent.jsonl"]);
     assert_eq!(bad.status.code(), Some(65));
 }
@@ -791,6 +866,18 @@ fn injected_write_and_rename_failures_are_errors_and_the_run_resumes_exactly() {
             err.contains(file) && err.contains("injected failure"),
             "{point}: {err}"
         );
+        // No half-written checkpoint is left, and the error says which one a resume reads.
+        assert!(!out.join("checkpoint.tmp").exists(), "{point}");
+        let state: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("checkpoint/state.json")).unwrap())
+                .unwrap();
+        let hint = format!(
+            "; the last checkpoint, at step {}, is kept: `srdqn train --resume --out {}` \
+             continues from it",
+            state["step"],
+            out.display()
+        );
+        assert!(err.contains(&hint), "{point}: {err}");
         resume(&out, point);
         for f in ["episodes.csv", "evals.csv"] {
             assert_eq!(metrics(&whole, f), metrics(&out, f), "{point}: {f}");
@@ -801,5 +888,66 @@ fn injected_write_and_rename_failures_are_errors_and_the_run_resumes_exactly() {
             "{point}"
         );
     }
+    // The first checkpoint fails: nothing of it is left, and there is none to resume from.
+    let out = tmp.join("first");
+    let failed = Command::new(env!("CARGO_BIN_EXE_srdqn"))
+        .args([
+            "train",
+            "--config",
+            c,
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .env("SRDQN_FAILPOINT", "replay-written:1:error")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&failed.stderr);
+    assert!(err.contains("; no checkpoint was written yet"), "{err}");
+    assert!(!out.join("checkpoint.tmp").exists() && !out.join("checkpoint").exists());
     std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+/// A reader that closes its end early (`srdqn ... | head`, `2>&1 | head`) ends a command
+/// quietly and successfully, on standard output and on standard error alike: the pipe's read
+/// end is closed before the command starts, so its first write meets it closed.
+#[test]
+fn a_closed_pipe_ends_commands_quietly() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let traces = root.join("crates/env/tests/data/doorkey_traces.jsonl");
+    let example = root.join("experiments/example.toml");
+    let rules = root.join("rules/doorkey/policy.lp");
+    let commands: [&[&str]; 5] = [
+        &["sweep", example.to_str().unwrap(), "--plan"],
+        &["env", "show", "--steps", "200"],
+        &["env", "replay", traces.to_str().unwrap()],
+        &["reason", rules.to_str().unwrap()],
+        &["--help"],
+    ];
+    for args in commands {
+        for closed in ["stdout", "stderr"] {
+            let (reader, writer) = std::io::pipe().unwrap();
+            drop(reader);
+            let mut command = Command::new(env!("CARGO_BIN_EXE_srdqn"));
+            command.args(args);
+            if closed == "stdout" {
+                command.stdout(writer).stderr(std::process::Stdio::piped());
+            } else {
+                command.stdout(std::process::Stdio::null()).stderr(writer);
+            }
+            let out = command.output().unwrap();
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert!(
+                !stderr.contains("panicked"),
+                "{args:?}, {closed} closed: {stderr}"
+            );
+            // `reason` exits 10 for a satisfiable program, as clingo, when it gets that far.
+            let ok = if args[0] == "reason" { [0, 10] } else { [0, 0] };
+            assert!(
+                ok.contains(&out.status.code().unwrap_or(-1)),
+                "{args:?}, {closed} closed: {:?} {stderr}",
+                out.status
+            );
+        }
+    }
 }

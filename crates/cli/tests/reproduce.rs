@@ -169,3 +169,32 @@ fn tiny_reproduction_writes_every_figure_table_and_verdict() {
     );
     std::fs::remove_dir_all(&tmp).unwrap();
 }
+
+/// Run outside the repository's root, `report` and `reproduce` say where they looked for the
+/// experiment files and that `--experiments DIR` chooses another folder.
+#[test]
+fn outside_the_repository_the_error_names_the_folder_and_the_option() {
+    let tmp = std::env::temp_dir().join(format!("srdqn-report-where-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).unwrap();
+    for args in [&["report"][..], &["reproduce", "--tiny", "--quiet"]] {
+        let o = Command::new(env!("CARGO_BIN_EXE_srdqn"))
+            .args(args)
+            .current_dir(&tmp)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(65), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains("cannot read experiments/paper/")
+                && stderr.contains("read from experiments/paper")
+                && stderr.contains(&tmp.display().to_string())
+                && stderr.contains("--experiments DIR"),
+            "{args:?}: {stderr}"
+        );
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+    }
+    // Nothing was run or written.
+    assert_eq!(std::fs::read_dir(&tmp).unwrap().count(), 0);
+    std::fs::remove_dir_all(&tmp).unwrap();
+}

@@ -233,3 +233,46 @@ fn sweeps_plan_shard_and_survive_kills() {
     assert_eq!(folders(&c), expected, "killed and resumed = uninterrupted");
     std::fs::remove_dir_all(&tmp).unwrap();
 }
+
+/// A run that fails is named once on standard error (not a terminal here: the progress line
+/// is hidden), and the others go on.
+#[test]
+fn a_failed_run_is_named_once() {
+    let tmp = std::env::temp_dir().join(format!("srdqn-sweep-failed-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).unwrap();
+    std::fs::write(
+        tmp.join("base.toml"),
+        BASE.replace("total_timesteps = 3000", "total_timesteps = 600"),
+    )
+    .unwrap();
+    let exp = tmp.join("exp.toml");
+    std::fs::write(&exp, "base = \"base.toml\"\nseeds = 2\n").unwrap();
+    let out = tmp.join("out");
+    // The third episode row of the whole sweep cannot be written: one run, on one thread,
+    // fails there, the other does not.
+    let r = srdqn(
+        &[
+            "sweep",
+            exp.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--jobs",
+            "1",
+        ],
+        Some("episode:3:error"),
+    );
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(1), "{err}");
+    let failed: Vec<&str> = err.lines().filter(|l| l.starts_with("failed:")).collect();
+    assert_eq!(failed.len(), 1, "{err}");
+    assert!(
+        failed[0].contains("seed0") && failed[0].contains("injected failure"),
+        "{err}"
+    );
+    assert!(
+        err.contains("1 trained, 0 already complete, 1 failed"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&tmp).unwrap();
+}

@@ -19,7 +19,9 @@ use srdqn_env::{
 #[derive(Subcommand)]
 pub enum EnvCommand {
     /// Replays MiniGrid trace lines (JSON, one per line) through our DoorKey and prints each
-    /// with the `image` and `steps` our DoorKey produces, in the same format.
+    /// with the `image` and `steps` our DoorKey produces, in the same format; then, on
+    /// standard error, how many episodes replayed identically to the trace's recorded ones
+    /// and how many differed (exit status 1 if any did).
     Replay {
         /// Trace file (JSON lines); standard input when absent.
         file: Option<PathBuf>,
@@ -90,20 +92,94 @@ fn replay(file: Option<PathBuf>) -> anyhow::Result<ExitCode> {
     };
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
+    let (mut same, mut unrecorded) = (0u64, 0u64);
+    let mut differed = Vec::new();
     for (n, line) in BufReader::new(reader).lines().enumerate() {
         let line = line.with_context(|| format!("{name}:{}: cannot read", n + 1))?;
         if line.trim().is_empty() {
             continue;
         }
-        let replayed = replay_line(&line).with_context(|| format!("{name}:{}", n + 1))?;
+        let (replayed, verdict) =
+            replay_line(&line).with_context(|| format!("{name}:{}", n + 1))?;
         writeln!(out, "{replayed}")?;
+        match verdict {
+            Verdict::Same => same += 1,
+            Verdict::Unrecorded => unrecorded += 1,
+            Verdict::Differs(what) => differed.push(format!("line {}: {what}", n + 1)),
+        }
     }
-    Ok(ExitCode::SUCCESS)
+    out.flush()?;
+    let mut verdict = format!(
+        "{name}: {same} episode{} replayed identically, {} differed",
+        if same == 1 { "" } else { "s" },
+        differed.len()
+    );
+    if !differed.is_empty() {
+        let shown = differed.len().min(5);
+        verdict += &format!(" ({}", differed[..shown].join("; "));
+        if differed.len() > shown {
+            verdict += &format!("; {} more", differed.len() - shown);
+        }
+        verdict.push(')');
+    }
+    if unrecorded > 0 {
+        verdict += &format!(", {unrecorded} without recorded steps to compare");
+    }
+    eprintln!("{verdict}");
+    Ok(if differed.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
+/// How a replayed episode compares with the one its trace recorded.
+#[derive(Debug, PartialEq)]
+pub enum Verdict {
+    /// Every observation, pose, carried object, reward (within 1e-9) and flag is the same.
+    Same,
+    /// The first difference, e.g. `step 3: image`.
+    Differs(String),
+    /// The trace records no `image` and `steps` of its own.
+    Unrecorded,
+}
+
+/// Our replay against the trace's record: the initial image, then each step's fields.
+fn compare(recorded: &Map<String, Value>, image: &Value, steps: &[Value]) -> Verdict {
+    let (Some(theirs_image), Some(theirs)) = (recorded.get("image"), recorded.get("steps")) else {
+        return Verdict::Unrecorded;
+    };
+    if theirs_image != image {
+        return Verdict::Differs("initial image".into());
+    }
+    let Some(theirs) = theirs.as_array() else {
+        return Verdict::Differs("`steps` is not an array".into());
+    };
+    for (k, (ours, theirs)) in steps.iter().zip(theirs).enumerate() {
+        for key in ["image", "dir", "pos", "carrying", "terminated", "truncated"] {
+            if ours.get(key) != theirs.get(key) {
+                return Verdict::Differs(format!("step {}: {key}", k + 1));
+            }
+        }
+        let reward = |v: &Value| v.get("reward").and_then(Value::as_f64);
+        match (reward(ours), reward(theirs)) {
+            (Some(a), Some(b)) if (a - b).abs() <= 1e-9 => {}
+            _ => return Verdict::Differs(format!("step {}: reward", k + 1)),
+        }
+    }
+    if steps.len() != theirs.len() {
+        return Verdict::Differs(format!(
+            "{} steps replayed, {} recorded",
+            steps.len(),
+            theirs.len()
+        ));
+    }
+    Verdict::Same
 }
 
 /// Reads one trace object, runs its actions from its layout, and returns the object with
-/// `image` and `steps` replaced by ours.
-pub fn replay_line(line: &str) -> anyhow::Result<String> {
+/// `image` and `steps` replaced by ours, and how ours compare with the trace's.
+pub fn replay_line(line: &str) -> anyhow::Result<(String, Verdict)> {
     let mut trace: Map<String, Value> = serde_json::from_str(line).context("not a JSON object")?;
     let layout = trace_layout(&trace)?;
     let max_steps = match trace.get("max_steps") {
@@ -135,7 +211,7 @@ pub fn replay_line(line: &str) -> anyhow::Result<String> {
     let mut env = DoorKey::from_layout(config, layout).context("invalid layout")?;
     let mut obs = vec![0u8; env.spec().obs_len()];
     env.reset(None, &mut obs);
-    trace.insert("image".into(), json!(obs));
+    let image = json!(obs);
     let mut steps = Vec::with_capacity(actions.len());
     for action in actions {
         let Step {
@@ -155,8 +231,10 @@ pub fn replay_line(line: &str) -> anyhow::Result<String> {
             "truncated": truncated,
         }));
     }
+    let verdict = compare(&trace, &image, &steps);
+    trace.insert("image".into(), image);
     trace.insert("steps".into(), Value::Array(steps));
-    Ok(Value::Object(trace).to_string())
+    Ok((Value::Object(trace).to_string(), verdict))
 }
 
 fn field<'a>(trace: &'a Map<String, Value>, name: &str) -> anyhow::Result<&'a Value> {

@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::Args;
 use srdqn_plot::{ChartOptions, Curve, Metric, PlotError, Run, draw_chart};
+use srdqn_run::RunError;
 use srdqn_run::paper::{FigureOutcome, Panel, Reproduction, Scale};
 
 /// Arguments of `srdqn report`.
@@ -52,7 +53,8 @@ pub fn scale(quick: bool, tiny: bool) -> Scale {
 /// Runs `srdqn report`.
 pub fn run(args: ReportArgs) -> anyhow::Result<ExitCode> {
     let scale = scale(args.quick, args.tiny);
-    let repro = Reproduction::gather(&args.experiments, &args.runs, scale)?;
+    let repro = Reproduction::gather(&args.experiments, &args.runs, scale)
+        .map_err(|e| experiments_hint(e, &args.experiments))?;
     let out = args.out.unwrap_or_else(|| args.runs.join("report"));
     write(&repro, &out)?;
     if let Some(archive) = &args.archive {
@@ -65,6 +67,24 @@ pub fn run(args: ReportArgs) -> anyhow::Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The library's error, and when it is an experiment file that cannot be read, where the
+/// command looked for them and how to choose another folder (run outside the repository's
+/// root, `experiments/paper` is not there).
+pub fn experiments_hint(err: RunError, dir: &Path) -> anyhow::Error {
+    if !matches!(&err, RunError::Io { path, .. } if path.starts_with(dir)) {
+        return err.into();
+    }
+    let here = std::env::current_dir()
+        .map(|d| format!(" (from {})", d.display()))
+        .unwrap_or_default();
+    anyhow::anyhow!(
+        "{}; the experiment files are read from {}{here}: `--experiments DIR` chooses \
+         another folder",
+        srdqn_run::error_chain(&err),
+        dir.display()
+    )
 }
 
 /// Draws the figures and writes the report and its CSV files into `out`.

@@ -64,8 +64,9 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .max(1);
     // Every run of every file planned and checked before anything runs.
-    let plans = plan_all(&args.experiments, &out, scale)?;
-    let stop = crate::signals::stop_flag();
+    let plans = plan_all(&args.experiments, &out, scale)
+        .map_err(|e| super::report::experiments_hint(e, &args.experiments))?;
+    let stop = crate::signals::stop_flag(crate::signals::Stopping::Runs);
     let started = std::time::Instant::now();
     let (mut failed, mut interrupted) = (0, 0);
     for p in &plans {
@@ -86,12 +87,10 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
         let display = Display::new(&runs, args.quiet);
         let outcomes = execute(&runs, jobs, stop, &display);
         display.bar.finish_and_clear();
-        for (run, outcome) in runs.iter().zip(&outcomes) {
+        // Each failed run was named as it ended (the display's `ended`), so only counted here.
+        for outcome in &outcomes {
             match outcome {
-                RunOutcome::Failed(message) => {
-                    failed += 1;
-                    eprintln!("failed: {} ({}): {message}", run.id, run.dir.display());
-                }
+                RunOutcome::Failed(_) => failed += 1,
                 RunOutcome::Interrupted => interrupted += 1,
                 _ => {}
             }
@@ -105,7 +104,8 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
         started.elapsed().as_secs_f64()
     );
     // The report of whatever is there: partial results are marked as such.
-    let repro = Reproduction::gather(&args.experiments, &out, scale)?;
+    let repro = Reproduction::gather(&args.experiments, &out, scale)
+        .map_err(|e| super::report::experiments_hint(e, &args.experiments))?;
     super::report::write(&repro, &out.join("report"))?;
     if interrupted > 0 {
         eprintln!("stopped: rerun the same command to continue");

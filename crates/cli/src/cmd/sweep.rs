@@ -74,19 +74,17 @@ pub fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
         out.display()
     );
     let display = Display::new(&runs, args.quiet);
-    let stop = crate::signals::stop_flag();
+    let stop = crate::signals::stop_flag(crate::signals::Stopping::Runs);
     let outcomes = execute(&runs, jobs, stop, &display);
     display.bar.finish_and_clear();
+    // Each failed run was named as it ended (`Display::ended`), so only counted here.
     let (mut trained, mut skipped, mut failed, mut interrupted) = (0, 0, 0, 0);
-    for (run, outcome) in runs.iter().zip(&outcomes) {
+    for outcome in &outcomes {
         match outcome {
             RunOutcome::Trained(_) => trained += 1,
             RunOutcome::Skipped => skipped += 1,
             RunOutcome::Interrupted => interrupted += 1,
-            RunOutcome::Failed(message) => {
-                failed += 1;
-                eprintln!("failed: {} ({}): {message}", run.id, run.dir.display());
-            }
+            RunOutcome::Failed(_) => failed += 1,
         }
     }
     eprintln!(
@@ -196,6 +194,8 @@ impl SweepObserver for Display {
                 let len = self.bar.length().unwrap_or(0);
                 self.bar.set_length(len.saturating_sub(self.budgets[index]));
             }
+            // The one line naming a failed run, as soon as it fails (the sweep's last line
+            // counts them).
             RunOutcome::Failed(message) => self
                 .bar
                 .suspend(|| eprintln!("failed: {} ({}): {message}", run.id, run.dir.display())),

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use anyhow::bail;
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::{ProgressBar, ProgressState, ProgressStyle};
 use srdqn_run::report::RunReport;
 use srdqn_run::{Progress, RunConfig, Start, TrainOptions, Trained};
 
@@ -77,7 +77,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
             .unwrap_or_else(|| PathBuf::from(format!("runs/{stem}-seed{}", config.seed)));
         (config, out, Start::Fresh { force: args.force })
     };
-    let stop = crate::signals::stop_flag();
+    let stop = crate::signals::stop_flag(crate::signals::Stopping::Run(out.clone()));
     let options = TrainOptions {
         start,
         stop: Some(stop),
@@ -121,9 +121,15 @@ impl Console {
         };
         bar.set_style(
             ProgressStyle::with_template(
-                "{elapsed_precise} [{bar:30}] {pos}/{len} {per_sec} eta {eta} {msg}",
+                "{elapsed_precise} [{bar:30}] {pos}/{len} {rate} eta {eta} {msg}",
             )
             .expect("static template")
+            .with_key(
+                "rate",
+                |state: &ProgressState, w: &mut dyn std::fmt::Write| {
+                    let _ = w.write_str(&per_second(state.per_sec()));
+                },
+            )
             .progress_chars("=> "),
         );
         Console {
@@ -150,7 +156,55 @@ impl Progress for Console {
     fn message(&mut self, text: &str) {
         self.bar.suspend(|| eprintln!("{text}"));
     }
+    fn checkpointed(&mut self, step: u64) {
+        // For the message of a second Ctrl-C.
+        crate::signals::checkpointed(step);
+    }
     fn finish(&mut self) {
         self.bar.finish_and_clear();
+    }
+}
+
+/// A rate for the progress bar, rounded as a person reads it: `148,392/s`, `42/s`, `2.5/s`
+/// (indicatif's `{per_sec}` prints four decimals, `148,391.7162/s`).
+pub fn per_second(rate: f64) -> String {
+    if !rate.is_finite() || rate <= 0.0 {
+        return "0/s".into();
+    }
+    if rate < 9.95 {
+        return format!("{rate:.1}/s");
+    }
+    let digits = format!("{:.0}", rate.round());
+    let mut grouped = String::with_capacity(digits.len() + digits.len() / 3);
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i) % 3 == 0 {
+            grouped.push(',');
+        }
+        grouped.push(c);
+    }
+    format!("{grouped}/s")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::per_second;
+
+    #[test]
+    fn rates_are_rounded_and_grouped_by_thousands() {
+        for (rate, text) in [
+            (148_391.716_2, "148,392/s"),
+            (1_234_567.4, "1,234,567/s"),
+            (999.5, "1,000/s"),
+            (100.0, "100/s"),
+            (42.4, "42/s"),
+            (9.96, "10/s"),
+            (2.54, "2.5/s"),
+            (0.04, "0.0/s"),
+            (0.0, "0/s"),
+            (f64::NAN, "0/s"),
+            (f64::INFINITY, "0/s"),
+        ] {
+            assert_eq!(per_second(rate), text, "{rate}");
+        }
     }
 }
