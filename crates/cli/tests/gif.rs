@@ -57,9 +57,9 @@ fn eval_gif_has_one_frame_per_step_and_the_agent_where_it_starts() {
     let mut decoder = options
         .read_info(std::fs::File::open(&file).unwrap())
         .unwrap();
-    // 5 tiles of 48 pixels; below, 4 caption lines (episode and step, what is carried, the
-    // action, the advice) of 10 font pixels, plus 2, at 1 pixel per font pixel.
-    let (width, height) = (5 * 48, 5 * 48 + 4 * 10 + 2);
+    // 5 tiles of 96 pixels; below, 4 caption lines (episode and step, what is carried, the
+    // action, the advice) of 10 font pixels, plus 2, at 2 pixels per font pixel.
+    let (width, height) = (5 * 96, 5 * 96 + (4 * 10 + 2) * 2);
     assert_eq!((decoder.width(), decoder.height()), (width, height));
     let mut frames = Vec::new();
     while let Some(frame) = decoder.read_next_frame().unwrap() {
@@ -83,9 +83,9 @@ fn eval_gif_has_one_frame_per_step_and_the_agent_where_it_starts() {
         let i = (y * width as usize + x) * 4;
         [frames[0][i], frames[0][i + 1], frames[0][i + 2]]
     };
-    assert_eq!(pixel(ax * 48 + 24, ay * 48 + 24), [255, 0, 0]);
+    assert_eq!(pixel(ax * 96 + 48, ay * 96 + 48), [255, 0, 0]);
     assert_eq!(
-        pixel(ax * 48 + 3, ay * 48 + 3),
+        pixel(ax * 96 + 3, ay * 96 + 3),
         [46, 46, 46],
         "tinted floor"
     );

@@ -68,6 +68,7 @@ const GLYPHS: &[(char, [u8; 7])] = &[
     ('}', [0x0C, 0x04, 0x04, 0x02, 0x04, 0x04, 0x0C]),
     ('_', [0, 0, 0, 0, 0, 0, 0x1F]),
     ('!', [0x04, 0x04, 0x04, 0x04, 0x04, 0, 0x04]),
+    ('\'', [0x04, 0x04, 0x08, 0, 0, 0, 0]),
     ('?', [0x0E, 0x11, 0x01, 0x02, 0x04, 0, 0x04]),
 ];
 
@@ -85,5 +86,7 @@ mod tests {
         }
         assert_eq!(super::glyph('a'), super::glyph('A'));
         assert_eq!(super::glyph('~'), super::glyph('?'));
+        // The captions' "the door's" has its apostrophe.
+        assert_ne!(super::glyph('\''), super::glyph('?'));
     }
 }

@@ -146,22 +146,113 @@ impl Image {
         (GLYPH_H as i64 + 3) * scale
     }
 
-    /// This image with `lines` of text added below it on a dark band, each cut to the width.
+    /// This image with `lines` of text added below it on a dark band, one line of `scale`
+    /// each: the band's height depends on the number of lines alone, so that the frames of
+    /// a GIF keep one size whatever their captions say. A line too long for the width at
+    /// `scale` is drawn at the largest smaller scale at which it fits, wrapped at spaces into
+    /// the rows its place holds (at scale 2, two rows of twice as many characters); a line
+    /// that fits at no scale is cut.
     pub fn with_caption(&self, lines: &[String], scale: i64) -> Image {
+        let scale = scale.max(1);
         let band = lines.len() as i64 * Image::line_height(scale) + 2 * scale;
         let mut out = Image::new(self.width, self.height + band as usize, CAPTION_BG);
         out.rgb[..self.rgb.len()].copy_from_slice(&self.rgb);
-        let fit = (self.width as i64 / ((GLYPH_W as i64 + 1) * scale)).max(0) as usize;
         for (k, line) in lines.iter().enumerate() {
-            let cut: String = line.chars().take(fit).collect();
-            let y = self.height as i64 + 2 * scale + k as i64 * Image::line_height(scale);
-            out.text(scale, y, &cut, scale, CAPTION_FG);
+            let top = self.height as i64 + 2 * scale + k as i64 * Image::line_height(scale);
+            let (s, rows) = caption_rows(line, self.width as i64, scale);
+            for (r, row) in rows.iter().enumerate() {
+                out.text(
+                    s,
+                    top + r as i64 * Image::line_height(s),
+                    row,
+                    s,
+                    CAPTION_FG,
+                );
+            }
         }
         out
     }
+}
+
+/// How the caption line `line` is drawn in a place `width` pixels wide and one line at
+/// `scale` high: the scale, and its rows.
+fn caption_rows(line: &str, width: i64, scale: i64) -> (i64, Vec<String>) {
+    let columns = |s: i64| (width / ((GLYPH_W as i64 + 1) * s)).max(0) as usize;
+    for s in (1..=scale).rev() {
+        let rows = wrap(line, columns(s));
+        if rows.len() as i64 <= Image::line_height(scale) / Image::line_height(s) {
+            return (s, rows);
+        }
+    }
+    let mut rows = wrap(line, columns(1));
+    rows.truncate((Image::line_height(scale) / Image::line_height(1)) as usize);
+    (1, rows)
+}
+
+/// `text` in rows of at most `columns` characters, broken at spaces (a word longer than a
+/// row is broken where the row ends).
+fn wrap(text: &str, columns: usize) -> Vec<String> {
+    if columns == 0 {
+        return vec![String::new()];
+    }
+    let mut rows = Vec::new();
+    let mut row = String::new();
+    for word in text.split(' ').filter(|w| !w.is_empty()) {
+        let (n, len) = (row.chars().count(), word.chars().count());
+        if n > 0 && n + 1 + len <= columns {
+            row.push(' ');
+            row.push_str(word);
+            continue;
+        }
+        if n > 0 {
+            rows.push(std::mem::take(&mut row));
+        }
+        let chars: Vec<char> = word.chars().collect();
+        let mut pieces = chars.chunks(columns).peekable();
+        while let Some(piece) = pieces.next() {
+            let piece: String = piece.iter().collect();
+            if pieces.peek().is_some() {
+                rows.push(piece);
+            } else {
+                row = piece;
+            }
+        }
+    }
+    if !row.is_empty() || rows.is_empty() {
+        rows.push(row);
+    }
+    rows
 }
 
 /// The caption band's background.
 pub const CAPTION_BG: Rgb = [24, 24, 24];
 /// The caption's text.
 pub const CAPTION_FG: Rgb = [235, 235, 235];
+
+#[cfg(test)]
+mod tests {
+    use super::{caption_rows, wrap};
+
+    #[test]
+    fn captions_wrap_at_spaces_and_shrink_to_fit() {
+        assert_eq!(wrap("carrying blue key", 40), ["carrying blue key"]);
+        assert_eq!(
+            wrap("carrying yellow key (not the door's), door locked", 20),
+            ["carrying yellow key", "(not the door's),", "door locked"]
+        );
+        assert_eq!(wrap("abcdefghij", 4), ["abcd", "efgh", "ij"]);
+        assert_eq!(wrap("ab  cd", 2), ["ab", "cd"]);
+        assert_eq!(wrap("", 5), [""]);
+        // 240 pixels: 20 characters a row at scale 2, 40 at scale 1 (two rows in the place
+        // of one at scale 2).
+        assert_eq!(
+            caption_rows("action: forward", 240, 2),
+            (2, vec!["action: forward".into()])
+        );
+        let (s, rows) = caption_rows("carrying yellow key (not the door's), door locked", 240, 2);
+        assert_eq!((s, rows.len()), (1, 2), "{rows:?}");
+        // At scale 1 there is nothing smaller: cut to its one row.
+        let (s, rows) = caption_rows(&"x".repeat(100), 240, 1);
+        assert_eq!((s, rows), (1, vec!["x".repeat(40)]));
+    }
+}

@@ -43,9 +43,10 @@ fn dark(c: Rgb, share: f64) -> Rgb {
 }
 
 /// A good tile size for a grid of `cells` cells on its longer side: about 480 pixels in all,
-/// tiles of 8 to 48 pixels.
+/// tiles of 8 to 96 pixels (a small grid is drawn as wide as a large one, so that its
+/// captions have the same room).
 pub fn tile_for(cells: usize) -> usize {
-    (480 / cells.max(1)).clamp(8, 48)
+    (480 / cells.max(1)).clamp(8, 96)
 }
 
 /// The agent's triangle in the tile at `(x0, y0)` of side `t`, pointing along `(dx, dy)`

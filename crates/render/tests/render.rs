@@ -173,3 +173,55 @@ fn officeworld_pictures_show_rooms_decorations_and_the_last_move() {
     let framed = img.with_caption(&long, 1);
     assert_eq!(framed.height(), img.height() + 12);
 }
+
+/// Captions under the picture of a 5x5 grid: whole, with their apostrophes, in a band whose
+/// height depends only on the number of lines (a GIF's frames keep one size): a line too long
+/// at the caption's scale is drawn smaller, wrapped into two rows if need be.
+#[test]
+fn long_captions_are_shrunk_to_fit_a_small_grid() {
+    let env = DoorKey::new(DoorKeyConfig {
+        size: 5,
+        ..DoorKeyConfig::default()
+    })
+    .unwrap();
+    let img = scene::doorkey(&env, scene::tile_for(5));
+    assert_eq!(img.width(), 480);
+    let status = "carrying yellow key (not the door's), door locked";
+    let words = vec!["word"; 20].join(" ");
+    let short: Vec<String> = ["episode 1 step 0", "action: left", "advice: none"]
+        .map(String::from)
+        .to_vec();
+    let long = vec!["episode 1 step 0".to_string(), status.to_string(), words];
+    let (a, b) = (img.with_caption(&short, 2), img.with_caption(&long, 2));
+    assert_eq!((a.width(), a.height()), (b.width(), b.height()));
+    // The rightmost column of caption text in a band of rows (None: no text there).
+    let right = |framed: &Image, top: usize, rows: usize| {
+        (top..top + rows)
+            .flat_map(|y| (0..framed.width()).map(move |x| (x, y)))
+            .filter(|&(x, y)| framed.pixel(x, y) == Some(srdqn_render::CAPTION_FG))
+            .map(|(x, _)| x)
+            .max()
+    };
+    // Each line has 20 pixels at scale 2, from 4 pixels below the picture; a character is 6
+    // pixels wide per font pixel, the glyph's last lit column the 5th for `0` and `d` (1-pixel
+    // margin on the left).
+    let line = |k: usize| img.height() + 4 + 20 * k;
+    let ends = |chars: usize, scale: usize| scale + (chars - 1) * 6 * scale + 5 * scale - 1;
+    assert_eq!(
+        right(&b, line(0), 20),
+        Some(ends(16, 2)),
+        "episode 1 step 0"
+    );
+    // 49 characters do not fit 40 at scale 2: one row at scale 1, whole.
+    assert_eq!(right(&b, line(1), 10), Some(ends(status.len(), 1)));
+    assert_eq!(right(&b, line(1) + 10, 10), None);
+    // 99 characters: two rows at scale 1, 16 words then 4.
+    assert_eq!(right(&b, line(2), 10), Some(ends(79, 1)));
+    assert_eq!(right(&b, line(2) + 10, 10), Some(ends(19, 1)));
+    // The apostrophe has a glyph of its own, not the `?` of characters without one.
+    let mut apostrophe = Image::new(6, 7, [0, 0, 0]);
+    apostrophe.text(0, 0, "'", 1, [255, 255, 255]);
+    let mut question = Image::new(6, 7, [0, 0, 0]);
+    question.text(0, 0, "?", 1, [255, 255, 255]);
+    assert_ne!(apostrophe, question);
+}
