@@ -278,7 +278,10 @@ impl Reasoner {
     /// Parses, checks and compiles ``program``; raises :class:`AspError` (with ``file``,
     /// ``line``, ``col``) if it is rejected. ``filename`` names the program in errors.
     #[new]
-    #[pyo3(signature = (program, inputs = Vec::new(), filename = "<program>".to_string()))]
+    #[pyo3(
+        signature = (program, inputs = Vec::new(), filename = "<program>".to_string()),
+        text_signature = "(program, inputs=(), filename='<program>')"
+    )]
     fn new(
         py: Python<'_>,
         program: String,

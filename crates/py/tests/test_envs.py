@@ -99,6 +99,35 @@ def test_render_modes():
     assert "@" in office_text.render()
 
 
+def test_rendered_agent_points_its_heading():
+    # MiniGrid's headings: 0 right, 1 down, 2 left, 3 up. Across the heading, the agent's
+    # triangle is widest at the back of its cell (the base) and narrowest at the front (the
+    # tip), as in MiniGrid and the CLI's GIFs.
+    from srdqn.render import PALETTE
+
+    tile = 16
+    env = gym.make("srdqn/DoorKey-8x8-v0", render_mode="rgb_array", tile_size=tile)
+    env.reset(seed=3)
+    core = env.unwrapped.core
+    seen = []
+    for _ in range(4):
+        frame = env.render()
+        ax, ay = core.agent_pos
+        red = np.all(frame[ay * tile : (ay + 1) * tile, ax * tile : (ax + 1) * tile] == PALETTE[0], axis=-1)
+        direction = core.agent_dir
+        # Red pixels per line across the heading, from the back of the cell to its front.
+        per_column, per_row = red.sum(axis=0), red.sum(axis=1)
+        lines = [per_column, per_row, per_column[::-1], per_row[::-1]][direction]
+        lines = lines[lines > 0]
+        assert lines[0] == lines.max() and lines[-1] == lines.min() and lines[0] > lines[-1], (
+            direction,
+            red.astype(int),
+        )
+        seen.append(direction)
+        env.step(1)  # turn right: the next heading clockwise
+    assert sorted(seen) == [0, 1, 2, 3]
+
+
 def test_officeworld_deliver_coffee_by_hand():
     env = gym.make("srdqn/OfficeWorld-DeliverCoffee-v0")
     obs, _ = env.reset()

@@ -25,7 +25,7 @@ class Reasoner:
     def __init__(
         self,
         program: str,
-        inputs: Sequence[Tuple[str, int]] = ...,
+        inputs: Sequence[Tuple[str, int]] = (),
         filename: str = "<program>",
     ) -> None: ...
     def solve(self, facts: Optional[Facts] = None) -> Optional[List[str]]: ...

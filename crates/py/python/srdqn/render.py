@@ -21,10 +21,13 @@ EMPTY, WALL, DOOR, KEY, GOAL = 1, 2, 4, 5, 8
 
 
 def _triangle(tile: int, direction: int) -> np.ndarray:
-    """Boolean mask of a triangle pointing right (0), down (1), left (2) or up (3)."""
+    """Boolean mask of a triangle pointing right (0), down (1), left (2) or up (3), MiniGrid's
+    headings: rows are y (down), columns x (right)."""
     c = (np.arange(tile) + 0.5) / tile
     y, x = np.meshgrid(c, c, indexing="ij")
-    mask = (x >= 0.15) & (np.abs(y - 0.5) <= (x - 0.15) * 0.5 / 0.7) & (x <= 0.85)
+    # Pointing right: the base on the left edge (x = 0.15), the tip at x = 0.85.
+    mask = (x >= 0.15) & (np.abs(y - 0.5) <= (0.85 - x) * 0.5 / 0.7) & (x <= 0.85)
+    # A quarter turn clockwise on the screen per heading (np.rot90 turns counter-clockwise).
     return np.rot90(mask, k=-direction)
 
 
