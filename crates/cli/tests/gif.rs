@@ -91,3 +91,57 @@ fn eval_gif_has_one_frame_per_step_and_the_agent_where_it_starts() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn an_unguided_gif_shows_no_advice() {
+    // Without --guided the advisor only looks on: three caption lines (episode and step, what
+    // is carried, the action), no advice line.
+    let dir = std::env::temp_dir().join(format!("srdqn-gif-unguided-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = dir.join("run");
+    let srdqn = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_srdqn"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    let run_s = run.to_str().unwrap();
+    srdqn(&[
+        "train",
+        "--set",
+        "budget.total_timesteps=600",
+        "--set",
+        "agent.learning_starts=200",
+        "--set",
+        "eval.eval_freq=600",
+        "--set",
+        "env.max_steps=6",
+        "--out",
+        run_s,
+    ]);
+    let file = dir.join("episode.gif");
+    let file_s = file.to_str().unwrap();
+    srdqn(&[
+        "eval",
+        "--checkpoint",
+        run_s,
+        "--episodes",
+        "1",
+        "--gif",
+        file_s,
+    ]);
+    let decoder = gif::DecodeOptions::new()
+        .read_info(std::fs::File::open(&file).unwrap())
+        .unwrap();
+    assert_eq!(
+        (decoder.width(), decoder.height()),
+        (5 * 96, 5 * 96 + (3 * 10 + 2) * 2)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

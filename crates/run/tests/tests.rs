@@ -690,6 +690,8 @@ fn a_loaded_policy_replays_the_runs_own_final_evaluation_on_its_wrapped_environm
     // A folder without a model is refused by name.
     let e = RunFolder::load_policy(&dir).unwrap_err();
     assert!(matches!(e, RunError::NoModel { .. }), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
 
 /// A `Progress` that keeps the steps of the checkpoints it is told of.
 #[derive(Default)]

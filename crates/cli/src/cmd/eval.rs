@@ -187,8 +187,10 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
         path: path.clone(),
         delay: args.gif_delay,
     });
+    // Unguided, the advisor only looks on: its advice is not shown (it did not act).
     let advice = |g: &Option<Advisor<F>>| -> Option<Vec<&str>> {
         g.as_ref()
+            .filter(|_| args.guided)
             .map(|a| a.suggested().map(|s| names[s]).collect())
     };
     for k in 0..args.episodes {
