@@ -22,12 +22,14 @@
 //! * [`stats`]: mean, sample std, IQM and a seeded bootstrap interval of few runs;
 //! * [`archive`]: complete runs condensed to what reports read (kept in a repository, so a
 //!   reproduction goes on in another sitting);
-//! * [`paper`]: the paper's reproduction — its experiment files in order, the `--quick` and
-//!   test scales, the figures' panels, and the report (tables, claims and their verdicts).
+//! * [`policy`]: a trained network loaded from a run or checkpoint folder
+//!   ([`TrainedPolicy`], [`RunFolder::load_policy`]) and evaluated on the environment it was
+//!   trained on.
 //!
 //! **What it is not for.** It prints nothing (the binary owns the console: progress comes
 //! through [`Progress`]); it has no learning or reasoning of its own (`srdqn-dqn`,
-//! `srdqn-advisor`).
+//! `srdqn-advisor`); it knows no paper: the reproduction's experiments, claims and report are
+//! `srdqn-paper`'s.
 //!
 //! # Example
 //!
@@ -53,7 +55,6 @@ pub mod build;
 pub mod ceiling;
 pub mod config;
 pub mod folder;
-pub mod paper;
 pub mod policy;
 pub mod report;
 pub mod runner;

@@ -1,7 +1,7 @@
 //! A trained network and the configuration it was trained with, read from a run folder (its
 //! `config.toml` and `model.bin`) or a checkpoint folder inside one (its `online.bin`): the one
 //! loader behind `srdqn eval`, `srdqn explain` and Python's `srdqn.load`, and the evaluation of
-//! such a network on the environment it was trained on, built by [`crate::build`] with every
+//! such a network on the environment it was trained on, built by [`crate::build()`] with every
 //! wrapper its configuration asks for (stacked views, the object memory, a reward machine's
 //! state).
 
@@ -169,7 +169,7 @@ impl WithRun for Play<'_> {
 
 /// An environment built from a configuration, behind a trait object: for callers outside the
 /// training loop that hold one environment of whatever type the configuration builds (Python's
-/// `Policy.make_env`). The training loop keeps its static dispatch through [`crate::build`].
+/// `Policy.make_env`). The training loop keeps its static dispatch through [`crate::build()`].
 pub trait BuiltEnv: Send {
     /// The spaces (with any wrapper's entries).
     fn spec(&self) -> &EnvSpec;

@@ -1,15 +1,15 @@
 //! `srdqn report`: the reproduction's report from run folders — figures (one per panel of the
 //! paper, PNG and SVG), final-return tables with their statistics, the execution-time table
-//! and a verdict per claim (`srdqn_run::paper`), written as `report.md` with CSV summaries.
+//! and a verdict per claim (`srdqn_paper`), written as `report.md` with CSV summaries.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::Args;
+use srdqn_paper::{FigureOutcome, Panel, Reproduction, Scale};
 use srdqn_plot::{ChartOptions, Curve, Metric, PlotError, Run, draw_chart};
 use srdqn_run::RunError;
-use srdqn_run::paper::{FigureOutcome, Panel, Reproduction, Scale};
 
 /// Arguments of `srdqn report`.
 #[derive(Args)]
@@ -23,7 +23,7 @@ pub struct ReportArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// The experiment files (the expected runs are their plans).
-    #[arg(long, default_value = srdqn_run::paper::EXPERIMENTS_DIR)]
+    #[arg(long, default_value = srdqn_paper::EXPERIMENTS_DIR)]
     experiments: PathBuf,
     /// The runs are `srdqn reproduce --quick`'s (2 seeds, budgets ÷ 10).
     #[arg(long)]
@@ -107,7 +107,7 @@ pub fn write(repro: &Reproduction, out: &Path) -> anyhow::Result<()> {
     let complete = repro
         .records
         .iter()
-        .filter(|r| r.status == srdqn_run::paper::RunStatus::Complete)
+        .filter(|r| r.status == srdqn_paper::RunStatus::Complete)
         .count();
     eprintln!(
         "report: {} ({complete} of {} planned runs complete; {drawn} of {} figures drawn)",

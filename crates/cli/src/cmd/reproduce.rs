@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use srdqn_run::paper::{Reproduction, Scale, plan_all};
+use srdqn_paper::{Reproduction, Scale, plan_all};
 use srdqn_run::sweep::{RunOutcome, execute, parse_shard, shard};
 
 use super::sweep::Display;
@@ -42,7 +42,7 @@ pub struct ReproduceArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// The experiment files' folder.
-    #[arg(long, default_value = srdqn_run::paper::EXPERIMENTS_DIR)]
+    #[arg(long, default_value = srdqn_paper::EXPERIMENTS_DIR)]
     experiments: PathBuf,
     /// No progress display.
     #[arg(long)]

@@ -1,28 +1,35 @@
-//! The paper's reproduction: its experiment files in the order they run, the scales they run
-//! at (full, `--quick`, and the tests' tiny one), the figures (one per panel of the paper,
-//! plus the tuning searches), and the report: run status, final-return tables with their
-//! statistics ([`crate::stats`]), the execution-time table and a verdict per claim, each
-//! computed by a rule the report writes next to it.
+//! The SR-DQN paper's reproduction (Veronese, Farinelli, Meli, AAMAS 2026): its experiment
+//! files in the order they run, the scales they run at (full, `--quick`, and the tests' tiny
+//! one), the figures (one per panel of the paper, plus the tuning searches), and the report:
+//! run status, final-return tables with their statistics ([`srdqn_run::stats`]), the ceilings,
+//! the execution-time table and a verdict per claim ([`claims`](mod@claims)), each computed by a rule the
+//! report writes next to it.
 //!
-//! The expected runs are the experiment files' plans ([`crate::sweep::plan`]) at the chosen
+//! It is **not** the machinery of runs: planning, running, reading run folders, statistics and
+//! ceilings are `srdqn-run`'s, which knows nothing of this paper; everything here that names an
+//! experiment, a variant or a setting of `experiments/paper/` lives in this crate.
+//!
+//! The expected runs are the experiment files' plans ([`srdqn_run::sweep::plan`]) at the chosen
 //! scale, so a missing or unfinished run is known and marked, never guessed: the report works
 //! on any part of the results. Figures are drawn by the caller (the binary, with
 //! `srdqn-plot`) from the run folders that [`Panel`] lists, into the files it names.
+
+#![forbid(unsafe_code)]
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use srdqn_advisor::Mode;
 
-use crate::RunError;
-use crate::ceiling::Ceiling;
-use crate::config::RunConfig;
-use crate::folder::{EPISODES_FILE, SUMMARY_FILE};
-use crate::report::RunReport;
-use crate::stats;
-use crate::sweep::{Experiment, PlannedRun, plan};
+use srdqn_run::RunError;
+use srdqn_run::ceiling::Ceiling;
+use srdqn_run::config::RunConfig;
+use srdqn_run::folder::{EPISODES_FILE, SUMMARY_FILE};
+use srdqn_run::report::RunReport;
+use srdqn_run::stats;
+use srdqn_run::sweep::{Experiment, PlannedRun, plan};
 
-mod claims;
+pub mod claims;
 
 pub use claims::{
     ACCEPTABLE_SHARE, BASELINE_VARIANTS, Baselines, CLOSE, Claim, Judgement, LEARNS_SHARE, Metric,
@@ -301,7 +308,7 @@ pub fn collect(plans: &[ExperimentPlan]) -> Vec<RunRecord> {
                         record.advisor_share = r.advisor_share;
                         record.steps = r.steps;
                     }
-                    Err(e) => record.status = RunStatus::Unreadable(crate::error_chain(&e)),
+                    Err(e) => record.status = RunStatus::Unreadable(srdqn_run::error_chain(&e)),
                 }
             } else if run.dir.join(EPISODES_FILE).is_file() {
                 record.status = RunStatus::Incomplete;
@@ -942,7 +949,7 @@ pub fn ceilings(plans: &[ExperimentPlan], scale: Scale) -> Result<Vec<CeilingRow
                 experiment: experiment.to_string(),
                 setting: setting.to_string(),
                 title: title.to_string(),
-                ceiling: crate::ceiling::ceiling(&run.config, layouts, episodes)?,
+                ceiling: srdqn_run::ceiling::ceiling(&run.config, layouts, episodes)?,
             });
         }
     }

@@ -15,9 +15,9 @@
 //! flags observation). The headline verdict is the paper's metric against the strongest
 //! baselines; the other three show what flips it.
 
-use crate::stats;
+use srdqn_run::stats;
 
-use super::{ABLATION_REFERENCE, Group, SCALABILITY, find, overhead_percent};
+use crate::{ABLATION_REFERENCE, Group, SCALABILITY, find, overhead_percent};
 
 /// The return a claim reads.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -238,7 +238,7 @@ impl Claim {
 }
 
 /// The ceiling of a setting's training return under each metric: an optimal agent taking the
-/// run's final ε of random actions (`crate::ceiling`), for claim 3's "acceptable".
+/// run's final ε of random actions (`srdqn_run::ceiling`), for claim 3's "acceptable".
 #[derive(Clone, Debug)]
 pub struct SettingCeiling {
     /// The experiment.
@@ -320,7 +320,7 @@ fn ordering(a: &[f64], b: &[f64], k: f64, name_a: &str, name_b: &str) -> (Side, 
         k,
         0.95,
         stats::BOOTSTRAP_RESAMPLES,
-        super::BOOTSTRAP_SEED,
+        crate::BOOTSTRAP_SEED,
     );
     let (side, interval) = match ci {
         Some((lo, hi)) => (
