@@ -951,3 +951,72 @@ fn a_closed_pipe_ends_commands_quietly() {
         }
     }
 }
+
+#[test]
+fn eval_plays_the_layouts_it_is_given() {
+    let dir = std::env::temp_dir().join(format!("srdqn-eval-layouts-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let run = dir.join("run");
+    let run_s = run.to_str().unwrap();
+    let o = srdqn(&[
+        "train",
+        "--set",
+        "budget.total_timesteps=600",
+        "--set",
+        "agent.learning_starts=200",
+        "--set",
+        "eval.eval_freq=600",
+        "--set",
+        "env.max_steps=20",
+        "--out",
+        run_s,
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let eval = |extra: &[&str]| {
+        let mut args = vec!["eval", "--checkpoint", run_s, "--render"];
+        args.extend_from_slice(extra);
+        let o = srdqn(&args);
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stdout).into_owned(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    // The layouts of episodes 3 and 4 are layouts 2..4, seeds eval_seed(seed, 2..4).
+    let (code, all, _) = eval(&["--episodes", "4"]);
+    assert_eq!(code, Some(0));
+    let (code, some, _) = eval(&["--layouts", "2..4"]);
+    assert_eq!(code, Some(0));
+    let seed_line = |text: &str, episode: u64| {
+        text.lines()
+            .find(|l| l.starts_with(&format!("episode {episode} (seed ")))
+            .map(str::to_string)
+    };
+    for episode in [3, 4] {
+        assert_eq!(
+            seed_line(&all, episode),
+            seed_line(&some, episode),
+            "{some}"
+        );
+        assert!(seed_line(&all, episode).is_some());
+    }
+    assert_eq!(seed_line(&some, 1), None, "layouts 0 and 1 are not played");
+    assert!(some.contains("over 2 greedy episodes"), "{some}");
+    // Another seed: other layouts.
+    let (_, other, _) = eval(&["--episodes", "1", "--seed", "77"]);
+    let first = seed_line(&all, 1).unwrap();
+    assert_ne!(seed_line(&other, 1).unwrap(), first);
+    // No episodes, an empty or reversed range, and both options at once are refused.
+    for bad in [
+        &["--episodes", "0"][..],
+        &["--layouts", "4..4"],
+        &["--layouts", "5..2"],
+        &["--layouts", "x"],
+        &["--layouts", "0..2", "--episodes", "3"],
+    ] {
+        let (code, _, stderr) = eval(bad);
+        assert_eq!(code, Some(2), "{bad:?}: {stderr}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -373,7 +373,27 @@ def test_a_wrapped_run_loads_makes_its_environment_and_evaluates(tmp_path, name)
     assert policy.play() == returns
     check_env(env, skip_render_check=True)
     # Layouts past the run's own, and ε-greedy episodes, are there too.
-    assert len(policy.evaluate(2, first=10, epsilon=0.1)) == 2
+    held_out = policy.evaluate(2, first=10, epsilon=0.1)
+    assert len(held_out) == 2
+    # srdqn eval counts the same returns (a reward machine's share left out).
+    cli = _cli()
+    if cli is not None:
+        import subprocess
+
+        n = str(len(returns))
+        out = subprocess.run(
+            [str(cli), "eval", "--checkpoint", str(run), "--episodes", n, "--json"],
+            capture_output=True, text=True, check=True,
+        )
+        summary = json.loads(out.stdout.strip().splitlines()[-1])
+        assert np.isclose(summary["mean_return"], np.mean(returns)), out.stdout
+        out = subprocess.run(
+            [str(cli), "eval", "--checkpoint", str(run), "--layouts", "10..12", "--json",
+             "--eval-epsilon", "0.1"],
+            capture_output=True, text=True, check=True,
+        )
+        summary = json.loads(out.stdout.strip().splitlines()[-1])
+        assert np.isclose(summary["mean_return"], np.mean(held_out)), out.stdout
     with pytest.raises(TypeError, match="render_mode"):
         policy.make_env(obs_mode="image")
     if name == "stacked_views_and_memory":

@@ -22,9 +22,18 @@ pub struct EvalArgs {
     /// checkpoint folder inside it.
     #[arg(long)]
     checkpoint: PathBuf,
-    /// Number of greedy episodes.
-    #[arg(long, default_value_t = 10)]
+    /// Number of greedy episodes: the run's evaluation layouts 0 to N − 1 (the run's own
+    /// evaluations play the first `n_eval_episodes` of them).
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
     episodes: u64,
+    /// Play evaluation layouts FROM..TO (FROM included, TO not) instead: layouts past the
+    /// run's `n_eval_episodes` were never evaluated during training (held out).
+    #[arg(long, value_name = "FROM..TO", value_parser = layout_range, conflicts_with = "episodes")]
+    layouts: Option<std::ops::Range<u64>>,
+    /// Derive the layouts from this seed instead of the run's (`eval_seed(SEED, k)`): layouts
+    /// the run never saw.
+    #[arg(long)]
+    seed: Option<u64>,
     /// Draw every step of every episode.
     #[arg(long)]
     render: bool,
@@ -55,6 +64,19 @@ pub struct EvalArgs {
     /// Q-value spread) instead of a sentence.
     #[arg(long)]
     json: bool,
+}
+
+/// `FROM..TO` with FROM < TO, for clap.
+fn layout_range(text: &str) -> Result<std::ops::Range<u64>, String> {
+    let parsed = text
+        .split_once("..")
+        .and_then(|(a, b)| Some((a.parse::<u64>().ok()?, b.parse::<u64>().ok()?)));
+    match parsed {
+        Some((from, to)) if from < to => Ok(from..to),
+        _ => Err(format!(
+            "`{text}` is not FROM..TO with FROM < TO (evaluation layout numbers, e.g. 100..200)"
+        )),
+    }
 }
 
 /// A probability in [0, 1], for clap.
@@ -193,15 +215,18 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
             .filter(|_| args.guided)
             .map(|a| a.suggested().map(|s| names[s]).collect())
     };
-    for k in 0..args.episodes {
-        env.reset(Some(eval_seed(config.seed, k)), &mut obs);
+    let seed = args.seed.unwrap_or(config.seed);
+    let layouts = args.layouts.clone().unwrap_or(0..args.episodes);
+    let episodes = layouts.end - layouts.start;
+    for k in layouts {
+        env.reset(Some(eval_seed(seed, k)), &mut obs);
         guidance.on_reset(&obs);
         if args.render {
             writeln!(
                 out,
                 "episode {} (seed {})\n{}",
                 k + 1,
-                eval_seed(config.seed, k),
+                eval_seed(seed, k),
                 env.render()
             )?;
         }
@@ -209,7 +234,7 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
         let mut last = None;
         // The random actions of training's ε-greedy evaluations ([eval] epsilon), episode by
         // episode: the same episodes as there.
-        let mut noise = Pcg64Mcg::seed_from_u64(eval_noise_seed(config.seed, k));
+        let mut noise = Pcg64Mcg::seed_from_u64(eval_noise_seed(seed, k));
         seen.clear();
         let mut in_loop = false;
         loop {
@@ -248,7 +273,9 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
             }
             last = Some(action);
             let step = env.step(action, &mut obs);
-            ret += step.reward;
+            // The environment's reward alone, as the run's evaluations count it (a reward
+            // machine's share left out).
+            ret += env.split_reward(&step).0;
             length += 1;
             if args.render {
                 writeln!(
@@ -291,11 +318,11 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
         let frames = file.finish()?;
         writeln!(out, "wrote {} ({frames} frames)", path.display())?;
     }
-    let n = args.episodes.max(1) as f64;
+    let n = episodes.max(1) as f64;
     let mean_spread = spread_sum / spread_n.max(1) as f64;
     if args.json {
         let summary = serde_json::json!({
-            "episodes": args.episodes,
+            "episodes": episodes,
             "eval_epsilon": eval_epsilon,
             "guided": args.guided,
             "mean_return": total / n,
@@ -324,8 +351,8 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
         "mean return {:.4}, success {}/{} over {} {policy} episodes of {}{}",
         total / n,
         wins,
-        args.episodes,
-        args.episodes,
+        episodes,
+        episodes,
         env.spec().name,
         if args.guided {
             format!(" (guided: Q rescaled with epsilon {epsilon})")
@@ -334,16 +361,16 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
         }
     )?;
     if detect_loops {
-        let advised = if guidance.is_some() {
-            format!(", {looped_advised} closing where the rules advised")
+        // Only a run trained with advice is asked whether its rules would have helped there.
+        let advised = if guidance.is_some() && config.guided() {
+            format!(", {looped_advised} of them in a state where the run's rules suggest an action")
         } else {
             String::new()
         };
         writeln!(
             out,
-            "{looped} of {} episodes fell into a loop ({looped_failures} of them failed{advised}); \
-             max Q - min Q is {mean_spread:.4} on average",
-            args.episodes
+            "{looped} of {episodes} episodes fell into a loop ({looped_failures} of them failed{advised}); \
+             max Q - min Q is {mean_spread:.4} on average"
         )?;
         if !looped_by_state.is_empty() {
             let mut states: Vec<_> = looped_by_state.iter().collect();
