@@ -203,7 +203,6 @@ fn config_errors_name_file_key_and_line() {
             "env.observation=full",
             "advisor.mode=both",
         ],
-        &["env.frame_stack=2"],
         &["agent.obs_encoding=one_hot_cells"],
         &["env.object_memory=true"],
         &["env.object_memory=true", "env.observation=full"],
@@ -211,7 +210,7 @@ fn config_errors_name_file_key_and_line() {
     ] {
         let mut args = vec!["train".to_string()];
         if sets.len() == 1 && sets[0] != "env.frame_stack=0" {
-            // Only DoorKey stacks its views, or has cells to encode.
+            // Only DoorKey has cells to encode, or objects to remember.
             let office = Path::new(env!("CARGO_MANIFEST_DIR"))
                 .join("../../configs/officeworld_coffee_dqn.toml");
             args.extend(["--config".to_string(), office.to_str().unwrap().to_string()]);
@@ -695,7 +694,7 @@ fn bad_sizes_are_errors_not_aborts() {
     let show = srdqn(&["env", "show", "--size", "100000"]);
     assert_eq!(show.status.code(), Some(65));
     let err = String::from_utf8_lossy(&show.stderr);
-    assert!(err.contains("at most 64x64"), "{err}");
+    assert!(err.contains("[env] size") && err.contains("64"), "{err}");
     let train = srdqn(&[
         "train",
         "--set",

@@ -47,7 +47,8 @@ pub trait Augmentation: Environment {
 
 impl Augmentation for DoorKey {}
 impl Augmentation for OfficeWorld {}
-/// A stack of plain observations: no state slots, no extra experiences.
-impl Augmentation for FrameStack<DoorKey> {}
+/// A stack of plain observations: no state slots, no extra experiences. (The observation
+/// wrappers go inside a reward machine, never around one.)
+impl<E: Environment> Augmentation for FrameStack<E> {}
 /// Views with the objects seen: no state slots, no extra experiences.
-impl Augmentation for ObjectMemory<FrameStack<DoorKey>> {}
+impl<E: Environment> Augmentation for ObjectMemory<E> {}

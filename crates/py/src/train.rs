@@ -18,10 +18,8 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use srdqn_env::officeworld::MapSource;
-use srdqn_env::{ActionSet, Observation, OfficeObservation};
 use srdqn_nn::QNetwork;
-use srdqn_run::{EnvConfig, RunConfig, Silent, Start, TrainOptions, TrainedPolicy};
+use srdqn_run::{RunConfig, Silent, Start, TrainOptions, TrainedPolicy};
 
 create_exception!(
     _srdqn,
@@ -370,58 +368,19 @@ impl Policy {
     /// ``(kind, kwargs)``: the environment of the run as this package's environment classes
     /// take it (``"doorkey"`` → ``DoorKeyEnv``, ``"officeworld"`` → ``OfficeWorldEnv``).
     fn env_kwargs<'py>(&self, py: Python<'py>) -> PyResult<(&'static str, Bound<'py, PyDict>)> {
+        use srdqn_run::domain::PyValue;
+        let env = srdqn_run::domain::python_env(&self.trained.config).map_err(|e| match e {
+            srdqn_run::RunError::Config(m) => PyValueError::new_err(m),
+            e => run_error(&e),
+        })?;
         let kwargs = PyDict::new(py);
-        let kind = match self
-            .trained
-            .config
-            .env_config()
-            .map_err(|e| run_error(&e))?
-        {
-            EnvConfig::DoorKey(c) => {
-                kwargs.set_item("size", c.size)?;
-                kwargs.set_item("n_keys", c.n_keys)?;
-                kwargs.set_item(
-                    "actions",
-                    match c.actions {
-                        ActionSet::Minigrid => "minigrid",
-                        ActionSet::Paper => "paper",
-                    },
-                )?;
-                kwargs.set_item(
-                    "observation",
-                    match c.observation {
-                        Observation::Partial => "partial",
-                        Observation::Full => "full",
-                    },
-                )?;
-                kwargs.set_item("max_steps", c.max_steps)?;
-                "doorkey"
+        for (key, value) in env.kwargs {
+            match value {
+                PyValue::Int(v) => kwargs.set_item(key, v)?,
+                PyValue::Str(v) => kwargs.set_item(key, v)?,
+                PyValue::None => kwargs.set_item(key, py.None())?,
             }
-            EnvConfig::Office(c) => {
-                kwargs.set_item("task", c.task.name())?;
-                kwargs.set_item(
-                    "map",
-                    match c.map {
-                        MapSource::Paper => None,
-                        MapSource::Random(seed) => Some(seed),
-                        MapSource::Given(_) => {
-                            return Err(PyValueError::new_err(
-                                "the run's OfficeWorld map is not the paper's or a random one",
-                            ));
-                        }
-                    },
-                )?;
-                kwargs.set_item(
-                    "observation",
-                    match c.observation {
-                        OfficeObservation::PositionAndFlags => "position_and_flags",
-                        OfficeObservation::Position => "position",
-                    },
-                )?;
-                kwargs.set_item("max_steps", c.max_steps)?;
-                "officeworld"
-            }
-        };
-        Ok((kind, kwargs))
+        }
+        Ok((env.kind, kwargs))
     }
 }

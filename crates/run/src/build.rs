@@ -1,22 +1,23 @@
 //! One `build`: a configuration becomes the environment and the advisor it asks for. Every
 //! consumer (training, evaluation, explanation, the overhead measurement, sweeps) goes
-//! through [`build`] and none of them matches on environments again.
+//! through [`build`]; the environment-specific parts come from the configuration's
+//! [`crate::domain::Domain`], and the wrappers are applied here, once, for every
+//! domain.
 //!
 //! The environment and the feature map stay concrete types, so the per-step path keeps static
 //! dispatch: [`build`] hands them to a [`WithRun`] visitor, generic over both.
 
 use std::path::PathBuf;
 
-use srdqn_advisor::{Advisor, DoorKeyFeatures, FeatureMap, Mode, OfficeFeatures, rules};
+use srdqn_advisor::{Advisor, FeatureMap, Mode};
 use srdqn_dqn::{Augmentation, RewardMachineEnv, RmOptions, Shaping};
-use srdqn_env::{
-    DoorKey, Environment, FrameStack, Labelled, ObjectMemory, OfficeTask, OfficeWorld,
-};
-use srdqn_render::{Image, scene};
+use srdqn_env::{Environment, FrameStack, Labelled, ObjectMemory};
+use srdqn_render::Image;
 use srdqn_rm::RewardMachine;
 
 use crate::RunError;
-use crate::config::{AdvisorSection, EnvConfig, RewardMachineSection, RuleSet, RunConfig};
+use crate::config::{AdvisorSection, RewardMachineSection, RunConfig};
+use crate::domain::{Domain, DomainVisitor};
 
 /// The shipped reward machines of `machines/`, embedded: (path, text).
 pub mod machines {
@@ -55,18 +56,6 @@ pub mod machines {
         "machines/officeworld/patrol_abcd.txt",
         include_str!("../../../machines/officeworld/patrol_abcd.txt"),
     );
-}
-
-/// The shipped machine of an OfficeWorld task.
-pub fn office_machine(task: OfficeTask) -> (&'static str, &'static str) {
-    match task {
-        OfficeTask::DeliverCoffee => machines::OFFICE_DELIVER_COFFEE,
-        OfficeTask::DeliverMail => machines::OFFICE_DELIVER_MAIL,
-        OfficeTask::DeliverCoffeeAndMail => machines::OFFICE_DELIVER_COFFEE_AND_MAIL,
-        OfficeTask::PatrolAB => machines::OFFICE_PATROL_AB,
-        OfficeTask::PatrolABC => machines::OFFICE_PATROL_ABC,
-        OfficeTask::PatrolABCD => machines::OFFICE_PATROL_ABCD,
-    }
 }
 
 /// The machine a `[reward_machine]` section asks for: its file, or `default` (shipped).
@@ -182,42 +171,6 @@ macro_rules! render_as_inner {
 
 render_as_inner!(FrameStack, ObjectMemory);
 
-impl Render for DoorKey {
-    fn render(&self) -> String {
-        DoorKey::render(self)
-    }
-
-    fn picture(&self, _last_action: Option<usize>) -> Image {
-        scene::doorkey(self, scene::tile_for(self.width().max(self.height())))
-    }
-
-    fn status(&self) -> String {
-        scene::doorkey_status(self)
-    }
-
-    fn stage(&self) -> String {
-        scene::doorkey_stage(self)
-    }
-}
-
-impl Render for OfficeWorld {
-    fn render(&self) -> String {
-        OfficeWorld::render(self)
-    }
-
-    fn picture(&self, last_action: Option<usize>) -> Image {
-        scene::officeworld(
-            self,
-            last_action,
-            scene::tile_for(srdqn_env::officeworld::WIDTH),
-        )
-    }
-
-    fn status(&self) -> String {
-        scene::officeworld_status(self)
-    }
-}
-
 /// What a built environment can do: step (Gymnasium's API, with what a reward machine adds:
 /// [`Augmentation`]), be cloned for evaluation, be drawn, and move to a worker thread of a
 /// sweep.
@@ -259,7 +212,9 @@ pub enum AdvisorUse {
 }
 
 /// Builds the environment and the advisor `config` asks for and hands them to `visitor`: the
-/// one place where environments and feature maps are matched.
+/// domain `[env] name` registers ([`crate::domain::with_domain`]), its environment with every
+/// wrapper the configuration asks for, applied here once for every domain — a reward machine
+/// (RM-DQN, no advisor), or a stack of views and the object memory — and its feature map.
 pub fn build<V: WithRun>(
     config: &RunConfig,
     advisor: AdvisorUse,
@@ -276,88 +231,90 @@ pub fn build<V: WithRun>(
             Some(s)
         }
     };
-    if let Some(rm) = &config.reward_machine {
-        if config.env.frame_stack.is_some_and(|k| k != 1) {
-            return Err(RunError::Config(
-                "[env] frame_stack: a reward machine's run observes one frame; leave it at 1"
-                    .into(),
-            ));
-        }
-        if config.env.object_memory == Some(true) {
-            return Err(RunError::Config(
-                "[env] object_memory: a reward machine's run observes the view alone; \
-                 leave it off"
-                    .into(),
-            ));
-        }
-        if section.is_some() {
-            return Err(RunError::Config(
-                "[reward_machine]: an RM-DQN run has no advisor".into(),
-            ));
-        }
-        return match config.env_config()? {
-            EnvConfig::DoorKey(c) => {
-                let env = DoorKey::new(c).map_err(|e| RunError::Config(format!("[env] {e}")))?;
-                let env = with_machine(env, rm, machines::DOORKEY, config.agent.gamma)?;
-                Ok(visitor.run(without_advisor::<_, DoorKeyFeatures>(env)))
+    crate::domain::with_domain(
+        config.env.name,
+        BuildDomain {
+            config,
+            section,
+            visitor,
+        },
+    )
+}
+
+/// [`build`] for one domain.
+struct BuildDomain<'a, V> {
+    config: &'a RunConfig,
+    section: Option<AdvisorSection>,
+    visitor: V,
+}
+
+impl<V: WithRun> DomainVisitor for BuildDomain<'_, V> {
+    type Output = Result<V::Output, RunError>;
+
+    fn visit<D: Domain>(self) -> Self::Output {
+        let BuildDomain {
+            config,
+            section,
+            visitor,
+        } = self;
+        let env =
+            D::env(&D::config(&config.env).map_err(RunError::Config)?).map_err(RunError::Config)?;
+        if let Some(rm) = &config.reward_machine {
+            if config.env.frame_stack.is_some_and(|k| k != 1) {
+                return Err(RunError::Config(
+                    "[env] frame_stack: a reward machine's run observes one frame; leave it at 1"
+                        .into(),
+                ));
             }
-            EnvConfig::Office(c) => {
-                let env =
-                    OfficeWorld::new(c).map_err(|e| RunError::Config(format!("[env] {e}")))?;
-                let default = office_machine(env.task());
-                let env = with_machine(env, rm, default, config.agent.gamma)?;
-                Ok(visitor.run(without_advisor::<_, OfficeFeatures>(env)))
-            }
-        };
-    }
-    let frames = config.env.frame_stack.unwrap_or(1);
-    match config.env_config()? {
-        EnvConfig::DoorKey(c) => {
-            let env = DoorKey::new(c).map_err(|e| RunError::Config(format!("[env] {e}")))?;
-            let stacked = |env| {
-                FrameStack::new(env, frames).map_err(|e| RunError::Config(format!("[env] {e}")))
-            };
             if config.env.object_memory == Some(true) {
-                // Always over a stack (of one frame, a copy, when not asked for), so that one
-                // more environment type is compiled, not two.
-                let env = stacked(env)?;
-                let view_cells = env.inner().spec().obs_len() / 3;
-                let env = ObjectMemory::new(env, view_cells)
-                    .map_err(|e| RunError::Config(format!("[env] object_memory: {e}")))?;
-                return Ok(visitor.run(doorkey_built(env, &section)?));
+                return Err(RunError::Config(
+                    "[env] object_memory: a reward machine's run observes the view alone; \
+                     leave it off"
+                        .into(),
+                ));
             }
-            if frames > 1 {
-                return Ok(visitor.run(doorkey_built(stacked(env)?, &section)?));
+            if section.is_some() {
+                return Err(RunError::Config(
+                    "[reward_machine]: an RM-DQN run has no advisor".into(),
+                ));
             }
-            Ok(visitor.run(doorkey_built(env, &section)?))
+            let default = D::default_machine(&env);
+            let env = with_machine(env, rm, default, config.agent.gamma)?;
+            return Ok(visitor.run(without_advisor::<_, D::Features>(env)));
         }
-        EnvConfig::Office(c) => {
-            let env = OfficeWorld::new(c).map_err(|e| RunError::Config(format!("[env] {e}")))?;
-            let built = match &section {
-                Some(s) => {
-                    let sources = office_sources(s, env.task())?;
-                    let features = OfficeFeatures::new(env.map());
-                    with_advisor(env, features, sources, s)?
-                }
-                None => without_advisor::<_, OfficeFeatures>(env),
-            };
-            Ok(visitor.run(built))
+        // The feature map reads the front of the observation: the newest view of a stack.
+        let features = D::features(&env);
+        let sources = match &section {
+            Some(s) => Some(D::rules(s, &env)?),
+            None => None,
+        };
+        let frames = config.env.frame_stack.unwrap_or(1);
+        let stacked =
+            |env| FrameStack::new(env, frames).map_err(|e| RunError::Config(format!("[env] {e}")));
+        if config.env.object_memory == Some(true) {
+            // Always over a stack (of one frame, a copy, when not asked for), so that one more
+            // environment type is compiled, not two.
+            let env = D::remember(stacked(env)?).map_err(RunError::Config)?;
+            return Ok(visitor.run(with_sources(env, features, sources, &section)?));
         }
+        if frames > 1 {
+            let env = stacked(env)?;
+            return Ok(visitor.run(with_sources(env, features, sources, &section)?));
+        }
+        Ok(visitor.run(with_sources(env, features, sources, &section)?))
     }
 }
 
-/// A DoorKey run (its view alone, or a stack of views) with the advisor `section` asks for.
-fn doorkey_built<E: Environment>(
+fn with_sources<E: Environment, F: FeatureMap>(
     env: E,
+    features: F,
+    sources: Option<Sources>,
     section: &Option<AdvisorSection>,
-) -> Result<Built<E, DoorKeyFeatures>, RunError> {
-    Ok(match section {
-        Some(s) => {
-            let sources = doorkey_sources(s)?;
-            with_advisor(env, DoorKeyFeatures::new(), sources, s)?
-        }
-        None => without_advisor(env),
-    })
+) -> Result<Built<E, F>, RunError> {
+    match (section, sources) {
+        (Some(s), Some(sources)) => with_advisor(env, features, sources, s),
+        _ => Ok(without_advisor(env)),
+    }
 }
 
 fn without_advisor<E, F: FeatureMap>(env: E) -> Built<E, F> {
@@ -418,12 +375,12 @@ fn read(paths: &[PathBuf]) -> Result<Sources, RunError> {
         .collect()
 }
 
-fn builtin(name: &str, text: &str) -> (String, String) {
+pub(crate) fn builtin(name: &str, text: &str) -> (String, String) {
     (format!("{name} (built in)"), text.to_string())
 }
 
 /// The policy and action-map sources: the configured files, or the shipped defaults.
-fn sources(
+pub(crate) fn sources(
     section: &AdvisorSection,
     default_policy: Result<(String, String), RunError>,
     default_map: (String, String),
@@ -437,58 +394,4 @@ fn sources(
         None => all.push(default_map),
     }
     Ok(all)
-}
-
-/// The DoorKey rule sources: the configured files or the shipped defaults (the paper's
-/// policy, learned on 5x5 with one key).
-pub fn doorkey_sources(section: &AdvisorSection) -> Result<Sources, RunError> {
-    sources(
-        section,
-        Ok(builtin("rules/doorkey/policy.lp", rules::DOORKEY_POLICY)),
-        builtin("rules/doorkey/action_map.lp", rules::DOORKEY_ACTION_MAP),
-    )
-}
-
-/// The OfficeWorld rule sources for `task`: the configured files, or the built-in ones of
-/// `[advisor] rules` — the DeliverCoffee policy for the delivery tasks with coffee, VisitAB
-/// for PatrolAB and PatrolABC (the paper's transfers), and the action map; `shipped` from
-/// `rules/officeworld/`, `paper` from `rules/officeworld/paper/` (the paper's rules as printed).
-pub fn office_sources(section: &AdvisorSection, task: OfficeTask) -> Result<Sources, RunError> {
-    let paper = section.rules == RuleSet::Paper;
-    let (coffee, visit, map) = if paper {
-        (
-            builtin(
-                "rules/officeworld/paper/deliver_coffee.lp",
-                rules::paper::OFFICE_DELIVER_COFFEE,
-            ),
-            builtin(
-                "rules/officeworld/paper/visit_ab.lp",
-                rules::paper::OFFICE_VISIT_AB,
-            ),
-            builtin(
-                "rules/officeworld/paper/action_map.lp",
-                rules::paper::OFFICE_ACTION_MAP,
-            ),
-        )
-    } else {
-        (
-            builtin(
-                "rules/officeworld/deliver_coffee.lp",
-                rules::OFFICE_DELIVER_COFFEE,
-            ),
-            builtin("rules/officeworld/visit_ab.lp", rules::OFFICE_VISIT_AB),
-            builtin("rules/officeworld/action_map.lp", rules::OFFICE_ACTION_MAP),
-        )
-    };
-    let policy = match task {
-        OfficeTask::DeliverCoffee | OfficeTask::DeliverCoffeeAndMail => Ok(coffee),
-        OfficeTask::PatrolAB | OfficeTask::PatrolABC => Ok(visit),
-        other => Err(RunError::Config(format!(
-            "[advisor] no built-in policy for {} (rules = \"{}\"): name one with \
-             `policy = [\"FILE.lp\"]`",
-            other.name(),
-            if paper { "paper" } else { "shipped" }
-        ))),
-    };
-    sources(section, policy, map)
 }

@@ -33,7 +33,8 @@ use srdqn_env::minigrid::{Action, Cell, DOOR};
 use srdqn_env::{DoorKey, Environment, OfficeWorld, Step};
 
 use crate::RunError;
-use crate::config::{EnvConfig, RunConfig};
+use crate::config::RunConfig;
+use crate::domain::{Domain, DomainVisitor, with_domain};
 
 /// Mean returns over layouts.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -88,20 +89,32 @@ pub fn ceiling(
         epsilon: config.agent.exploration_final_eps,
         episodes: episodes_per_layout,
     };
-    let per_layout = match config.env_config()? {
-        EnvConfig::DoorKey(c) => {
-            let env = DoorKey::new(c).map_err(|e| RunError::Config(format!("[env] {e}")))?;
-            over_layouts(env, config.seed, layouts, |start, rng| {
-                doorkey_ceiling(start, &settings, rng)
-            })
+    struct PerLayout<'a> {
+        config: &'a RunConfig,
+        layouts: usize,
+        settings: &'a Settings,
+    }
+    impl DomainVisitor for PerLayout<'_> {
+        type Output = Result<Vec<LayoutCeiling>, RunError>;
+        fn visit<D: Domain>(self) -> Self::Output {
+            let c = D::config(&self.config.env).map_err(RunError::Config)?;
+            let env = D::env(&c).map_err(RunError::Config)?;
+            Ok(over_layouts(
+                env,
+                self.config.seed,
+                self.layouts,
+                |start, rng| D::layout_ceiling(start, self.settings, rng),
+            ))
         }
-        EnvConfig::Office(c) => {
-            let env = OfficeWorld::new(c).map_err(|e| RunError::Config(format!("[env] {e}")))?;
-            over_layouts(env, config.seed, layouts, |start, rng| {
-                layout_ceiling(start, office_state, &settings, rng)
-            })
-        }
-    };
+    }
+    let per_layout = with_domain(
+        config.env.name,
+        PerLayout {
+            config,
+            layouts,
+            settings: &settings,
+        },
+    )?;
     // The same sum in the same order for both figures, so that with ε = 0 they are equal to
     // the bit.
     let mean = |of: &dyn Fn(&LayoutCeiling) -> Returns| {
@@ -123,8 +136,9 @@ pub fn ceiling(
     })
 }
 
-/// What [`layout_ceiling`] needs besides the layout.
-struct Settings {
+/// What the search of one layout needs besides the layout: the discount, the ε and the simulated
+/// episodes.
+pub struct Settings {
     gamma: f64,
     epsilon: f64,
     /// Simulated ε episodes per layout.
@@ -150,7 +164,11 @@ fn over_layouts<E: Environment>(
 }
 
 /// [`layout_ceiling`] of a DoorKey layout.
-fn doorkey_ceiling(start: &DoorKey, settings: &Settings, rng: &mut Pcg64Mcg) -> LayoutCeiling {
+pub(crate) fn doorkey_ceiling(
+    start: &DoorKey,
+    settings: &Settings,
+    rng: &mut Pcg64Mcg,
+) -> LayoutCeiling {
     let grid = DoorKeyGrid::new(start);
     layout_ceiling(start, |e| grid.state(e), settings, rng)
 }
@@ -214,7 +232,7 @@ impl DoorKeyGrid {
 /// mail, rooms A–D).
 type OfficeState = ((usize, usize), bool, bool, [bool; 4]);
 
-fn office_state(env: &OfficeWorld) -> OfficeState {
+pub(crate) fn office_state(env: &OfficeWorld) -> OfficeState {
     (
         env.agent_pos(),
         env.has_coffee(),
@@ -225,7 +243,7 @@ fn office_state(env: &OfficeWorld) -> OfficeState {
 
 /// One layout's ceiling.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct LayoutCeiling {
+pub struct LayoutCeiling {
     /// The optimal episode; `None` when no rewarded ending is reachable before the step limit.
     optimal: Option<Optimal>,
     /// The mean returns of the simulated ε episodes.
@@ -245,7 +263,7 @@ struct Optimal {
 /// mean returns of `settings.episodes` episodes of the optimal agent taking a random action
 /// with probability ε, drawn from `rng`. `key` is the environment's state apart from the step
 /// count: two environments with equal keys must behave alike under every action.
-fn layout_ceiling<E: Environment + Clone, K: Hash + Eq>(
+pub(crate) fn layout_ceiling<E: Environment + Clone, K: Hash + Eq>(
     start: &E,
     key: impl Fn(&E) -> K,
     settings: &Settings,
@@ -500,6 +518,7 @@ mod tests {
     use srdqn_env::{DoorKeyConfig, OfficeTask};
 
     use super::*;
+    use crate::domain::doorkey::DoorKeyDomain;
 
     const OFFICE_MAX_STEPS: f64 = 250.0;
 
@@ -557,9 +576,7 @@ mod tests {
     #[test]
     fn doorkey_no_random_episode_beats_the_optimum_and_epsilon_costs() {
         let config = doorkey5(0.3);
-        let EnvConfig::DoorKey(env_config) = config.env_config().unwrap() else {
-            panic!("a DoorKey config")
-        };
+        let env_config = DoorKeyDomain::config(&config.env).unwrap();
         let mut env = DoorKey::new(env_config).unwrap();
         let mut obs = vec![0u8; env.spec().obs_len()];
         let layouts = 4;
@@ -694,9 +711,7 @@ mod tests {
             let config = config(&format!(
                 "[env]\nname = \"doorkey\"\nsize = {size}\nkeys = {keys}\nactions = \"{actions}\"\n"
             ));
-            let EnvConfig::DoorKey(env_config) = config.env_config().unwrap() else {
-                panic!("a DoorKey config")
-            };
+            let env_config = DoorKeyDomain::config(&config.env).unwrap();
             let mut env = DoorKey::new(env_config).unwrap();
             let mut obs = vec![0u8; env.spec().obs_len()];
             let settings = Settings {

@@ -61,7 +61,7 @@
 //! Unknown keys and ill-typed values are errors naming the key and its line. Names (the
 //! environment, actions, observation, task, advisor mode) are serde enums, so a wrong one is
 //! reported with its line, column and the accepted names. `[env]` is one flat table whose keys
-//! are checked against the environment it names ([`EnvSection::build`]) rather than a serde
+//! are checked by the domain it names ([`crate::domain::Domain::config`]) rather than a serde
 //! tagged enum: a tagged enum buffers its content, and toml then loses the line and the key of
 //! an ill-typed value (measured: `size = "big"` was reported at `[env]` with no key).
 
@@ -70,8 +70,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use srdqn_advisor::{Mode, Rescale};
 use srdqn_dqn::{Budget, DqnConfig, RunSpec};
-use srdqn_env::officeworld::{MapSource, OfficeObservation, OfficeTask};
-use srdqn_env::{ActionSet, DoorKeyConfig, Observation, OfficeWorldConfig};
+use srdqn_env::officeworld::OfficeTask;
 
 use crate::RunError;
 
@@ -231,14 +230,7 @@ impl RuleSet {
 }
 
 /// `[env] name`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum EnvName {
-    /// MiniGrid DoorKey.
-    Doorkey,
-    /// OfficeWorld.
-    Officeworld,
-}
+pub use crate::domain::EnvName;
 
 /// `[env] actions` (DoorKey).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -325,8 +317,8 @@ impl<'de> Deserialize<'de> for MapName {
     }
 }
 
-/// `[env]`: one table for both environments; [`EnvSection::build`] checks that each key given
-/// applies to the environment named.
+/// `[env]`: one table for every environment; the domain `name` registers checks that each key
+/// given applies to it ([`crate::domain::Domain::config`]).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EnvSection {
@@ -353,7 +345,8 @@ pub struct EnvSection {
     /// Step limit.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_steps: Option<u32>,
-    /// DoorKey: observe the last this many views at once, newest first (1: the view alone).
+    /// Observe the last this many observations at once, newest first (1: the current one alone);
+    /// any environment (the feature map reads the newest, at the front).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub frame_stack: Option<usize>,
     /// DoorKey, partial view: also observe the last door, key, ball, box, goal and lava seen
@@ -362,114 +355,8 @@ pub struct EnvSection {
     pub object_memory: Option<bool>,
 }
 
-/// The environment a configuration builds: the one place its keys become an environment.
-#[derive(Clone, Debug)]
-pub enum EnvConfig {
-    /// DoorKey.
-    DoorKey(DoorKeyConfig),
-    /// OfficeWorld.
-    Office(OfficeWorldConfig),
-}
-
-impl EnvSection {
-    /// The checked environment configuration.
-    pub fn build(&self) -> Result<EnvConfig, String> {
-        let e = self;
-        let only = |key: &str, set: bool| -> Result<(), String> {
-            match set {
-                true => Err(format!(
-                    "[env] `{key}` does not apply to `{}`",
-                    match e.name {
-                        EnvName::Doorkey => "doorkey",
-                        EnvName::Officeworld => "officeworld",
-                    }
-                )),
-                false => Ok(()),
-            }
-        };
-        if e.max_steps == Some(0) {
-            return Err("[env] max_steps: must be at least 1".into());
-        }
-        if let Some(k) = e.frame_stack
-            && !(1..=srdqn_env::frame_stack::MAX_FRAMES).contains(&k)
-        {
-            return Err(format!(
-                "[env] frame_stack: {k} is not in 1..={}",
-                srdqn_env::frame_stack::MAX_FRAMES
-            ));
-        }
-        match e.name {
-            EnvName::Doorkey => {
-                only("task", e.task.is_some())?;
-                only("map", e.map.is_some())?;
-                let observation = match e.observation {
-                    None | Some(ObservationName::Partial) => Observation::Partial,
-                    Some(ObservationName::Full) => Observation::Full,
-                    Some(other) => {
-                        return Err(format!(
-                            "[env] observation: `{}` is not `partial` or `full`",
-                            observation_name(other)
-                        ));
-                    }
-                };
-                if e.object_memory == Some(true) && observation == Observation::Full {
-                    return Err(
-                        "[env] object_memory: the full observation already shows every object; \
-                         remember objects of the `partial` view"
-                            .into(),
-                    );
-                }
-                let size = e.size.unwrap_or(8);
-                if size > MAX_DOORKEY_SIZE {
-                    return Err(format!(
-                        "[env] size: {size} is above the largest DoorKey side, {MAX_DOORKEY_SIZE}"
-                    ));
-                }
-                let config = DoorKeyConfig {
-                    size,
-                    n_keys: e.keys.unwrap_or(1),
-                    actions: match e.actions {
-                        None | Some(ActionsName::Paper) => ActionSet::Paper,
-                        Some(ActionsName::Minigrid) => ActionSet::Minigrid,
-                    },
-                    observation,
-                    max_steps: e.max_steps,
-                };
-                // Build once to check size and keys.
-                srdqn_env::DoorKey::new(config.clone()).map_err(|err| format!("[env] {err}"))?;
-                Ok(EnvConfig::DoorKey(config))
-            }
-            EnvName::Officeworld => {
-                only("size", e.size.is_some())?;
-                only("keys", e.keys.is_some())?;
-                only("actions", e.actions.is_some())?;
-                only("frame_stack", e.frame_stack.is_some_and(|k| k != 1))?;
-                only("object_memory", e.object_memory == Some(true))?;
-                let observation = match e.observation {
-                    None | Some(ObservationName::Flags) => OfficeObservation::PositionAndFlags,
-                    Some(ObservationName::Position) => OfficeObservation::Position,
-                    Some(other) => {
-                        return Err(format!(
-                            "[env] observation: `{}` is not `flags` or `position`",
-                            observation_name(other)
-                        ));
-                    }
-                };
-                Ok(EnvConfig::Office(OfficeWorldConfig {
-                    task: e.task.map_or(OfficeTask::DeliverCoffee, |t| t.0),
-                    map: match e.map {
-                        None | Some(MapName::Paper) => MapSource::Paper,
-                        Some(MapName::Random(seed)) => MapSource::Random(seed),
-                    },
-                    observation,
-                    max_steps: e.max_steps.unwrap_or(250),
-                }))
-            }
-        }
-    }
-}
-
-fn observation_name(o: ObservationName) -> &'static str {
+/// An observation name as `[env] observation` writes it.
+pub fn observation_name(o: ObservationName) -> &'static str {
     match o {
         ObservationName::Partial => "partial",
         ObservationName::Full => "full",
@@ -595,7 +482,7 @@ impl RunConfig {
 
     /// Checks what serde cannot: the environment's keys, the budget, the agent, ρ.
     pub fn validate(&self) -> Result<(), String> {
-        self.env.build()?;
+        crate::domain::check(&self.env)?;
         self.budget()?;
         self.agent.validate().map_err(|e| format!("[agent] {e}"))?;
         if self.checkpoint_secs.is_nan() || self.checkpoint_secs < 0.0 {
@@ -629,21 +516,17 @@ impl RunConfig {
                 ));
             }
             if rm.crm
-                && self.env.name == EnvName::Officeworld
-                && self.env.observation != Some(ObservationName::Position)
+                && let Some(why) = crate::domain::progress_in_observation(&self.env)?
             {
-                // CRM replays each step once per machine state; with the flags observation
-                // (coffee, mail, rooms visited) most of those experiences pair a state of
-                // progress with a machine state that contradicts it. Rewriting the flags per
-                // machine state cannot be done in general: they also carry progress that the
-                // task's machine does not track (PatrolABC's has no coffee).
-                return Err(
-                    "[reward_machine] crm = true with [env] observation = \"flags\": the \
-                     flags carry the task's progress, so CRM's counterfactual experiences \
-                     would pair them with machine states that contradict them; use [env] \
-                     observation = \"position\" (the reference's RM-DQN) or crm = false"
-                        .into(),
-                );
+                // CRM replays each step once per machine state; an observation that holds the
+                // task's progress would pair it with machine states that contradict it.
+                // Rewriting the observation per machine state cannot be done in general: it
+                // may carry progress that the task's machine does not track.
+                return Err(format!(
+                    "[reward_machine] crm = true with {why}: CRM's counterfactual experiences \
+                     would pair that progress with machine states that contradict it; use \
+                     another [env] observation or crm = false"
+                ));
             }
             if self.guided() {
                 return Err(
@@ -689,11 +572,6 @@ impl RunConfig {
             checkpoint_secs: self.checkpoint_secs,
             guide_warmup: self.advisor.as_ref().is_none_or(|a| a.guide_warmup),
         })
-    }
-
-    /// The environment to build, checked.
-    pub fn env_config(&self) -> Result<EnvConfig, RunError> {
-        self.env.build().map_err(RunError::Config)
     }
 
     /// Whether the run is guided: an `[advisor]` whose mode is not `none`.

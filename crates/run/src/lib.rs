@@ -54,6 +54,7 @@ pub mod archive;
 pub mod build;
 pub mod ceiling;
 pub mod config;
+pub mod domain;
 pub mod folder;
 pub mod policy;
 pub mod report;
@@ -64,7 +65,7 @@ pub mod sweep;
 use std::path::PathBuf;
 
 pub use build::{AdvisorUse, Built, Render, RunEnv, Sources, WithRun, build};
-pub use config::{EnvConfig, KeepFinal, RuleSet, RunConfig};
+pub use config::{KeepFinal, RuleSet, RunConfig};
 pub use folder::{RunFolder, Status};
 pub use policy::{BuiltEnv, EvalOptions, EvalReport, TrainedPolicy, build_env};
 pub use runner::{Progress, Silent, Start, TrainOptions, Trained, check, train};

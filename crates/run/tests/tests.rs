@@ -439,13 +439,10 @@ fn the_documented_run_folder_format_is_the_one_written() {
 
 #[test]
 fn paper_rules_are_chosen_by_name_and_an_sr_dqn_run_with_them_trains() {
-    use srdqn_run::build::office_sources;
+    use srdqn_run::domain::officeworld::office_sources;
     let names = |sets: &[&str]| -> Vec<String> {
         let c = config(sets);
-        let task = match c.env_config().unwrap() {
-            srdqn_run::EnvConfig::Office(o) => o.task,
-            _ => unreachable!("an OfficeWorld config"),
-        };
+        let task = c.env.task.expect("an OfficeWorld config with a task").0;
         office_sources(c.advisor.as_ref().unwrap(), task)
             .unwrap()
             .into_iter()
@@ -653,7 +650,13 @@ fn a_loaded_policy_replays_the_runs_own_final_evaluation_on_its_wrapped_environm
                    [eval]\neval_freq = 3000\nn_eval_episodes = 4\n[agent]\nlearning_starts = 500\n\
                    obs_encoding = \"one_hot_cells\"\n";
     let office = format!("{CONFIG}[reward_machine]\ncrm = false\n");
-    for (name, text) in [("doorkey", doorkey.to_string()), ("rm", office)] {
+    // Stacking applies to every domain: OfficeWorld's last two observations.
+    let stacked_office = CONFIG.replace("[env]\n", "[env]\nframe_stack = 2\n");
+    for (name, text) in [
+        ("doorkey", doorkey.to_string()),
+        ("rm", office),
+        ("stacked-office", stacked_office),
+    ] {
         let c = RunConfig::parse(&text, "t.toml", &[]).unwrap();
         let run = dir.join(name);
         train(&c, &run, fresh(false), &mut Silent).unwrap();

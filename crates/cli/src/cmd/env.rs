@@ -5,15 +5,12 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, anyhow, bail};
-use clap::{Args, Subcommand, ValueEnum};
+use clap::{Args, Subcommand};
 use rand::{RngExt, SeedableRng};
 use serde_json::{Map, Value, json};
 use srdqn_env::doorkey::Layout;
 use srdqn_env::minigrid::{Action, Cell, KEY};
-use srdqn_env::officeworld::{MapSource, OfficeTask};
-use srdqn_env::{
-    ActionSet, DoorKey, DoorKeyConfig, Environment, OfficeWorld, OfficeWorldConfig, Step,
-};
+use srdqn_env::{DoorKey, DoorKeyConfig, Environment, Step};
 
 /// Environment subcommands.
 #[derive(Subcommand)]
@@ -30,36 +27,27 @@ pub enum EnvCommand {
     Show(ShowArgs),
 }
 
-/// Which environment `show` draws.
-#[derive(Clone, Copy, ValueEnum)]
-pub enum EnvKind {
-    /// MiniGrid DoorKey.
-    Doorkey,
-    /// OfficeWorld.
-    Officeworld,
-}
-
 /// Arguments of `srdqn env show`.
 #[derive(Args)]
 pub struct ShowArgs {
-    /// The environment.
-    #[arg(long, value_enum, default_value = "doorkey")]
-    env: EnvKind,
-    /// DoorKey grid side.
-    #[arg(long, default_value_t = 8)]
-    size: usize,
-    /// DoorKey keys.
-    #[arg(long, default_value_t = 1)]
-    keys: usize,
-    /// DoorKey action set: minigrid (7 actions) or paper (5).
-    #[arg(long, default_value = "minigrid")]
-    action_set: String,
-    /// OfficeWorld task.
-    #[arg(long, default_value = "DeliverCoffee")]
-    task: String,
-    /// OfficeWorld map: `paper` or `random:SEED`.
-    #[arg(long, default_value = "paper")]
-    map: String,
+    /// The environment: an `[env] name` of a run configuration (`doorkey`, `officeworld`).
+    #[arg(long, default_value = "doorkey")]
+    env: String,
+    /// `[env] size` (DoorKey grid side; default 8).
+    #[arg(long)]
+    size: Option<usize>,
+    /// `[env] keys` (DoorKey keys; default 1).
+    #[arg(long)]
+    keys: Option<usize>,
+    /// `[env] actions` (DoorKey: `paper`, five actions, the default; or `minigrid`, seven).
+    #[arg(long)]
+    action_set: Option<String>,
+    /// `[env] task` (OfficeWorld; default DeliverCoffee).
+    #[arg(long)]
+    task: Option<String>,
+    /// `[env] map` (OfficeWorld: `paper`, the default, or `random:SEED`).
+    #[arg(long)]
+    map: Option<String>,
     /// Reset seed (and seed of the random actions).
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -330,41 +318,24 @@ fn parse_actions(text: &str, names: &[&str]) -> anyhow::Result<Vec<usize>> {
 }
 
 fn show(args: ShowArgs) -> anyhow::Result<ExitCode> {
-    let mut env: Box<dyn ShowEnv> = match args.env {
-        EnvKind::Doorkey => {
-            let actions = match args.action_set.as_str() {
-                "minigrid" => ActionSet::Minigrid,
-                "paper" => ActionSet::Paper,
-                other => bail!("--action-set: `{other}` is not `minigrid` or `paper`"),
-            };
-            Box::new(
-                DoorKey::new(DoorKeyConfig {
-                    size: args.size,
-                    n_keys: args.keys,
-                    actions,
-                    ..DoorKeyConfig::default()
-                })
-                .context("--size/--keys")?,
-            )
-        }
-        EnvKind::Officeworld => {
-            let task = OfficeTask::from_name(&args.task).ok_or_else(|| {
-                anyhow!("--task: `{}` is not one of {:?}", args.task, task_names())
-            })?;
-            let map = match args.map.as_str() {
-                "paper" => MapSource::Paper,
-                other => match other.strip_prefix("random:").map(str::parse::<u64>) {
-                    Some(Ok(seed)) => MapSource::Random(seed),
-                    _ => bail!("--map: `{other}` is not `paper` or `random:SEED`"),
-                },
-            };
-            Box::new(OfficeWorld::new(OfficeWorldConfig {
-                task,
-                map,
-                ..OfficeWorldConfig::default()
-            })?)
-        }
-    };
+    // The flags are `[env]` keys: the environment is built as a run configuration builds it,
+    // so each domain checks its own keys (and names the one at fault).
+    let quote = |v: &str| toml::Value::String(v.to_string()).to_string();
+    let mut text = format!("[env]\nname = {}\n", quote(&args.env));
+    let numbers = [("size", args.size), ("keys", args.keys)];
+    for (key, value) in numbers.iter().filter_map(|(k, v)| v.map(|v| (k, v))) {
+        text.push_str(&format!("{key} = {value}\n"));
+    }
+    let words = [
+        ("actions", &args.action_set),
+        ("task", &args.task),
+        ("map", &args.map),
+    ];
+    for (key, value) in words.iter().filter_map(|(k, v)| v.as_ref().map(|v| (k, v))) {
+        text.push_str(&format!("{key} = {}\n", quote(value)));
+    }
+    let config = srdqn_run::RunConfig::parse(&text, "srdqn env show", &[])?;
+    let mut env = srdqn_run::build_env(&config)?;
     let names = env.spec().action_names.clone();
     let given = args
         .actions
@@ -381,7 +352,7 @@ fn show(args: ShowArgs) -> anyhow::Result<ExitCode> {
         "{} (seed {})\n{}",
         env.spec().name,
         args.seed,
-        env.draw()
+        env.render()
     )?;
     let limit = given
         .as_ref()
@@ -392,43 +363,19 @@ fn show(args: ShowArgs) -> anyhow::Result<ExitCode> {
             Some(g) => g[t],
             None => rng.random_range(0..names.len()),
         };
-        let step = env.step(action, &mut obs);
-        total += step.reward;
+        let (reward, terminated, truncated) = env.step(action, &mut obs);
+        total += reward;
         writeln!(
             out,
-            "step {}: {}  reward {:.4}  terminated {}  truncated {}\n{}",
+            "step {}: {}  reward {reward:.4}  terminated {terminated}  truncated {truncated}\n{}",
             t + 1,
             names[action],
-            step.reward,
-            step.terminated,
-            step.truncated,
-            env.draw()
+            env.render()
         )?;
-        if step.done() {
+        if terminated || truncated {
             break;
         }
     }
     writeln!(out, "return {total:.4}")?;
     Ok(ExitCode::SUCCESS)
-}
-
-fn task_names() -> Vec<&'static str> {
-    OfficeTask::ALL.iter().map(|t| t.name()).collect()
-}
-
-/// An environment that can also draw itself.
-trait ShowEnv: Environment {
-    fn draw(&self) -> String;
-}
-
-impl ShowEnv for DoorKey {
-    fn draw(&self) -> String {
-        self.render()
-    }
-}
-
-impl ShowEnv for OfficeWorld {
-    fn draw(&self) -> String {
-        self.render()
-    }
 }

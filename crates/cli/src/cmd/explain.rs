@@ -93,7 +93,7 @@ fn explain<E: RunEnv, F: FeatureMap>(
             // A run folder or a checkpoint folder inside one, as `srdqn eval` takes.
             let trained = TrainedPolicy::load(dir)?;
             // A network of the right shape may still come from another environment: say so.
-            let built = |c: &RunConfig| c.env_config().map(|e| format!("{e:?}")).ok();
+            let built = |c: &RunConfig| srdqn_run::domain::describe(c).ok();
             if built(&trained.config) != built(config) {
                 let (a, b) = (
                     toml::to_string(&trained.config.env),

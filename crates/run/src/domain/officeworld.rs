@@ -1,0 +1,189 @@
+//! OfficeWorld as a [`Domain`]: `[env] task`, `map` (`paper` or `random:SEED`),
+//! `observation` (`flags` or `position`); the DeliverCoffee and VisitAB policies (shipped, or
+//! the paper's as printed); each task's machine of `machines/officeworld/`.
+
+use rand_pcg::Pcg64Mcg;
+use srdqn_advisor::{OfficeFeatures, rules};
+use srdqn_env::officeworld::{MapSource, OfficeObservation, OfficeTask};
+use srdqn_env::{FrameStack, OfficeWorld, OfficeWorldConfig};
+use srdqn_render::{Image, scene};
+
+use super::{Domain, PyValue, PythonEnv, only_keys};
+use crate::RunError;
+use crate::build::{Render, Sources, builtin, machines, sources};
+use crate::ceiling::{self, LayoutCeiling, Settings};
+use crate::config::{
+    AdvisorSection, EnvSection, MapName, ObservationName, RuleSet, observation_name,
+};
+
+/// OfficeWorld (Toro Icarte et al.; ISA's variant and maps).
+pub struct OfficeDomain;
+
+impl Domain for OfficeDomain {
+    const NAME: &'static str = "officeworld";
+    type Config = OfficeWorldConfig;
+    type Env = OfficeWorld;
+    type Features = OfficeFeatures;
+    type Remembered = FrameStack<OfficeWorld>;
+
+    fn config(e: &EnvSection) -> Result<OfficeWorldConfig, String> {
+        only_keys(e, Self::NAME, &["task", "map", "observation"])?;
+        if e.object_memory == Some(true) {
+            return Err("[env] `object_memory` does not apply to `officeworld`".into());
+        }
+        let observation = match e.observation {
+            None | Some(ObservationName::Flags) => OfficeObservation::PositionAndFlags,
+            Some(ObservationName::Position) => OfficeObservation::Position,
+            Some(other) => {
+                return Err(format!(
+                    "[env] observation: `{}` is not `flags` or `position`",
+                    observation_name(other)
+                ));
+            }
+        };
+        Ok(OfficeWorldConfig {
+            task: e.task.map_or(OfficeTask::DeliverCoffee, |t| t.0),
+            map: match e.map {
+                None | Some(MapName::Paper) => MapSource::Paper,
+                Some(MapName::Random(seed)) => MapSource::Random(seed),
+            },
+            observation,
+            max_steps: e.max_steps.unwrap_or(250),
+        })
+    }
+
+    fn env(config: &OfficeWorldConfig) -> Result<OfficeWorld, String> {
+        OfficeWorld::new(config.clone()).map_err(|e| format!("[env] {e}"))
+    }
+
+    fn features(env: &OfficeWorld) -> OfficeFeatures {
+        OfficeFeatures::new(env.map())
+    }
+
+    /// The configured files, or the built-in ones of `[advisor] rules` — the DeliverCoffee
+    /// policy for the delivery tasks with coffee, VisitAB for PatrolAB and PatrolABC (the
+    /// paper's transfers), and the action map; `shipped` from `rules/officeworld/`, `paper`
+    /// from `rules/officeworld/paper/` (the paper's rules as printed).
+    fn rules(advisor: &AdvisorSection, env: &OfficeWorld) -> Result<Sources, RunError> {
+        office_sources(advisor, env.task())
+    }
+
+    fn default_machine(env: &OfficeWorld) -> (&'static str, &'static str) {
+        match env.task() {
+            OfficeTask::DeliverCoffee => machines::OFFICE_DELIVER_COFFEE,
+            OfficeTask::DeliverMail => machines::OFFICE_DELIVER_MAIL,
+            OfficeTask::DeliverCoffeeAndMail => machines::OFFICE_DELIVER_COFFEE_AND_MAIL,
+            OfficeTask::PatrolAB => machines::OFFICE_PATROL_AB,
+            OfficeTask::PatrolABC => machines::OFFICE_PATROL_ABC,
+            OfficeTask::PatrolABCD => machines::OFFICE_PATROL_ABCD,
+        }
+    }
+
+    fn remember(_env: FrameStack<OfficeWorld>) -> Result<Self::Remembered, String> {
+        Err("[env] `object_memory` does not apply to `officeworld`".into())
+    }
+
+    fn python_env(c: &OfficeWorldConfig) -> Result<PythonEnv, String> {
+        Ok(PythonEnv {
+            kind: "officeworld",
+            kwargs: vec![
+                ("task", PyValue::Str(c.task.name())),
+                (
+                    "map",
+                    match c.map {
+                        MapSource::Paper => PyValue::None,
+                        MapSource::Random(seed) => PyValue::Int(seed as i64),
+                        MapSource::Given(_) => {
+                            return Err(
+                                "the run's OfficeWorld map is not the paper's or a random one"
+                                    .into(),
+                            );
+                        }
+                    },
+                ),
+                (
+                    "observation",
+                    PyValue::Str(match c.observation {
+                        OfficeObservation::PositionAndFlags => "position_and_flags",
+                        OfficeObservation::Position => "position",
+                    }),
+                ),
+                ("max_steps", PyValue::Int(i64::from(c.max_steps))),
+            ],
+        })
+    }
+
+    fn progress_in_observation(c: &OfficeWorldConfig) -> Option<&'static str> {
+        (c.observation == OfficeObservation::PositionAndFlags).then_some(
+            "[env] observation = \"flags\" (the task flags: coffee, mail, rooms visited); the \
+             reference's RM-DQN observes the position alone (observation = \"position\")",
+        )
+    }
+
+    fn layout_ceiling(
+        start: &OfficeWorld,
+        settings: &Settings,
+        rng: &mut Pcg64Mcg,
+    ) -> LayoutCeiling {
+        ceiling::layout_ceiling(start, ceiling::office_state, settings, rng)
+    }
+}
+
+/// The OfficeWorld rule sources for `task` (see [`OfficeDomain::rules`]).
+pub fn office_sources(section: &AdvisorSection, task: OfficeTask) -> Result<Sources, RunError> {
+    let paper = section.rules == RuleSet::Paper;
+    let (coffee, visit, map) = if paper {
+        (
+            builtin(
+                "rules/officeworld/paper/deliver_coffee.lp",
+                rules::paper::OFFICE_DELIVER_COFFEE,
+            ),
+            builtin(
+                "rules/officeworld/paper/visit_ab.lp",
+                rules::paper::OFFICE_VISIT_AB,
+            ),
+            builtin(
+                "rules/officeworld/paper/action_map.lp",
+                rules::paper::OFFICE_ACTION_MAP,
+            ),
+        )
+    } else {
+        (
+            builtin(
+                "rules/officeworld/deliver_coffee.lp",
+                rules::OFFICE_DELIVER_COFFEE,
+            ),
+            builtin("rules/officeworld/visit_ab.lp", rules::OFFICE_VISIT_AB),
+            builtin("rules/officeworld/action_map.lp", rules::OFFICE_ACTION_MAP),
+        )
+    };
+    let policy = match task {
+        OfficeTask::DeliverCoffee | OfficeTask::DeliverCoffeeAndMail => Ok(coffee),
+        OfficeTask::PatrolAB | OfficeTask::PatrolABC => Ok(visit),
+        other => Err(RunError::Config(format!(
+            "[advisor] no built-in policy for {} (rules = \"{}\"): name one with \
+             `policy = [\"FILE.lp\"]`",
+            other.name(),
+            if paper { "paper" } else { "shipped" }
+        ))),
+    };
+    sources(section, policy, map)
+}
+
+impl Render for OfficeWorld {
+    fn render(&self) -> String {
+        OfficeWorld::render(self)
+    }
+
+    fn picture(&self, last_action: Option<usize>) -> Image {
+        scene::officeworld(
+            self,
+            last_action,
+            scene::tile_for(srdqn_env::officeworld::WIDTH),
+        )
+    }
+
+    fn status(&self) -> String {
+        scene::officeworld_status(self)
+    }
+}
