@@ -145,3 +145,65 @@ fn an_unguided_gif_shows_no_advice() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_gif_that_cannot_be_written_is_one_error_naming_it_and_only_gif_files_are_written() {
+    let dir = std::env::temp_dir().join(format!("srdqn-gif-errors-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = dir.join("run");
+    let run_s = run.to_str().unwrap();
+    let srdqn = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_srdqn"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let o = srdqn(&[
+        "train",
+        "--set",
+        "budget.total_timesteps=600",
+        "--set",
+        "agent.learning_starts=200",
+        "--set",
+        "eval.eval_freq=600",
+        "--set",
+        "env.max_steps=6",
+        "--out",
+        run_s,
+        "--quiet",
+    ]);
+    assert!(o.status.success());
+    let missing = dir.join("nodir/x/out.gif");
+    let o = srdqn(&[
+        "eval",
+        "--checkpoint",
+        run_s,
+        "--episodes",
+        "1",
+        "--gif",
+        missing.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("out.gif") && !err.contains("out.gif.tmp"),
+        "{err}"
+    );
+    assert_eq!(err.matches("No such file or directory").count(), 1, "{err}");
+    // A picture file name other than .gif is refused before anything is played or written.
+    let png = dir.join("out.png");
+    let o = srdqn(&[
+        "eval",
+        "--checkpoint",
+        run_s,
+        "--episodes",
+        "1",
+        "--gif",
+        png.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains(".gif"));
+    assert!(!png.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

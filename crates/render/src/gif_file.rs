@@ -40,8 +40,9 @@ impl GifFile {
         let mut tmp = path.as_os_str().to_owned();
         tmp.push(".tmp");
         let tmp = PathBuf::from(tmp);
+        // Named by the GIF the caller asked for: the `.tmp` beside it is ours.
         let io = |source| RenderError::Io {
-            path: tmp.clone(),
+            path: path.into(),
             source,
         };
         let file = File::create(&tmp).map_err(io)?;
@@ -106,18 +107,18 @@ impl GifFile {
             return Ok(self.frames);
         };
         let writer = encoder.into_inner().map_err(|e| RenderError::Io {
-            path: self.tmp.clone(),
+            path: self.path.clone(),
             source: std::io::Error::other(e),
         })?;
         writer
             .into_inner()
             .map_err(|e| RenderError::Io {
-                path: self.tmp.clone(),
+                path: self.path.clone(),
                 source: e.into_error(),
             })?
             .sync_all()
             .map_err(|source| RenderError::Io {
-                path: self.tmp.clone(),
+                path: self.path.clone(),
                 source,
             })?;
         std::fs::rename(&self.tmp, &self.path).map_err(|source| RenderError::Io {

@@ -21,8 +21,9 @@ pub use image::{CAPTION_BG, CAPTION_FG, Image, Rgb};
 /// What can go wrong writing a picture.
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
-    /// A file could not be written.
-    #[error("{path}: {source}")]
+    /// A file could not be written (the cause is `source()`, printed once by the caller's
+    /// error chain).
+    #[error("cannot write {}", path.display())]
     Io {
         /// The file.
         path: PathBuf,

@@ -89,6 +89,16 @@ fn probability(text: &str) -> Result<f64, String> {
 
 /// Runs `srdqn eval`.
 pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
+    if let Some(gif) = &args.gif
+        && !gif
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("gif"))
+    {
+        anyhow::bail!(
+            "--gif {}: the file is an animated GIF; name it FILE.gif",
+            gif.display()
+        );
+    }
     let policy = TrainedPolicy::load(&args.checkpoint)?;
     // Unguided, the advisor only looks on (mode observe): the network acts alone, and the
     // loops are told apart by whether the rules had advice where they closed. RM-DQN runs
