@@ -1019,3 +1019,37 @@ fn eval_plays_the_layouts_it_is_given() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_buffer_too_large_for_memory_is_refused_before_the_folder_is_written() {
+    let dir = std::env::temp_dir().join(format!("srdqn-big-buffer-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = dir.join("run");
+    let o = srdqn(&[
+        "train",
+        "--set",
+        "agent.buffer_size=1000000000",
+        "--set",
+        "budget.total_timesteps=2000000000",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(65));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("buffer_size") && err.contains("GB"), "{err}");
+    assert!(!out.exists(), "nothing written");
+    // So the corrected rerun needs no --force.
+    let o = srdqn(&[
+        "train",
+        "--set",
+        "budget.total_timesteps=600",
+        "--set",
+        "agent.learning_starts=200",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

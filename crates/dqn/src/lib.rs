@@ -42,8 +42,9 @@ pub use config::{Budget, DqnConfig, ExplorationSchedule, ObsEncoding, Policy, ep
 pub use guidance::{Guidance, GuidanceStats, NoGuidance};
 pub use reward_machine::{RewardMachineEnv, RmEnvError, RmOptions, Shaping};
 pub use train::{
-    EpisodeRow, EvalEpisode, EvalRow, RunSpec, Summary, TrainState, episode_seed, eval_noise_seed,
-    eval_seed, evaluate, evaluation_episode, initial_state, net_config, train,
+    EpisodeRow, EvalEpisode, EvalRow, RunSpec, Summary, TrainState, buffer_size_checked,
+    episode_seed, eval_noise_seed, eval_seed, evaluate, evaluation_episode, initial_state,
+    net_config, train,
 };
 
 /// Why training stopped.

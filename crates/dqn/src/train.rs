@@ -260,25 +260,18 @@ fn sample_weighted(rng: &mut Pcg64Mcg, weights: &[f64]) -> usize {
 /// The largest replay buffer a run may ask for (this project's machines have 24 GiB).
 const MAX_BUFFER_BYTES: u64 = 20_000_000_000;
 
-/// A fresh run's state: networks initialised from the run seed, an empty buffer (with the
-/// environment's state slots, and room for its experiences per step).
-pub fn initial_state<E: Augmentation>(
+/// The replay buffer's capacity and frames for a run, checked without allocating them: the
+/// configuration is valid and the buffer fits in memory ([`initial_state`] allocates what this
+/// accepts). A run checks it before it writes its folder, so a buffer too large is refused with
+/// nothing written.
+pub fn buffer_size_checked<E: Augmentation>(
     config: &DqnConfig,
     run: &RunSpec,
     env: &E,
-) -> Result<TrainState, TrainError> {
+) -> Result<(usize, usize), TrainError> {
     config.validate()?;
     let spec = env.spec();
     let (slots, per_step) = (env.state_slots(), env.experiences_per_step().max(1));
-    let net = net_config(config, spec)?;
-    let online = QNetwork::new(&net, derive_seed(run.seed, Stream::Network))?;
-    let adam = Adam::new(
-        online.num_params(),
-        AdamConfig {
-            lr: config.learning_rate,
-            ..AdamConfig::default()
-        },
-    );
     // A buffer larger than the whole run never wraps: cap it to save memory.
     // `buffer_size` counts experiences; with several per step (CRM) the frames are shared.
     let capacity = match run.budget {
@@ -301,6 +294,28 @@ pub fn initial_state<E: Augmentation>(
             ),
         });
     }
+    Ok((capacity, frames))
+}
+
+/// A fresh run's state: networks initialised from the run seed, an empty buffer (with the
+/// environment's state slots, and room for its experiences per step).
+pub fn initial_state<E: Augmentation>(
+    config: &DqnConfig,
+    run: &RunSpec,
+    env: &E,
+) -> Result<TrainState, TrainError> {
+    let (capacity, frames) = buffer_size_checked(config, run, env)?;
+    let spec = env.spec();
+    let slots = env.state_slots();
+    let net = net_config(config, spec)?;
+    let online = QNetwork::new(&net, derive_seed(run.seed, Stream::Network))?;
+    let adam = Adam::new(
+        online.num_params(),
+        AdamConfig {
+            lr: config.learning_rate,
+            ..AdamConfig::default()
+        },
+    );
     let mut buffer = ReplayBuffer::with_state_slots(spec.obs_len(), slots, capacity, frames)?;
     if config.advice_margin > 0.0 {
         if spec.num_actions() > 8 {

@@ -404,6 +404,10 @@ def test_a_wrapped_run_loads_makes_its_environment_and_evaluates(tmp_path, name)
 
 
 ROOT = Path(__file__).resolve().parents[3]
+SUMMARY_KEYS = [
+    "steps", "episodes", "gradient_steps", "seconds", "steps_per_second", "wall_seconds",
+    "final_eval_mean_return", "final_eval_success_rate", "gamma", "method",
+]
 SHIPPED_CONFIGS = sorted((ROOT / "configs").glob("**/*.toml"))
 # A tiny budget and short episodes, the rest of each shipped configuration as it is.
 TINY_SETS = [
@@ -430,6 +434,8 @@ def test_every_shipped_config_trains_loads_and_evaluates_as_its_run_did(tmp_path
     import subprocess
 
     run = srdqn.train(config, tmp_path / "run", sets=TINY_SETS)
+    # summary.json's keys in the documented order, as `srdqn train` writes them.
+    assert list(json.loads((run / "summary.json").read_text())) == SUMMARY_KEYS
     policy = srdqn.load(run)
     row = last_eval(run / "evals.csv")
     returns = policy.evaluate()

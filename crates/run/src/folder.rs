@@ -699,7 +699,7 @@ impl RunFolder {
         &self,
         state: &TrainState,
         rows: (u64, u64),
-        summary: &serde_json::Value,
+        summary: &SummaryFile,
         keep: KeepFinal,
     ) -> Result<(), RunError> {
         write_atomic(
@@ -744,21 +744,49 @@ pub fn append_log(dir: &Path, text: &str) -> Result<(), RunError> {
     writeln!(f, "{text}").map_err(io_err("cannot write", &path))
 }
 
-/// `summary.json` of a finished run.
-pub fn summary_json(summary: &Summary, wall_seconds: f64, config: &RunConfig) -> serde_json::Value {
+/// `summary.json`, its fields in the order `docs/run-folder.md` lists them. A struct rather
+/// than a `json!` map: a map's key order depends on whether some crate of the build turned on
+/// serde_json's `preserve_order` (the Python package's build does), so `srdqn train` and
+/// `srdqn.train` wrote their keys in different orders.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SummaryFile {
+    /// Env steps done.
+    pub steps: u64,
+    /// Episodes ended.
+    pub episodes: u64,
+    /// Gradient steps taken.
+    pub gradient_steps: u64,
+    /// Seconds of training over every piece of a resumed run (timing).
+    pub seconds: f64,
+    /// `steps / seconds` (timing).
+    pub steps_per_second: f64,
+    /// Seconds of the last piece, until its final files (timing).
+    pub wall_seconds: f64,
+    /// The last greedy evaluation's mean return.
+    pub final_eval_mean_return: Option<f64>,
+    /// The last greedy evaluation's success rate.
+    pub final_eval_success_rate: Option<f64>,
+    /// The run's γ.
+    pub gamma: f64,
+    /// `SR-DQN`, `RM-DQN` or `DQN`.
+    pub method: String,
+}
+
+/// The `summary.json` of a finished run.
+pub fn summary_json(summary: &Summary, wall_seconds: f64, config: &RunConfig) -> SummaryFile {
     let final_eval = summary.final_eval.as_ref();
-    serde_json::json!({
-        "steps": summary.steps,
-        "episodes": summary.episodes,
-        "gradient_steps": summary.gradient_steps,
-        "seconds": summary.seconds,
-        "steps_per_second": summary.steps as f64 / summary.seconds.max(1e-9),
-        "wall_seconds": wall_seconds,
-        "final_eval_mean_return": final_eval.map(|e| e.mean_return),
-        "final_eval_success_rate": final_eval.map(|e| e.success_rate),
-        "gamma": config.agent.gamma,
-        "method": config.method(),
-    })
+    SummaryFile {
+        steps: summary.steps,
+        episodes: summary.episodes,
+        gradient_steps: summary.gradient_steps,
+        seconds: summary.seconds,
+        steps_per_second: summary.steps as f64 / summary.seconds.max(1e-9),
+        wall_seconds,
+        final_eval_mean_return: final_eval.map(|e| e.mean_return),
+        final_eval_success_rate: final_eval.map(|e| e.success_rate),
+        gamma: config.agent.gamma,
+        method: config.method().to_string(),
+    }
 }
 
 /// Checks every file of the checkpoint folder `dir` against its `state.json`.

@@ -166,17 +166,20 @@ pub fn train(
 /// checks that its network fits the environment's observations, and drops them. [`train`]
 /// calls it before it makes the run's folder, so that bad input writes nothing.
 pub fn check(config: &RunConfig) -> Result<(), RunError> {
-    build(config, AdvisorUse::AsConfigured, Check(&config.agent))??;
+    let run = config.run_spec()?;
+    build(config, AdvisorUse::AsConfigured, Check(&config.agent, &run))??;
     Ok(())
 }
 
-/// The visitor of [`check`].
-struct Check<'a>(&'a srdqn_dqn::DqnConfig);
+/// The visitor of [`check`]: the network fits the observations, and the replay buffer fits in
+/// memory (checked without allocating it).
+struct Check<'a>(&'a srdqn_dqn::DqnConfig, &'a srdqn_dqn::RunSpec);
 
 impl WithRun for Check<'_> {
     type Output = Result<(), TrainError>;
     fn run<E: RunEnv, F: FeatureMap + Send + 'static>(self, built: Built<E, F>) -> Self::Output {
-        srdqn_dqn::net_config(self.0, built.env.spec()).map(|_| ())
+        srdqn_dqn::net_config(self.0, built.env.spec())?;
+        srdqn_dqn::buffer_size_checked(self.0, self.1, &built.env).map(|_| ())
     }
 }
 

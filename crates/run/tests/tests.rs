@@ -664,6 +664,19 @@ fn a_loaded_policy_replays_the_runs_own_final_evaluation_on_its_wrapped_environm
             serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).unwrap())
                 .unwrap();
         let recorded = summary["final_eval_mean_return"].as_f64().unwrap();
+        // The keys in the documented order, whatever serde_json's features in the build.
+        let text = std::fs::read_to_string(run.join("summary.json")).unwrap();
+        let at = |key: &str| text.find(&format!("\"{key}\"")).unwrap();
+        let order = [
+            "steps",
+            "episodes",
+            "gradient_steps",
+            "seconds",
+            "wall_seconds",
+            "gamma",
+            "method",
+        ];
+        assert!(order.windows(2).all(|w| at(w[0]) < at(w[1])), "{text}");
         for folder in [run.clone(), run.join("checkpoint")] {
             if !folder.exists() {
                 continue;
