@@ -77,7 +77,7 @@ fn main() -> ExitCode {
                 Some(srdqn_run::RunError::Interrupted { .. })
             ) =>
         {
-            eprintln!("{err}");
+            eprintln!("{err}{}", hint(&err));
             ExitCode::from(130)
         }
         Err(err) => {
@@ -86,10 +86,32 @@ fn main() -> ExitCode {
             if is_diagnostic(&text) {
                 eprintln!("{text}");
             } else {
-                eprintln!("error: {text}");
+                eprintln!("error: {text}{}", hint(&err));
             }
             ExitCode::from(cmd::EXIT_INPUT_ERROR)
         }
+    }
+}
+
+/// What to do about a run's error, in the command line's terms (the library states the facts).
+fn hint(err: &anyhow::Error) -> String {
+    use srdqn_run::RunError as E;
+    let resume = |dir: &std::path::Path| {
+        format!(
+            "; continue with `srdqn train --resume --out {}`",
+            dir.display()
+        )
+    };
+    match err.downcast_ref::<E>() {
+        Some(E::Exists { .. }) => "; choose another --out, or pass --force to replace it".into(),
+        Some(E::NoCheckpoint { started: true, .. }) => "; start it afresh with --force".into(),
+        Some(E::Checkpoint { .. }) => "; start the run afresh with --force".into(),
+        Some(E::Interrupted { dir, .. }) => resume(dir),
+        Some(E::Output(message)) => match message.rsplit_once(" is kept in ") {
+            Some((_, dir)) => resume(std::path::Path::new(dir)),
+            None => String::new(),
+        },
+        _ => String::new(),
     }
 }
 

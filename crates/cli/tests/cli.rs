@@ -871,9 +871,10 @@ fn injected_write_and_rename_failures_are_errors_and_the_run_resumes_exactly() {
             serde_json::from_slice(&std::fs::read(out.join("checkpoint/state.json")).unwrap())
                 .unwrap();
         let hint = format!(
-            "; the last checkpoint, at step {}, is kept: `srdqn train --resume --out {}` \
-             continues from it",
+            "; the last checkpoint, at step {}, is kept in {}; continue with `srdqn train \
+             --resume --out {}`",
             state["step"],
+            out.display(),
             out.display()
         );
         assert!(err.contains(&hint), "{point}: {err}");

@@ -46,7 +46,23 @@ const SIGNAL_POLL: Duration = Duration::from_millis(50);
 /// The Python exception for a `RunError`, its message the error and its causes.
 pub fn run_error(e: &srdqn_run::RunError) -> PyErr {
     use srdqn_run::RunError as E;
-    let message = srdqn_run::error_chain(e);
+    // The library states the facts; what to do about them is said in Python's terms.
+    let hint = match e {
+        E::Exists { .. } => "; give another out, or force=True to replace it".to_string(),
+        E::NoCheckpoint { started: true, .. } | E::Checkpoint { .. } => {
+            "; force=True starts it afresh".to_string()
+        }
+        E::Interrupted { dir, .. } => format!(
+            "; srdqn.train(out={:?}, resume=True) continues it",
+            dir.display().to_string()
+        ),
+        E::Output(message) => match message.rsplit_once(" is kept in ") {
+            Some((_, dir)) => format!("; srdqn.train(out={dir:?}, resume=True) continues it"),
+            None => String::new(),
+        },
+        _ => String::new(),
+    };
+    let message = format!("{}{hint}", srdqn_run::error_chain(e));
     let kind = match e {
         E::Config(_) | E::Rules(_) => return ConfigError::new_err(message),
         E::Io { .. } => return PyOSError::new_err(message),

@@ -209,6 +209,8 @@ def test_existing_run_needs_force(tiny_run, tmp_path):
     with pytest.raises(srdqn.RunError, match="already holds a run") as e:
         srdqn.train(TINY, tiny_run)
     assert e.value.kind == "exists"
+    # The hint speaks Python, not the command line.
+    assert "force=True" in str(e.value) and "--force" not in str(e.value)
     # A complete run cannot be resumed; a folder without one has nothing to resume.
     with pytest.raises(srdqn.RunError) as e:
         srdqn.train(out=tiny_run, resume=True)

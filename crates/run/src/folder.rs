@@ -638,7 +638,7 @@ impl RunFolder {
                 path: live.join("state.json"),
                 message: format!(
                     "made for another configuration than {} (it was started with other \
-                     settings); start the run afresh with --force",
+                     settings)",
                     self.path(CONFIG_FILE).display()
                 ),
             });

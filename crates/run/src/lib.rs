@@ -70,7 +70,9 @@ pub use folder::{RunFolder, Status};
 pub use policy::{BuiltEnv, EvalOptions, EvalReport, TrainedPolicy, build_env};
 pub use runner::{Progress, Silent, Start, TrainOptions, Trained, check, train};
 
-/// Why a run could not be configured, built, trained or read.
+/// Why a run could not be configured, built, trained or read. The messages state facts; what to
+/// do about them is the caller's to say in its own terms (the binary names its options,
+/// Python its keyword arguments).
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum RunError {
@@ -112,7 +114,7 @@ pub enum RunError {
         dir: PathBuf,
     },
     /// A fresh run was asked for in a folder that holds one.
-    #[error("{} already holds a run; choose another --out or pass --force", dir.display())]
+    #[error("{} already holds a run", dir.display())]
     Exists {
         /// The run folder.
         dir: PathBuf,
@@ -129,7 +131,7 @@ pub enum RunError {
         dir.display(),
         if *started {
             "the run has no checkpoint yet (it is written at the first episode end after \
-             `checkpoint_secs` seconds or `checkpoint_freq` steps); start it afresh with --force"
+             `checkpoint_secs` seconds or `checkpoint_freq` steps)"
         } else {
             "no run to resume here (no config.toml and checkpoint/)"
         }
@@ -150,7 +152,7 @@ pub enum RunError {
     },
     /// The run was asked to stop and did, with a checkpoint.
     #[error(
-        "stopped at step {step} with a checkpoint; continue with `srdqn train --resume --out {}`",
+        "stopped at step {step} with a checkpoint in {}",
         dir.display()
     )]
     Interrupted {

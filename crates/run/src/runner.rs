@@ -289,8 +289,7 @@ impl WithRun for Job<'_, '_> {
             Ok(summary) => summary,
             Err(TrainError::Interrupted { step }) => {
                 let text = format!(
-                    "stopped at step {step} with a checkpoint; continue with `srdqn train \
-                     --resume --out {}`",
+                    "stopped at step {step} with a checkpoint in {}",
                     folder.dir().display()
                 );
                 folder.log(&text)?;
@@ -304,8 +303,7 @@ impl WithRun for Job<'_, '_> {
                 let message = match folder.checkpoint_step() {
                     _ if folder.status() == Status::Complete => message,
                     Some(step) => format!(
-                        "{message}; the last checkpoint, at step {step}, is kept: `srdqn train \
-                         --resume --out {}` continues from it",
+                        "{message}; the last checkpoint, at step {step}, is kept in {}",
                         folder.dir().display()
                     ),
                     None => format!("{message}; no checkpoint was written yet"),

@@ -204,9 +204,12 @@ fn force_removes_every_file_of_the_old_run() {
     // A complete run: --force and a stop before any checkpoint leave no old model behind.
     train(&config(&["seed=2"]), &run, stop_after(1), &mut Silent).unwrap_err();
     assert!(!run.join("model.bin").exists() && !run.join("summary.json").exists());
-    // Without --force an existing run is refused.
+    // Without `force` an existing run is refused, by a message that states the fact and
+    // leaves the command line's options to the binary.
     let err = train(&config(&[]), &run, fresh(false), &mut Silent).unwrap_err();
-    assert!(err.to_string().contains("--force"), "{err}");
+    assert!(matches!(err, RunError::Exists { .. }), "{err}");
+    assert!(err.to_string().contains("already holds a run"), "{err}");
+    assert!(!err.to_string().contains("--"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
