@@ -92,27 +92,22 @@ fn eval_gif_has_one_frame_per_step_and_the_agent_where_it_starts() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-#[test]
-fn an_unguided_gif_shows_no_advice() {
-    // Without --guided the advisor only looks on: three caption lines (episode and step, what
-    // is carried, the action), no advice line.
-    let dir = std::env::temp_dir().join(format!("srdqn-gif-unguided-{}", std::process::id()));
+/// Runs `srdqn` with `args`.
+fn srdqn(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_srdqn"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// A fresh folder `srdqn-gif-NAME-PID` with a tiny DoorKey-5x5 run of 6-step episodes in
+/// `run/`: (the folder, the run).
+fn tiny_run(name: &str) -> (std::path::PathBuf, std::path::PathBuf) {
+    let dir = std::env::temp_dir().join(format!("srdqn-gif-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let run = dir.join("run");
-    let srdqn = |args: &[&str]| {
-        let out = Command::new(env!("CARGO_BIN_EXE_srdqn"))
-            .args(args)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-    };
-    let run_s = run.to_str().unwrap();
-    srdqn(&[
+    let o = srdqn(&[
         "train",
         "--set",
         "budget.total_timesteps=600",
@@ -123,19 +118,29 @@ fn an_unguided_gif_shows_no_advice() {
         "--set",
         "env.max_steps=6",
         "--out",
-        run_s,
+        run.to_str().unwrap(),
+        "--quiet",
     ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    (dir, run)
+}
+
+#[test]
+fn an_unguided_gif_shows_no_advice() {
+    // Without --guided the advisor only looks on: three caption lines (episode and step, what
+    // is carried, the action), no advice line.
+    let (dir, run) = tiny_run("unguided");
     let file = dir.join("episode.gif");
-    let file_s = file.to_str().unwrap();
-    srdqn(&[
+    let args = [
         "eval",
         "--checkpoint",
-        run_s,
+        run.to_str().unwrap(),
         "--episodes",
         "1",
         "--gif",
-        file_s,
-    ]);
+    ];
+    let o = srdqn(&[&args[..], &[file.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let decoder = gif::DecodeOptions::new()
         .read_info(std::fs::File::open(&file).unwrap())
         .unwrap();
@@ -148,42 +153,19 @@ fn an_unguided_gif_shows_no_advice() {
 
 #[test]
 fn a_gif_that_cannot_be_written_is_one_error_naming_it_and_only_gif_files_are_written() {
-    let dir = std::env::temp_dir().join(format!("srdqn-gif-errors-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let run = dir.join("run");
-    let run_s = run.to_str().unwrap();
-    let srdqn = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_srdqn"))
-            .args(args)
-            .output()
-            .unwrap()
+    let (dir, run) = tiny_run("errors");
+    let eval_gif = |gif: &std::path::Path| {
+        let args = [
+            "eval",
+            "--checkpoint",
+            run.to_str().unwrap(),
+            "--episodes",
+            "1",
+            "--gif",
+        ];
+        srdqn(&[&args[..], &[gif.to_str().unwrap()]].concat())
     };
-    let o = srdqn(&[
-        "train",
-        "--set",
-        "budget.total_timesteps=600",
-        "--set",
-        "agent.learning_starts=200",
-        "--set",
-        "eval.eval_freq=600",
-        "--set",
-        "env.max_steps=6",
-        "--out",
-        run_s,
-        "--quiet",
-    ]);
-    assert!(o.status.success());
-    let missing = dir.join("nodir/x/out.gif");
-    let o = srdqn(&[
-        "eval",
-        "--checkpoint",
-        run_s,
-        "--episodes",
-        "1",
-        "--gif",
-        missing.to_str().unwrap(),
-    ]);
+    let o = eval_gif(&dir.join("nodir/x/out.gif"));
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
@@ -193,15 +175,7 @@ fn a_gif_that_cannot_be_written_is_one_error_naming_it_and_only_gif_files_are_wr
     assert_eq!(err.matches("No such file or directory").count(), 1, "{err}");
     // A picture file name other than .gif is refused before anything is played or written.
     let png = dir.join("out.png");
-    let o = srdqn(&[
-        "eval",
-        "--checkpoint",
-        run_s,
-        "--episodes",
-        "1",
-        "--gif",
-        png.to_str().unwrap(),
-    ]);
+    let o = eval_gif(&png);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains(".gif"));
     assert!(!png.exists());
