@@ -624,32 +624,10 @@ pub fn claims(groups: &[Group], ceilings: &[SettingCeiling]) -> Vec<Claim> {
             let low2 = n.get(e, "run", "epsilon=f0.2_r0.2");
             let (reference, low1, low2) = (reference?, low1?, low2?);
             let m = n.metric;
-            let a = ordering(
-                &reference.finals(m),
-                &low1.finals(m),
-                1.0,
-                "0.3/0.3",
-                "0.1/0.1",
-            );
-            let b = ordering(
-                &reference.finals(m),
-                &low2.finals(m),
-                1.0,
-                "0.3/0.3",
-                "0.2/0.2",
-            );
-            Some((
-                Side::all(&[a.0, b.0]),
-                format!(
-                    "{}; {}; {}",
-                    means_text(&[
-                        ("0.1/0.1", low1.finals(m)),
-                        ("0.2/0.2", low2.finals(m)),
-                        ("0.3/0.3", reference.finals(m)),
-                    ]),
-                    a.1,
-                    b.1
-                ),
+            Some(reference_above(
+                ("0.3/0.3", reference),
+                [("0.1/0.1", low1), ("0.2/0.2", low2)],
+                m,
             ))
         },
     ));
@@ -708,26 +686,10 @@ pub fn claims(groups: &[Group], ceilings: &[SettingCeiling]) -> Vec<Claim> {
             let high = n.get("ablation_rho", "run", "advisor.rho=0.99");
             let (reference, low, high) = (reference?, low?, high?);
             let m = n.metric;
-            let a = ordering(&reference.finals(m), &low.finals(m), 1.0, "ρ 0.8", "ρ 0.5");
-            let b = ordering(
-                &reference.finals(m),
-                &high.finals(m),
-                1.0,
-                "ρ 0.8",
-                "ρ 0.99",
-            );
-            Some((
-                Side::all(&[a.0, b.0]),
-                format!(
-                    "{}; {}; {}",
-                    means_text(&[
-                        ("ρ 0.5", low.finals(m)),
-                        ("ρ 0.8", reference.finals(m)),
-                        ("ρ 0.99", high.finals(m)),
-                    ]),
-                    a.1,
-                    b.1
-                ),
+            Some(reference_above(
+                ("ρ 0.8", reference),
+                [("ρ 0.5", low), ("ρ 0.99", high)],
+                m,
             ))
         },
     ));
@@ -769,6 +731,29 @@ pub fn claims(groups: &[Group], ceilings: &[SettingCeiling]) -> Vec<Claim> {
         },
     ));
     out
+}
+
+/// The reference setting's final return above each of two others' (both orderings on the
+/// paper's side), with the means and the intervals as text.
+fn reference_above(
+    reference: (&str, &Group),
+    others: [(&str, &Group); 2],
+    m: Metric,
+) -> (Side, String) {
+    let (label, group) = reference;
+    let parts: Vec<(Side, String)> = others
+        .iter()
+        .map(|(l, g)| ordering(&group.finals(m), &g.finals(m), 1.0, label, l))
+        .collect();
+    let means = means_text(&[
+        (others[0].0, others[0].1.finals(m)),
+        (others[1].0, others[1].1.finals(m)),
+        (label, group.finals(m)),
+    ]);
+    (
+        Side::all(&[parts[0].0, parts[1].0]),
+        format!("{means}; {}; {}", parts[0].1, parts[1].1),
+    )
 }
 
 /// `A 0.123, B 0.045`: the means of each method's values.

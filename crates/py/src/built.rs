@@ -3,12 +3,13 @@
 //! `srdqn.Policy.make_env` for runs whose environment the package's Gymnasium classes do not
 //! make on their own.
 
-use numpy::ndarray::{Array3, ArrayD, IxDyn};
+use numpy::ndarray::Array3;
 use numpy::{IntoPyArray, PyArray3, PyArrayDyn};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use srdqn_run::{BuiltEnv as Env, RunConfig};
 
+use crate::env::{check_action, to_array};
 use crate::train::run_error;
 
 /// A run's environment built from its configuration (``config.toml`` text), stepped in Rust.
@@ -82,11 +83,7 @@ impl BuiltEnv {
         if !self.started {
             return Err(PyRuntimeError::new_err("step before the first reset"));
         }
-        let n = self.env.spec().num_actions();
-        let action = usize::try_from(action)
-            .ok()
-            .filter(|&a| a < n)
-            .ok_or_else(|| PyValueError::new_err(format!("action {action} is not in 0..{n}")))?;
+        let action = check_action(action, self.env.spec().num_actions())?;
         let (reward, terminated, truncated) = self.env.step(action, &mut self.obs);
         self.last_action = Some(action);
         Ok((self.observation(py), reward, terminated, truncated))
@@ -109,10 +106,6 @@ impl BuiltEnv {
 
 impl BuiltEnv {
     fn observation<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<u8>> {
-        let shape = &self.env.spec().obs_shape;
-        // The shape is the spec's and the buffer has its length, so this cannot fail.
-        ArrayD::from_shape_vec(IxDyn(shape), self.obs.clone())
-            .unwrap_or_else(|_| ArrayD::zeros(IxDyn(shape)))
-            .into_pyarray(py)
+        to_array(py, &self.env.spec().obs_shape, &self.obs)
     }
 }

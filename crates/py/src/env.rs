@@ -92,7 +92,7 @@ fn office_config(
     })
 }
 
-fn check_action(action: i64, n: usize) -> PyResult<usize> {
+pub(crate) fn check_action(action: i64, n: usize) -> PyResult<usize> {
     usize::try_from(action)
         .ok()
         .filter(|&a| a < n)
@@ -103,7 +103,11 @@ fn cell_tuple(c: Cell) -> (u8, u8, u8) {
     (c.object, c.color, c.state)
 }
 
-fn to_array<'py>(py: Python<'py>, shape: &[usize], data: &[u8]) -> Bound<'py, PyArrayDyn<u8>> {
+pub(crate) fn to_array<'py>(
+    py: Python<'py>,
+    shape: &[usize],
+    data: &[u8],
+) -> Bound<'py, PyArrayDyn<u8>> {
     // The shape is the spec's and `data` has its length, so this cannot fail.
     ArrayD::from_shape_vec(IxDyn(shape), data.to_vec())
         .unwrap_or_else(|_| ArrayD::zeros(IxDyn(shape)))

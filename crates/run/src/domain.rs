@@ -36,20 +36,6 @@ pub enum EnvName {
     Officeworld,
 }
 
-impl EnvName {
-    /// As `[env] name` writes it.
-    pub fn name(self) -> &'static str {
-        struct Name;
-        impl DomainVisitor for Name {
-            type Output = &'static str;
-            fn visit<D: Domain>(self) -> &'static str {
-                D::NAME
-            }
-        }
-        with_domain(self, Name)
-    }
-}
-
 /// Receives the domain a configuration names, as a type.
 pub trait DomainVisitor {
     /// What the visitor returns.
@@ -127,10 +113,9 @@ pub trait Domain: 'static {
     fn layout_ceiling(start: &Self::Env, settings: &Settings, rng: &mut Pcg64Mcg) -> LayoutCeiling;
 }
 
-/// The keys of `[env]` that every domain reads (the wrappers' and the step limit).
-const COMMON_KEYS: [&str; 4] = ["name", "max_steps", "frame_stack", "object_memory"];
-
-/// An error for any key of `section` set outside `keys` (and the common ones), naming it.
+/// An error for any domain-specific key of `section` set outside `keys`, naming it (the keys
+/// every domain reads — `name`, `max_steps`, `frame_stack`, `object_memory` — are checked in
+/// [`check`]).
 pub fn only_keys(section: &EnvSection, name: &str, keys: &[&str]) -> Result<(), String> {
     let set = [
         ("size", section.size.is_some()),
@@ -140,10 +125,7 @@ pub fn only_keys(section: &EnvSection, name: &str, keys: &[&str]) -> Result<(), 
         ("task", section.task.is_some()),
         ("map", section.map.is_some()),
     ];
-    match set
-        .iter()
-        .find(|(key, on)| *on && !keys.contains(key) && !COMMON_KEYS.contains(key))
-    {
+    match set.iter().find(|(key, on)| *on && !keys.contains(key)) {
         Some((key, _)) => Err(format!("[env] `{key}` does not apply to `{name}`")),
         None => Ok(()),
     }

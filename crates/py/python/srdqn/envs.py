@@ -200,7 +200,20 @@ class DoorKeyEnv(gym.Env):
         return self.core.max_steps
 
 
-class OfficeWorldEnv(gym.Env):
+class _CoreSteps:
+    """Gymnasium's reset and step over a native core whose ``reset(seed)`` returns the
+    observation and ``step(action)`` returns ``(obs, reward, terminated, truncated)``."""
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        super().reset(seed=seed)
+        return self.core.reset(seed), {}
+
+    def step(self, action):
+        obs, reward, terminated, truncated = self.core.step(int(action))
+        return obs, float(reward), bool(terminated), bool(truncated), {}
+
+
+class OfficeWorldEnv(_CoreSteps, gym.Env):
     """OfficeWorld (Toro Icarte et al., ISA's variant) stepped in Rust.
 
     Args:
@@ -213,7 +226,8 @@ class OfficeWorldEnv(gym.Env):
         render_mode: ``None``, ``"rgb_array"`` or ``"ansi"``.
         tile_size: pixels per cell for ``"rgb_array"``.
 
-    Actions: 0 up, 1 right, 2 down, 3 left.
+    Actions: 0 up, 1 right, 2 down, 3 left. The map is fixed: ``reset(seed=...)`` only seeds
+    ``self.np_random``.
     """
 
     metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 10}
@@ -236,15 +250,6 @@ class OfficeWorldEnv(gym.Env):
         )
         self.action_space = spaces.Discrete(len(self.core.action_names))
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
-        """Gymnasium's reset (the map is fixed: the seed only seeds ``self.np_random``)."""
-        super().reset(seed=seed)
-        return self.core.reset(seed), {}
-
-    def step(self, action):
-        obs, reward, terminated, truncated = self.core.step(int(action))
-        return obs, float(reward), bool(terminated), bool(truncated), {}
-
     def render(self):
         """``"ansi"``: the text rendering; ``"rgb_array"``: a ``(9*tile, 12*tile, 3)`` image."""
         if self.render_mode == "ansi":
@@ -254,7 +259,7 @@ class OfficeWorldEnv(gym.Env):
         return None
 
 
-class RunEnv(gym.Env):
+class RunEnv(_CoreSteps, gym.Env):
     """The environment a run trained on, built from its ``config.toml`` as training builds it:
     stacked views (``[env] frame_stack``), the object memory (``[env] object_memory``) and a
     reward machine's one-hot state (RM-DQN) included, so its observations are exactly those
@@ -281,15 +286,6 @@ class RunEnv(gym.Env):
             low=0, high=highs, shape=tuple(self.core.obs_shape), dtype=np.uint8
         )
         self.action_space = spaces.Discrete(len(self.core.action_names))
-
-    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
-        """Gymnasium's reset: ``seed`` chooses the layout, as in training."""
-        super().reset(seed=seed)
-        return self.core.reset(seed), {}
-
-    def step(self, action):
-        obs, reward, terminated, truncated = self.core.step(int(action))
-        return obs, float(reward), bool(terminated), bool(truncated), {}
 
     def render(self):
         """``"ansi"``: the text rendering; ``"rgb_array"``: the picture."""
