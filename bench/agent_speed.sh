@@ -32,16 +32,16 @@ for r in $(seq 1 "$ROUNDS"); do
   for v in $VARIANTS; do
     case $v in
       dqn) args=(--config configs/paper/doorkey.toml) ;;
-      dqn_nstep3) args=(--config configs/paper/doorkey.toml --set agent.n_step=3) ;;
+      dqn_nstep3) args=(--config configs/paper/doorkey.toml --set agent.extensions.n_step=3) ;;
       srdqn) args=(--config configs/paper/doorkey.toml "${SR[@]}") ;;
       srdqn_solo) args=(--config configs/doorkey8_srdqn_solo.toml) ;;
-      srdqn_solo_onehot) args=(--config configs/doorkey8_srdqn_solo.toml --set agent.obs_encoding=one_hot) ;;
-      srdqn_solo_cells) args=(--config configs/doorkey8_srdqn_solo.toml --set agent.obs_encoding=one_hot_cells) ;;
-      srdqn_solo_cells_stack2) args=(--config configs/doorkey8_srdqn_solo.toml --set agent.obs_encoding=one_hot_cells --set env.frame_stack=2) ;;
-      srdqn_solo_cells_objmem) args=(--config configs/doorkey8_srdqn_solo.toml --set agent.obs_encoding=one_hot_cells --set env.object_memory=true) ;;
-      srdqn_solo_cells_objmem_al) args=(--config configs/doorkey8_srdqn_solo.toml --set agent.obs_encoding=one_hot_cells --set env.object_memory=true --set agent.advantage_learning=0.9) ;;
-      srdqn_solo_cells_stack2_al) args=(--config configs/doorkey8_srdqn_solo.toml --set agent.obs_encoding=one_hot_cells --set env.frame_stack=2 --set agent.advantage_learning=0.9) ;;
-      srdqn_solo_cells_stack2_objmem) args=(--config configs/doorkey8_srdqn_solo.toml --set agent.obs_encoding=one_hot_cells --set env.frame_stack=2 --set env.object_memory=true) ;;
+      srdqn_solo_onehot) args=(--config configs/doorkey8_srdqn_solo.toml --set agent.extensions.obs_encoding=one_hot) ;;
+      srdqn_solo_cells) args=(--config configs/doorkey8_srdqn_solo.toml --set agent.extensions.obs_encoding=one_hot_cells) ;;
+      srdqn_solo_cells_stack2) args=(--config configs/doorkey8_srdqn_solo.toml --set agent.extensions.obs_encoding=one_hot_cells --set agent.extensions.frame_stack=2) ;;
+      srdqn_solo_cells_objmem) args=(--config configs/doorkey8_srdqn_solo.toml --set agent.extensions.obs_encoding=one_hot_cells --set agent.extensions.object_memory=true) ;;
+      srdqn_solo_cells_objmem_al) args=(--config configs/doorkey8_srdqn_solo.toml --set agent.extensions.obs_encoding=one_hot_cells --set agent.extensions.object_memory=true --set agent.extensions.advantage_learning=0.9) ;;
+      srdqn_solo_cells_stack2_al) args=(--config configs/doorkey8_srdqn_solo.toml --set agent.extensions.obs_encoding=one_hot_cells --set agent.extensions.frame_stack=2 --set agent.extensions.advantage_learning=0.9) ;;
+      srdqn_solo_cells_stack2_objmem) args=(--config configs/doorkey8_srdqn_solo.toml --set agent.extensions.obs_encoding=one_hot_cells --set agent.extensions.frame_stack=2 --set agent.extensions.object_memory=true) ;;
       *) echo "bench/agent_speed.sh: unknown variant $v" >&2; exit 2 ;;
     esac
     $BIN train "${args[@]}" "${COMMON[@]}" --out "$TMP/$v-$r" > /dev/null

@@ -196,20 +196,26 @@ fn config_errors_name_file_key_and_line() {
     assert_eq!(out.status.code(), Some(65));
     assert!(String::from_utf8_lossy(&out.stderr).contains("gamma"));
     for sets in [
-        &["env.frame_stack=0"][..],
+        &["agent.extensions.frame_stack=0"][..],
         &[
-            "env.frame_stack=2",
-            "agent.obs_encoding=one_hot_cells",
+            "agent.extensions.frame_stack=2",
+            "agent.extensions.obs_encoding=one_hot_cells",
             "env.observation=full",
             "advisor.mode=both",
         ],
-        &["agent.obs_encoding=one_hot_cells"],
-        &["env.object_memory=true"],
-        &["env.object_memory=true", "env.observation=full"],
-        &["env.object_memory=true", "agent.policy=CnnPolicy"],
+        &["agent.extensions.obs_encoding=one_hot_cells"],
+        &["agent.extensions.object_memory=true"],
+        &[
+            "agent.extensions.object_memory=true",
+            "env.observation=full",
+        ],
+        &[
+            "agent.extensions.object_memory=true",
+            "agent.policy=CnnPolicy",
+        ],
     ] {
         let mut args = vec!["train".to_string()];
-        if sets.len() == 1 && sets[0] != "env.frame_stack=0" {
+        if sets.len() == 1 && sets[0] != "agent.extensions.frame_stack=0" {
             // Only DoorKey has cells to encode, or objects to remember.
             let office = Path::new(env!("CARGO_MANIFEST_DIR"))
                 .join("../../configs/officeworld_coffee_dqn.toml");

@@ -38,7 +38,9 @@ pub mod reward_machine;
 mod train;
 
 pub use augment::{Augmentation, Extra};
-pub use config::{Budget, DqnConfig, ExplorationSchedule, ObsEncoding, Policy, epsilon};
+pub use config::{
+    Budget, DqnConfig, ExplorationSchedule, Extensions, ObsEncoding, Policy, epsilon,
+};
 pub use guidance::{Guidance, GuidanceStats, NoGuidance};
 pub use reward_machine::{RewardMachineEnv, RmEnvError, RmOptions, Shaping};
 pub use train::{

@@ -216,9 +216,9 @@ pub fn net_config(config: &DqnConfig, spec: &srdqn_env::EnvSpec) -> Result<NetCo
         arch,
         obs_len: spec.obs_len(),
         n_actions: spec.num_actions(),
-        dueling: config.dueling,
-        scale: config.obs_scale,
-        one_hot: match config.obs_encoding {
+        dueling: config.extensions.dueling,
+        scale: config.extensions.obs_scale,
+        one_hot: match config.extensions.obs_encoding {
             ObsEncoding::Raw => None,
             ObsEncoding::OneHot => Some(OneHot {
                 highs: spec.highs(),
@@ -231,7 +231,7 @@ pub fn net_config(config: &DqnConfig, spec: &srdqn_env::EnvSpec) -> Result<NetCo
                 }),
                 _ => {
                     return Err(TrainError::Config {
-                        key: "obs_encoding",
+                        key: "extensions.obs_encoding",
                         message: format!(
                             "\"one_hot_cells\" needs an observation of cells (at least two axes), {} has shape {:?}",
                             spec.name, spec.obs_shape
@@ -317,10 +317,10 @@ pub fn initial_state<E: Augmentation>(
         },
     );
     let mut buffer = ReplayBuffer::with_state_slots(spec.obs_len(), slots, capacity, frames)?;
-    if config.advice_margin > 0.0 {
+    if config.extensions.advice_margin > 0.0 {
         if spec.num_actions() > 8 {
             return Err(TrainError::Config {
-                key: "advice_margin",
+                key: "extensions.advice_margin",
                 message: format!(
                     "stores the advice in a byte: at most 8 actions, {} has {}",
                     spec.name,
@@ -393,10 +393,10 @@ pub fn train<E: Augmentation, G: Guidance>(
     let mut next_obs = vec![0u8; obs_len];
     let guided = guidance.active();
     // The advice margin needs the advice of every stored transition (tags of the buffer).
-    let margin = config.advice_margin > 0.0 && guided;
+    let margin = config.extensions.advice_margin > 0.0 && guided;
     if margin && !state.buffer.has_tags() {
         return Err(TrainError::Config {
-            key: "advice_margin",
+            key: "extensions.advice_margin",
             message: "the checkpoint's replay buffer holds no advice".into(),
         });
     }
@@ -561,11 +561,11 @@ pub fn train<E: Augmentation, G: Guidance>(
         if step % config.train_freq == 0 && step > config.learning_starts {
             for _ in 0..grad_steps {
                 // An n-step return of m rewards bootstraps with its own γ^m.
-                let discount = if config.n_step > 1 {
+                let discount = if config.extensions.n_step > 1 {
                     state.buffer.sample_n_step(
                         &mut replay_rng,
                         &mut batch,
-                        config.n_step,
+                        config.extensions.n_step,
                         gamma as f32,
                     )?;
                     Discount::PerSample(&batch.discounts)
@@ -573,7 +573,7 @@ pub fn train<E: Augmentation, G: Guidance>(
                     state.buffer.sample(&mut replay_rng, &mut batch)?;
                     Discount::Fixed(gamma as f32)
                 };
-                if config.double_q {
+                if config.extensions.double_q {
                     next_q_online.copy_from_slice(state.online.forward(&batch.next_obs)?);
                     let next_q = state.target.forward(&batch.next_obs)?;
                     double_td_targets(
@@ -598,8 +598,8 @@ pub fn train<E: Augmentation, G: Guidance>(
                 }
                 // Advantage learning: lower each target by α times the action's gap to the
                 // best action of its own state, both from the target network.
-                if config.advantage_learning > 0.0 {
-                    let alpha = config.advantage_learning as f32;
+                if config.extensions.advantage_learning > 0.0 {
+                    let alpha = config.extensions.advantage_learning as f32;
                     let q_here = state.target.forward(&batch.obs)?;
                     for (b, t) in targets.iter_mut().enumerate() {
                         let row = &q_here[b * n_actions..(b + 1) * n_actions];
@@ -609,8 +609,8 @@ pub fn train<E: Augmentation, G: Guidance>(
                 }
                 let advice_margin = margin.then(|| AdviceMargin {
                     advice: &batch.tags,
-                    margin: config.advice_margin as f32,
-                    weight: config.advice_margin_weight as f32,
+                    margin: config.extensions.advice_margin as f32,
+                    weight: config.extensions.advice_margin_weight as f32,
                 });
                 let stats = state.online.train_step_advised(
                     &mut state.adam,

@@ -136,10 +136,13 @@ fn training_steps_allocate_nothing() {
     // The learner's options: 3-step returns, Double DQN, advantage learning and the advice
     // margin over tagged transitions.
     let options = DqnConfig {
-        n_step: 3,
-        double_q: true,
-        advantage_learning: 0.9,
-        advice_margin: 0.1,
+        extensions: srdqn_dqn::Extensions {
+            n_step: 3,
+            double_q: true,
+            advantage_learning: 0.9,
+            advice_margin: 0.1,
+            ..srdqn_dqn::Extensions::default()
+        },
         ..config.clone()
     };
     check_guided(

@@ -502,7 +502,10 @@ fn double_dqn_learns_the_corridor_too() {
         ..RunSpec::default()
     };
     let config = DqnConfig {
-        double_q: true,
+        extensions: srdqn_dqn::Extensions {
+            double_q: true,
+            ..srdqn_dqn::Extensions::default()
+        },
         ..small_config()
     };
     let (summary, _) = train_recorded(&mut env, &config, &run, &mut NoGuidance).unwrap();
@@ -638,7 +641,10 @@ fn the_advice_margin_teaches_the_network_the_advised_action() {
             taken: [0; 5],
         };
         let config = DqnConfig {
-            advice_margin,
+            extensions: srdqn_dqn::Extensions {
+                advice_margin,
+                ..srdqn_dqn::Extensions::default()
+            },
             ..small_config()
         };
         let run = RunSpec {
@@ -682,7 +688,10 @@ fn the_advice_margin_refuses_more_actions_than_a_byte_holds() {
         taken: [0; 5],
     };
     let config = DqnConfig {
-        advice_margin: 0.5,
+        extensions: srdqn_dqn::Extensions {
+            advice_margin: 0.5,
+            ..srdqn_dqn::Extensions::default()
+        },
         ..small_config()
     };
     let Err(err) = train_recorded(&mut env, &config, &RunSpec::default(), &mut AdviseThree) else {
@@ -698,7 +707,10 @@ fn advantage_learning_widens_the_action_gap() {
     let smallest_gap = |advantage_learning: f64| {
         let mut env = Corridor::new(5);
         let config = DqnConfig {
-            advantage_learning,
+            extensions: srdqn_dqn::Extensions {
+                advantage_learning,
+                ..srdqn_dqn::Extensions::default()
+            },
             ..small_config()
         };
         let run = RunSpec {
@@ -732,7 +744,10 @@ fn n_step_returns_learn_the_true_values() {
     // next episode's start.
     let mut env = Corridor::new(6);
     let config = DqnConfig {
-        n_step: 3,
+        extensions: srdqn_dqn::Extensions {
+            n_step: 3,
+            ..srdqn_dqn::Extensions::default()
+        },
         ..small_config()
     };
     let run = RunSpec {
@@ -803,8 +818,11 @@ fn parity() -> Parity {
 fn one_hot_observations_learn_what_raw_values_hide() {
     let mut env = parity();
     let config = DqnConfig {
-        obs_encoding: ObsEncoding::OneHot,
         net_arch: vec![8],
+        extensions: srdqn_dqn::Extensions {
+            obs_encoding: ObsEncoding::OneHot,
+            ..srdqn_dqn::Extensions::default()
+        },
         ..small_config()
     };
     let run = RunSpec {
@@ -826,24 +844,33 @@ fn one_hot_is_refused_where_it_does_not_apply() {
     for (config, key) in [
         (
             DqnConfig {
-                obs_encoding: ObsEncoding::OneHot,
                 policy: srdqn_dqn::Policy::CnnPolicy,
+                extensions: srdqn_dqn::Extensions {
+                    obs_encoding: ObsEncoding::OneHot,
+                    ..srdqn_dqn::Extensions::default()
+                },
                 ..DqnConfig::default()
             },
             "obs_encoding",
         ),
         (
             DqnConfig {
-                obs_encoding: ObsEncoding::OneHot,
                 net_arch: vec![],
+                extensions: srdqn_dqn::Extensions {
+                    obs_encoding: ObsEncoding::OneHot,
+                    ..srdqn_dqn::Extensions::default()
+                },
                 ..DqnConfig::default()
             },
             "obs_encoding",
         ),
         (
             DqnConfig {
-                obs_encoding: ObsEncoding::OneHot,
-                obs_scale: 0.5,
+                extensions: srdqn_dqn::Extensions {
+                    obs_encoding: ObsEncoding::OneHot,
+                    obs_scale: 0.5,
+                    ..srdqn_dqn::Extensions::default()
+                },
                 ..DqnConfig::default()
             },
             "obs_scale",
@@ -854,7 +881,10 @@ fn one_hot_is_refused_where_it_does_not_apply() {
     }
     // One-hot cells need cells: a flat observation has none.
     let config = DqnConfig {
-        obs_encoding: ObsEncoding::OneHotCells,
+        extensions: srdqn_dqn::Extensions {
+            obs_encoding: ObsEncoding::OneHotCells,
+            ..srdqn_dqn::Extensions::default()
+        },
         ..small_config()
     };
     let Err(err) = train_recorded(&mut parity(), &config, &RunSpec::default(), &mut NoGuidance)

@@ -103,7 +103,11 @@ impl Scale {
                 config.budget.episodes = None;
                 config.eval.eval_freq = 500;
                 config.eval.n_eval_episodes = 2;
-                config.env.max_steps = Some(100);
+                // Every domain's section has `max_steps`.
+                config
+                    .env
+                    .keys
+                    .insert("max_steps".into(), toml::Value::Integer(100));
                 config.agent.learning_starts = config.agent.learning_starts.min(200);
                 config.agent.buffer_size = config.agent.buffer_size.min(1000);
             }

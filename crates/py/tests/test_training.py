@@ -340,6 +340,18 @@ WRAPPED = {
     # Two stacked views and the object memory: 2 × 49 + 6 cells of 3 entries.
     "stacked_views_and_memory": {
         "seed": 2,
+        "env": {"name": "doorkey", "size": 5},
+        "budget": {"total_timesteps": 2000},
+        "eval": {"eval_freq": 2000, "n_eval_episodes": 4},
+        "agent": {
+            "learning_starts": 500,
+            "buffer_size": 5000,
+            "extensions": {"frame_stack": 2, "object_memory": True},
+        },
+    },
+    # The same as configurations written before [agent.extensions] have it.
+    "stacked_views_and_memory_under_env": {
+        "seed": 2,
         "env": {"name": "doorkey", "size": 5, "frame_stack": 2, "object_memory": True},
         "budget": {"total_timesteps": 2000},
         "eval": {"eval_freq": 2000, "n_eval_episodes": 4},

@@ -257,19 +257,21 @@ impl<V: WithRun> DomainVisitor for BuildDomain<'_, V> {
             section,
             visitor,
         } = self;
-        let env =
-            D::env(&D::config(&config.env).map_err(RunError::Config)?).map_err(RunError::Config)?;
+        let env = D::env(&D::read_config(&config.env).map_err(RunError::Config)?)
+            .map_err(RunError::Config)?;
+        let extensions = &config.agent.extensions;
         if let Some(rm) = &config.reward_machine {
-            if config.env.frame_stack.is_some_and(|k| k != 1) {
+            if extensions.frame_stack != 1 {
                 return Err(RunError::Config(
-                    "[env] frame_stack: a reward machine's run observes one frame; leave it at 1"
+                    "[agent.extensions] frame_stack: a reward machine's run observes one frame; \
+                     leave it at 1"
                         .into(),
                 ));
             }
-            if config.env.object_memory == Some(true) {
+            if extensions.object_memory {
                 return Err(RunError::Config(
-                    "[env] object_memory: a reward machine's run observes the view alone; \
-                     leave it off"
+                    "[agent.extensions] object_memory: a reward machine's run observes the view \
+                     alone; leave it off"
                         .into(),
                 ));
             }
@@ -288,10 +290,12 @@ impl<V: WithRun> DomainVisitor for BuildDomain<'_, V> {
             Some(s) => Some(D::rules(s, &env)?),
             None => None,
         };
-        let frames = config.env.frame_stack.unwrap_or(1);
-        let stacked =
-            |env| FrameStack::new(env, frames).map_err(|e| RunError::Config(format!("[env] {e}")));
-        if config.env.object_memory == Some(true) {
+        let frames = extensions.frame_stack;
+        let stacked = |env| {
+            FrameStack::new(env, frames)
+                .map_err(|e| RunError::Config(format!("[agent.extensions] {e}")))
+        };
+        if extensions.object_memory {
             // Always over a stack (of one frame, a copy, when not asked for), so that one more
             // environment type is compiled, not two.
             let env = D::remember(stacked(env)?).map_err(RunError::Config)?;

@@ -97,7 +97,7 @@ pub fn ceiling(
     impl DomainVisitor for PerLayout<'_> {
         type Output = Result<Vec<LayoutCeiling>, RunError>;
         fn visit<D: Domain>(self) -> Self::Output {
-            let c = D::config(&self.config.env).map_err(RunError::Config)?;
+            let c = D::read_config(&self.config.env).map_err(RunError::Config)?;
             let env = D::env(&c).map_err(RunError::Config)?;
             Ok(over_layouts(
                 env,
@@ -576,7 +576,7 @@ mod tests {
     #[test]
     fn doorkey_no_random_episode_beats_the_optimum_and_epsilon_costs() {
         let config = doorkey5(0.3);
-        let env_config = DoorKeyDomain::config(&config.env).unwrap();
+        let env_config = DoorKeyDomain::read_config(&config.env).unwrap();
         let mut env = DoorKey::new(env_config).unwrap();
         let mut obs = vec![0u8; env.spec().obs_len()];
         let layouts = 4;
@@ -711,7 +711,7 @@ mod tests {
             let config = config(&format!(
                 "[env]\nname = \"doorkey\"\nsize = {size}\nkeys = {keys}\nactions = \"{actions}\"\n"
             ));
-            let env_config = DoorKeyDomain::config(&config.env).unwrap();
+            let env_config = DoorKeyDomain::read_config(&config.env).unwrap();
             let mut env = DoorKey::new(env_config).unwrap();
             let mut obs = vec![0u8; env.spec().obs_len()];
             let settings = Settings {

@@ -7,7 +7,7 @@
 //! checkpoint_secs = 60             # optional: and every N seconds of training (default 60)
 //! keep_final = "model"             # model (default): drop the checkpoint when complete | full
 //!
-//! [env]
+//! [env]                            # `name`, then the keys of that domain's section
 //! name = "doorkey"                 # doorkey | officeworld
 //! size = 5                         # doorkey: grid side (5 to 64)
 //! keys = 1                         # doorkey: number of keys (1 to 6)
@@ -29,6 +29,16 @@
 //! [agent]                          # DQN hyperparameters, Stable-Baselines3 names
 //! learning_starts = 1000
 //! gamma = 0.95
+//! exploration_schedule = "paper"   # the paper's per-episode ε (default: sb3, per step)
+//!
+//! [agent.extensions]               # optional: beyond SB3 and the paper, each off by default
+//! # n_step = 3                     # n-step returns
+//! # advice_margin = 0.1            # DQfD's margin loss on the advised actions
+//! # advantage_learning = 0.9       # widens the action gaps
+//! # obs_encoding = "one_hot_cells" # raw | one_hot | one_hot_cells
+//! # double_q, dueling, obs_scale, advice_margin_weight
+//! # frame_stack = 2                # observe the last 2 views
+//! # object_memory = true           # and the last object of each kind seen (MiniGrid views)
 //!
 //! [advisor]                        # optional: SR-DQN; without it, plain DQN
 //! mode = "both"                    # both | exploration | exploitation | observe | none
@@ -60,17 +70,21 @@
 //!
 //! Unknown keys and ill-typed values are errors naming the key and its line. Names (the
 //! environment, actions, observation, task, advisor mode) are serde enums, so a wrong one is
-//! reported with its line, column and the accepted names. `[env]` is one flat table whose keys
-//! are checked by the domain it names ([`crate::domain::Domain::config`]) rather than a serde
-//! tagged enum: a tagged enum buffers its content, and toml then loses the line and the key of
-//! an ill-typed value (measured: `size = "big"` was reported at `[env]` with no key).
+//! reported with its line, column and the accepted names. `[env]` is read as the typed
+//! section of the domain it names ([`crate::domain::Domain::Section`], declared in the
+//! domain's own file), key by key from the file's text, rather than as a serde tagged enum: a
+//! tagged enum buffers its content, and toml then loses the line and the key of an ill-typed
+//! value (measured: `size = "big"` was reported at `[env]` with no key).
+//!
+//! Configurations written before `[agent.extensions]` existed have its keys under `[agent]`
+//! (and `frame_stack`, `object_memory` under `[env]`); they read the same, and `config.toml`
+//! records them under `[agent.extensions]`.
 
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 use srdqn_advisor::{Mode, Rescale};
 use srdqn_dqn::{Budget, DqnConfig, RunSpec};
-use srdqn_env::officeworld::OfficeTask;
 
 use crate::RunError;
 
@@ -232,136 +246,67 @@ impl RuleSet {
 /// `[env] name`.
 pub use crate::domain::EnvName;
 
-/// `[env] actions` (DoorKey).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ActionsName {
-    /// The paper's five actions.
-    Paper,
-    /// MiniGrid's seven.
-    Minigrid,
-}
-
-/// `[env] observation`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ObservationName {
-    /// DoorKey: the 7×7 egocentric view.
-    Partial,
-    /// DoorKey: the whole grid (`FullyObsWrapper`).
-    Full,
-    /// OfficeWorld: position and task flags.
-    Flags,
-    /// OfficeWorld: position alone.
-    Position,
-}
-
-/// `[env] task` (OfficeWorld), by [`OfficeTask::name`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct TaskName(pub OfficeTask);
-
-impl Serialize for TaskName {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(self.0.name())
-    }
-}
-
-impl<'de> Deserialize<'de> for TaskName {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<TaskName, D::Error> {
-        const NAMES: [&str; 6] = [
-            OfficeTask::ALL[0].name(),
-            OfficeTask::ALL[1].name(),
-            OfficeTask::ALL[2].name(),
-            OfficeTask::ALL[3].name(),
-            OfficeTask::ALL[4].name(),
-            OfficeTask::ALL[5].name(),
-        ];
-        let name = String::deserialize(d)?;
-        OfficeTask::from_name(&name)
-            .map(TaskName)
-            .ok_or_else(|| serde::de::Error::unknown_variant(&name, &NAMES))
-    }
-}
-
-/// `[env] map` (OfficeWorld): `paper` or `random:SEED`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum MapName {
-    /// The paper's map.
-    Paper,
-    /// A random map with ISA's rules, from this seed.
-    Random(u64),
-}
-
-impl Serialize for MapName {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        match self {
-            MapName::Paper => s.serialize_str("paper"),
-            MapName::Random(seed) => s.serialize_str(&format!("random:{seed}")),
-        }
-    }
-}
-
-impl<'de> Deserialize<'de> for MapName {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<MapName, D::Error> {
-        let name = String::deserialize(d)?;
-        if name == "paper" {
-            return Ok(MapName::Paper);
-        }
-        match name.strip_prefix("random:").map(str::parse::<u64>) {
-            Some(Ok(seed)) => Ok(MapName::Random(seed)),
-            _ => Err(serde::de::Error::invalid_value(
-                serde::de::Unexpected::Str(&name),
-                &"`paper` or `random:SEED`",
-            )),
-        }
-    }
-}
-
-/// `[env]`: one table for every environment; the domain `name` registers checks that each key
-/// given applies to it ([`crate::domain::Domain::config`]).
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// `[env]`: the domain's `name` and its other keys as written; the domain reads them as its
+/// typed section ([`crate::domain::Domain::Section`]), so that a new environment's keys are
+/// declared in its own file. Written back (`config.toml`) in the order of that section.
+#[derive(Clone, Debug, PartialEq)]
 pub struct EnvSection {
     /// Which environment.
     pub name: EnvName,
-    /// DoorKey grid side.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub size: Option<usize>,
-    /// DoorKey keys.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub keys: Option<usize>,
-    /// DoorKey action set.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub actions: Option<ActionsName>,
-    /// Observation kind.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub observation: Option<ObservationName>,
-    /// OfficeWorld task.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub task: Option<TaskName>,
-    /// OfficeWorld map.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub map: Option<MapName>,
-    /// Step limit.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub max_steps: Option<u32>,
-    /// Observe the last this many observations at once, newest first (1: the current one alone);
-    /// any environment (the feature map reads the newest, at the front).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub frame_stack: Option<usize>,
-    /// DoorKey, partial view: also observe the last door, key, ball, box, goal and lava seen
-    /// in the episode, one cell each after the view(s).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub object_memory: Option<bool>,
+    /// The other keys, read by the domain.
+    pub keys: toml::Table,
 }
 
-/// An observation name as `[env] observation` writes it.
-pub fn observation_name(o: ObservationName) -> &'static str {
-    match o {
-        ObservationName::Partial => "partial",
-        ObservationName::Full => "full",
-        ObservationName::Flags => "flags",
-        ObservationName::Position => "position",
+impl EnvSection {
+    /// `[env] name = …` alone: the domain's defaults.
+    pub fn named(name: EnvName) -> EnvSection {
+        EnvSection {
+            name,
+            keys: toml::Table::new(),
+        }
+    }
+}
+
+impl Serialize for EnvSection {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let keys = crate::domain::canonical_keys(self);
+        let mut map = s.serialize_map(Some(1 + keys.len()))?;
+        map.serialize_entry("name", &self.name)?;
+        for (k, v) in &keys {
+            map.serialize_entry(k, v)?;
+        }
+        map.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for EnvSection {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<EnvSection, D::Error> {
+        struct Table;
+        impl<'de> serde::de::Visitor<'de> for Table {
+            type Value = EnvSection;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("the [env] table")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> Result<EnvSection, A::Error> {
+                let mut name = None;
+                let mut keys = toml::Table::new();
+                while let Some(key) = map.next_key::<String>()? {
+                    if key == "name" {
+                        // Read in place, so that a wrong name keeps its position.
+                        name = Some(map.next_value::<EnvName>()?);
+                    } else {
+                        keys.insert(key, map.next_value::<toml::Value>()?);
+                    }
+                }
+                let name = name.ok_or_else(|| serde::de::Error::missing_field("name"))?;
+                Ok(EnvSection { name, keys })
+            }
+        }
+        d.deserialize_map(Table)
     }
 }
 
@@ -460,7 +405,14 @@ impl RunConfig {
         // Deserialise the file alone first, so errors carry its line and column.
         let mut config: RunConfig = toml::from_str(text)
             .map_err(|e| RunError::Config(format!("{name}: {}", e.to_string().trim_end())))?;
-        if !sets.is_empty() {
+        // `[env]` is kept as a table for its domain; read it as the domain's section from the
+        // text too, for the same reason.
+        crate::domain::check_text(config.env.name, text, name).map_err(RunError::Config)?;
+        if sets.is_empty() {
+            config
+                .upgrade()
+                .map_err(|e| RunError::Config(format!("{name}: {e}")))?;
+        } else {
             let mut table: toml::Table =
                 toml::from_str(text).map_err(|e| RunError::Config(format!("{name}: {e}")))?;
             for set in sets {
@@ -476,13 +428,57 @@ impl RunConfig {
 
     /// Deserialises an already merged table (no validation); `name` names it in errors.
     pub fn from_table(table: toml::Table, name: &str) -> Result<RunConfig, RunError> {
-        RunConfig::deserialize(table)
-            .map_err(|e| RunError::Config(format!("{name}: {}", e.to_string().trim_end())))
+        let mut config = RunConfig::deserialize(table)
+            .map_err(|e| RunError::Config(format!("{name}: {}", e.to_string().trim_end())))?;
+        config
+            .upgrade()
+            .map_err(|e| RunError::Config(format!("{name}: {e}")))?;
+        Ok(config)
+    }
+
+    /// Moves `[env] frame_stack` and `object_memory`, where configurations written before
+    /// `[agent.extensions]` existed have them, to `[agent.extensions]`; both places at once is
+    /// an error naming both.
+    fn upgrade(&mut self) -> Result<(), String> {
+        let both = |key: &str| {
+            format!(
+                "`{key}` is given both under [env] and under [agent.extensions]; keep the one \
+                 under [agent.extensions]"
+            )
+        };
+        let extensions = &mut self.agent.extensions;
+        if let Some(v) = self.env.keys.remove("frame_stack") {
+            let k = v
+                .as_integer()
+                .and_then(|k| usize::try_from(k).ok())
+                .ok_or_else(|| format!("[env] frame_stack: {v} is not a number of frames"))?;
+            if extensions.frame_stack != 1 && extensions.frame_stack != k {
+                return Err(both("frame_stack"));
+            }
+            extensions.frame_stack = k;
+        }
+        if let Some(v) = self.env.keys.remove("object_memory") {
+            let on = v
+                .as_bool()
+                .ok_or_else(|| format!("[env] object_memory: {v} is not true or false"))?;
+            if extensions.object_memory && !on {
+                return Err(both("object_memory"));
+            }
+            extensions.object_memory = on;
+        }
+        Ok(())
     }
 
     /// Checks what serde cannot: the environment's keys, the budget, the agent, ρ.
     pub fn validate(&self) -> Result<(), String> {
         crate::domain::check(&self.env)?;
+        let frames = self.agent.extensions.frame_stack;
+        if !(1..=srdqn_env::frame_stack::MAX_FRAMES).contains(&frames) {
+            return Err(format!(
+                "[agent.extensions] frame_stack: {frames} is not in 1..={}",
+                srdqn_env::frame_stack::MAX_FRAMES
+            ));
+        }
         self.budget()?;
         self.agent.validate().map_err(|e| format!("[agent] {e}"))?;
         if self.checkpoint_secs.is_nan() || self.checkpoint_secs < 0.0 {
@@ -497,9 +493,10 @@ impl RunConfig {
                 self.eval.epsilon
             ));
         }
-        if self.agent.advice_margin > 0.0 && !self.guided() {
+        if self.agent.extensions.advice_margin > 0.0 && !self.guided() {
             return Err(
-                "[agent] advice_margin: the margin loss teaches the advised actions; it needs                  an [advisor] with a mode other than none"
+                "[agent.extensions] advice_margin: the margin loss teaches the advised actions; it \
+                 needs an [advisor] with a mode other than none"
                     .into(),
             );
         }
@@ -701,6 +698,7 @@ pub fn set_key(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::domain::Domain;
 
     const GOOD: &str = "seed = 3\n[env]\nname = \"doorkey\"\nsize = 5\n[agent]\ngamma = 0.95\n";
 
@@ -717,7 +715,8 @@ mod tests {
         assert_eq!(c.agent.batch_size, 32, "SB3 default");
         let sets = ["agent.gamma=0.9".to_string(), "env.keys=2".to_string()];
         let c = RunConfig::parse(GOOD, "t.toml", &sets).unwrap();
-        assert_eq!((c.agent.gamma, c.env.keys), (0.9, Some(2)));
+        let env = crate::domain::doorkey::DoorKeyDomain::read_config(&c.env).unwrap();
+        assert_eq!((c.agent.gamma, env.n_keys, env.size), (0.9, 2, 5));
     }
 
     #[test]
@@ -729,6 +728,18 @@ mod tests {
         );
         let e = err("[env]\nname = \"doorkey\"\nsize = \"big\"\n");
         assert!(e.contains("line 3") && e.contains("size"), "{e}");
+        // A key of another domain, or misspelt, is reported where it is written, with the
+        // keys the domain accepts.
+        let e = err("[env]\nname = \"doorkey\"\nsize = 5\ntask = \"PatrolAB\"\n");
+        assert!(
+            e.contains("line 4") && e.contains("task") && e.contains("keys"),
+            "{e}"
+        );
+        let e = err("[env]\nsize = 5\nname = \"officeworld\"\n");
+        assert!(
+            e.contains("line 2") && e.contains("size") && e.contains("map"),
+            "{e}"
+        );
         let e = RunConfig::parse(GOOD, "t.toml", &["agent.gama=1".into()]).unwrap_err();
         assert!(e.to_string().contains("gama"), "{e}");
     }
@@ -865,8 +876,9 @@ mod tests {
         let c = RunConfig::parse(text, "t.toml", &[]).unwrap();
         let again = RunConfig::parse(&c.to_toml().unwrap(), "config.toml", &[]).unwrap();
         assert_eq!(c.to_toml().unwrap(), again.to_toml().unwrap());
-        assert_eq!(again.env.task, Some(TaskName(OfficeTask::PatrolAB)));
-        assert_eq!(again.env.map, Some(MapName::Random(7)));
+        let env = crate::domain::officeworld::OfficeDomain::read_config(&again.env).unwrap();
+        assert_eq!(env.task, srdqn_env::officeworld::OfficeTask::PatrolAB);
+        assert_eq!(env.map, srdqn_env::officeworld::MapSource::Random(7));
         assert!(
             !c.to_toml().unwrap().contains("rescale"),
             "the default stays unrecorded"
@@ -877,5 +889,55 @@ mod tests {
         assert_eq!(shifted.advisor.unwrap().rescale, Rescale::Shifted);
         assert_eq!(again.advisor.unwrap().mode, Mode::Exploration);
         assert_eq!(again.keep_final, KeepFinal::Full);
+    }
+
+    #[test]
+    fn extensions_written_before_agent_extensions_read_the_same() {
+        let old = "[env]\nname = \"doorkey\"\nframe_stack = 2\nobject_memory = true\n\
+                   [agent]\nn_step = 3\ndouble_q = false\nobs_scale = 1.0\n";
+        let new = "[env]\nname = \"doorkey\"\n[agent.extensions]\nn_step = 3\n\
+                   frame_stack = 2\nobject_memory = true\n";
+        let (a, b) = (
+            RunConfig::parse(old, "old.toml", &[]).unwrap(),
+            RunConfig::parse(new, "new.toml", &[]).unwrap(),
+        );
+        assert_eq!(a.to_toml().unwrap(), b.to_toml().unwrap());
+        let ext = &a.agent.extensions;
+        assert_eq!(
+            (ext.n_step, ext.frame_stack, ext.object_memory),
+            (3, 2, true)
+        );
+        // Recorded under [agent.extensions], and only what is set.
+        let text = a.to_toml().unwrap();
+        assert!(text.contains("[agent.extensions]\nn_step = 3\n"), "{text}");
+        assert!(
+            !text.contains("double_q") && !text.contains("obs_scale"),
+            "{text}"
+        );
+        // --set with the old keys, as experiment files written before wrote them.
+        let sets = [
+            "agent.n_step=3".to_string(),
+            "env.frame_stack=2".to_string(),
+        ];
+        let c = RunConfig::parse("[env]\nname = \"doorkey\"\n", "t.toml", &sets).unwrap();
+        assert_eq!(
+            (c.agent.extensions.n_step, c.agent.extensions.frame_stack),
+            (3, 2)
+        );
+        // Both places with different values: an error naming both.
+        for (text, key) in [
+            (format!("{new}[agent]\nn_step = 2\n"), "n_step"),
+            (
+                "[env]\nname = \"doorkey\"\nframe_stack = 3\n[agent.extensions]\nframe_stack = 2\n"
+                    .to_string(),
+                "frame_stack",
+            ),
+        ] {
+            let e = err(&text);
+            assert!(
+                e.contains(key) && e.contains("[agent.extensions]"),
+                "{text}: {e}"
+            );
+        }
     }
 }

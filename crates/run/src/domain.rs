@@ -7,13 +7,15 @@
 //! hands the concrete types to its visitor, so the per-step path keeps static dispatch.
 //!
 //! A new environment is: its module in `srdqn-env`, its feature map in `srdqn-advisor`, one
-//! `impl Domain` (a file under `crates/run/src/domain/`), and its registration in this file
-//! (a variant of [`EnvName`] and an arm of [`with_domain`]).
+//! `impl Domain` with its typed `[env]` section (a file under `crates/run/src/domain/`), and its
+//! registration in this file (a variant of [`EnvName`] and an arm of [`with_domain`]).
 
 use std::fmt::Debug;
+use std::marker::PhantomData;
 
 use rand_pcg::Pcg64Mcg;
-use serde::{Deserialize, Serialize};
+use serde::de::{DeserializeOwned, IntoDeserializer, MapAccess, Visitor};
+use serde::{Deserialize, Deserializer, Serialize};
 use srdqn_advisor::FeatureMap;
 use srdqn_dqn::Augmentation;
 use srdqn_env::{Environment, FrameStack, Labelled};
@@ -77,20 +79,29 @@ pub struct PythonEnv {
 pub trait Domain: 'static {
     /// `[env] name`.
     const NAME: &'static str;
+    /// Its `[env]` keys besides `name`, typed (serde, `deny_unknown_fields`, every key
+    /// optional): a key of another domain, or a misspelt one, is an error naming it and the
+    /// accepted ones, with its line and column.
+    type Section: Serialize + DeserializeOwned;
     /// The environment's own configuration, checked.
     type Config: Clone + Debug + PartialEq;
     /// The environment.
     type Env: Environment + Labelled + Render + Augmentation + Clone + Send + 'static;
     /// Its feature map (state → facts).
     type Features: FeatureMap + Send + 'static;
-    /// The observation with the object memory (`[env] object_memory`) over a stack of views:
+    /// The observation with the object memory (`[agent.extensions] object_memory`) over a stack
+    /// of views:
     /// built by [`Domain::remember`]. A domain without MiniGrid-coded views names
     /// `FrameStack<Self::Env>` here and refuses.
     type Remembered: Environment + Render + Augmentation + Clone + Send + 'static;
 
-    /// The section's keys as this domain's configuration; an error names the key (`[env]
-    /// size: …`), including keys of other domains.
-    fn config(section: &EnvSection) -> Result<Self::Config, String>;
+    /// The section as this domain's configuration, checked; an error names the key (`[env]
+    /// size: …`).
+    fn config(section: &Self::Section) -> Result<Self::Config, String>;
+    /// The configuration of an `[env]` table that names this domain.
+    fn read_config(env: &EnvSection) -> Result<Self::Config, String> {
+        Self::config(&section::<Self>(env)?)
+    }
     /// The environment of a configuration.
     fn env(config: &Self::Config) -> Result<Self::Env, String>;
     /// The feature map for an environment (fixed maps are read once here).
@@ -113,43 +124,125 @@ pub trait Domain: 'static {
     fn layout_ceiling(start: &Self::Env, settings: &Settings, rng: &mut Pcg64Mcg) -> LayoutCeiling;
 }
 
-/// An error for any domain-specific key of `section` set outside `keys`, naming it (the keys
-/// every domain reads — `name`, `max_steps`, `frame_stack`, `object_memory` — are checked in
-/// [`check`]).
-pub fn only_keys(section: &EnvSection, name: &str, keys: &[&str]) -> Result<(), String> {
-    let set = [
-        ("size", section.size.is_some()),
-        ("keys", section.keys.is_some()),
-        ("actions", section.actions.is_some()),
-        ("observation", section.observation.is_some()),
-        ("task", section.task.is_some()),
-        ("map", section.map.is_some()),
-    ];
-    match set.iter().find(|(key, on)| *on && !keys.contains(key)) {
-        Some((key, _)) => Err(format!("[env] `{key}` does not apply to `{name}`")),
-        None => Ok(()),
+/// The `[env]` keys that no domain's section holds: `name`, and the wrappers' keys of
+/// configurations written before they moved to `[agent.extensions]`
+/// ([`crate::config::RunConfig`] moves those).
+pub const COMMON_ENV_KEYS: [&str; 3] = ["name", "frame_stack", "object_memory"];
+
+/// Domain `D`'s typed section of `env`; an error names the key.
+pub fn section<D: Domain + ?Sized>(env: &EnvSection) -> Result<D::Section, String> {
+    let table = toml::Value::Table(env.keys.clone());
+    Section::<D::Section>::deserialize(table)
+        .map(|s| s.0)
+        .map_err(|e| format!("[env] {}", e.to_string().trim_end()))
+}
+
+/// Checks `[env]` of a configuration file's text against the section of the domain it names,
+/// so that an error carries the key's line and column (a table already read has none); the
+/// error is toml's, which names `name` (the file) and the position.
+pub fn check_text(env: EnvName, text: &str, name: &str) -> Result<(), String> {
+    struct Text<'a>(&'a str, &'a str);
+    impl DomainVisitor for Text<'_> {
+        type Output = Result<(), String>;
+        fn visit<D: Domain>(self) -> Self::Output {
+            #[derive(Deserialize)]
+            struct File<S> {
+                env: Section<S>,
+            }
+            toml::from_str::<File<D::Section>>(self.0)
+                .map(|file| drop(file.env.0))
+                .map_err(|e| format!("{}: {}", self.1, e.to_string().trim_end()))
+        }
+    }
+    with_domain(env, Text(text, name))
+}
+
+/// A domain's section read from an `[env]` table, the [`COMMON_ENV_KEYS`] passed over: the
+/// other keys go to the section's own deserialiser as they come, so toml keeps their
+/// positions in its errors (buffering them, as `#[serde(flatten)]` would, loses them).
+struct Section<S>(S);
+
+impl<'de, S: Deserialize<'de>> Deserialize<'de> for Section<S> {
+    fn deserialize<De: Deserializer<'de>>(d: De) -> Result<Self, De::Error> {
+        struct Table<S>(PhantomData<S>);
+        impl<'de, S: Deserialize<'de>> Visitor<'de> for Table<S> {
+            type Value = S;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("the [env] table")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<S, A::Error> {
+                S::deserialize(serde::de::value::MapAccessDeserializer::new(PassOver(map)))
+            }
+        }
+        d.deserialize_map(Table(PhantomData)).map(Section)
     }
 }
 
-/// Checks `[env]`: the keys every domain reads, the domain's own, and that its environment
-/// builds.
+/// A map without its [`COMMON_ENV_KEYS`].
+struct PassOver<A>(A);
+
+impl<'de, A: MapAccess<'de>> MapAccess<'de> for PassOver<A> {
+    type Error = A::Error;
+    fn next_key_seed<K: serde::de::DeserializeSeed<'de>>(
+        &mut self,
+        mut seed: K,
+    ) -> Result<Option<K::Value>, A::Error> {
+        loop {
+            // The key is read through the map's own key deserialiser, so that an unknown key
+            // is reported at its position.
+            match self.0.next_key_seed(KeySeed(seed))? {
+                None => return Ok(None),
+                Some(Ok(key)) => return Ok(Some(key)),
+                Some(Err(unused)) => {
+                    self.0.next_value::<serde::de::IgnoredAny>()?;
+                    seed = unused;
+                }
+            }
+        }
+    }
+    fn next_value_seed<V: serde::de::DeserializeSeed<'de>>(
+        &mut self,
+        seed: V,
+    ) -> Result<V::Value, A::Error> {
+        self.0.next_value_seed(seed)
+    }
+}
+
+/// A key for the section's seed, or the seed back when the key is one of
+/// [`COMMON_ENV_KEYS`].
+struct KeySeed<K>(K);
+
+impl<'de, K: serde::de::DeserializeSeed<'de>> serde::de::DeserializeSeed<'de> for KeySeed<K> {
+    type Value = Result<K::Value, K>;
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
+        let key = String::deserialize(d)?;
+        if COMMON_ENV_KEYS.contains(&key.as_str()) {
+            return Ok(Err(self.0));
+        }
+        self.0.deserialize(key.into_deserializer()).map(Ok)
+    }
+}
+
+/// `env`'s keys in the order and form of its domain's section (defaults left out), or as
+/// written when they are not a valid section (the error is reported elsewhere).
+pub fn canonical_keys(env: &EnvSection) -> toml::Table {
+    struct Canonical<'a>(&'a EnvSection);
+    impl DomainVisitor for Canonical<'_> {
+        type Output = Option<toml::Table>;
+        fn visit<D: Domain>(self) -> Self::Output {
+            toml::Table::try_from(section::<D>(self.0).ok()?).ok()
+        }
+    }
+    with_domain(env.name, Canonical(env)).unwrap_or_else(|| env.keys.clone())
+}
+
+/// Checks `[env]`: the domain's section, and that its environment builds.
 pub fn check(section: &EnvSection) -> Result<(), String> {
-    if section.max_steps == Some(0) {
-        return Err("[env] max_steps: must be at least 1".into());
-    }
-    if let Some(k) = section.frame_stack
-        && !(1..=srdqn_env::frame_stack::MAX_FRAMES).contains(&k)
-    {
-        return Err(format!(
-            "[env] frame_stack: {k} is not in 1..={}",
-            srdqn_env::frame_stack::MAX_FRAMES
-        ));
-    }
     struct Check<'a>(&'a EnvSection);
     impl DomainVisitor for Check<'_> {
         type Output = Result<(), String>;
         fn visit<D: Domain>(self) -> Self::Output {
-            D::env(&D::config(self.0)?).map(|_| ())
+            D::env(&D::read_config(self.0)?).map(|_| ())
         }
     }
     with_domain(section.name, Check(section))
@@ -161,7 +254,7 @@ pub fn describe(config: &RunConfig) -> Result<String, RunError> {
     impl DomainVisitor for Describe<'_> {
         type Output = Result<String, String>;
         fn visit<D: Domain>(self) -> Self::Output {
-            D::config(self.0).map(|c| format!("{c:?}"))
+            D::read_config(self.0).map(|c| format!("{c:?}"))
         }
     }
     with_domain(config.env.name, Describe(&config.env)).map_err(RunError::Config)
@@ -173,7 +266,7 @@ pub fn python_env(config: &RunConfig) -> Result<PythonEnv, RunError> {
     impl DomainVisitor for Python<'_> {
         type Output = Result<PythonEnv, String>;
         fn visit<D: Domain>(self) -> Self::Output {
-            D::python_env(&D::config(self.0)?)
+            D::python_env(&D::read_config(self.0)?)
         }
     }
     with_domain(config.env.name, Python(&config.env)).map_err(RunError::Config)
@@ -186,7 +279,7 @@ pub fn progress_in_observation(section: &EnvSection) -> Result<Option<&'static s
     impl DomainVisitor for Progress<'_> {
         type Output = Result<Option<&'static str>, String>;
         fn visit<D: Domain>(self) -> Self::Output {
-            Ok(D::progress_in_observation(&D::config(self.0)?))
+            Ok(D::progress_in_observation(&D::read_config(self.0)?))
         }
     }
     with_domain(section.name, Progress(section))

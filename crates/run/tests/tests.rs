@@ -445,7 +445,10 @@ fn paper_rules_are_chosen_by_name_and_an_sr_dqn_run_with_them_trains() {
     use srdqn_run::domain::officeworld::office_sources;
     let names = |sets: &[&str]| -> Vec<String> {
         let c = config(sets);
-        let task = c.env.task.expect("an OfficeWorld config with a task").0;
+        use srdqn_run::domain::Domain;
+        let task = srdqn_run::domain::officeworld::OfficeDomain::read_config(&c.env)
+            .unwrap()
+            .task;
         office_sources(c.advisor.as_ref().unwrap(), task)
             .unwrap()
             .into_iter()
@@ -614,8 +617,8 @@ fn a_reward_machine_run_refuses_stacked_views_and_object_memory() {
     assert_eq!(doorkey(None).method(), "RM-DQN");
     assert!(srdqn_run::check(&doorkey(None)).is_ok());
     for (set, key) in [
-        ("env.frame_stack=2", "frame_stack"),
-        ("env.object_memory=true", "object_memory"),
+        ("agent.extensions.frame_stack=2", "frame_stack"),
+        ("agent.extensions.object_memory=true", "object_memory"),
     ] {
         let err = srdqn_run::check(&doorkey(Some(set)))
             .unwrap_err()

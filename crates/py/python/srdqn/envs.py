@@ -261,7 +261,8 @@ class OfficeWorldEnv(_CoreSteps, gym.Env):
 
 class RunEnv(_CoreSteps, gym.Env):
     """The environment a run trained on, built from its ``config.toml`` as training builds it:
-    stacked views (``[env] frame_stack``), the object memory (``[env] object_memory``) and a
+    stacked views (``[agent.extensions] frame_stack``), the object memory
+    (``[agent.extensions] object_memory``) and a
     reward machine's one-hot state (RM-DQN) included, so its observations are exactly those
     the run's network takes. Rewards are the environment's own (a reward machine's share is
     left out, as evaluations count it).

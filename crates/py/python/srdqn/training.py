@@ -185,10 +185,13 @@ class Policy:
         ``render_mode`` is taken then)."""
         from srdqn.envs import DoorKeyEnv, OfficeWorldEnv, RunEnv
 
+        # The recorded config.toml has the wrappers under [agent.extensions] (older ones under
+        # [env]).
         env = self.config.get("env", {})
+        extensions = self.config.get("agent", {}).get("extensions", {})
         wrapped = (
-            int(env.get("frame_stack", 1)) != 1
-            or bool(env.get("object_memory", False))
+            int(extensions.get("frame_stack", env.get("frame_stack", 1))) != 1
+            or bool(extensions.get("object_memory", env.get("object_memory", False)))
             or "reward_machine" in self.config
         )
         if wrapped:

@@ -9,42 +9,69 @@ use srdqn_env::{
 };
 use srdqn_render::{Image, scene};
 
-use super::{Domain, PyValue, PythonEnv, only_keys};
+use serde::{Deserialize, Serialize};
+
+use super::{Domain, PyValue, PythonEnv};
 use crate::RunError;
 use crate::build::{Render, Sources, builtin, machines, sources};
 use crate::ceiling::{self, LayoutCeiling, Settings};
-use crate::config::{
-    ActionsName, AdvisorSection, EnvSection, MAX_DOORKEY_SIZE, ObservationName, observation_name,
-};
+use crate::config::{AdvisorSection, MAX_DOORKEY_SIZE};
 
 /// MiniGrid DoorKey (one key, or several of distinct colours).
 pub struct DoorKeyDomain;
 
+/// DoorKey's `[env]` keys, each optional.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DoorKeySection {
+    /// The grid's side, walls included (5 to 64; default 8).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub size: Option<usize>,
+    /// The number of keys (1 to 6; default 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub keys: Option<usize>,
+    /// The action set (default `paper`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub actions: Option<ActionsName>,
+    /// What the agent observes (default `partial`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub observation: Option<DoorKeyObservation>,
+    /// The step limit (default MiniGrid's 10·size²).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_steps: Option<u32>,
+}
+
+/// `[env] actions`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ActionsName {
+    /// The paper's five actions.
+    Paper,
+    /// MiniGrid's seven.
+    Minigrid,
+}
+
+/// `[env] observation`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DoorKeyObservation {
+    /// The 7×7 egocentric view.
+    Partial,
+    /// The whole grid (`FullyObsWrapper`).
+    Full,
+}
+
 impl Domain for DoorKeyDomain {
     const NAME: &'static str = "doorkey";
+    type Section = DoorKeySection;
     type Config = DoorKeyConfig;
     type Env = DoorKey;
     type Features = DoorKeyFeatures;
     type Remembered = ObjectMemory<FrameStack<DoorKey>>;
 
-    fn config(e: &EnvSection) -> Result<DoorKeyConfig, String> {
-        only_keys(e, Self::NAME, &["size", "keys", "actions", "observation"])?;
-        let observation = match e.observation {
-            None | Some(ObservationName::Partial) => Observation::Partial,
-            Some(ObservationName::Full) => Observation::Full,
-            Some(other) => {
-                return Err(format!(
-                    "[env] observation: `{}` is not `partial` or `full`",
-                    observation_name(other)
-                ));
-            }
-        };
-        if e.object_memory == Some(true) && observation == Observation::Full {
-            return Err(
-                "[env] object_memory: the full observation already shows every object; \
-                 remember objects of the `partial` view"
-                    .into(),
-            );
+    fn config(e: &DoorKeySection) -> Result<DoorKeyConfig, String> {
+        if e.max_steps == Some(0) {
+            return Err("[env] max_steps: must be at least 1".into());
         }
         let size = e.size.unwrap_or(8);
         if size > MAX_DOORKEY_SIZE {
@@ -59,7 +86,10 @@ impl Domain for DoorKeyDomain {
                 None | Some(ActionsName::Paper) => ActionSet::Paper,
                 Some(ActionsName::Minigrid) => ActionSet::Minigrid,
             },
-            observation,
+            observation: match e.observation {
+                None | Some(DoorKeyObservation::Partial) => Observation::Partial,
+                Some(DoorKeyObservation::Full) => Observation::Full,
+            },
             max_steps: e.max_steps,
         })
     }
@@ -87,8 +117,16 @@ impl Domain for DoorKeyDomain {
     }
 
     fn remember(env: FrameStack<DoorKey>) -> Result<Self::Remembered, String> {
+        if env.inner().config().observation == Observation::Full {
+            return Err(
+                "[agent.extensions] object_memory: the full observation already shows every \
+                 object; remember objects of the `partial` view"
+                    .into(),
+            );
+        }
         let view_cells = env.inner().spec().obs_len() / 3;
-        ObjectMemory::new(env, view_cells).map_err(|e| format!("[env] object_memory: {e}"))
+        ObjectMemory::new(env, view_cells)
+            .map_err(|e| format!("[agent.extensions] object_memory: {e}"))
     }
 
     fn python_env(c: &DoorKeyConfig) -> Result<PythonEnv, String> {

@@ -8,46 +8,67 @@ use srdqn_env::officeworld::{MapSource, OfficeObservation, OfficeTask};
 use srdqn_env::{FrameStack, OfficeWorld, OfficeWorldConfig};
 use srdqn_render::{Image, scene};
 
-use super::{Domain, PyValue, PythonEnv, only_keys};
+use serde::{Deserialize, Serialize};
+
+use super::{Domain, PyValue, PythonEnv};
 use crate::RunError;
 use crate::build::{Render, Sources, builtin, machines, sources};
 use crate::ceiling::{self, LayoutCeiling, Settings};
-use crate::config::{
-    AdvisorSection, EnvSection, MapName, ObservationName, RuleSet, observation_name,
-};
+use crate::config::{AdvisorSection, RuleSet};
 
 /// OfficeWorld (Toro Icarte et al.; ISA's variant and maps).
 pub struct OfficeDomain;
 
+/// OfficeWorld's `[env]` keys, each optional.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OfficeSection {
+    /// The task (default `DeliverCoffee`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub task: Option<TaskName>,
+    /// The map: `paper` (the default) or `random:SEED`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub map: Option<MapName>,
+    /// What the agent observes (default `flags`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub observation: Option<OfficeObservationName>,
+    /// The step limit (default 250).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_steps: Option<u32>,
+}
+
+/// `[env] observation`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OfficeObservationName {
+    /// The position and the task's flags.
+    Flags,
+    /// The position alone.
+    Position,
+}
+
 impl Domain for OfficeDomain {
     const NAME: &'static str = "officeworld";
+    type Section = OfficeSection;
     type Config = OfficeWorldConfig;
     type Env = OfficeWorld;
     type Features = OfficeFeatures;
     type Remembered = FrameStack<OfficeWorld>;
 
-    fn config(e: &EnvSection) -> Result<OfficeWorldConfig, String> {
-        only_keys(e, Self::NAME, &["task", "map", "observation"])?;
-        if e.object_memory == Some(true) {
-            return Err("[env] `object_memory` does not apply to `officeworld`".into());
+    fn config(e: &OfficeSection) -> Result<OfficeWorldConfig, String> {
+        if e.max_steps == Some(0) {
+            return Err("[env] max_steps: must be at least 1".into());
         }
-        let observation = match e.observation {
-            None | Some(ObservationName::Flags) => OfficeObservation::PositionAndFlags,
-            Some(ObservationName::Position) => OfficeObservation::Position,
-            Some(other) => {
-                return Err(format!(
-                    "[env] observation: `{}` is not `flags` or `position`",
-                    observation_name(other)
-                ));
-            }
-        };
         Ok(OfficeWorldConfig {
             task: e.task.map_or(OfficeTask::DeliverCoffee, |t| t.0),
             map: match e.map {
                 None | Some(MapName::Paper) => MapSource::Paper,
                 Some(MapName::Random(seed)) => MapSource::Random(seed),
             },
-            observation,
+            observation: match e.observation {
+                None | Some(OfficeObservationName::Flags) => OfficeObservation::PositionAndFlags,
+                Some(OfficeObservationName::Position) => OfficeObservation::Position,
+            },
             max_steps: e.max_steps.unwrap_or(250),
         })
     }
@@ -80,7 +101,10 @@ impl Domain for OfficeDomain {
     }
 
     fn remember(_env: FrameStack<OfficeWorld>) -> Result<Self::Remembered, String> {
-        Err("[env] `object_memory` does not apply to `officeworld`".into())
+        Err(
+            "[agent.extensions] object_memory: OfficeWorld has no MiniGrid-coded view to remember"
+                .into(),
+        )
     }
 
     fn python_env(c: &OfficeWorldConfig) -> Result<PythonEnv, String> {
@@ -185,5 +209,66 @@ impl Render for OfficeWorld {
 
     fn status(&self) -> String {
         scene::officeworld_status(self)
+    }
+}
+
+/// `[env] task` (OfficeWorld), by [`OfficeTask::name`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TaskName(pub OfficeTask);
+
+impl Serialize for TaskName {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.0.name())
+    }
+}
+
+impl<'de> Deserialize<'de> for TaskName {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<TaskName, D::Error> {
+        const NAMES: [&str; 6] = [
+            OfficeTask::ALL[0].name(),
+            OfficeTask::ALL[1].name(),
+            OfficeTask::ALL[2].name(),
+            OfficeTask::ALL[3].name(),
+            OfficeTask::ALL[4].name(),
+            OfficeTask::ALL[5].name(),
+        ];
+        let name = String::deserialize(d)?;
+        OfficeTask::from_name(&name)
+            .map(TaskName)
+            .ok_or_else(|| serde::de::Error::unknown_variant(&name, &NAMES))
+    }
+}
+
+/// `[env] map` (OfficeWorld): `paper` or `random:SEED`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MapName {
+    /// The paper's map.
+    Paper,
+    /// A random map with ISA's rules, from this seed.
+    Random(u64),
+}
+
+impl Serialize for MapName {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            MapName::Paper => s.serialize_str("paper"),
+            MapName::Random(seed) => s.serialize_str(&format!("random:{seed}")),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for MapName {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<MapName, D::Error> {
+        let name = String::deserialize(d)?;
+        if name == "paper" {
+            return Ok(MapName::Paper);
+        }
+        match name.strip_prefix("random:").map(str::parse::<u64>) {
+            Some(Ok(seed)) => Ok(MapName::Random(seed)),
+            _ => Err(serde::de::Error::invalid_value(
+                serde::de::Unexpected::Str(&name),
+                &"`paper` or `random:SEED`",
+            )),
+        }
     }
 }
