@@ -122,7 +122,7 @@ pub fn json_to_toml(json: &str) -> PyResult<String> {
 
 /// Trains one run into `out` (see `srdqn.train`); returns the run folder.
 #[pyfunction]
-#[pyo3(signature = (out, config_path = None, config_text = None, name = "<config>", sets = Vec::new(), force = false, resume = false))]
+#[pyo3(signature = (out, config_path = None, config_text = None, name = "<config>", sets = Vec::new(), force = false, resume = false, strict = false))]
 #[allow(clippy::too_many_arguments)]
 pub fn train(
     py: Python<'_>,
@@ -133,6 +133,7 @@ pub fn train(
     sets: Vec<String>,
     force: bool,
     resume: bool,
+    strict: bool,
 ) -> PyResult<PathBuf> {
     if resume && force {
         return Err(PyValueError::new_err(
@@ -177,6 +178,7 @@ pub fn train(
                 let options = TrainOptions {
                     start,
                     stop: Some(&stop),
+                    strict,
                     ..TrainOptions::default()
                 };
                 srdqn_run::train(&config, &dir, options, &mut Silent)

@@ -59,6 +59,11 @@ pub struct TrainOptions<'a> {
     pub stop: Option<&'a AtomicBool>,
     /// Testing aid: stop as a crash would, right after writing checkpoint N.
     pub stop_after_checkpoint: Option<u64>,
+    /// Refuse, before writing anything, a run whose rules cannot act as written: a body atom
+    /// that nothing defines, `do(c)` for no action `c`, no `do/1` at all (what the notes of
+    /// [`check`] say). Otherwise such a run trains with those notes in its log: a typo in a
+    /// rule file makes it plain DQN, quietly.
+    pub strict: bool,
 }
 
 impl Default for TrainOptions<'_> {
@@ -67,6 +72,7 @@ impl Default for TrainOptions<'_> {
             start: Start::Fresh { force: false },
             stop: None,
             stop_after_checkpoint: None,
+            strict: false,
         }
     }
 }
@@ -91,7 +97,13 @@ pub fn train(
     if !matches!(options.start, Start::Resume) {
         // Bad input writes nothing: the environment and the advisor (its rules) are built
         // once before the folder is made (a resumed run's configuration is in its folder).
-        check(config)?;
+        let notes = check(config)?;
+        if options.strict && !notes.is_empty() {
+            return Err(RunError::Rules(format!(
+                "the rules cannot act as written (a strict run refuses them):\n{}",
+                notes.join("\n")
+            )));
+        }
     }
     let folder = RunFolder::lock(dir)?;
     let status = folder.status();
@@ -163,12 +175,12 @@ pub fn train(
 }
 
 /// Whether `config` would train: builds its environment and advisor (reading its rule files),
-/// checks that its network fits the environment's observations, and drops them. [`train`]
-/// calls it before it makes the run's folder, so that bad input writes nothing.
-pub fn check(config: &RunConfig) -> Result<(), RunError> {
+/// checks that its network fits the environment's observations, and drops them; returns the
+/// clingo-style notes on its rules (rules that cannot act: see [`crate::Built::notes`]).
+/// [`train`] calls it before it makes the run's folder, so that bad input writes nothing.
+pub fn check(config: &RunConfig) -> Result<Vec<String>, RunError> {
     let run = config.run_spec()?;
-    build(config, AdvisorUse::AsConfigured, Check(&config.agent, &run))??;
-    Ok(())
+    build(config, AdvisorUse::AsConfigured, Check(&config.agent, &run))?
 }
 
 /// The visitor of [`check`]: the network fits the observations, and the replay buffer fits in
@@ -176,10 +188,11 @@ pub fn check(config: &RunConfig) -> Result<(), RunError> {
 struct Check<'a>(&'a srdqn_dqn::DqnConfig, &'a srdqn_dqn::RunSpec);
 
 impl WithRun for Check<'_> {
-    type Output = Result<(), TrainError>;
+    type Output = Result<Vec<String>, RunError>;
     fn run<E: RunEnv, F: FeatureMap + Send + 'static>(self, built: Built<E, F>) -> Self::Output {
         srdqn_dqn::net_config(self.0, built.env.spec())?;
-        srdqn_dqn::buffer_size_checked(self.0, self.1, &built.env).map(|_| ())
+        srdqn_dqn::buffer_size_checked(self.0, self.1, &built.env)?;
+        Ok(built.notes)
     }
 }
 

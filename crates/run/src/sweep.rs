@@ -69,6 +69,12 @@ pub struct Experiment {
     pub set: Vec<(String, toml::Value)>,
     /// Named variants (methods), each a list of overrides; sorted by name.
     pub variants: Vec<(String, Vec<(String, toml::Value)>)>,
+    /// Variants with a base config of their own (`base = "…"` in the variant's table),
+    /// instead of [`Experiment::base`]: an experiment across environments.
+    pub variant_bases: Vec<(String, PathBuf)>,
+    /// Refuse every run whose rules cannot act as written (see
+    /// [`crate::TrainOptions::strict`]).
+    pub strict: bool,
     /// Axes: a config key and its values, each with the label its folders carry; sorted by
     /// key.
     pub axes: Vec<(String, Vec<(String, toml::Value)>)>,
@@ -80,6 +86,8 @@ struct ExperimentFile {
     base: PathBuf,
     out: Option<PathBuf>,
     seeds: Seeds,
+    #[serde(default)]
+    strict: bool,
     #[serde(default)]
     set: toml::Table,
     #[serde(default)]
@@ -136,6 +144,7 @@ impl Experiment {
         let mut set = Vec::new();
         flatten("", &file.set, &mut set);
         let mut variants = Vec::new();
+        let mut variant_bases = Vec::new();
         for (variant, overrides) in &file.variants {
             check_name(&name, "variants", variant)?;
             let toml::Value::Table(t) = overrides else {
@@ -143,8 +152,20 @@ impl Experiment {
                     "{name}: variants.{variant}: expected a table of config overrides"
                 )));
             };
+            let mut t = t.clone();
+            match t.remove("base") {
+                None => {}
+                Some(toml::Value::String(base)) => {
+                    variant_bases.push((variant.clone(), here.join(base)));
+                }
+                Some(other) => {
+                    return Err(RunError::Config(format!(
+                        "{name}: variants.{variant}.base: {other} is not a config file's path"
+                    )));
+                }
+            }
             let mut list = Vec::new();
-            flatten("", t, &mut list);
+            flatten("", &t, &mut list);
             variants.push((variant.clone(), list));
         }
         if variants.is_empty() {
@@ -187,7 +208,9 @@ impl Experiment {
             seeds,
             set,
             variants,
+            variant_bases,
             axes,
+            strict: file.strict,
         })
     }
 }
@@ -216,6 +239,8 @@ pub struct PlannedRun {
     pub dir: PathBuf,
     /// Its configuration, resolved.
     pub config: RunConfig,
+    /// Refused when its rules cannot act as written ([`crate::TrainOptions::strict`]).
+    pub strict: bool,
 }
 
 /// A value as it appears in a folder name: strings bare, `/` replaced.
@@ -229,17 +254,24 @@ fn folder_value(v: &toml::Value) -> String {
 
 /// Every run of the experiment, in order, each with its checked configuration.
 pub fn plan(exp: &Experiment, out: &Path) -> Result<Vec<PlannedRun>, RunError> {
-    let base_text = std::fs::read_to_string(&exp.base).map_err(|source| RunError::Io {
-        path: exp.base.clone(),
-        action: "cannot read the base config",
-        source,
-    })?;
-    let base_name = exp.base.display().to_string();
-    let base_table: toml::Table = toml::from_str(&base_text)
-        .map_err(|e| RunError::Config(format!("{base_name}: {}", e.to_string().trim_end())))?;
+    // The experiment's base, and each variant's own, read once.
+    let read_base = |path: &Path| -> Result<toml::Table, RunError> {
+        let text = std::fs::read_to_string(path).map_err(|source| RunError::Io {
+            path: path.to_path_buf(),
+            action: "cannot read the base config",
+            source,
+        })?;
+        toml::from_str(&text).map_err(|e| {
+            RunError::Config(format!("{}: {}", path.display(), e.to_string().trim_end()))
+        })
+    };
+    let base_table = read_base(&exp.base)?;
+    let mut variant_bases = std::collections::BTreeMap::new();
+    for (variant, path) in &exp.variant_bases {
+        variant_bases.insert(variant.as_str(), (read_base(path)?, path.as_path()));
+    }
     let here = exp.path.parent().unwrap_or(Path::new("."));
     let here = std::fs::canonicalize(here).unwrap_or_else(|_| here.to_path_buf());
-    let base_dir = exp.base.parent().unwrap_or(Path::new("."));
     // Every combination of axis values, the first axis slowest.
     let mut combos: Vec<Vec<usize>> = vec![Vec::new()];
     for (_, values) in &exp.axes {
@@ -257,6 +289,10 @@ pub fn plan(exp: &Experiment, out: &Path) -> Result<Vec<PlannedRun>, RunError> {
     let exp_name = exp.path.display().to_string();
     let mut runs = Vec::new();
     for (variant, overrides) in &exp.variants {
+        let (variant_base, base_path) = variant_bases
+            .get(variant.as_str())
+            .map_or((&base_table, exp.base.as_path()), |(t, p)| (t, *p));
+        let base_dir = base_path.parent().unwrap_or(Path::new("."));
         for combo in &combos {
             let axis_values: Vec<(&str, &toml::Value)> = exp
                 .axes
@@ -277,7 +313,7 @@ pub fn plan(exp: &Experiment, out: &Path) -> Result<Vec<PlannedRun>, RunError> {
                     id = format!("{id}/{setting}");
                 }
                 id = format!("{id}/seed{seed}");
-                let mut table = base_table.clone();
+                let mut table = variant_base.clone();
                 let all = exp
                     .set
                     .iter()
@@ -309,6 +345,7 @@ pub fn plan(exp: &Experiment, out: &Path) -> Result<Vec<PlannedRun>, RunError> {
                     dir: out.join(&id),
                     id,
                     config,
+                    strict: exp.strict,
                 });
             }
         }
@@ -429,6 +466,7 @@ fn run_one(run: &PlannedRun, stop: &AtomicBool, observer: &dyn SweepObserver) ->
         start: Start::Auto,
         stop: Some(stop),
         stop_after_checkpoint: None,
+        strict: run.strict,
     };
     let mut counter = Counter { observer, last: 0 };
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {

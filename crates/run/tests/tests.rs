@@ -597,8 +597,15 @@ fn every_shipped_config_and_experiment_would_train() {
         for run in
             plan(&exp, Path::new("OUT")).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
         {
-            srdqn_run::check(&run.config)
+            let notes = srdqn_run::check(&run.config)
                 .unwrap_or_else(|e| panic!("{} {}: {e}", path.display(), run.id));
+            // A strict experiment (the reproduction's) would refuse rules with notes.
+            assert!(
+                !run.strict || notes.is_empty(),
+                "{} {}: {notes:?}",
+                path.display(),
+                run.id
+            );
             runs += 1;
         }
     }
@@ -741,5 +748,115 @@ fn progress_is_told_of_each_checkpoint_a_resume_would_read() {
     let mut resumed = Checkpoints::default();
     train(&c, &run, resume(), &mut resumed).unwrap();
     assert_eq!(resumed.0.first(), told.0.last());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A rule file with a typo (`do(jump)`: no such action) or no rule at all trains as plain
+/// DQN with notes in its log; a strict run refuses it before writing anything, and a strict
+/// experiment makes every run strict.
+#[test]
+fn a_strict_run_refuses_rules_that_cannot_act() {
+    let dir = tmp("strict");
+    let typo = dir.join("typo.lp");
+    std::fs::write(&typo, "do(jump) :- at(X, Y).\n").unwrap();
+    let empty = dir.join("empty.lp");
+    std::fs::write(&empty, "").unwrap();
+    for (policy, says) in [(&typo, "do(jump)"), (&empty, "goto(X)")] {
+        let c = config(&[
+            "advisor.mode=both",
+            &format!("advisor.policy={}", policy.display()),
+            "budget.total_timesteps=600",
+        ]);
+        let out = dir.join("run");
+        let strict = TrainOptions {
+            strict: true,
+            ..fresh(true)
+        };
+        let err = train(&c, &out, strict, &mut Silent).unwrap_err();
+        assert!(matches!(err, RunError::Rules(_)), "{err}");
+        assert!(
+            err.to_string().contains("strict") && err.to_string().contains(says),
+            "{err}"
+        );
+        assert!(!out.exists(), "a refused run writes nothing");
+        // Without it the run trains, its notes in run.log.
+        train(&c, &out, fresh(true), &mut Silent).unwrap();
+        let log = std::fs::read_to_string(out.join("run.log")).unwrap();
+        assert!(log.contains("info:") && log.contains(says), "{log}");
+        std::fs::remove_dir_all(&out).unwrap();
+    }
+    // The shipped rules pass a strict run.
+    let c = config(&["advisor.mode=both", "budget.total_timesteps=600"]);
+    let strict = TrainOptions {
+        strict: true,
+        ..fresh(true)
+    };
+    train(&c, &dir.join("shipped"), strict, &mut Silent).unwrap();
+    // `strict = true` in an experiment file.
+    std::fs::write(dir.join("base.toml"), CONFIG).unwrap();
+    std::fs::write(
+        dir.join("exp.toml"),
+        "base = \"base.toml\"\nseeds = 1\nstrict = true\n",
+    )
+    .unwrap();
+    let runs = plan(&Experiment::load(&dir.join("exp.toml")).unwrap(), &dir).unwrap();
+    assert!(runs.iter().all(|r| r.strict));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// One experiment across environments: a variant's own `base`, its folder and id as any
+/// variant's, the experiment's overrides applied to it too.
+#[test]
+fn a_variant_may_have_its_own_base_config() {
+    let dir = tmp("variant-base");
+    std::fs::write(dir.join("office.toml"), CONFIG).unwrap();
+    std::fs::write(
+        dir.join("doorkey.toml"),
+        "[env]\nname = \"doorkey\"\nsize = 5\n[agent]\nlearning_starts = 300\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("exp.toml"),
+        "base = \"office.toml\"\nseeds = 2\n[set]\n\"agent.gamma\" = 0.9\n\
+         [variants.office]\n[variants.doorkey]\nbase = \"doorkey.toml\"\n\"env.keys\" = 2\n",
+    )
+    .unwrap();
+    let runs = plan(&Experiment::load(&dir.join("exp.toml")).unwrap(), &dir).unwrap();
+    let ids: Vec<&str> = runs.iter().map(|r| r.id.as_str()).collect();
+    assert_eq!(
+        ids,
+        [
+            "doorkey/seed0",
+            "doorkey/seed1",
+            "office/seed0",
+            "office/seed1"
+        ]
+    );
+    let names: Vec<String> = runs
+        .iter()
+        .map(|r| format!("{:?}", r.config.env.name))
+        .collect();
+    assert_eq!(names, ["Doorkey", "Doorkey", "Officeworld", "Officeworld"]);
+    assert!(runs.iter().all(|r| r.config.agent.gamma == 0.9));
+    assert_eq!(runs[0].config.agent.learning_starts, 300);
+    // A key of the other environment's base is an error naming the run and the key.
+    std::fs::write(
+        dir.join("bad.toml"),
+        "base = \"office.toml\"\nseeds = 1\n[variants.doorkey]\nbase = \"doorkey.toml\"\n\
+         \"env.task\" = \"PatrolAB\"\n",
+    )
+    .unwrap();
+    let err = plan(&Experiment::load(&dir.join("bad.toml")).unwrap(), &dir).unwrap_err();
+    assert!(
+        err.to_string().contains("doorkey/seed0") && err.to_string().contains("task"),
+        "{err}"
+    );
+    std::fs::write(
+        dir.join("bad.toml"),
+        "base = \"office.toml\"\nseeds = 1\n[variants.doorkey]\nbase = 3\n",
+    )
+    .unwrap();
+    let err = Experiment::load(&dir.join("bad.toml")).unwrap_err();
+    assert!(err.to_string().contains("variants.doorkey.base"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -26,6 +26,10 @@ pub struct SweepArgs {
     /// Runs at once, one thread each (default: the number of cores).
     #[arg(long)]
     jobs: Option<usize>,
+    /// Refuse every run whose rules cannot act as written (as `train --strict`; an
+    /// experiment file says it with `strict = true`).
+    #[arg(long)]
+    strict: bool,
     /// Print the runs (id and folder) without running them.
     #[arg(long)]
     plan: bool,
@@ -42,6 +46,9 @@ pub fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
     let exp = Experiment::load(&args.experiment)?;
     let out = args.out.clone().unwrap_or_else(|| exp.out.clone());
     let mut runs = plan(&exp, &out)?;
+    if args.strict {
+        runs.iter_mut().for_each(|r| r.strict = true);
+    }
     let all = runs.len();
     if let Some((i, n)) = args.shard {
         runs = shard(runs, i, n);

@@ -32,6 +32,11 @@ pub struct TrainArgs {
     /// Replace an earlier run in the output folder (every file of it is removed first).
     #[arg(long)]
     force: bool,
+    /// Refuse rules that cannot act as written (a body atom nothing defines, `do(c)` for no
+    /// action `c`, no `do/1` at all) instead of training with a note: such a run would be
+    /// plain DQN.
+    #[arg(long)]
+    strict: bool,
     /// Continue the run in `--out` from its last checkpoint (its own config.toml is used),
     /// to exactly the result of an uninterrupted run.
     #[arg(long, conflicts_with_all = ["config", "sets", "seed", "force"])]
@@ -82,6 +87,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
         start,
         stop: Some(stop),
         stop_after_checkpoint: args.stop_at_checkpoint,
+        strict: args.strict,
     };
     let mut console = Console::new(args.quiet);
     let trained = srdqn_run::train(&config, &out, options, &mut console)?;

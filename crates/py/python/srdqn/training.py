@@ -35,6 +35,7 @@ def train(
     seed: Optional[int] = None,
     force: bool = False,
     resume: bool = False,
+    strict: bool = False,
 ) -> Path:
     """Trains one run with the Rust trainer into the run folder ``out``; returns the folder.
 
@@ -52,6 +53,10 @@ def train(
         seed: the run's seed (overrides the config's ``seed``).
         force: replace a run already in ``out`` (otherwise that is an error).
         resume: continue the checkpointed run in ``out`` exactly where it stopped.
+        strict: refuse rules that cannot act as written (a body atom nothing defines,
+            ``do(c)`` for no action ``c``, no ``do/1`` at all) with a ``RunError`` before
+            anything is written, instead of training with a note in ``run.log`` (such a run
+            would be plain DQN).
 
     Returns:
         The run folder, holding ``config.toml``, ``episodes.csv``, ``evals.csv``,
@@ -72,7 +77,9 @@ def train(
     if seed is not None:
         all_sets.append(f"seed={int(seed)}")
     out_arg = None if out is None else os.fspath(out)
-    kwargs: Dict[str, Any] = dict(sets=all_sets, force=bool(force), resume=bool(resume))
+    kwargs: Dict[str, Any] = dict(
+        sets=all_sets, force=bool(force), resume=bool(resume), strict=bool(strict)
+    )
     if config is None:
         if not resume:
             raise TypeError("train() needs a config (a path, TOML text or a dict)")
