@@ -100,6 +100,8 @@ pub struct EvalRow {
     pub mean_length: f64,
     /// Share of episodes with a positive return.
     pub success_rate: f64,
+    /// Mean Σ γᵗ·rₜ of the episodes, with the run's γ (the paper's metric).
+    pub mean_discounted_return: f64,
 }
 
 /// What a finished run reports.
@@ -631,7 +633,7 @@ pub fn train<E: Augmentation, G: Guidance>(
 
         // --- 6. Greedy evaluation.
         if run.n_eval_episodes > 0 && run.eval_freq > 0 && step % run.eval_freq == 0 {
-            let row = evaluate(eval_env, &mut state.online, run, step)?;
+            let row = evaluate(eval_env, &mut state.online, run, step, config.gamma)?;
             observer.evaluation(&row)?;
             final_eval = Some(row);
         }
@@ -668,7 +670,7 @@ pub fn train<E: Augmentation, G: Guidance>(
     }
 
     if run.n_eval_episodes > 0 && final_eval.as_ref().is_none_or(|e| e.step != step) {
-        let row = evaluate(eval_env, &mut state.online, run, step)?;
+        let row = evaluate(eval_env, &mut state.online, run, step, config.gamma)?;
         observer.evaluation(&row)?;
         final_eval = Some(row);
     }
@@ -744,18 +746,21 @@ pub fn evaluation_episode<E: Augmentation>(
 /// `run.n_eval_episodes` greedy episodes on the fixed evaluation seeds, the network alone (no
 /// guidance), with a random action at probability `run.eval_epsilon` (its own generator per
 /// episode, so the same episodes at every evaluation count). Returns count the environment's
-/// reward alone ([`Augmentation::split_reward`]).
+/// reward alone ([`Augmentation::split_reward`]); `gamma` discounts `mean_discounted_return`.
 pub fn evaluate<E: Augmentation>(
     env: &mut E,
     online: &mut QNetwork,
     run: &RunSpec,
     step: u64,
+    gamma: f64,
 ) -> Result<EvalRow, TrainError> {
     let mut obs = vec![0u8; env.spec().obs_len()];
     let n = run.n_eval_episodes;
     let (mut sum, mut sum_sq, mut len_sum, mut wins) = (0.0, 0.0, 0.0, 0u64);
+    let mut discounted = 0.0;
     for k in 0..n {
-        let e = evaluation_episode(env, online, &mut obs, run.seed, k, run.eval_epsilon, 1.0)?;
+        let e = evaluation_episode(env, online, &mut obs, run.seed, k, run.eval_epsilon, gamma)?;
+        discounted += e.discounted;
         sum += e.ret;
         sum_sq += e.ret * e.ret;
         len_sum += e.length as f64;
@@ -768,5 +773,6 @@ pub fn evaluate<E: Augmentation>(
         std_return: (sum_sq / n as f64 - mean * mean).max(0.0).sqrt(),
         mean_length: len_sum / n as f64,
         success_rate: wins as f64 / n as f64,
+        mean_discounted_return: discounted / n as f64,
     })
 }

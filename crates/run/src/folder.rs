@@ -104,7 +104,7 @@ pub const EPISODE_COLUMNS: [(&str, &str); 14] = [
 pub const TIMING_COLUMNS: usize = 2;
 
 /// Columns of `evals.csv`, in order, with their meaning.
-pub const EVAL_COLUMNS: [(&str, &str); 5] = [
+pub const EVAL_COLUMNS: [(&str, &str); 6] = [
     ("step", "env steps of training done"),
     (
         "mean_return",
@@ -113,10 +113,14 @@ pub const EVAL_COLUMNS: [(&str, &str); 5] = [
     ("std_return", "standard deviation of their returns"),
     ("mean_length", "mean episode length"),
     ("success_rate", "share of episodes with a positive return"),
+    (
+        "mean_discounted_return",
+        "mean of their Σ γᵗ·rₜ with the run's γ (the paper's metric)",
+    ),
 ];
 
 /// Fields of `summary.json`.
-pub const SUMMARY_FIELDS: [(&str, &str); 10] = [
+pub const SUMMARY_FIELDS: [(&str, &str); 11] = [
     ("steps", "env steps done"),
     ("episodes", "episodes finished"),
     ("gradient_steps", "gradient steps taken"),
@@ -134,6 +138,10 @@ pub const SUMMARY_FIELDS: [(&str, &str); 10] = [
         "mean return of the last greedy evaluation",
     ),
     ("final_eval_success_rate", "its success rate"),
+    (
+        "final_eval_mean_discounted_return",
+        "its mean discounted return (the run's γ)",
+    ),
     ("gamma", "the run's γ"),
     ("method", "RM-DQN, SR-DQN or DQN"),
 ];
@@ -174,8 +182,13 @@ pub fn episode_line(row: &EpisodeRow) -> String {
 /// One `evals.csv` line (no newline).
 pub fn eval_line(row: &EvalRow) -> String {
     format!(
-        "{},{},{},{},{}",
-        row.step, row.mean_return, row.std_return, row.mean_length, row.success_rate
+        "{},{},{},{},{},{}",
+        row.step,
+        row.mean_return,
+        row.std_return,
+        row.mean_length,
+        row.success_rate,
+        row.mean_discounted_return
     )
 }
 
@@ -467,8 +480,8 @@ impl RunFolder {
     /// Reopens the tables of a checkpointed run, cut back to the checkpoint's `rows`.
     pub fn reopen_tables(&self, rows: (u64, u64)) -> Result<Tables, RunError> {
         Ok(Tables {
-            episodes: truncate_csv(&self.path(EPISODES_FILE), rows.0)?,
-            evals: truncate_csv(&self.path(EVALS_FILE), rows.1)?,
+            episodes: truncate_csv(&self.path(EPISODES_FILE), rows.0, &header(&EPISODE_COLUMNS))?,
+            evals: truncate_csv(&self.path(EVALS_FILE), rows.1, &header(&EVAL_COLUMNS))?,
             rows,
             dir: self.dir.clone(),
         })
@@ -766,6 +779,8 @@ pub struct SummaryFile {
     pub final_eval_mean_return: Option<f64>,
     /// The last greedy evaluation's success rate.
     pub final_eval_success_rate: Option<f64>,
+    /// The last greedy evaluation's mean discounted return.
+    pub final_eval_mean_discounted_return: Option<f64>,
     /// The run's γ.
     pub gamma: f64,
     /// `SR-DQN`, `RM-DQN` or `DQN`.
@@ -784,6 +799,7 @@ pub fn summary_json(summary: &Summary, wall_seconds: f64, config: &RunConfig) ->
         wall_seconds,
         final_eval_mean_return: final_eval.map(|e| e.mean_return),
         final_eval_success_rate: final_eval.map(|e| e.success_rate),
+        final_eval_mean_discounted_return: final_eval.map(|e| e.mean_discounted_return),
         gamma: config.agent.gamma,
         method: config.method().to_string(),
     }
@@ -878,8 +894,15 @@ pub fn failpoint(name: &str) -> std::io::Result<()> {
 
 /// Keeps the header and the first `rows` lines of a CSV file (dropping anything after, such
 /// as a half-written line), and opens it for appending.
-fn truncate_csv(path: &Path, rows: u64) -> Result<BufWriter<File>, RunError> {
+fn truncate_csv(path: &Path, rows: u64, header: &str) -> Result<BufWriter<File>, RunError> {
     let text = fs::read_to_string(path).map_err(io_err("cannot read", path))?;
+    if text.lines().next() != Some(header) {
+        // Rows of this version appended under another header would misread every column.
+        return Err(RunError::Checkpoint {
+            path: path.to_path_buf(),
+            message: format!("has columns other than this version's ({header})"),
+        });
+    }
     let kept: Vec<&str> = text.split_inclusive('\n').take(rows as usize + 1).collect();
     if kept.len() != rows as usize + 1 || !kept.last().is_some_and(|l| l.ends_with('\n')) {
         return Err(RunError::Checkpoint {
