@@ -7,7 +7,7 @@
 #
 # The venv is crates/py/.venv (gitignored; PYTHON=python3.X picks the interpreter, >= 3.9).
 # It gets maturin, gymnasium 1.x, numpy, pytest, and for the differential tests minigrid 3.2.0
-# and clingo 5.8.3; pip is only asked again when this script's package list changes.
+# and clingo 5.8.3, and TensorBoard (its event reader checks ours); pip is only asked again when this script's package list changes.
 # crates/py is its own Cargo workspace (excluded from the main one, so `cargo test --workspace`
 # needs no Python), with its own Cargo.lock and target folder.
 set -euo pipefail
@@ -20,7 +20,7 @@ crate="$root/crates/py"
 venv="$crate/.venv"
 python=${PYTHON:-python3}
 
-packages=("maturin>=1.7,<2" "gymnasium>=1.0,<2" "numpy>=1.21" "pytest>=7" "minigrid==3.2.0" "clingo==5.8.3")
+packages=("maturin>=1.7,<2" "gymnasium>=1.0,<2" "numpy>=1.21" "pytest>=7" "minigrid==3.2.0" "clingo==5.8.3" "tensorboard>=2.14")
 
 if [ ! -x "$venv/bin/python" ]; then
     "$python" -m venv "$venv"

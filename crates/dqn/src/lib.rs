@@ -43,6 +43,8 @@ pub use config::{
 };
 pub use guidance::{Guidance, GuidanceStats, NoGuidance};
 pub use reward_machine::{RewardMachineEnv, RmEnvError, RmOptions, Shaping};
+use srdqn_nn::QNetwork;
+
 pub use train::{
     EpisodeRow, EvalEpisode, EvalRow, RunSpec, Summary, TrainState, buffer_size_checked,
     episode_seed, eval_noise_seed, eval_seed, evaluate, evaluation_episode, initial_state,
@@ -96,8 +98,12 @@ pub trait Observer {
     fn episode(&mut self, _row: &EpisodeRow) -> Result<(), TrainError> {
         Ok(())
     }
-    /// A greedy evaluation finished.
-    fn evaluation(&mut self, _row: &EvalRow) -> Result<(), TrainError> {
+    /// A greedy evaluation of `online` finished.
+    fn evaluation(&mut self, _row: &EvalRow, _online: &QNetwork) -> Result<(), TrainError> {
+        Ok(())
+    }
+    /// `online` after a multiple of [`RunSpec::snapshot_freq`] env steps.
+    fn snapshot(&mut self, _step: u64, _online: &QNetwork) -> Result<(), TrainError> {
         Ok(())
     }
     /// Called every 1024 env steps.
@@ -131,7 +137,7 @@ impl Observer for Recorder {
         self.episodes.push(row.clone());
         Ok(())
     }
-    fn evaluation(&mut self, row: &EvalRow) -> Result<(), TrainError> {
+    fn evaluation(&mut self, row: &EvalRow, _online: &QNetwork) -> Result<(), TrainError> {
         self.evaluations.push(row.clone());
         Ok(())
     }

@@ -40,6 +40,9 @@ pub struct RunSpec {
     /// training (0: never). Which boundaries are checkpointed changes nothing that is learned
     /// or recorded, so a wall-clock period keeps the run a pure function of its seed.
     pub checkpoint_secs: f64,
+    /// Hand the online network to [`Observer::snapshot`] after every this many env steps
+    /// (0: never), as SB3's `CheckpointCallback` saves models.
+    pub snapshot_freq: u64,
 }
 
 impl Default for RunSpec {
@@ -53,6 +56,7 @@ impl Default for RunSpec {
             guide_warmup: true,
             checkpoint_freq: 0,
             checkpoint_secs: 0.0,
+            snapshot_freq: 0,
         }
     }
 }
@@ -634,8 +638,11 @@ pub fn train<E: Augmentation, G: Guidance>(
         // --- 6. Greedy evaluation.
         if run.n_eval_episodes > 0 && run.eval_freq > 0 && step % run.eval_freq == 0 {
             let row = evaluate(eval_env, &mut state.online, run, step, config.gamma)?;
-            observer.evaluation(&row)?;
+            observer.evaluation(&row, &state.online)?;
             final_eval = Some(row);
+        }
+        if run.snapshot_freq > 0 && step % run.snapshot_freq == 0 {
+            observer.snapshot(step, &state.online)?;
         }
         if step % 1024 == 0 {
             observer.progress(step, episodes);
@@ -671,7 +678,7 @@ pub fn train<E: Augmentation, G: Guidance>(
 
     if run.n_eval_episodes > 0 && final_eval.as_ref().is_none_or(|e| e.step != step) {
         let row = evaluate(eval_env, &mut state.online, run, step, config.gamma)?;
-        observer.evaluation(&row)?;
+        observer.evaluation(&row, &state.online)?;
         final_eval = Some(row);
     }
     (state.step, state.episodes, state.gradient_steps) = (step, episodes, gradient_steps);

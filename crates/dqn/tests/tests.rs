@@ -312,8 +312,12 @@ impl srdqn_dqn::Observer for Snapshot {
     fn episode(&mut self, row: &srdqn_dqn::EpisodeRow) -> Result<(), srdqn_dqn::TrainError> {
         self.rec.episode(row)
     }
-    fn evaluation(&mut self, row: &srdqn_dqn::EvalRow) -> Result<(), srdqn_dqn::TrainError> {
-        self.rec.evaluation(row)
+    fn evaluation(
+        &mut self,
+        row: &srdqn_dqn::EvalRow,
+        online: &srdqn_nn::QNetwork,
+    ) -> Result<(), srdqn_dqn::TrainError> {
+        self.rec.evaluation(row, online)
     }
     fn checkpoint(&mut self, state: &srdqn_dqn::TrainState) -> Result<(), srdqn_dqn::TrainError> {
         if self.first.is_none() {
@@ -602,7 +606,11 @@ impl srdqn_dqn::Observer for KeepFinal {
     fn episode(&mut self, _row: &srdqn_dqn::EpisodeRow) -> Result<(), TrainError> {
         Ok(())
     }
-    fn evaluation(&mut self, _row: &srdqn_dqn::EvalRow) -> Result<(), TrainError> {
+    fn evaluation(
+        &mut self,
+        _row: &srdqn_dqn::EvalRow,
+        _online: &srdqn_nn::QNetwork,
+    ) -> Result<(), TrainError> {
         Ok(())
     }
     fn finished(&mut self, state: &srdqn_dqn::TrainState) -> Result<(), TrainError> {

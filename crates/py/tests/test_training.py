@@ -465,3 +465,32 @@ def test_every_shipped_config_trains_loads_and_evaluates_as_its_run_did(tmp_path
         )
         summary = json.loads(out.stdout.strip().splitlines()[-1])
         assert np.isclose(summary["mean_return"], np.mean(returns)), out.stdout
+
+
+def test_tensorboard_events_read_back_with_tensorboards_own_reader(tmp_path):
+    """`tensorboard = true` writes scalars under SB3's names that TensorBoard's reader takes;
+    each evaluation's mean reward is the one in evals.csv."""
+    event_accumulator = pytest.importorskip(
+        "tensorboard.backend.event_processing.event_accumulator"
+    )
+    run = srdqn.train("tensorboard = true\n" + TINY, tmp_path / "tb")
+    acc = event_accumulator.EventAccumulator(str(run / "tensorboard"))
+    acc.Reload()
+    tags = set(acc.Tags()["scalars"])
+    assert {
+        "rollout/ep_rew_mean",
+        "rollout/ep_len_mean",
+        "rollout/exploration_rate",
+        "train/loss",
+        "time/fps",
+        "eval/mean_reward",
+        "eval/success_rate",
+        "eval/mean_discounted_reward",
+    } <= tags, tags
+    with open(run / "evals.csv", newline="") as f:
+        evals = list(csv.DictReader(f))
+    events = acc.Scalars("eval/mean_reward")
+    assert [e.step for e in events] == [int(r["step"]) for r in evals]
+    assert [e.value for e in events] == pytest.approx([float(r["mean_return"]) for r in evals])
+    eps = acc.Scalars("rollout/exploration_rate")
+    assert all(0.0 <= e.value <= 1.0 for e in eps) and eps[0].step < eps[-1].step

@@ -6,6 +6,8 @@
 //! checkpoint_freq = 100000         # optional: checkpoint every N env steps (0: by time only)
 //! checkpoint_secs = 60             # optional: and every N seconds of training (default 60)
 //! keep_final = "model"             # model (default): drop the checkpoint when complete | full
+//! snapshot_freq = 0                # optional: the network every N env steps (snapshots/)
+//! tensorboard = false              # optional: TensorBoard scalars (tensorboard/)
 //!
 //! [env]                            # `name`, then the keys of that domain's section
 //! name = "doorkey"                 # doorkey | officeworld
@@ -113,6 +115,14 @@ pub struct RunConfig {
     /// What a completed run keeps.
     #[serde(default)]
     pub keep_final: KeepFinal,
+    /// Write the network to `snapshots/model_<N>_steps.bin` after every this many env steps
+    /// (0: never; SB3's `CheckpointCallback`). `best_model.bin` is always kept.
+    #[serde(default, skip_serializing_if = "is_zero_u64")]
+    pub snapshot_freq: u64,
+    /// Also write TensorBoard scalars (SB3's `tensorboard_log`) to
+    /// `tensorboard/events.out.tfevents.srdqn` in the run folder.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub tensorboard: bool,
     /// The environment.
     pub env: EnvSection,
     /// How long to train.
@@ -157,6 +167,14 @@ impl Default for RewardMachineSection {
             rs_gamma: 0.9,
         }
     }
+}
+
+fn is_zero_u64(v: &u64) -> bool {
+    *v == 0
+}
+
+fn is_false(v: &bool) -> bool {
+    !*v
 }
 
 fn default_checkpoint_secs() -> f64 {
@@ -566,6 +584,7 @@ impl RunConfig {
             n_eval_episodes: self.eval.n_eval_episodes,
             eval_epsilon: self.eval.epsilon,
             checkpoint_freq: self.checkpoint_freq,
+            snapshot_freq: self.snapshot_freq,
             checkpoint_secs: self.checkpoint_secs,
             guide_warmup: self.advisor.as_ref().is_none_or(|a| a.guide_warmup),
         })

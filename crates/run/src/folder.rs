@@ -7,6 +7,9 @@
 //! | `evals.csv` | one row per greedy evaluation, columns [`EVAL_COLUMNS`] |
 //! | `summary.json` | written last, when the run is complete ([`SUMMARY_FIELDS`]) |
 //! | `model.bin` | the final online network (`srdqn_nn::encode`, no optimizer) |
+//! | `best_model.bin` | the network of the best greedy evaluation so far (the first of equal ones), as SB3's `EvalCallback` keeps it |
+//! | `snapshots/model_<N>_steps.bin` | with `snapshot_freq`: the network after every N env steps, as SB3's `CheckpointCallback` |
+//! | `tensorboard/events.out.tfevents.srdqn` | with `tensorboard = true`: TensorBoard scalars (SB3's names) |
 //! | `checkpoint/` | the state at an episode boundary: `state.json` (counters, CSV row counts, a checksum of every file), `online.bin` (with Adam), `target.bin`, `replay.bin.lz4` (the replay buffer, LZ4 frame format) |
 //! | `run.log` | what the run said (advisor notes, resume messages, errors), appended |
 //! | `.lock` | held exclusively by the process writing the run |
@@ -39,6 +42,7 @@ use srdqn_nn::{Adam, AdamConfig, QNetwork, ReplayBuffer};
 
 use crate::RunError;
 use crate::config::{KeepFinal, RunConfig};
+use crate::tensorboard::EventWriter;
 
 /// The resolved configuration.
 pub const CONFIG_FILE: &str = "config.toml";
@@ -50,6 +54,12 @@ pub const EVALS_FILE: &str = "evals.csv";
 pub const SUMMARY_FILE: &str = "summary.json";
 /// The final network.
 pub const MODEL_FILE: &str = "model.bin";
+/// The network of the best greedy evaluation so far.
+pub const BEST_MODEL_FILE: &str = "best_model.bin";
+/// Snapshots of the network every `snapshot_freq` env steps.
+pub const SNAPSHOTS_DIR: &str = "snapshots";
+/// TensorBoard's event file (`tensorboard = true`).
+pub const TENSORBOARD_FILE: &str = "tensorboard/events.out.tfevents.srdqn";
 /// The latest checkpoint.
 pub const CHECKPOINT_DIR: &str = "checkpoint";
 /// What the run said.
@@ -318,6 +328,9 @@ struct CheckpointMeta {
     /// Rows of episodes.csv and evals.csv (after the header) written when it was taken.
     episode_rows: u64,
     eval_rows: u64,
+    /// Bytes of the TensorBoard event file then (absent: none was written).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    tensorboard_bytes: Option<u64>,
     /// Length and CRC-32 of every other file of the checkpoint.
     files: Vec<FileSum>,
 }
@@ -336,9 +349,20 @@ const CHECKPOINT_FORMAT: u32 = 3;
 /// The replay buffer in a checkpoint (LZ4 frame format).
 const REPLAY_FILE: &str = "replay.bin.lz4";
 
-/// A checkpoint read back: the state, and the rows of `episodes.csv` and `evals.csv` written
-/// when it was taken.
-pub type Resumed = (TrainState, (u64, u64));
+/// A checkpoint read back: the state, and what the run had written when it was taken.
+pub type Resumed = (TrainState, Written);
+
+/// How much of its growing files a run had written (what a checkpoint records, and a resumed
+/// run cuts them back to).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Written {
+    /// Rows of `episodes.csv` after its header.
+    pub episodes: u64,
+    /// Rows of `evals.csv` after its header.
+    pub evals: u64,
+    /// Bytes of the TensorBoard event file, if the run writes one.
+    pub tensorboard: Option<u64>,
+}
 
 /// A run folder, locked for writing.
 pub struct RunFolder {
@@ -421,9 +445,12 @@ impl RunFolder {
             EVALS_FILE,
             SUMMARY_FILE,
             MODEL_FILE,
+            BEST_MODEL_FILE,
+            TENSORBOARD_FILE,
             "config.tmp",
             "summary.tmp",
             "model.tmp",
+            "best_model.tmp",
         ] {
             let p = self.path(name);
             match fs::remove_file(&p) {
@@ -438,7 +465,12 @@ impl RunFolder {
                 }
             }
         }
-        for name in [CHECKPOINT_DIR, "checkpoint.tmp", "checkpoint.old"] {
+        for name in [
+            CHECKPOINT_DIR,
+            "checkpoint.tmp",
+            "checkpoint.old",
+            SNAPSHOTS_DIR,
+        ] {
             remove_dir(&self.path(name))?;
         }
         Ok(())
@@ -460,8 +492,9 @@ impl RunFolder {
         Ok(crc32fast::hash(&bytes))
     }
 
-    /// Creates `episodes.csv` and `evals.csv` with their headers.
-    pub fn create_tables(&self) -> Result<Tables, RunError> {
+    /// Creates `episodes.csv` and `evals.csv` with their headers, and the TensorBoard event
+    /// file when `tensorboard`.
+    pub fn create_tables(&self, tensorboard: bool) -> Result<Tables, RunError> {
         let open = |name: &str, header: String| -> Result<BufWriter<File>, RunError> {
             let path = self.path(name);
             let mut w =
@@ -469,20 +502,44 @@ impl RunFolder {
             writeln!(w, "{header}").map_err(io_err("cannot write", &path))?;
             Ok(w)
         };
+        let events = match tensorboard {
+            true => {
+                let path = self.path(TENSORBOARD_FILE);
+                Some(EventWriter::create(&path, now()).map_err(io_err("cannot create", &path))?)
+            }
+            false => None,
+        };
         Ok(Tables {
             episodes: open(EPISODES_FILE, header(&EPISODE_COLUMNS))?,
             evals: open(EVALS_FILE, header(&EVAL_COLUMNS))?,
             rows: (0, 0),
+            events,
             dir: self.dir.clone(),
         })
     }
 
     /// Reopens the tables of a checkpointed run, cut back to the checkpoint's `rows`.
-    pub fn reopen_tables(&self, rows: (u64, u64)) -> Result<Tables, RunError> {
+    pub fn reopen_tables(&self, written: Written) -> Result<Tables, RunError> {
+        let path = self.path(TENSORBOARD_FILE);
+        let events = match written.tensorboard {
+            Some(bytes) => {
+                Some(EventWriter::reopen(&path, bytes).map_err(io_err("cannot open", &path))?)
+            }
+            None => None,
+        };
         Ok(Tables {
-            episodes: truncate_csv(&self.path(EPISODES_FILE), rows.0, &header(&EPISODE_COLUMNS))?,
-            evals: truncate_csv(&self.path(EVALS_FILE), rows.1, &header(&EVAL_COLUMNS))?,
-            rows,
+            episodes: truncate_csv(
+                &self.path(EPISODES_FILE),
+                written.episodes,
+                &header(&EPISODE_COLUMNS),
+            )?,
+            evals: truncate_csv(
+                &self.path(EVALS_FILE),
+                written.evals,
+                &header(&EVAL_COLUMNS),
+            )?,
+            rows: (written.episodes, written.evals),
+            events,
             dir: self.dir.clone(),
         })
     }
@@ -494,7 +551,7 @@ impl RunFolder {
     /// When a write fails (a full disk), the partial `checkpoint.tmp/` is removed and the
     /// previous checkpoint stays; when the swap fails, the previous one is put back if it
     /// can be. [`RunFolder::checkpoint_step`] then says which checkpoint a resume reads.
-    pub fn write_checkpoint(&self, state: &TrainState, rows: (u64, u64)) -> Result<(), RunError> {
+    pub fn write_checkpoint(&self, state: &TrainState, rows: Written) -> Result<(), RunError> {
         let tmp = self.path("checkpoint.tmp");
         remove_dir(&tmp)?;
         if let Err(e) = self.build_checkpoint(&tmp, state, rows) {
@@ -544,7 +601,7 @@ impl RunFolder {
         &self,
         tmp: &Path,
         state: &TrainState,
-        rows: (u64, u64),
+        rows: Written,
     ) -> Result<(), RunError> {
         fs::create_dir_all(tmp).map_err(io_err("cannot create", tmp))?;
         let mut files = Vec::new();
@@ -605,8 +662,9 @@ impl RunFolder {
             seconds_bits: state.seconds.to_bits(),
             pending_loss_sum_bits: state.pending_loss.0.to_bits(),
             pending_loss_count: state.pending_loss.1,
-            episode_rows: rows.0,
-            eval_rows: rows.1,
+            episode_rows: rows.episodes,
+            eval_rows: rows.evals,
+            tensorboard_bytes: rows.tensorboard,
             files,
         };
         let json = serde_json::to_vec_pretty(&meta).expect("plain data");
@@ -702,7 +760,14 @@ impl RunFolder {
             adam,
             buffer,
         };
-        Ok(Some((state, (meta.episode_rows, meta.eval_rows))))
+        Ok(Some((
+            state,
+            Written {
+                episodes: meta.episode_rows,
+                evals: meta.eval_rows,
+                tensorboard: meta.tensorboard_bytes,
+            },
+        )))
     }
 
     /// Writes the final files: `model.bin`, the checkpoint if `keep` is [`KeepFinal::Full`],
@@ -711,7 +776,7 @@ impl RunFolder {
     pub fn finish(
         &self,
         state: &TrainState,
-        rows: (u64, u64),
+        rows: Written,
         summary: &SummaryFile,
         keep: KeepFinal,
     ) -> Result<(), RunError> {
@@ -728,6 +793,43 @@ impl RunFolder {
             self.drop_checkpoint()?;
         }
         Ok(())
+    }
+
+    /// Writes `online` as `best_model.bin` (its greedy evaluation beat every earlier one).
+    pub fn write_best_model(&self, online: &QNetwork) -> Result<(), RunError> {
+        write_atomic(&self.path(BEST_MODEL_FILE), &srdqn_nn::encode(online, None))
+    }
+
+    /// Writes `online` as `snapshots/model_<step>_steps.bin`.
+    pub fn write_snapshot(&self, step: u64, online: &QNetwork) -> Result<(), RunError> {
+        let dir = self.path(SNAPSHOTS_DIR);
+        fs::create_dir_all(&dir).map_err(io_err("cannot create", &dir))?;
+        write_atomic(
+            &dir.join(format!("model_{step}_steps.bin")),
+            &srdqn_nn::encode(online, None),
+        )
+    }
+
+    /// The best mean return of the evaluations in `evals.csv` (what `best_model.bin` holds),
+    /// for a resumed run to go on comparing against.
+    pub fn best_eval(&self) -> Result<Option<f64>, RunError> {
+        let means = Table::read(&self.path(EVALS_FILE))?.numbers("mean_return")?;
+        Ok(means.into_iter().fold(None, |best: Option<f64>, m| {
+            Some(best.map_or(m, |b| b.max(m)))
+        }))
+    }
+
+    /// The returns and lengths of the last `n` episodes in `episodes.csv`, oldest first (what
+    /// a resumed run's means over recent episodes start from).
+    pub fn recent_episodes(&self, n: usize) -> Result<Vec<(f64, u64)>, RunError> {
+        let table = Table::read(&self.path(EPISODES_FILE))?;
+        let (returns, lengths) = (table.numbers("return")?, table.numbers("length")?);
+        let from = returns.len().saturating_sub(n);
+        Ok(returns[from..]
+            .iter()
+            .zip(&lengths[from..])
+            .map(|(&r, &l)| (r, l as u64))
+            .collect())
     }
 
     /// Removes the checkpoint folders (a complete run kept as [`KeepFinal::Model`]).
@@ -921,12 +1023,20 @@ fn truncate_csv(path: &Path, rows: u64, header: &str) -> Result<BufWriter<File>,
     Ok(BufWriter::new(file))
 }
 
-/// The two tables of a run being written, and their row counts.
+/// The two tables of a run being written, their row counts, and the TensorBoard events.
 pub struct Tables {
     episodes: BufWriter<File>,
     evals: BufWriter<File>,
     rows: (u64, u64),
+    events: Option<EventWriter>,
     dir: PathBuf,
+}
+
+/// Seconds since the Unix epoch (TensorBoard's wall time).
+fn now() -> f64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64())
 }
 
 impl Tables {
@@ -947,19 +1057,46 @@ impl Tables {
         self.flush()
     }
 
-    /// Flushes both tables.
+    /// TensorBoard scalars at `step` (nothing when the run writes no event file).
+    pub fn scalars(&mut self, step: u64, values: &[(&str, f64)]) -> Result<(), RunError> {
+        let Some(events) = &mut self.events else {
+            return Ok(());
+        };
+        let wall_time = now();
+        for (tag, value) in values {
+            events
+                .scalar(tag, step, *value as f32, wall_time)
+                .map_err(|source| RunError::Io {
+                    path: events.path().to_path_buf(),
+                    action: "cannot write",
+                    source,
+                })?;
+        }
+        Ok(())
+    }
+
+    /// Flushes both tables (and the events).
     pub fn flush(&mut self) -> Result<(), RunError> {
         self.episodes
             .flush()
             .map_err(io_err("cannot write", &self.dir.join(EPISODES_FILE)))?;
         self.evals
             .flush()
-            .map_err(io_err("cannot write", &self.dir.join(EVALS_FILE)))
+            .map_err(io_err("cannot write", &self.dir.join(EVALS_FILE)))?;
+        if let Some(events) = &mut self.events {
+            let path = events.path().to_path_buf();
+            events.flush().map_err(io_err("cannot write", &path))?;
+        }
+        Ok(())
     }
 
-    /// Rows written (after the headers): episodes, evaluations.
-    pub fn rows(&self) -> (u64, u64) {
-        self.rows
+    /// What has been written so far.
+    pub fn rows(&self) -> Written {
+        Written {
+            episodes: self.rows.0,
+            evals: self.rows.1,
+            tensorboard: self.events.as_ref().map(EventWriter::bytes),
+        }
     }
 }
 

@@ -61,6 +61,7 @@ pub mod report;
 pub mod runner;
 pub mod stats;
 pub mod sweep;
+pub mod tensorboard;
 
 use std::path::PathBuf;
 

@@ -78,6 +78,13 @@ impl TrainedPolicy {
         .ok_or_else(|| RunError::NoModel {
             dir: dir.to_path_buf(),
         })?;
+        Self::load_model(&config_path, &model_path)
+    }
+
+    /// The network in `model_path` (a run's `model.bin`, `best_model.bin`, a snapshot, or a
+    /// checkpoint's `online.bin`) of the run whose configuration is `config_path`.
+    pub fn load_model(config_path: &Path, model_path: &Path) -> Result<TrainedPolicy, RunError> {
+        let (config_path, model_path) = (config_path.to_path_buf(), model_path.to_path_buf());
         let config = RunConfig::load(&config_path, &[])?;
         let spec = build(&config, AdvisorUse::Never, SpecOf)?;
         let bytes = std::fs::read(&model_path).map_err(|source| RunError::Io {

@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use srdqn_advisor::FeatureMap;
 use srdqn_dqn::{Budget, EpisodeRow, EvalRow, Observer, Summary, TrainError, TrainState};
+use srdqn_nn::QNetwork;
 
 use crate::RunError;
 use crate::build::{AdvisorUse, Built, RunEnv, WithRun, build};
@@ -252,7 +253,7 @@ impl WithRun for Job<'_, '_> {
         } else {
             folder.clear()?;
             folder.write_config(config)?;
-            let tables = folder.create_tables()?;
+            let tables = folder.create_tables(config.tensorboard)?;
             say(
                 progress,
                 &format!(
@@ -276,11 +277,19 @@ impl WithRun for Job<'_, '_> {
             Budget::Episodes(_) => s.episodes,
         });
         progress.start(total, done, matches!(run.budget, Budget::Episodes(_)));
+        // A resumed run goes on from the best evaluation so far (`best_model.bin` holds it)
+        // and the last 100 episodes (the means it reports).
+        let (best_eval, recent) = match resume {
+            true => (folder.best_eval()?, folder.recent_episodes(100)?),
+            false => (None, Vec::new()),
+        };
         let mut recorder = Recorder {
             folder,
             tables,
+            best_eval,
+            recent_lengths: recent.iter().map(|e| e.1).collect(),
             progress: &mut *progress,
-            recent: std::collections::VecDeque::with_capacity(100),
+            recent: recent.iter().map(|e| e.0).collect(),
             checkpoints: 0,
             options,
             config,
@@ -346,6 +355,8 @@ struct Recorder<'a, 'p> {
     tables: Tables,
     progress: &'p mut dyn Progress,
     recent: std::collections::VecDeque<f64>,
+    recent_lengths: std::collections::VecDeque<u64>,
+    best_eval: Option<f64>,
     checkpoints: u64,
     options: TrainOptions<'a>,
     config: &'a RunConfig,
@@ -362,14 +373,53 @@ impl Observer for Recorder<'_, '_> {
         self.tables.episode(row).map_err(output)?;
         if self.recent.len() == 100 {
             self.recent.pop_front();
+            self.recent_lengths.pop_front();
         }
         self.recent.push_back(row.ret);
+        self.recent_lengths.push_back(row.length);
+        // SB3 logs every `log_interval` = 4 episodes, the means over the last 100.
+        if self.config.tensorboard && row.episode.is_multiple_of(4) {
+            let n = self.recent.len() as f64;
+            let mut values = vec![
+                ("rollout/ep_rew_mean", self.recent.iter().sum::<f64>() / n),
+                (
+                    "rollout/ep_len_mean",
+                    self.recent_lengths.iter().sum::<u64>() as f64 / n,
+                ),
+                ("rollout/exploration_rate", row.epsilon),
+                ("time/fps", row.step as f64 / row.wall_time.max(1e-9)),
+            ];
+            if let Some(loss) = row.mean_loss {
+                values.push(("train/loss", loss));
+            }
+            self.tables.scalars(row.step, &values).map_err(output)?;
+        }
         Ok(())
     }
 
-    fn evaluation(&mut self, row: &EvalRow) -> Result<(), TrainError> {
+    fn evaluation(&mut self, row: &EvalRow, online: &QNetwork) -> Result<(), TrainError> {
         self.last_eval = Some(row.clone());
-        self.tables.evaluation(row).map_err(output)
+        self.tables.evaluation(row).map_err(output)?;
+        // SB3's EvalCallback: a new best mean return (strictly) replaces the best model.
+        if self.best_eval.is_none_or(|best| row.mean_return > best) {
+            self.best_eval = Some(row.mean_return);
+            self.folder.write_best_model(online).map_err(output)?;
+        }
+        self.tables
+            .scalars(
+                row.step,
+                &[
+                    ("eval/mean_reward", row.mean_return),
+                    ("eval/mean_ep_length", row.mean_length),
+                    ("eval/success_rate", row.success_rate),
+                    ("eval/mean_discounted_reward", row.mean_discounted_return),
+                ],
+            )
+            .map_err(output)
+    }
+
+    fn snapshot(&mut self, step: u64, online: &QNetwork) -> Result<(), TrainError> {
+        self.folder.write_snapshot(step, online).map_err(output)
     }
 
     fn progress(&mut self, step: u64, episodes: u64) {

@@ -860,3 +860,104 @@ fn a_variant_may_have_its_own_base_config() {
     assert!(err.to_string().contains("variants.doorkey.base"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The records of a TensorBoard event file, each without its wall time (timing: a double
+/// right after the event's first tag byte), and without the `time/` scalars (timing too).
+fn events_without_wall_time(path: &Path) -> Vec<Vec<u8>> {
+    let bytes = std::fs::read(path).unwrap();
+    let mut at = 0;
+    let mut records = Vec::new();
+    while at < bytes.len() {
+        let len = u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap()) as usize;
+        let data = &bytes[at + 12..at + 12 + len];
+        assert_eq!(data[0], 0x09, "an event starts with its wall time");
+        if !data.windows(5).any(|w| w == b"time/") {
+            records.push(data[9..].to_vec());
+        }
+        at += 16 + len;
+    }
+    assert_eq!(at, bytes.len(), "whole records only");
+    records
+}
+
+/// SB3's callbacks: `best_model.bin` holds the network of the first best evaluation (it
+/// plays that evaluation's mean return again), `snapshot_freq` keeps the network every N
+/// steps, and the TensorBoard events of a run resumed from a checkpoint equal an
+/// uninterrupted run's.
+#[test]
+fn best_model_snapshots_and_tensorboard_events_survive_a_resume() {
+    let dir = tmp("callbacks");
+    let c = config(&[
+        "eval.eval_freq=500",
+        "snapshot_freq=2000",
+        "tensorboard=true",
+    ]);
+    let whole = dir.join("whole");
+    train(&c, &whole, fresh(false), &mut Silent).unwrap();
+    // The best evaluation, and the network that plays it.
+    let evals = std::fs::read_to_string(whole.join("evals.csv")).unwrap();
+    let means: Vec<f64> = evals
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    assert!(means.len() >= 10, "{evals}");
+    let best = means.iter().copied().fold(f64::MIN, f64::max);
+    let policy = srdqn_run::TrainedPolicy::load_model(
+        &whole.join("config.toml"),
+        &whole.join("best_model.bin"),
+    )
+    .unwrap();
+    let options = srdqn_run::EvalOptions {
+        first: 0,
+        episodes: c.eval.n_eval_episodes,
+        epsilon: 0.0,
+        seed: None,
+    };
+    assert_eq!(policy.evaluate(options).unwrap().mean_return(), best);
+    let mut snapshots: Vec<String> = std::fs::read_dir(whole.join("snapshots"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    snapshots.sort();
+    assert_eq!(snapshots, ["model_2000_steps.bin", "model_4000_steps.bin"]);
+    // The last snapshot at the budget's end is the final model.
+    let events = events_without_wall_time(&whole.join("tensorboard/events.out.tfevents.srdqn"));
+    let tagged = |tag: &str| {
+        events
+            .iter()
+            .filter(|e| e.windows(tag.len()).any(|w| w == tag.as_bytes()))
+            .count()
+    };
+    assert_eq!(tagged("eval/mean_reward"), means.len());
+    assert!(tagged("rollout/ep_rew_mean") > 5 && tagged("rollout/exploration_rate") > 5);
+    // Interrupted after its second checkpoint, then resumed: the same events and models.
+    let piece = dir.join("piece");
+    assert!(train(&c, &piece, stop_after(2), &mut Silent).is_err());
+    train(&c, &piece, resume(), &mut Silent).unwrap();
+    for file in [
+        "best_model.bin",
+        "model.bin",
+        "snapshots/model_4000_steps.bin",
+    ] {
+        assert_eq!(
+            std::fs::read(whole.join(file)).unwrap(),
+            std::fs::read(piece.join(file)).unwrap(),
+            "{file}"
+        );
+    }
+    let resumed = events_without_wall_time(&piece.join("tensorboard/events.out.tfevents.srdqn"));
+    let first = events.iter().zip(&resumed).position(|(a, b)| a != b);
+    assert!(
+        first.is_none(),
+        "event {first:?} differs: {:?} vs {:?}",
+        first.map(|i| String::from_utf8_lossy(&events[i]).into_owned()),
+        first.map(|i| String::from_utf8_lossy(&resumed[i]).into_owned())
+    );
+    // Off by default: no event file, no snapshots.
+    let plain = dir.join("plain");
+    train(&config(&[]), &plain, fresh(false), &mut Silent).unwrap();
+    assert!(!plain.join("tensorboard").exists() && !plain.join("snapshots").exists());
+    assert!(plain.join("best_model.bin").is_file());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -4,7 +4,7 @@
 //! into a loop, and how far apart the network's Q-values are (`--json` for scripts).
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
@@ -22,6 +22,11 @@ pub struct EvalArgs {
     /// checkpoint folder inside it.
     #[arg(long)]
     checkpoint: PathBuf,
+    /// Which network of the run folder: `final` (`model.bin`, the default), `best`
+    /// (`best_model.bin`, its best greedy evaluation), or a file (a snapshot,
+    /// `snapshots/model_N_steps.bin`).
+    #[arg(long, value_name = "final|best|FILE")]
+    model: Option<PathBuf>,
     /// Number of greedy episodes: the run's evaluation layouts 0 to N − 1 (the run's own
     /// evaluations play the first `n_eval_episodes` of them).
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
@@ -99,7 +104,18 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
             gif.display()
         );
     }
-    let policy = TrainedPolicy::load(&args.checkpoint)?;
+    let policy = match args.model.as_deref() {
+        None => TrainedPolicy::load(&args.checkpoint)?,
+        Some(m) if m == Path::new("final") => TrainedPolicy::load(&args.checkpoint)?,
+        Some(m) => {
+            let file = match m == Path::new("best") {
+                true => args.checkpoint.join(srdqn_run::folder::BEST_MODEL_FILE),
+                false => m.to_path_buf(),
+            };
+            let config = args.checkpoint.join(srdqn_run::folder::CONFIG_FILE);
+            TrainedPolicy::load_model(&config, &file)?
+        }
+    };
     // Unguided, the advisor only looks on (mode observe): the network acts alone, and the
     // loops are told apart by whether the rules had advice where they closed. RM-DQN runs
     // have no advisor.

@@ -291,8 +291,12 @@ impl Observer for Final {
     fn episode(&mut self, row: &srdqn_dqn::EpisodeRow) -> Result<(), TrainError> {
         self.0.episode(row)
     }
-    fn evaluation(&mut self, row: &srdqn_dqn::EvalRow) -> Result<(), TrainError> {
-        self.0.evaluation(row)
+    fn evaluation(
+        &mut self,
+        row: &srdqn_dqn::EvalRow,
+        online: &srdqn_nn::QNetwork,
+    ) -> Result<(), TrainError> {
+        self.0.evaluation(row, online)
     }
     fn finished(&mut self, state: &TrainState) -> Result<(), TrainError> {
         self.1 = Some(state.clone());
