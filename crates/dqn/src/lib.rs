@@ -15,14 +15,14 @@
 //! # Example
 //!
 //! ```
-//! use srdqn_dqn::{Budget, DqnConfig, NoGuidance, Recorder, RunSpec, train};
+//! use srdqn_dqn::{Budget, DqnConfig, NoGuidance, RowCollector, RunSpec, train};
 //! use srdqn_env::{OfficeWorld, OfficeWorldConfig};
 //!
 //! let mut env = OfficeWorld::new(OfficeWorldConfig::default()).unwrap();
 //! let mut eval_env = env.clone();
 //! let config = DqnConfig { learning_starts: 200, buffer_size: 10_000, ..DqnConfig::default() };
 //! let run = RunSpec { budget: Budget::Timesteps(1_000), n_eval_episodes: 2, ..RunSpec::default() };
-//! let mut record = Recorder::default();
+//! let mut record = RowCollector::default();
 //! let summary =
 //!     train(&mut env, &mut eval_env, &config, &run, &mut NoGuidance, &mut record, None).unwrap();
 //! assert_eq!(summary.steps, 1_000);
@@ -31,19 +31,19 @@
 
 #![forbid(unsafe_code)]
 
-mod augment;
 mod config;
 mod guidance;
 pub mod reward_machine;
 mod train;
+mod training_env;
 
-pub use augment::{Augmentation, Extra};
 pub use config::{
     Budget, DqnConfig, ExplorationSchedule, Extensions, ObsEncoding, Policy, epsilon,
 };
 pub use guidance::{Guidance, GuidanceStats, NoGuidance};
 pub use reward_machine::{RewardMachineEnv, RmEnvError, RmOptions, Shaping};
 use srdqn_nn::QNetwork;
+pub use training_env::{Extra, TrainingEnv};
 
 pub use train::{
     EpisodeRow, EvalEpisode, EvalRow, RunSpec, Summary, TrainState, buffer_size_checked,
@@ -125,14 +125,14 @@ pub trait Observer {
 
 /// An [`Observer`] that keeps every row in memory.
 #[derive(Clone, Debug, Default)]
-pub struct Recorder {
+pub struct RowCollector {
     /// Training episodes, in order.
     pub episodes: Vec<EpisodeRow>,
     /// Evaluations, in order.
     pub evaluations: Vec<EvalRow>,
 }
 
-impl Observer for Recorder {
+impl Observer for RowCollector {
     fn episode(&mut self, row: &EpisodeRow) -> Result<(), TrainError> {
         self.episodes.push(row.clone());
         Ok(())

@@ -9,7 +9,7 @@
 //!   γ·Φ(u′) − Φ(u) with the learner's γ (Φ = −V by value iteration with `rs_gamma` over the
 //!   transitions the environment's label sets can take, `Labelled::label_sets`; u′ counts as
 //!   terminal when the machine ends or the environment's episode *terminates*, not when it is
-//!   truncated, since the learner bootstraps there). [`Augmentation::split_reward`] reports the two parts, so
+//!   truncated, since the learner bootstraps there). [`TrainingEnv::split_reward`] reports the two parts, so
 //!   `episodes.csv` keeps the environment's return and the machine's apart.
 //! * **End**: `terminated` when the environment terminates or the machine reaches a terminal
 //!   state or falls off (no transition matched); `truncated` as the environment's.
@@ -19,7 +19,7 @@
 //!   (the state stays initial): an episode cannot end at its reset.
 //! * **CRM** (on request): after each step, one extra experience per other non-terminal state
 //!   u, the machine stepped from u on the same labels ([`RewardMachine::step`]): the replay
-//!   buffer stores them on the same observation frames ([`Augmentation::extra`]).
+//!   buffer stores them on the same observation frames ([`TrainingEnv::extra`]).
 //!
 //! Stepping allocates nothing.
 
@@ -27,7 +27,7 @@ use srdqn_env::{EnvSpec, Environment, Labelled, Step};
 use srdqn_nn::NO_STATE;
 use srdqn_rm::{Labels, Potentials, RewardMachine, StateId, Transition};
 
-use crate::augment::{Augmentation, Extra};
+use crate::training_env::{Extra, TrainingEnv};
 
 /// How RM-DQN uses the machine.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -271,7 +271,7 @@ impl<E: Environment + Labelled> Environment for RewardMachineEnv<E> {
     }
 }
 
-impl<E: Environment + Labelled> Augmentation for RewardMachineEnv<E> {
+impl<E: Environment + Labelled> TrainingEnv for RewardMachineEnv<E> {
     fn state_slots(&self) -> usize {
         self.machine.num_live_states()
     }

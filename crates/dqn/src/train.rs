@@ -11,9 +11,9 @@ use srdqn_nn::{
     ReplayBuffer, argmax, double_td_targets, td_targets,
 };
 
-use crate::augment::Augmentation;
 use crate::config::{Budget, DqnConfig, ExplorationSchedule, ObsEncoding, Policy, epsilon};
 use crate::guidance::Guidance;
+use crate::training_env::TrainingEnv;
 use crate::{Observer, TrainError};
 
 /// Everything about a run that is not a DQN hyperparameter.
@@ -270,7 +270,7 @@ const MAX_BUFFER_BYTES: u64 = 20_000_000_000;
 /// configuration is valid and the buffer fits in memory ([`initial_state`] allocates what this
 /// accepts). A run checks it before it writes its folder, so a buffer too large is refused with
 /// nothing written.
-pub fn buffer_size_checked<E: Augmentation>(
+pub fn buffer_size_checked<E: TrainingEnv>(
     config: &DqnConfig,
     run: &RunSpec,
     env: &E,
@@ -305,7 +305,7 @@ pub fn buffer_size_checked<E: Augmentation>(
 
 /// A fresh run's state: networks initialised from the run seed, an empty buffer (with the
 /// environment's state slots, and room for its experiences per step).
-pub fn initial_state<E: Augmentation>(
+pub fn initial_state<E: TrainingEnv>(
     config: &DqnConfig,
     run: &RunSpec,
     env: &E,
@@ -359,7 +359,7 @@ pub fn initial_state<E: Augmentation>(
 /// Flushes denormal floats to zero on the calling thread while it runs (see
 /// [`srdqn_nn::FlushDenormals`]) and restores the thread's previous setting when it returns,
 /// with a result or an error.
-pub fn train<E: Augmentation, G: Guidance>(
+pub fn train<E: TrainingEnv, G: Guidance>(
     env: &mut E,
     eval_env: &mut E,
     config: &DqnConfig,
@@ -714,7 +714,7 @@ pub struct EvalEpisode {
 /// `eval_seed(seed, k)`; `gamma` discounts the returned `discounted`. The training loop's
 /// evaluations and every consumer of a trained network (`srdqn eval`, Python) play the same
 /// episodes through this function.
-pub fn evaluation_episode<E: Augmentation>(
+pub fn evaluation_episode<E: TrainingEnv>(
     env: &mut E,
     online: &mut QNetwork,
     obs: &mut [u8],
@@ -753,8 +753,8 @@ pub fn evaluation_episode<E: Augmentation>(
 /// `run.n_eval_episodes` greedy episodes on the fixed evaluation seeds, the network alone (no
 /// guidance), with a random action at probability `run.eval_epsilon` (its own generator per
 /// episode, so the same episodes at every evaluation count). Returns count the environment's
-/// reward alone ([`Augmentation::split_reward`]); `gamma` discounts `mean_discounted_return`.
-pub fn evaluate<E: Augmentation>(
+/// reward alone ([`TrainingEnv::split_reward`]); `gamma` discounts `mean_discounted_return`.
+pub fn evaluate<E: TrainingEnv>(
     env: &mut E,
     online: &mut QNetwork,
     run: &RunSpec,

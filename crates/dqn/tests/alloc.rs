@@ -25,12 +25,7 @@ impl Observer for Marks {
 
 /// Trains on `env` and asserts that no allocation happens between the progress reports of
 /// the steady state.
-fn check<E: srdqn_dqn::Augmentation + Clone>(
-    env: E,
-    config: &DqnConfig,
-    run: &RunSpec,
-    what: &str,
-) {
+fn check<E: srdqn_dqn::TrainingEnv + Clone>(env: E, config: &DqnConfig, run: &RunSpec, what: &str) {
     check_guided(env, config, run, &mut NoGuidance, what);
 }
 
@@ -52,7 +47,7 @@ impl Guidance for AlwaysAdvise {
     }
 }
 
-fn check_guided<E: srdqn_dqn::Augmentation + Clone>(
+fn check_guided<E: srdqn_dqn::TrainingEnv + Clone>(
     mut env: E,
     config: &DqnConfig,
     run: &RunSpec,

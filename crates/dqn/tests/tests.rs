@@ -1,20 +1,20 @@
 //! DQN: ε schedules, determinism, learning a small task, and the guidance hooks.
 
 use srdqn_dqn::{
-    Budget, DqnConfig, ExplorationSchedule, Guidance, NoGuidance, ObsEncoding, Recorder, RunSpec,
-    Summary, TrainError, epsilon, train,
+    Budget, DqnConfig, ExplorationSchedule, Guidance, NoGuidance, ObsEncoding, RowCollector,
+    RunSpec, Summary, TrainError, epsilon, train,
 };
 use srdqn_env::{EnvSpec, Environment, OfficeWorld, OfficeWorldConfig, Step};
 
 /// Trains `env` from scratch (evaluations on a copy of it), recording every row.
-fn train_recorded<E: srdqn_dqn::Augmentation + Clone, G: Guidance>(
+fn train_recorded<E: srdqn_dqn::TrainingEnv + Clone, G: Guidance>(
     env: &mut E,
     config: &DqnConfig,
     run: &RunSpec,
     guidance: &mut G,
-) -> Result<(Summary, Recorder), TrainError> {
+) -> Result<(Summary, RowCollector), TrainError> {
     let mut eval_env = env.clone();
-    let mut rec = Recorder::default();
+    let mut rec = RowCollector::default();
     let summary = train(env, &mut eval_env, config, run, guidance, &mut rec, None)?;
     Ok((summary, rec))
 }
@@ -50,7 +50,7 @@ impl Corridor {
     }
 }
 
-impl srdqn_dqn::Augmentation for Corridor {}
+impl srdqn_dqn::TrainingEnv for Corridor {}
 
 impl Environment for Corridor {
     fn spec(&self) -> &EnvSpec {
@@ -304,7 +304,7 @@ fn bad_hyperparameters_name_the_key() {
 /// Keeps the first checkpoint's state and how many rows came before it.
 #[derive(Default)]
 struct Snapshot {
-    rec: Recorder,
+    rec: RowCollector,
     first: Option<(srdqn_dqn::TrainState, usize, usize)>,
 }
 
@@ -366,7 +366,7 @@ fn resuming_a_checkpoint_gives_the_uninterrupted_run() {
     assert!(state.step >= 2_000 && n_episodes > 0);
     let mut env = OfficeWorld::new(OfficeWorldConfig::default()).unwrap();
     let mut ev = env.clone();
-    let mut rest = Recorder::default();
+    let mut rest = RowCollector::default();
     train(
         &mut env,
         &mut ev,
@@ -392,7 +392,7 @@ struct Counter {
     taken: [u64; 5],
 }
 
-impl srdqn_dqn::Augmentation for Counter {}
+impl srdqn_dqn::TrainingEnv for Counter {}
 
 impl Environment for Counter {
     fn spec(&self) -> &EnvSpec {
@@ -620,7 +620,7 @@ impl srdqn_dqn::Observer for KeepFinal {
 }
 
 /// Trains from scratch (evaluations on a copy) and returns the final online network.
-fn train_final<E: srdqn_dqn::Augmentation + Clone, G: Guidance>(
+fn train_final<E: srdqn_dqn::TrainingEnv + Clone, G: Guidance>(
     env: &mut E,
     config: &DqnConfig,
     run: &RunSpec,
@@ -786,7 +786,7 @@ struct Parity {
     draws: u64,
 }
 
-impl srdqn_dqn::Augmentation for Parity {}
+impl srdqn_dqn::TrainingEnv for Parity {}
 
 impl Environment for Parity {
     fn spec(&self) -> &EnvSpec {

@@ -181,3 +181,32 @@ def test_bad_actions_raise_and_do_not_crash():
         office.step(4)
     with pytest.raises(ValueError, match="outside"):
         office.core.blocked(12, 0, 0)
+
+
+def test_minigrids_observation_wrappers_work_on_doorkey():
+    """MiniGrid's FullyObsWrapper and RGBImgObsWrapper read ``width``, ``height``, ``grid``,
+    ``agent_pos``, ``agent_dir``, ``highlight`` and ``get_frame`` of the environment: the
+    full view they build equals ``observation="full"``'s, step for step."""
+    wrappers = pytest.importorskip("minigrid.wrappers")
+    full = wrappers.FullyObsWrapper(srdqn.envs.DoorKeyEnv(size=6))
+    native = srdqn.envs.DoorKeyEnv(size=6, observation="full")
+    assert full.observation_space["image"].shape == (6, 6, 3)
+    obs, _ = full.reset(seed=11)
+    expected, _ = native.reset(seed=11)
+    rng = np.random.default_rng(0)
+    for _ in range(60):
+        assert np.array_equal(obs["image"], expected["image"])
+        action = int(rng.integers(0, 7))
+        obs, _, term, trunc, _ = full.step(action)
+        expected, _, term2, trunc2, _ = native.step(action)
+        assert (term, trunc) == (term2, trunc2)
+        if term or trunc:
+            break
+    rgb = wrappers.RGBImgObsWrapper(
+        srdqn.envs.DoorKeyEnv(size=6, render_mode="rgb_array", tile_size=8), tile_size=8
+    )
+    obs, _ = rgb.reset(seed=3)
+    assert obs["image"].shape == rgb.observation_space["image"].shape == (48, 48, 3)
+    assert np.array_equal(obs["image"], rgb.unwrapped.render())
+    image = wrappers.ImgObsWrapper(full)
+    assert image.reset(seed=11)[0].shape == (6, 6, 3)

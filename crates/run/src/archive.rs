@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 
 use crate::RunError;
 use crate::folder::{
-    CONFIG_FILE, EPISODES_FILE, EVALS_FILE, SUMMARY_FILE, Table, io_err, write_atomic,
+    CONFIG_FILE, CsvTable, EPISODES_FILE, EVALS_FILE, SUMMARY_FILE, io_err, write_atomic,
 };
 
 /// Rows of an archived run's condensed `episodes.csv`.
@@ -39,7 +39,7 @@ pub const ARCHIVE_COLUMNS: [&str; 6] = [
 
 /// The condensed `episodes.csv` of a run of `steps` env steps, from its full table.
 pub fn condense_episodes(text: &str, steps: u64, path: &Path) -> Result<String, RunError> {
-    let table = Table::parse(text, path);
+    let table = CsvTable::parse(text, path);
     if table.has(WEIGHT_COLUMN) {
         return Err(RunError::Config(format!(
             "{}: already condensed (it has an `{WEIGHT_COLUMN}` column)",

@@ -17,11 +17,11 @@ use rand_pcg::Pcg64Mcg;
 use serde::de::{DeserializeOwned, IntoDeserializer, MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize};
 use srdqn_advisor::FeatureMap;
-use srdqn_dqn::Augmentation;
+use srdqn_dqn::TrainingEnv;
 use srdqn_env::{Environment, FrameStack, Labelled};
 
 use crate::RunError;
-use crate::build::{Render, Sources};
+use crate::assemble::{Render, Sources};
 use crate::ceiling::{LayoutCeiling, Settings};
 use crate::config::{AdvisorSection, EnvSection, RunConfig};
 
@@ -86,14 +86,14 @@ pub trait Domain: 'static {
     /// The environment's own configuration, checked.
     type Config: Clone + Debug + PartialEq;
     /// The environment.
-    type Env: Environment + Labelled + Render + Augmentation + Clone + Send + 'static;
+    type Env: Environment + Labelled + Render + TrainingEnv + Clone + Send + 'static;
     /// Its feature map (state → facts).
     type Features: FeatureMap + Send + 'static;
     /// The observation with the object memory (`[agent.extensions] object_memory`) over a stack
     /// of views:
     /// built by [`Domain::remember`]. A domain without MiniGrid-coded views names
     /// `FrameStack<Self::Env>` here and refuses.
-    type Remembered: Environment + Render + Augmentation + Clone + Send + 'static;
+    type Remembered: Environment + Render + TrainingEnv + Clone + Send + 'static;
 
     /// The section as this domain's configuration, checked; an error names the key (`[env]
     /// size: …`).

@@ -231,21 +231,21 @@ pub(crate) fn io_err(action: &'static str, path: &Path) -> impl FnOnce(std::io::
 /// One of the run folder's CSV tables (`episodes.csv`, `evals.csv`, or an archived run's
 /// condensed `episodes.csv`), read whole, its columns picked by name. A last line without a
 /// newline is still being written by a running training and is left out.
-pub(crate) struct Table {
+pub(crate) struct CsvTable {
     rows: Vec<Vec<String>>,
     index: std::collections::BTreeMap<String, usize>,
     path: PathBuf,
 }
 
-impl Table {
+impl CsvTable {
     /// Reads the table at `path`.
-    pub(crate) fn read(path: &Path) -> Result<Table, RunError> {
+    pub(crate) fn read(path: &Path) -> Result<CsvTable, RunError> {
         let text = fs::read_to_string(path).map_err(io_err("cannot read", path))?;
-        Ok(Table::parse(&text, path))
+        Ok(CsvTable::parse(&text, path))
     }
 
     /// The table in `text`, read from `path` (named in errors).
-    pub(crate) fn parse(text: &str, path: &Path) -> Table {
+    pub(crate) fn parse(text: &str, path: &Path) -> CsvTable {
         let mut lines = text.split_inclusive('\n');
         let header = lines.next().unwrap_or("");
         let index = header
@@ -258,7 +258,7 @@ impl Table {
             .filter(|l| l.ends_with('\n'))
             .map(|l| l.trim_end().split(',').map(str::to_string).collect())
             .collect();
-        Table {
+        CsvTable {
             rows,
             index,
             path: path.to_path_buf(),
@@ -494,7 +494,7 @@ impl RunFolder {
 
     /// Creates `episodes.csv` and `evals.csv` with their headers, and the TensorBoard event
     /// file when `tensorboard`.
-    pub fn create_tables(&self, tensorboard: bool) -> Result<Tables, RunError> {
+    pub fn create_tables(&self, tensorboard: bool) -> Result<TableWriters, RunError> {
         let open = |name: &str, header: String| -> Result<BufWriter<File>, RunError> {
             let path = self.path(name);
             let mut w =
@@ -509,7 +509,7 @@ impl RunFolder {
             }
             false => None,
         };
-        Ok(Tables {
+        Ok(TableWriters {
             episodes: open(EPISODES_FILE, header(&EPISODE_COLUMNS))?,
             evals: open(EVALS_FILE, header(&EVAL_COLUMNS))?,
             rows: (0, 0),
@@ -519,7 +519,7 @@ impl RunFolder {
     }
 
     /// Reopens the tables of a checkpointed run, cut back to the checkpoint's `rows`.
-    pub fn reopen_tables(&self, written: Written) -> Result<Tables, RunError> {
+    pub fn reopen_tables(&self, written: Written) -> Result<TableWriters, RunError> {
         let path = self.path(TENSORBOARD_FILE);
         let events = match written.tensorboard {
             Some(bytes) => {
@@ -527,7 +527,7 @@ impl RunFolder {
             }
             None => None,
         };
-        Ok(Tables {
+        Ok(TableWriters {
             episodes: truncate_csv(
                 &self.path(EPISODES_FILE),
                 written.episodes,
@@ -813,7 +813,7 @@ impl RunFolder {
     /// The best mean return of the evaluations in `evals.csv` (what `best_model.bin` holds),
     /// for a resumed run to go on comparing against.
     pub fn best_eval(&self) -> Result<Option<f64>, RunError> {
-        let means = Table::read(&self.path(EVALS_FILE))?.numbers("mean_return")?;
+        let means = CsvTable::read(&self.path(EVALS_FILE))?.numbers("mean_return")?;
         Ok(means.into_iter().fold(None, |best: Option<f64>, m| {
             Some(best.map_or(m, |b| b.max(m)))
         }))
@@ -822,7 +822,7 @@ impl RunFolder {
     /// The returns and lengths of the last `n` episodes in `episodes.csv`, oldest first (what
     /// a resumed run's means over recent episodes start from).
     pub fn recent_episodes(&self, n: usize) -> Result<Vec<(f64, u64)>, RunError> {
-        let table = Table::read(&self.path(EPISODES_FILE))?;
+        let table = CsvTable::read(&self.path(EPISODES_FILE))?;
         let (returns, lengths) = (table.numbers("return")?, table.numbers("length")?);
         let from = returns.len().saturating_sub(n);
         Ok(returns[from..]
@@ -1024,7 +1024,7 @@ fn truncate_csv(path: &Path, rows: u64, header: &str) -> Result<BufWriter<File>,
 }
 
 /// The two tables of a run being written, their row counts, and the TensorBoard events.
-pub struct Tables {
+pub struct TableWriters {
     episodes: BufWriter<File>,
     evals: BufWriter<File>,
     rows: (u64, u64),
@@ -1039,7 +1039,7 @@ fn now() -> f64 {
         .map_or(0.0, |d| d.as_secs_f64())
 }
 
-impl Tables {
+impl TableWriters {
     /// Appends a training episode.
     pub fn episode(&mut self, row: &EpisodeRow) -> Result<(), RunError> {
         writeln!(self.episodes, "{}", episode_line(row))

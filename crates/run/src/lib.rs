@@ -51,7 +51,7 @@
 #![forbid(unsafe_code)]
 
 pub mod archive;
-pub mod build;
+pub mod assemble;
 pub mod ceiling;
 pub mod config;
 pub mod domain;
@@ -65,7 +65,7 @@ pub mod tensorboard;
 
 use std::path::PathBuf;
 
-pub use build::{AdvisorUse, Built, Render, RunEnv, Sources, WithRun, build};
+pub use assemble::{AdvisorUse, Built, Render, RunEnv, Sources, WithRun, build};
 pub use config::{KeepFinal, RuleSet, RunConfig};
 pub use folder::{RunFolder, Status};
 pub use policy::{BuiltEnv, EvalOptions, EvalReport, TrainedPolicy, build_env};

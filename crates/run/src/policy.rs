@@ -13,7 +13,7 @@ use srdqn_env::EnvSpec;
 use srdqn_nn::QNetwork;
 
 use crate::RunError;
-use crate::build::{AdvisorUse, Built, RunEnv, WithRun, build};
+use crate::assemble::{AdvisorUse, Built, RunEnv, WithRun, build};
 use crate::config::RunConfig;
 use crate::folder::{CONFIG_FILE, MODEL_FILE};
 

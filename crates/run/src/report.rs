@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::RunError;
-use crate::folder::{EPISODES_FILE, EVALS_FILE, SUMMARY_FILE, Table};
+use crate::folder::{CsvTable, EPISODES_FILE, EVALS_FILE, SUMMARY_FILE};
 
 /// One tenth of a run: mean discounted return and mean return of its training episodes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,7 +46,7 @@ pub struct RunReport {
 impl RunReport {
     /// Reads the run folder `dir`.
     pub fn read(dir: &Path) -> Result<RunReport, RunError> {
-        let episodes = Table::read(&dir.join(EPISODES_FILE))?;
+        let episodes = CsvTable::read(&dir.join(EPISODES_FILE))?;
         let steps_col = episodes.numbers("step")?;
         let ret = episodes.numbers("return")?;
         let disc = episodes.numbers("discounted_return")?;
@@ -79,7 +79,7 @@ impl RunReport {
                 });
             }
         }
-        let evals_table = Table::read(&dir.join(EVALS_FILE))?;
+        let evals_table = CsvTable::read(&dir.join(EVALS_FILE))?;
         let es = evals_table.numbers("step")?;
         let em = evals_table.numbers("mean_return")?;
         let esr = evals_table.numbers("success_rate")?;

@@ -9,9 +9,9 @@ use srdqn_dqn::{Budget, EpisodeRow, EvalRow, Observer, Summary, TrainError, Trai
 use srdqn_nn::QNetwork;
 
 use crate::RunError;
-use crate::build::{AdvisorUse, Built, RunEnv, WithRun, build};
+use crate::assemble::{AdvisorUse, Built, RunEnv, WithRun, build};
 use crate::config::RunConfig;
-use crate::folder::{RunFolder, Status, Tables, summary_json};
+use crate::folder::{RunFolder, Status, TableWriters, summary_json};
 
 /// How to start.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -283,7 +283,7 @@ impl WithRun for Job<'_, '_> {
             true => (folder.best_eval()?, folder.recent_episodes(100)?),
             false => (None, Vec::new()),
         };
-        let mut recorder = Recorder {
+        let mut writer = FolderWriter {
             folder,
             tables,
             best_eval,
@@ -302,10 +302,10 @@ impl WithRun for Job<'_, '_> {
             &config.agent,
             &run,
             &mut guidance,
-            &mut recorder,
+            &mut writer,
             state,
         );
-        drop(recorder);
+        drop(writer);
         progress.finish();
         let summary = match result {
             Ok(summary) => summary,
@@ -350,9 +350,9 @@ fn describe(budget: Budget) -> String {
 }
 
 /// The observer that writes the run's folder and reports progress.
-struct Recorder<'a, 'p> {
+struct FolderWriter<'a, 'p> {
     folder: &'a RunFolder,
-    tables: Tables,
+    tables: TableWriters,
     progress: &'p mut dyn Progress,
     recent: std::collections::VecDeque<f64>,
     recent_lengths: std::collections::VecDeque<u64>,
@@ -368,7 +368,7 @@ fn output(e: RunError) -> TrainError {
     TrainError::Output(crate::error_chain(&e))
 }
 
-impl Observer for Recorder<'_, '_> {
+impl Observer for FolderWriter<'_, '_> {
     fn episode(&mut self, row: &EpisodeRow) -> Result<(), TrainError> {
         self.tables.episode(row).map_err(output)?;
         if self.recent.len() == 100 {

@@ -177,13 +177,13 @@ fn caption(
 }
 
 /// The GIF of `--gif`: frames with captions, the frame size fixed by the first.
-struct Recorder {
+struct GifWriter {
     file: Option<srdqn_render::GifFile>,
     path: PathBuf,
     delay: u16,
 }
 
-impl Recorder {
+impl GifWriter {
     fn push(&mut self, picture: &srdqn_render::Image, lines: &[String]) -> anyhow::Result<()> {
         // Font pixels of 2 where a line of 36 characters fits, else of 1.
         let scale = if picture.width() >= 36 * 12 { 2 } else { 1 };
@@ -230,7 +230,7 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
     // whether that key is the door's, the door's state).
     let mut looped_by_state = std::collections::BTreeMap::<String, u64>::new();
     let (mut spread_sum, mut spread_n) = (0.0f64, 0u64);
-    let mut gif = args.gif.as_ref().map(|path| Recorder {
+    let mut gif = args.gif.as_ref().map(|path| GifWriter {
         file: None,
         path: path.clone(),
         delay: args.gif_delay,
@@ -335,7 +335,7 @@ fn evaluate<E: RunEnv, F: FeatureMap>(
         looped_failures += (in_loop && ret <= 0.0) as u64;
         length_sum += length;
     }
-    if let Some(Recorder {
+    if let Some(GifWriter {
         file: Some(file),
         path,
         ..

@@ -2,8 +2,8 @@
 //! scripted environment; CRM's buffer contents and determinism of training.
 
 use srdqn_dqn::{
-    Augmentation, Budget, DqnConfig, Extra, NoGuidance, Observer, Recorder, RewardMachineEnv,
-    RmOptions, RunSpec, Shaping, TrainError, TrainState, train,
+    Budget, DqnConfig, Extra, NoGuidance, Observer, RewardMachineEnv, RmOptions, RowCollector,
+    RunSpec, Shaping, TrainError, TrainState, TrainingEnv, train,
 };
 use srdqn_env::{
     EnvSpec, Environment, Labelled, OfficeWorld, OfficeWorldConfig, Proposition, Step, label_bit,
@@ -285,7 +285,7 @@ fn crm_gives_one_experience_per_other_live_state() {
 
 /// Keeps the final state.
 #[derive(Default)]
-struct Final(Recorder, Option<TrainState>);
+struct Final(RowCollector, Option<TrainState>);
 
 impl Observer for Final {
     fn episode(&mut self, row: &srdqn_dqn::EpisodeRow) -> Result<(), TrainError> {
@@ -367,7 +367,7 @@ fn crm_stores_every_live_state_per_step_on_shared_frames() {
 fn rm_dqn_training_is_deterministic() {
     for crm in [false, true] {
         let (a, b) = (train_office(crm, 3000), train_office(crm, 3000));
-        let strip = |r: &Recorder| {
+        let strip = |r: &RowCollector| {
             r.episodes
                 .iter()
                 .map(|e| {

@@ -199,6 +199,56 @@ class DoorKeyEnv(gym.Env):
         """The step limit."""
         return self.core.max_steps
 
+    # What MiniGrid's wrappers read of ``env.unwrapped`` (``FullyObsWrapper``,
+    # ``RGBImgObsWrapper``, ``RGBImgPartialObsWrapper`` aside: it needs the agent's view).
+    @property
+    def width(self) -> int:
+        """The grid's width, walls included."""
+        return self.core.width
+
+    @property
+    def height(self) -> int:
+        """The grid's height, walls included."""
+        return self.core.height
+
+    @property
+    def grid(self) -> "_Grid":
+        """The world without the agent, as MiniGrid's ``env.grid``: ``grid.encode()``."""
+        return _Grid(self.core)
+
+    #: MiniGrid's ``highlight`` (``get_frame`` does not shade the agent's view).
+    highlight = True
+
+    def get_frame(self, highlight: bool = True, tile_size: int = 32, agent_pov: bool = False):
+        """The world as an ``(height*tile_size, width*tile_size, 3)`` image, as MiniGrid's
+        ``get_frame`` (``highlight`` and ``agent_pov`` are not supported: the whole world is
+        drawn, unshaded)."""
+        if agent_pov:
+            raise NotImplementedError("get_frame(agent_pov=True): the agent's view is not drawn")
+        return _render.doorkey_rgb(self.core, int(tile_size))
+
+
+class _Grid:
+    """The part of MiniGrid's ``Grid`` that its wrappers use."""
+
+    def __init__(self, core):
+        self._core = core
+
+    @property
+    def width(self) -> int:
+        return self._core.width
+
+    @property
+    def height(self) -> int:
+        return self._core.height
+
+    def encode(self, vis_mask=None) -> np.ndarray:
+        """``(width, height, 3)`` ``uint8``, MiniGrid's object, colour and state codes, indexed
+        ``[x, y]``, without the agent (``vis_mask`` is not supported)."""
+        if vis_mask is not None:
+            raise NotImplementedError("Grid.encode(vis_mask=...)")
+        return np.array(self._core.grid(), dtype=np.uint8)
+
 
 class _CoreSteps:
     """Gymnasium's reset and step over a native core whose ``reset(seed)`` returns the

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Domain, PyValue, PythonEnv};
 use crate::RunError;
-use crate::build::{Render, Sources, builtin, machines, sources};
+use crate::assemble::{Render, Sources, builtin, machines, sources};
 use crate::ceiling::{self, LayoutCeiling, Settings};
 use crate::config::{AdvisorSection, MAX_DOORKEY_SIZE};
 

@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 
 use srdqn_advisor::{Advisor, FeatureMap, Mode};
-use srdqn_dqn::{Augmentation, RewardMachineEnv, RmOptions, Shaping};
+use srdqn_dqn::{RewardMachineEnv, RmOptions, Shaping, TrainingEnv};
 use srdqn_env::{Environment, FrameStack, Labelled, ObjectMemory};
 use srdqn_render::Image;
 use srdqn_rm::RewardMachine;
@@ -172,10 +172,10 @@ macro_rules! render_as_inner {
 render_as_inner!(FrameStack, ObjectMemory);
 
 /// What a built environment can do: step (Gymnasium's API, with what a reward machine adds:
-/// [`Augmentation`]), be cloned for evaluation, be drawn, and move to a worker thread of a
+/// [`TrainingEnv`]), be cloned for evaluation, be drawn, and move to a worker thread of a
 /// sweep.
-pub trait RunEnv: Augmentation + Clone + Render + Send + 'static {}
-impl<E: Augmentation + Clone + Render + Send + 'static> RunEnv for E {}
+pub trait RunEnv: TrainingEnv + Clone + Render + Send + 'static {}
+impl<E: TrainingEnv + Clone + Render + Send + 'static> RunEnv for E {}
 
 /// Rule sources: (name, text), in the order the advisor reads them.
 pub type Sources = Vec<(String, String)>;

@@ -2,7 +2,7 @@
 //! environment did not pay (recorded apart, so results compare on the environment's reward
 //! alone), one-hot state slots at the end of the observation (stored as one byte per
 //! experience by the replay buffer) and extra experiences per step (CRM). Plain environments
-//! add nothing: [`Augmentation`]'s defaults, implemented here for `DoorKey` and `OfficeWorld`.
+//! add nothing: [`TrainingEnv`]'s defaults, implemented here for `DoorKey` and `OfficeWorld`.
 
 use srdqn_env::{DoorKey, Environment, FrameStack, ObjectMemory, OfficeWorld, Step};
 
@@ -21,7 +21,7 @@ pub struct Extra {
 }
 
 /// An environment as the learner sees it. Every method has the plain default: nothing added.
-pub trait Augmentation: Environment {
+pub trait TrainingEnv: Environment {
     /// The last `state_slots()` bytes of each observation one-hot encode a state (0: none);
     /// the replay buffer then stores them as one byte per experience.
     fn state_slots(&self) -> usize {
@@ -45,10 +45,10 @@ pub trait Augmentation: Environment {
     }
 }
 
-impl Augmentation for DoorKey {}
-impl Augmentation for OfficeWorld {}
+impl TrainingEnv for DoorKey {}
+impl TrainingEnv for OfficeWorld {}
 /// A stack of plain observations: no state slots, no extra experiences. (The observation
 /// wrappers go inside a reward machine, never around one.)
-impl<E: Environment> Augmentation for FrameStack<E> {}
+impl<E: Environment> TrainingEnv for FrameStack<E> {}
 /// Views with the objects seen: no state slots, no extra experiences.
-impl<E: Environment> Augmentation for ObjectMemory<E> {}
+impl<E: Environment> TrainingEnv for ObjectMemory<E> {}
