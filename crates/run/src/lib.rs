@@ -56,6 +56,7 @@ pub mod ceiling;
 pub mod config;
 pub mod domain;
 pub mod folder;
+pub mod playback;
 pub mod policy;
 pub mod report;
 pub mod runner;

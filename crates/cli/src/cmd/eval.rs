@@ -8,12 +8,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
-use rand::{RngExt, SeedableRng};
-use rand_pcg::Pcg64Mcg;
-use srdqn_advisor::{Advisor, FeatureMap};
-use srdqn_dqn::{Guidance, eval_noise_seed, eval_seed};
-use srdqn_nn::argmax;
-use srdqn_run::{AdvisorUse, Built, RunEnv, TrainedPolicy, WithRun, build};
+use srdqn_run::playback::{Frame, PlayOptions, PlayReport, PlayedEpisode, Watcher, play};
+use srdqn_run::{Render, RunError, TrainedPolicy};
 
 /// Arguments of `srdqn eval`.
 #[derive(Args)]
@@ -116,43 +112,114 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
             TrainedPolicy::load_model(&config, &file)?
         }
     };
-    // Unguided, the advisor only looks on (mode observe): the network acts alone, and the
-    // loops are told apart by whether the rules had advice where they closed. RM-DQN runs
-    // have no advisor.
-    let advisor = if args.guided {
-        AdvisorUse::Always(None)
-    } else if policy.config.reward_machine.is_none() {
-        AdvisorUse::Always(Some(srdqn_advisor::Mode::Observe))
-    } else {
-        AdvisorUse::Never
+    let config = &policy.config;
+    let options = PlayOptions {
+        layouts: args.layouts.clone().unwrap_or(0..args.episodes),
+        seed: args.seed,
+        eval_epsilon: args.eval_epsilon.unwrap_or(config.eval.epsilon),
+        guided: args
+            .guided
+            .then(|| args.epsilon.unwrap_or(config.agent.exploration_final_eps)),
     };
-    let job = Evaluate {
-        policy: &policy,
+    let stdout = std::io::stdout();
+    let mut console = Console {
+        out: stdout.lock(),
         args: &args,
+        names: policy.spec.action_names.clone(),
+        gif: args.gif.as_ref().map(|path| GifWriter {
+            file: None,
+            path: path.clone(),
+            delay: args.gif_delay,
+        }),
     };
-    build(&policy.config, advisor, job)?
+    let report = play(&policy, &options, &mut console)?;
+    let mut out = console.out;
+    if let Some(GifWriter {
+        file: Some(file),
+        path,
+        ..
+    }) = console.gif
+    {
+        let frames = file.finish()?;
+        writeln!(out, "wrote {} ({frames} frames)", path.display())?;
+    }
+    summarise(&mut out, &report, &args, config.guided())?;
+    Ok(ExitCode::SUCCESS)
 }
 
-struct Evaluate<'a> {
-    policy: &'a TrainedPolicy,
+/// What `srdqn eval` shows while the episodes play: each step drawn (`--render`), GIF frames
+/// (`--gif`), a line per episode.
+struct Console<'a, W: Write> {
+    out: W,
     args: &'a EvalArgs,
+    names: Vec<&'static str>,
+    gif: Option<GifWriter>,
 }
 
-impl WithRun for Evaluate<'_> {
-    type Output = anyhow::Result<ExitCode>;
+/// Turns an I/O error of the console into the library's error type.
+fn console_error(e: impl std::fmt::Display) -> RunError {
+    RunError::Output(format!("{e:#}"))
+}
 
-    fn run<E: RunEnv, F: FeatureMap + Send + 'static>(self, built: Built<E, F>) -> Self::Output {
-        let Built {
-            env, mut advisor, ..
-        } = built;
-        evaluate(env, self.policy, self.args, &mut advisor)
+impl<W: Write> Watcher for Console<'_, W> {
+    fn start(&mut self, k: u64, layout_seed: u64, env: &dyn Render) -> Result<(), RunError> {
+        if self.args.render {
+            writeln!(
+                self.out,
+                "episode {} (seed {layout_seed})\n{}",
+                k + 1,
+                env.render()
+            )
+            .map_err(console_error)?;
+        }
+        Ok(())
+    }
+
+    fn frame(&mut self, frame: &Frame) -> Result<(), RunError> {
+        if self.args.render && frame.step > 0 {
+            writeln!(
+                self.out,
+                "step {}: {}  reward {:.4}\n{}",
+                frame.step,
+                frame.last_action.map_or("", |a| self.names[a]),
+                frame.reward,
+                frame.env.render()
+            )
+            .map_err(console_error)?;
+        }
+        if let Some(gif) = &mut self.gif {
+            let action = frame.action.map(|a| self.names[a]).ok_or(frame.ret);
+            let advice = frame
+                .advice
+                .as_ref()
+                .map(|a| a.iter().map(|&i| self.names[i]).collect());
+            let lines = caption(frame.env, frame.episode, frame.step, action, advice);
+            gif.push(&frame.env.picture(frame.last_action), &lines)
+                .map_err(console_error)?;
+        }
+        Ok(())
+    }
+
+    fn end(&mut self, k: u64, episode: &PlayedEpisode) -> Result<(), RunError> {
+        if !self.args.quiet {
+            let note = if episode.in_loop { " (in a loop)" } else { "" };
+            writeln!(
+                self.out,
+                "episode {}: return {:.4}, {} steps{note}",
+                k + 1,
+                episode.ret,
+                episode.length
+            )
+            .map_err(console_error)?;
+        }
+        Ok(())
     }
 }
 
 /// The caption of one GIF frame: the state's step and status, the action chosen there (or
 /// the episode's end) and, when guided, the advice A_π of that state.
 fn caption(
-    env: &impl RunEnv,
+    env: &dyn Render,
     episode: u64,
     step: u64,
     action: Result<&str, f64>,
@@ -203,207 +270,71 @@ impl GifWriter {
     }
 }
 
-fn evaluate<E: RunEnv, F: FeatureMap>(
-    mut env: E,
-    policy: &TrainedPolicy,
+/// The closing lines: a sentence, or `--json`'s object. `trained_guided`: the run itself was
+/// SR-DQN (only then is it said whether its rules would have helped where loops closed).
+fn summarise(
+    out: &mut impl Write,
+    report: &PlayReport,
     args: &EvalArgs,
-    guidance: &mut Option<Advisor<F>>,
-) -> anyhow::Result<ExitCode> {
-    let config = &policy.config;
-    let epsilon = args.epsilon.unwrap_or(config.agent.exploration_final_eps);
-    let mut online = policy.network();
-    let names = env.spec().action_names.clone();
-    let mut obs = vec![0u8; env.spec().obs_len()];
-    let mut q = vec![0f32; env.spec().num_actions()];
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
-    let (mut total, mut wins) = (0.0, 0u64);
-    // A deterministic policy that meets a state (the world and the observation, which is all
-    // the policy sees) a second time repeats itself until the time limit: a loop. (Guided,
-    // the advisor's memory is part of the state too: no loops are counted then.)
-    let eval_epsilon = args.eval_epsilon.unwrap_or(config.eval.epsilon);
-    let detect_loops = eval_epsilon == 0.0 && !args.guided;
-    let mut seen = std::collections::HashSet::new();
-    let (mut looped, mut looped_failures, mut length_sum) = (0u64, 0u64, 0u64);
-    let mut looped_advised = 0u64;
-    // Where the loops close, by the stage of the task (DoorKey: what the agent carries,
-    // whether that key is the door's, the door's state).
-    let mut looped_by_state = std::collections::BTreeMap::<String, u64>::new();
-    let (mut spread_sum, mut spread_n) = (0.0f64, 0u64);
-    let mut gif = args.gif.as_ref().map(|path| GifWriter {
-        file: None,
-        path: path.clone(),
-        delay: args.gif_delay,
-    });
-    // Unguided, the advisor only looks on: its advice is not shown (it did not act).
-    let advice = |g: &Option<Advisor<F>>| -> Option<Vec<&str>> {
-        g.as_ref()
-            .filter(|_| args.guided)
-            .map(|a| a.suggested().map(|s| names[s]).collect())
-    };
-    let seed = args.seed.unwrap_or(config.seed);
-    let layouts = args.layouts.clone().unwrap_or(0..args.episodes);
-    let episodes = layouts.end - layouts.start;
-    for k in layouts {
-        env.reset(Some(eval_seed(seed, k)), &mut obs);
-        guidance.on_reset(&obs);
-        if args.render {
-            writeln!(
-                out,
-                "episode {} (seed {})\n{}",
-                k + 1,
-                eval_seed(seed, k),
-                env.render()
-            )?;
-        }
-        let (mut ret, mut length) = (0.0, 0u64);
-        let mut last = None;
-        // The random actions of training's ε-greedy evaluations ([eval] epsilon), episode by
-        // episode: the same episodes as there.
-        let mut noise = Pcg64Mcg::seed_from_u64(eval_noise_seed(seed, k));
-        seen.clear();
-        let mut in_loop = false;
-        loop {
-            let mut closes_loop = false;
-            if detect_loops && !in_loop {
-                let mut key = env.render();
-                key.push_str(&env.status());
-                in_loop = !seen.insert((key, obs.clone()));
-                closes_loop = in_loop;
-            }
-            // Greedy on Q, rescaled by the advice when guided (NoGuidance leaves Q as it is).
-            q.copy_from_slice(online.q_values_one(&obs)?);
-            let (lo, hi) = q
-                .iter()
-                .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| {
-                    (lo.min(v), hi.max(v))
-                });
-            spread_sum += (hi - lo) as f64;
-            spread_n += 1;
-            if guidance.active() {
-                guidance.advise(&obs);
-                guidance.rescale_q(epsilon, &mut q);
-            }
-            if closes_loop {
-                looped_advised += (guidance.advised_mask() != 0) as u64;
-                *looped_by_state.entry(env.stage()).or_default() += 1;
-            }
-            let action = if eval_epsilon > 0.0 && noise.random::<f64>() < eval_epsilon {
-                noise.random_range(0..q.len())
-            } else {
-                argmax(&q)
-            };
-            if let Some(gif) = &mut gif {
-                let lines = caption(&env, k, length, Ok(names[action]), advice(guidance));
-                gif.push(&env.picture(last), &lines)?;
-            }
-            last = Some(action);
-            let step = env.step(action, &mut obs);
-            // The environment's reward alone, as the run's evaluations count it (a reward
-            // machine's share left out).
-            ret += env.split_reward(&step).0;
-            length += 1;
-            if args.render {
-                writeln!(
-                    out,
-                    "step {length}: {}  reward {:.4}\n{}",
-                    names[action],
-                    step.reward,
-                    env.render()
-                )?;
-            }
-            if step.done() {
-                if let Some(gif) = &mut gif {
-                    let lines =
-                        caption(&env, k, length, Err(ret), advice(guidance).map(|_| vec![]));
-                    gif.push(&env.picture(last), &lines)?;
-                }
-                break;
-            }
-        }
-        if !args.quiet {
-            let note = if in_loop { " (in a loop)" } else { "" };
-            writeln!(
-                out,
-                "episode {}: return {ret:.4}, {length} steps{note}",
-                k + 1
-            )?;
-        }
-        total += ret;
-        wins += (ret > 0.0) as u64;
-        looped += in_loop as u64;
-        looped_failures += (in_loop && ret <= 0.0) as u64;
-        length_sum += length;
-    }
-    if let Some(GifWriter {
-        file: Some(file),
-        path,
-        ..
-    }) = gif
-    {
-        let frames = file.finish()?;
-        writeln!(out, "wrote {} ({frames} frames)", path.display())?;
-    }
-    let n = episodes.max(1) as f64;
-    let mean_spread = spread_sum / spread_n.max(1) as f64;
+    trained_guided: bool,
+) -> anyhow::Result<()> {
+    let episodes = report.episodes.len();
+    let looped = report.looped.as_ref();
     if args.json {
         let summary = serde_json::json!({
             "episodes": episodes,
-            "eval_epsilon": eval_epsilon,
-            "guided": args.guided,
-            "mean_return": total / n,
-            "success_rate": wins as f64 / n,
-            "mean_length": length_sum as f64 / n,
-            "looped": if detect_loops { Some(looped) } else { None },
-            "looped_failures": if detect_loops { Some(looped_failures) } else { None },
-            "looped_where_advised": if detect_loops && guidance.is_some() {
-                Some(looped_advised)
-            } else {
-                None
-            },
-            "looped_by_state": if detect_loops { Some(&looped_by_state) } else { None },
-            "mean_q_spread": mean_spread,
+            "eval_epsilon": report.eval_epsilon,
+            "guided": report.guided.is_some(),
+            "mean_return": report.mean_return(),
+            "success_rate": report.successes() as f64 / episodes.max(1) as f64,
+            "mean_length": report.mean_length(),
+            "looped": looped.map(|l| l.episodes),
+            "looped_failures": looped.map(|l| l.failed),
+            "looped_where_advised": looped.and_then(|l| l.where_advised),
+            "looped_by_state": looped.map(|l| &l.by_stage),
+            "mean_q_spread": report.mean_q_spread,
         });
         writeln!(out, "{summary}")?;
-        return Ok(ExitCode::SUCCESS);
+        return Ok(());
     }
-    let policy = if eval_epsilon > 0.0 {
-        format!("epsilon-greedy ({eval_epsilon})")
+    let policy = if report.eval_epsilon > 0.0 {
+        format!("epsilon-greedy ({})", report.eval_epsilon)
     } else {
         "greedy".to_string()
     };
     writeln!(
         out,
         "mean return {:.4}, success {}/{} over {} {policy} episodes of {}{}",
-        total / n,
-        wins,
+        report.mean_return(),
+        report.successes(),
         episodes,
         episodes,
-        env.spec().name,
-        if args.guided {
-            format!(" (guided: Q rescaled with epsilon {epsilon})")
-        } else {
-            String::new()
+        report.env_name,
+        match report.guided {
+            Some(epsilon) => format!(" (guided: Q rescaled with epsilon {epsilon})"),
+            None => String::new(),
         }
     )?;
-    if detect_loops {
+    if let Some(loops) = looped {
         // Only a run trained with advice is asked whether its rules would have helped there.
-        let advised = if guidance.is_some() && config.guided() {
-            format!(", {looped_advised} of them in a state where the run's rules suggest an action")
-        } else {
-            String::new()
+        let advised = match loops.where_advised {
+            Some(n) if trained_guided => {
+                format!(", {n} of them in a state where the run's rules suggest an action")
+            }
+            _ => String::new(),
         };
         writeln!(
             out,
-            "{looped} of {episodes} episodes fell into a loop ({looped_failures} of them failed{advised}); \
-             max Q - min Q is {mean_spread:.4} on average"
+            "{} of {episodes} episodes fell into a loop ({} of them failed{advised}); \
+             max Q - min Q is {:.4} on average",
+            loops.episodes, loops.failed, report.mean_q_spread
         )?;
-        if !looped_by_state.is_empty() {
-            let mut states: Vec<_> = looped_by_state.iter().collect();
+        if !loops.by_stage.is_empty() {
+            let mut states: Vec<_> = loops.by_stage.iter().collect();
             states.sort_by(|a, b| b.1.cmp(a.1).then(a.0.cmp(b.0)));
             let listed: Vec<String> = states.iter().map(|(s, n)| format!("{n} {s}")).collect();
             writeln!(out, "loops closed where: {}", listed.join("; "))?;
         }
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }
