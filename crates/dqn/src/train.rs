@@ -356,6 +356,12 @@ pub fn initial_state<E: TrainingEnv>(
 /// given. A pure function of its arguments and `run.seed` (wall-time fields aside): resuming
 /// from a checkpoint gives exactly the rows of the uninterrupted run.
 ///
+/// The loop reads top to bottom in SB3's order of operations (0–7 below). Its state is
+/// [`TrainState`], updated in place (what a checkpoint holds at an episode boundary); the
+/// episode's running statistics are an [`EpisodeStats`]; the TD targets, with the options of
+/// `[agent.extensions]` (n-step returns, Double DQN, advantage learning), are
+/// [`td_targets_for`].
+///
 /// Flushes denormal floats to zero on the calling thread while it runs (see
 /// [`srdqn_nn::FlushDenormals`]) and restores the thread's previous setting when it returns,
 /// with a result or an error.
@@ -391,8 +397,10 @@ pub fn train<E: TrainingEnv, G: Guidance>(
         });
     }
     let mut batch = ReplayBatch::new(config.batch_size, obs_len);
-    let mut targets = vec![0f32; config.batch_size];
-    let mut next_q_online = vec![0f32; config.batch_size * n_actions];
+    let mut scratch = TargetScratch {
+        targets: vec![0f32; config.batch_size],
+        next_q_online: vec![0f32; config.batch_size * n_actions],
+    };
     let mut q = vec![0f32; n_actions];
     let mut weights = vec![0f64; n_actions];
     let mut obs = vec![0u8; obs_len];
@@ -406,7 +414,6 @@ pub fn train<E: TrainingEnv, G: Guidance>(
             message: "the checkpoint's replay buffer holds no advice".into(),
         });
     }
-    let gamma = config.gamma;
     let grad_steps = if config.gradient_steps < 0 {
         config.train_freq
     } else {
@@ -417,26 +424,18 @@ pub fn train<E: TrainingEnv, G: Guidance>(
     // Reseeded at every episode start (see `episode_seed`).
     let mut action_rng = Pcg64Mcg::seed_from_u64(0);
     let mut replay_rng = Pcg64Mcg::seed_from_u64(0);
-
-    // --- Counters and per-episode statistics.
-    let (mut step, mut episodes) = (state.step, state.episodes);
-    let (mut gradient_steps, mut eps) = (state.gradient_steps, state.epsilon);
-    let mut checkpointed = state.checkpointed;
     // Seconds of the earlier pieces of a resumed run, and when the last checkpoint was taken.
     let earlier_seconds = state.seconds;
     let mut last_checkpoint_secs = 0.0f64;
-    let (mut ret, mut discounted, mut discount, mut length) = (0.0f64, 0.0f64, 1.0f64, 0u64);
-    let mut added = 0.0f64;
+    let mut episode = EpisodeStats::new(config.gamma);
     let extras = env.experiences_per_step().max(1) - 1;
-    let (mut loss_sum, mut loss_n) = state.pending_loss;
-    let (mut maxq_sum, mut maxq_n) = (0.0f64, 0u64);
     let mut final_eval = None;
     let mut need_reset = true;
 
     loop {
         let finished = match run.budget {
-            Budget::Timesteps(total) => step >= total,
-            Budget::Episodes(total) => episodes >= total,
+            Budget::Timesteps(total) => state.step >= total,
+            Budget::Episodes(total) => state.episodes >= total,
         };
         if finished {
             break;
@@ -444,7 +443,7 @@ pub fn train<E: TrainingEnv, G: Guidance>(
 
         // --- 0. A new episode: reseed the generators for it, reset the environment.
         if need_reset {
-            let seed_for = |stream: Stream| episode_seed(run.seed, stream as u64, episodes);
+            let seed_for = |stream: Stream| episode_seed(run.seed, stream as u64, state.episodes);
             action_rng = Pcg64Mcg::seed_from_u64(seed_for(Stream::Actions));
             replay_rng = Pcg64Mcg::seed_from_u64(seed_for(Stream::Replay));
             env.reset(Some(seed_for(Stream::Env)), &mut obs);
@@ -457,7 +456,7 @@ pub fn train<E: TrainingEnv, G: Guidance>(
 
         // --- 1. Choose an action: uniform during warm-up, else ε-greedy; guidance may bias
         // exploration and rescale Q-values.
-        let warmup = step < config.learning_starts;
+        let warmup = state.step < config.learning_starts;
         if guided {
             guidance.advise(&obs);
         }
@@ -466,7 +465,7 @@ pub fn train<E: TrainingEnv, G: Guidance>(
         } else {
             0
         };
-        let explore = warmup || action_rng.random::<f64>() < eps;
+        let explore = warmup || action_rng.random::<f64>() < state.epsilon;
         let action = if explore {
             let steer = guided && (!warmup || run.guide_warmup);
             if steer && guidance.exploration_weights(&mut weights) {
@@ -476,10 +475,9 @@ pub fn train<E: TrainingEnv, G: Guidance>(
             }
         } else {
             q.copy_from_slice(state.online.q_values_one(&obs)?);
-            maxq_sum += q.iter().copied().fold(f32::NEG_INFINITY, f32::max) as f64;
-            maxq_n += 1;
+            episode.greedy_step(&q);
             if guided {
-                guidance.rescale_q(eps, &mut q);
+                guidance.rescale_q(state.epsilon, &mut q);
             }
             argmax(&q)
         };
@@ -490,7 +488,7 @@ pub fn train<E: TrainingEnv, G: Guidance>(
         // --- 2. Step the environment and store the transition. The stored next observation
         // is the real final one, also on truncation; only termination cuts the bootstrap.
         let outcome = env.step(action, &mut next_obs);
-        step += 1;
+        state.step += 1;
         state.buffer.push(
             action,
             outcome.reward as f32,
@@ -510,45 +508,41 @@ pub fn train<E: TrainingEnv, G: Guidance>(
                 .push_extra(action, r, x.state, x.next_state, t)?;
         }
         // Results count the environment's reward; what a wrapper added is kept apart.
-        let (env_reward, added_reward) = env.split_reward(&outcome);
-        ret += env_reward;
-        added += added_reward;
-        discounted += discount * env_reward;
-        discount *= gamma;
-        length += 1;
+        episode.step(env.split_reward(&outcome));
         std::mem::swap(&mut obs, &mut next_obs); // obs = next_obs
 
         // --- 3. Target network and ε, after every step (SB3's `_on_step`).
-        if step % config.target_update_interval == 0 {
+        if state.step % config.target_update_interval == 0 {
             state
                 .target
                 .polyak_update(&state.online, config.tau as f32)?;
         }
         if config.exploration_schedule == ExplorationSchedule::Sb3 {
-            eps = epsilon(config, run.budget, step, episodes);
+            state.epsilon = epsilon(config, run.budget, state.step, state.episodes);
         }
 
         // --- 4. Episode end: ε (paper schedule), record; the reset waits for the next step.
         if outcome.done() {
-            episodes += 1;
+            state.episodes += 1;
             if config.exploration_schedule == ExplorationSchedule::Paper {
-                eps = epsilon(config, run.budget, step, episodes);
+                state.epsilon = epsilon(config, run.budget, state.step, state.episodes);
             }
             if state.online.params().iter().any(|w| !w.is_finite()) {
                 return Err(TrainError::NonFinite {
-                    step,
+                    step: state.step,
                     what: "network weights",
                 });
             }
+            let (loss_sum, loss_n) = state.pending_loss;
             observer.episode(&EpisodeRow {
-                step,
-                episode: episodes,
-                ret,
-                discounted_return: discounted,
-                length,
-                epsilon: eps,
+                step: state.step,
+                episode: state.episodes,
+                ret: episode.ret,
+                discounted_return: episode.discounted,
+                length: episode.length,
+                epsilon: state.epsilon,
                 mean_loss: (loss_n > 0).then(|| loss_sum / loss_n as f64),
-                mean_max_q: (maxq_n > 0).then(|| maxq_sum / maxq_n as f64),
+                mean_max_q: (episode.max_q.1 > 0).then(|| episode.max_q.0 / episode.max_q.1 as f64),
                 terminated: outcome.terminated,
                 guidance: if guided {
                     guidance.take_stats()
@@ -556,63 +550,23 @@ pub fn train<E: TrainingEnv, G: Guidance>(
                     Default::default()
                 },
                 wall_time: earlier_seconds + started.elapsed().as_secs_f64(),
-                added_return: added,
+                added_return: episode.added,
             })?;
-            (ret, discounted, discount, length, added) = (0.0, 0.0, 1.0, 0, 0.0);
-            (loss_sum, loss_n, maxq_sum, maxq_n) = (0.0, 0, 0.0, 0);
+            episode = EpisodeStats::new(config.gamma);
+            state.pending_loss = (0.0, 0);
             need_reset = true;
         }
 
         // --- 5. A training round every `train_freq` steps once past `learning_starts`.
-        if step % config.train_freq == 0 && step > config.learning_starts {
+        if state.step % config.train_freq == 0 && state.step > config.learning_starts {
             for _ in 0..grad_steps {
-                // An n-step return of m rewards bootstraps with its own γ^m.
-                let discount = if config.extensions.n_step > 1 {
-                    state.buffer.sample_n_step(
-                        &mut replay_rng,
-                        &mut batch,
-                        config.extensions.n_step,
-                        gamma as f32,
-                    )?;
-                    Discount::PerSample(&batch.discounts)
-                } else {
-                    state.buffer.sample(&mut replay_rng, &mut batch)?;
-                    Discount::Fixed(gamma as f32)
-                };
-                if config.extensions.double_q {
-                    next_q_online.copy_from_slice(state.online.forward(&batch.next_obs)?);
-                    let next_q = state.target.forward(&batch.next_obs)?;
-                    double_td_targets(
-                        next_q,
-                        &next_q_online,
-                        n_actions,
-                        &batch.rewards,
-                        &batch.terminated,
-                        discount,
-                        &mut targets,
-                    )?;
-                } else {
-                    let next_q = state.target.forward(&batch.next_obs)?;
-                    td_targets(
-                        next_q,
-                        n_actions,
-                        &batch.rewards,
-                        &batch.terminated,
-                        discount,
-                        &mut targets,
-                    )?;
-                }
-                // Advantage learning: lower each target by α times the action's gap to the
-                // best action of its own state, both from the target network.
-                if config.extensions.advantage_learning > 0.0 {
-                    let alpha = config.extensions.advantage_learning as f32;
-                    let q_here = state.target.forward(&batch.obs)?;
-                    for (b, t) in targets.iter_mut().enumerate() {
-                        let row = &q_here[b * n_actions..(b + 1) * n_actions];
-                        let best = row.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-                        *t -= alpha * (best - row[batch.actions[b]]);
-                    }
-                }
+                td_targets_for(
+                    config,
+                    &mut state,
+                    &mut replay_rng,
+                    &mut batch,
+                    &mut scratch,
+                )?;
                 let advice_margin = margin.then(|| AdviceMargin {
                     advice: &batch.tags,
                     margin: config.extensions.advice_margin as f32,
@@ -622,20 +576,24 @@ pub fn train<E: TrainingEnv, G: Guidance>(
                     &mut state.adam,
                     &batch.obs,
                     &batch.actions,
-                    &targets,
+                    &scratch.targets,
                     advice_margin,
                     Some(config.max_grad_norm as f32),
                 )?;
                 if !stats.loss.is_finite() {
-                    return Err(TrainError::NonFinite { step, what: "loss" });
+                    return Err(TrainError::NonFinite {
+                        step: state.step,
+                        what: "loss",
+                    });
                 }
-                loss_sum += stats.loss as f64;
-                loss_n += 1;
-                gradient_steps += 1;
+                state.pending_loss.0 += stats.loss as f64;
+                state.pending_loss.1 += 1;
+                state.gradient_steps += 1;
             }
         }
 
-        // --- 6. Greedy evaluation.
+        // --- 6. Greedy evaluation, snapshots, progress.
+        let step = state.step;
         if run.n_eval_episodes > 0 && run.eval_freq > 0 && step % run.eval_freq == 0 {
             let row = evaluate(eval_env, &mut state.online, run, step, config.gamma)?;
             observer.evaluation(&row, &state.online)?;
@@ -645,14 +603,14 @@ pub fn train<E: TrainingEnv, G: Guidance>(
             observer.snapshot(step, &state.online)?;
         }
         if step % 1024 == 0 {
-            observer.progress(step, episodes);
+            observer.progress(step, state.episodes);
         }
 
         // --- 7. Checkpoint, at the first episode boundary after every `checkpoint_freq` steps.
         // Or at the first boundary after every `checkpoint_secs` of training.
         if need_reset {
             let freq = run.checkpoint_freq;
-            let by_steps = freq > 0 && step / freq > checkpointed / freq;
+            let by_steps = freq > 0 && step / freq > state.checkpointed / freq;
             let by_time = run.checkpoint_secs > 0.0 && {
                 let now = started.elapsed().as_secs_f64();
                 now - last_checkpoint_secs >= run.checkpoint_secs
@@ -661,13 +619,10 @@ pub fn train<E: TrainingEnv, G: Guidance>(
             // episode boundary, where the state is exact: checkpoint, then stop.
             let stop = observer.stop_requested();
             if by_steps || by_time || stop {
-                checkpointed = step;
+                state.checkpointed = step;
                 let now = started.elapsed().as_secs_f64();
                 last_checkpoint_secs = now;
-                (state.step, state.episodes, state.gradient_steps) =
-                    (step, episodes, gradient_steps);
-                (state.epsilon, state.checkpointed) = (eps, checkpointed);
-                (state.seconds, state.pending_loss) = (earlier_seconds + now, (loss_sum, loss_n));
+                state.seconds = earlier_seconds + now;
                 observer.checkpoint(&state)?;
                 if stop {
                     return Err(TrainError::Interrupted { step });
@@ -676,24 +631,137 @@ pub fn train<E: TrainingEnv, G: Guidance>(
         }
     }
 
-    if run.n_eval_episodes > 0 && final_eval.as_ref().is_none_or(|e| e.step != step) {
-        let row = evaluate(eval_env, &mut state.online, run, step, config.gamma)?;
+    if run.n_eval_episodes > 0 && final_eval.as_ref().is_none_or(|e| e.step != state.step) {
+        let row = evaluate(eval_env, &mut state.online, run, state.step, config.gamma)?;
         observer.evaluation(&row, &state.online)?;
         final_eval = Some(row);
     }
-    (state.step, state.episodes, state.gradient_steps) = (step, episodes, gradient_steps);
-    (state.epsilon, state.checkpointed) = (eps, checkpointed);
     // Training time: before the final state is handed over (and perhaps written out).
-    let seconds = earlier_seconds + started.elapsed().as_secs_f64();
-    (state.seconds, state.pending_loss) = (seconds, (loss_sum, loss_n));
+    state.seconds = earlier_seconds + started.elapsed().as_secs_f64();
     observer.finished(&state)?;
     Ok(Summary {
-        steps: step,
-        episodes,
-        gradient_steps,
+        steps: state.step,
+        episodes: state.episodes,
+        gradient_steps: state.gradient_steps,
         final_eval,
-        seconds,
+        seconds: state.seconds,
     })
+}
+
+/// The running statistics of the episode being played (the loss of its gradient steps is in
+/// [`TrainState::pending_loss`], which a checkpoint keeps).
+struct EpisodeStats {
+    /// Σ rₜ of the environment's rewards.
+    ret: f64,
+    /// Σ γᵗ·rₜ, and γᵗ for the next step.
+    discounted: f64,
+    discount: f64,
+    gamma: f64,
+    /// Steps.
+    length: u64,
+    /// Σ of what a wrapper added to the learning reward (RM-DQN's machine rewards).
+    added: f64,
+    /// Σ max_a Q and the number of greedy steps.
+    max_q: (f64, u64),
+}
+
+impl EpisodeStats {
+    fn new(gamma: f64) -> EpisodeStats {
+        EpisodeStats {
+            ret: 0.0,
+            discounted: 0.0,
+            discount: 1.0,
+            gamma,
+            length: 0,
+            added: 0.0,
+            max_q: (0.0, 0),
+        }
+    }
+
+    /// A step's reward: (the environment's, what a wrapper added).
+    fn step(&mut self, (env_reward, added_reward): (f64, f64)) {
+        self.ret += env_reward;
+        self.added += added_reward;
+        self.discounted += self.discount * env_reward;
+        self.discount *= self.gamma;
+        self.length += 1;
+    }
+
+    /// A greedy step's Q-values (before any rescaling).
+    fn greedy_step(&mut self, q: &[f32]) {
+        self.max_q.0 += q.iter().copied().fold(f32::NEG_INFINITY, f32::max) as f64;
+        self.max_q.1 += 1;
+    }
+}
+
+/// The buffers of [`td_targets_for`], allocated once.
+struct TargetScratch {
+    targets: Vec<f32>,
+    next_q_online: Vec<f32>,
+}
+
+/// Samples a minibatch into `batch` and writes its TD targets into `scratch.targets`: the
+/// one-step target r + γ·max Q'(s′) of DQN (SB3's), or, with `[agent.extensions]`, an n-step
+/// return bootstrapped with γ^m, Double DQN's (the online network picks the next action), and
+/// advantage learning's lowering by α times the action's gap to its state's best action.
+fn td_targets_for(
+    config: &DqnConfig,
+    state: &mut TrainState,
+    replay_rng: &mut Pcg64Mcg,
+    batch: &mut ReplayBatch,
+    scratch: &mut TargetScratch,
+) -> Result<(), TrainError> {
+    let n_actions = state.online.n_actions();
+    let gamma = config.gamma as f32;
+    let extensions = &config.extensions;
+    // An n-step return of m rewards bootstraps with its own γ^m.
+    let discount = if extensions.n_step > 1 {
+        state
+            .buffer
+            .sample_n_step(replay_rng, batch, extensions.n_step, gamma)?;
+        Discount::PerSample(&batch.discounts)
+    } else {
+        state.buffer.sample(replay_rng, batch)?;
+        Discount::Fixed(gamma)
+    };
+    let targets = &mut scratch.targets;
+    if extensions.double_q {
+        scratch
+            .next_q_online
+            .copy_from_slice(state.online.forward(&batch.next_obs)?);
+        let next_q = state.target.forward(&batch.next_obs)?;
+        double_td_targets(
+            next_q,
+            &scratch.next_q_online,
+            n_actions,
+            &batch.rewards,
+            &batch.terminated,
+            discount,
+            targets,
+        )?;
+    } else {
+        let next_q = state.target.forward(&batch.next_obs)?;
+        td_targets(
+            next_q,
+            n_actions,
+            &batch.rewards,
+            &batch.terminated,
+            discount,
+            targets,
+        )?;
+    }
+    // Advantage learning: lower each target by α times the action's gap to the best action
+    // of its own state, both from the target network.
+    if extensions.advantage_learning > 0.0 {
+        let alpha = extensions.advantage_learning as f32;
+        let q_here = state.target.forward(&batch.obs)?;
+        for (b, t) in targets.iter_mut().enumerate() {
+            let row = &q_here[b * n_actions..(b + 1) * n_actions];
+            let best = row.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+            *t -= alpha * (best - row[batch.actions[b]]);
+        }
+    }
+    Ok(())
 }
 
 /// One evaluation episode's outcome: the environment's reward alone.
