@@ -40,6 +40,11 @@ pub enum NnError {
         /// The number of actions of the network.
         n_actions: usize,
     },
+    /// A network cannot be exported as asked ([`crate::export::export`]: a layout that has
+    /// no module for one of its layers), or tensors cannot be written
+    /// ([`crate::export::safetensors`]).
+    #[error("cannot export: {0}")]
+    Export(String),
     /// A serialized state could not be decoded.
     #[error("bad serialized state at byte {offset}: {reason}")]
     Decode {

@@ -20,6 +20,8 @@
 //! * [`Adam`] / [`AdamConfig`]; [`clip_grad_norm`] ([`DEFAULT_MAX_GRAD_NORM`] = 10), [`polyak`].
 //! * [`td_huber_loss`], [`td_targets`], [`double_td_targets`], [`advice_margin_loss`].
 //! * [`ReplayBuffer`] / [`ReplayBatch`] (module [`replay`]).
+//! * [`export::export`]: the parameters as PyTorch `state_dict` tensors (an `nn.Sequential`'s
+//!   or Stable-Baselines3's names), [`export::safetensors`]: the `.safetensors` file of them.
 //! * [`FlushDenormals`]: flush denormals on this thread while the guard lives (a training loop
 //!   holds one; [`flush_denormals`] switches it on for good).
 //! * Layer kernels on plain row-major slices: module [`layers`] (with [`layers::matmul`], the
@@ -63,6 +65,7 @@
 mod config;
 mod denormal;
 mod error;
+pub mod export;
 mod gemm;
 pub mod layers;
 mod loss;

@@ -321,6 +321,11 @@ impl QNetwork {
         self.params.len()
     }
 
+    /// The compiled layers, in order (for [`crate::export`]).
+    pub(crate) fn layers(&self) -> &[Layer] {
+        &self.layers
+    }
+
     /// The parameter tensors, in the order they are laid out in [`QNetwork::params`].
     pub fn param_info(&self) -> &[ParamInfo] {
         &self.info
