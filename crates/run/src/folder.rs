@@ -204,8 +204,15 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RunError> {
             source,
         }
     };
-    fs::write(&tmp, bytes).map_err(io("cannot write", &tmp))?;
-    fs::rename(&tmp, path).map_err(io("cannot write", path))?;
+    // On failure, leave no temporary file behind (best effort: the first error is told).
+    fs::write(&tmp, bytes).map_err(|e| {
+        let _ = fs::remove_file(&tmp);
+        io("cannot write", &tmp)(e)
+    })?;
+    fs::rename(&tmp, path).map_err(|e| {
+        let _ = fs::remove_file(&tmp);
+        io("cannot write", path)(e)
+    })?;
     Ok(())
 }
 

@@ -24,7 +24,9 @@
 //!   reproduction goes on in another sitting);
 //! * [`policy`]: a trained network loaded from a run or checkpoint folder
 //!   ([`TrainedPolicy`], [`RunFolder::load_policy`]) and evaluated on the environment it was
-//!   trained on.
+//!   trained on;
+//! * [`export`]: such a network as a `.safetensors` file in PyTorch's or Stable-Baselines3's
+//!   `state_dict` names, with the metadata to rebuild the model.
 //!
 //! **What it is not for.** It prints nothing (the binary owns the console: progress comes
 //! through [`Progress`]); it has no learning or reasoning of its own (`srdqn-dqn`,
@@ -55,6 +57,7 @@ pub mod build;
 pub mod ceiling;
 pub mod config;
 pub mod domain;
+pub mod export;
 pub mod folder;
 pub mod policy;
 pub mod report;
@@ -161,6 +164,10 @@ pub enum RunError {
         /// Env steps done.
         step: u64,
     },
+    /// A network cannot be exported as asked (a layout that cannot hold it exactly, an
+    /// output path that is a folder).
+    #[error("{0}")]
+    Export(String),
     /// Results could not be recorded.
     #[error("{0}")]
     Output(String),

@@ -112,6 +112,11 @@ impl TrainedPolicy {
         self.network.clone()
     }
 
+    /// The network, to read (its parameters, its configuration).
+    pub fn network_ref(&self) -> &QNetwork {
+        &self.network
+    }
+
     /// Plays `options.episodes` episodes on the environment the network was trained on, the
     /// network alone (no advice), as the run's own evaluations do.
     pub fn evaluate(&self, options: EvalOptions) -> Result<EvalReport, RunError> {
