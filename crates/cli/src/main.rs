@@ -34,6 +34,8 @@ enum Command {
     Eval(cmd::eval::EvalArgs),
     /// Step by step: view, facts, fired rules, advice, Q-values and the action chosen.
     Explain(cmd::explain::ExplainArgs),
+    /// Write a trained network as safetensors for PyTorch (nn.Sequential) or SB3.
+    Export(cmd::export::ExportArgs),
     /// The symbolic overhead of a config's advisor, measured inside one training run.
     Overhead(cmd::overhead::OverheadArgs),
     /// Answer set of rule files in clingo's syntax (stratified normal programs).
@@ -58,6 +60,7 @@ fn main() -> ExitCode {
         Command::Train(a) => cmd::train::run(a),
         Command::Eval(a) => cmd::eval::run(a),
         Command::Explain(a) => cmd::explain::run(a),
+        Command::Export(a) => cmd::export::run(a),
         Command::Overhead(a) => cmd::overhead::run(a),
         Command::Reason(a) => cmd::reason::run(a),
         Command::Plot(a) => cmd::plot::run(a),

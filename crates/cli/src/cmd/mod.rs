@@ -3,6 +3,7 @@
 pub mod env;
 pub mod eval;
 pub mod explain;
+pub mod export;
 pub mod overhead;
 pub mod plot;
 pub mod reason;
