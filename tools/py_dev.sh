@@ -6,8 +6,9 @@
 #   tools/py_dev.sh test      the above, then clippy and fmt on crates/py and its pytest suite
 #
 # The venv is crates/py/.venv (gitignored; PYTHON=python3.X picks the interpreter, >= 3.9).
-# It gets maturin, gymnasium 1.x, numpy, pytest, and for the differential tests minigrid 3.2.0
-# and clingo 5.8.3; pip is only asked again when this script's package list changes.
+# It gets maturin, gymnasium 1.x, numpy, pytest, safetensors (to read exported weights), and
+# for the differential tests minigrid 3.2.0 and clingo 5.8.3; pip is only asked again when
+# this script's package list changes.
 # crates/py is its own Cargo workspace (excluded from the main one, so `cargo test --workspace`
 # needs no Python), with its own Cargo.lock and target folder.
 set -euo pipefail
@@ -20,7 +21,7 @@ crate="$root/crates/py"
 venv="$crate/.venv"
 python=${PYTHON:-python3}
 
-packages=("maturin>=1.7,<2" "gymnasium>=1.0,<2" "numpy>=1.21" "pytest>=7" "minigrid==3.2.0" "clingo==5.8.3")
+packages=("maturin>=1.7,<2" "gymnasium>=1.0,<2" "numpy>=1.21" "pytest>=7" "safetensors>=0.4" "minigrid==3.2.0" "clingo==5.8.3")
 
 if [ ! -x "$venv/bin/python" ]; then
     "$python" -m venv "$venv"

@@ -65,6 +65,7 @@ pub fn run_error(e: &srdqn_run::RunError) -> PyErr {
     let message = format!("{}{hint}", srdqn_run::error_chain(e));
     let kind = match e {
         E::Config(_) | E::Rules(_) => return ConfigError::new_err(message),
+        E::Export(_) => return PyValueError::new_err(message),
         E::Io { .. } => return PyOSError::new_err(message),
         E::Locked { .. } => "locked",
         E::Exists { .. } => "exists",
@@ -241,6 +242,24 @@ pub struct Policy {
     net: QNetwork,
 }
 
+impl Policy {
+    /// The network exported in the layout named `layout`.
+    fn export_file(&self, layout: &str) -> PyResult<srdqn_run::export::WeightsFile> {
+        use srdqn_run::export::Layout;
+        let layout = Layout::from_name(layout).ok_or_else(|| {
+            let names: Vec<String> = Layout::ALL
+                .iter()
+                .map(|l| format!("{:?}", l.name()))
+                .collect();
+            PyValueError::new_err(format!(
+                "layout: {layout:?} is not one of {}",
+                names.join(", ")
+            ))
+        })?;
+        self.trained.export(layout).map_err(|e| run_error(&e))
+    }
+}
+
 #[pymethods]
 impl Policy {
     /// Loads the network of the run folder `run_dir` (its ``model.bin``), or of a checkpoint
@@ -320,6 +339,38 @@ impl Policy {
             }
         }
         Ok(out.into_pyarray(py))
+    }
+
+    /// The network's tensors as the ``state_dict`` of its PyTorch equivalent: names in
+    /// ``layout`` (``"torch"``: an ``nn.Sequential``'s, ``"sb3"``: SB3's ``DQNPolicy``'s) →
+    /// float32 arrays of PyTorch's shapes, in module order.
+    #[pyo3(signature = (layout = "torch"))]
+    fn weights<'py>(&self, py: Python<'py>, layout: &str) -> PyResult<Bound<'py, PyDict>> {
+        let file = self.export_file(layout)?;
+        let dict = PyDict::new(py);
+        for t in file.tensors {
+            let array =
+                numpy::ndarray::ArrayD::from_shape_vec(numpy::ndarray::IxDyn(&t.shape), t.data)
+                    .map_err(|e| PyRuntimeError::new_err(format!("{}: {e}", t.name)))?;
+            dict.set_item(t.name, array.into_pyarray(py))?;
+        }
+        Ok(dict)
+    }
+
+    /// The ``"srdqn"`` metadata of the exported file in ``layout`` (JSON text): the modules,
+    /// the input encoding, the action names.
+    #[pyo3(signature = (layout = "torch"))]
+    fn architecture(&self, layout: &str) -> PyResult<String> {
+        Ok(self.export_file(layout)?.architecture.to_string())
+    }
+
+    /// Writes the network as a ``.safetensors`` file at ``path`` (atomically), its tensors
+    /// named in ``layout``, with the metadata to rebuild the model; as ``srdqn export``.
+    #[pyo3(signature = (path, layout = "torch"))]
+    fn export(&self, path: PathBuf, layout: &str) -> PyResult<()> {
+        self.export_file(layout)?
+            .write(&path)
+            .map_err(|e| run_error(&e))
     }
 
     /// The environment's name, e.g. ``DoorKey-8x8``.

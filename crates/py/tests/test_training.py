@@ -420,7 +420,8 @@ def test_a_wrapped_run_loads_makes_its_environment_and_evaluates(tmp_path, name)
 ROOT = Path(__file__).resolve().parents[3]
 SUMMARY_KEYS = [
     "steps", "episodes", "gradient_steps", "seconds", "steps_per_second", "wall_seconds",
-    "final_eval_mean_return", "final_eval_success_rate", "gamma", "method",
+    "final_eval_mean_return", "final_eval_success_rate", "final_eval_mean_discounted_return",
+    "gamma", "method",
 ]
 SHIPPED_CONFIGS = sorted((ROOT / "configs").glob("**/*.toml"))
 # A tiny budget and short episodes, the rest of each shipped configuration as it is.

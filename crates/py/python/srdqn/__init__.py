@@ -7,7 +7,8 @@
   into NumPy arrays (Gymnasium's ``VectorEnv``, next-step autoreset).
 - :class:`Reasoner`: clingo-compatible answers for stratified normal programs.
 - :func:`train`: the Rust trainer (DQN, SR-DQN, RM-DQN) into a run folder, Ctrl-C safe;
-  :func:`load`: a run's trained network as a :class:`Policy` (``act``, ``q_values``).
+  :func:`load`: a run's trained network as a :class:`Policy` (``act``, ``q_values``;
+  ``weights`` and ``export``: its tensors for PyTorch or SB3, as NumPy arrays or safetensors).
 
 Importing the package registers the environments with Gymnasium under the ``srdqn/``
 namespace, e.g. ``gymnasium.make("srdqn/DoorKey-8x8-v0")`` (see :data:`ENV_IDS`).

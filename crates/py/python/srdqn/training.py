@@ -182,6 +182,43 @@ class Policy:
             return int(np.argmax(q))
         return np.argmax(q, axis=1)
 
+    def weights(self, layout: str = "torch") -> Dict[str, np.ndarray]:
+        """The network's tensors as the ``state_dict`` of its PyTorch equivalent: a dict of
+        ``float32`` arrays, in module order, with the names and shapes of
+        :meth:`export`'s file (``srdqn export``).
+
+        ``layout="torch"``: an ``nn.Sequential`` (``0.weight``, ``0.bias``, ``2.weight``, ...;
+        ``nn.Linear`` weights ``[out, in]``, a ``nn.ReLU`` at every odd index); ``"sb3"``:
+        Stable-Baselines3's ``DQNPolicy`` (``q_net.q_net.0.weight``, ..., and the same values
+        as ``q_net_target.q_net.*``), for ``MlpPolicy`` runs only. :meth:`architecture` lists
+        the modules and says how an observation becomes the first one's input.
+
+        Raises:
+            ValueError: an unknown layout, or one that cannot hold this network exactly (the
+                message says why: SB3's CnnPolicy is another CNN, ...).
+        """
+        return dict(self._core.weights(str(layout)))
+
+    def architecture(self, layout: str = "torch") -> Dict[str, Any]:
+        """What rebuilds the model of :meth:`weights`: the ``modules`` in order (``class`` and
+        constructor arguments), the ``input`` (``encoding`` ``"raw"``, ``"image"`` or
+        ``"one_hot"``, its ``obs_scale``, ``shape`` or ``highs`` and the ``rule``), the
+        ``action_names`` and ``obs_shape`` (the ``"srdqn"`` metadata of the exported file)."""
+        return json.loads(self._core.architecture(str(layout)))
+
+    def export(self, path: Union[str, "os.PathLike[str]"], layout: str = "torch") -> Path:
+        """Writes the network as a ``.safetensors`` file at ``path`` (atomically) and returns
+        the path: the tensors of :meth:`weights` and, as ``__metadata__``, ``format = "pt"``,
+        ``srdqn`` (:meth:`architecture` as JSON text) and ``config_toml``. The same file as
+        ``srdqn export RUN --out path --layout layout``.
+
+        Raises:
+            ValueError: as :meth:`weights`, or ``path`` is a folder.
+            OSError: the file cannot be written.
+        """
+        self._core.export(os.fspath(path), str(layout))
+        return Path(path)
+
     def make_env(self, **kwargs: Any):
         """The run's environment, with the observations this policy takes.
 
