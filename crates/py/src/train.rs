@@ -265,8 +265,16 @@ impl Policy {
     /// Loads the network of the run folder `run_dir` (its ``model.bin``), or of a checkpoint
     /// folder inside one (its ``online.bin``).
     #[new]
-    fn new(run_dir: PathBuf) -> PyResult<Self> {
-        let trained = TrainedPolicy::load(&run_dir).map_err(|e| match e {
+    #[pyo3(signature = (run_dir, model = None))]
+    fn new(run_dir: PathBuf, model: Option<PathBuf>) -> PyResult<Self> {
+        let loaded = match model {
+            None => TrainedPolicy::load(&run_dir),
+            Some(file) => TrainedPolicy::load_model(
+                &run_dir.join(srdqn_run::folder::CONFIG_FILE),
+                &run_dir.join(file),
+            ),
+        };
+        let trained = loaded.map_err(|e| match e {
             srdqn_run::RunError::NoModel { .. } => {
                 pyo3::exceptions::PyFileNotFoundError::new_err(e.to_string())
             }

@@ -495,3 +495,19 @@ def test_tensorboard_events_read_back_with_tensorboards_own_reader(tmp_path):
     assert [e.value for e in events] == pytest.approx([float(r["mean_return"]) for r in evals])
     eps = acc.Scalars("rollout/exploration_rate")
     assert all(0.0 <= e.value <= 1.0 for e in eps) and eps[0].step < eps[-1].step
+
+
+def test_load_the_best_model_and_a_snapshot(tmp_path):
+    """`srdqn.load(run, model="best")` is the network of the best evaluation: it plays that
+    evaluation's mean return again; snapshots load by file name."""
+    run = srdqn.train("snapshot_freq = 1000\n" + TINY, tmp_path / "best")
+    with open(run / "evals.csv", newline="") as f:
+        best = max(float(r["mean_return"]) for r in csv.DictReader(f))
+    n = srdqn.load(run).config["eval"]["n_eval_episodes"]
+    assert np.isclose(np.mean(srdqn.load(run, model="best").evaluate(n)), best)
+    snapshot = srdqn.load(run, model="snapshots/model_2000_steps.bin")
+    final = srdqn.load(run)
+    obs = np.zeros(final.obs_shape, dtype=np.uint8)
+    assert np.array_equal(snapshot.q_values(obs), final.q_values(obs)), "2000 is the last step"
+    with pytest.raises(OSError):
+        srdqn.load(run, model="snapshots/model_7_steps.bin")

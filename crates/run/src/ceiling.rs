@@ -29,8 +29,7 @@ use std::hash::Hash;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use srdqn_dqn::{eval_noise_seed, eval_seed};
-use srdqn_env::minigrid::{Action, Cell, DOOR};
-use srdqn_env::{DoorKey, Environment, OfficeWorld, Step};
+use srdqn_env::{Environment, Step};
 
 use crate::RunError;
 use crate::config::RunConfig;
@@ -161,84 +160,6 @@ fn over_layouts<E: Environment>(
             per_layout(&env, &mut rng)
         })
         .collect()
-}
-
-/// [`layout_ceiling`] of a DoorKey layout.
-pub(crate) fn doorkey_ceiling(
-    start: &DoorKey,
-    settings: &Settings,
-    rng: &mut Pcg64Mcg,
-) -> LayoutCeiling {
-    let grid = DoorKeyGrid::new(start);
-    layout_ceiling(start, |e| grid.state(e), settings, rng)
-}
-
-/// DoorKey's state apart from the step count: the agent's pose, what it carries and the grid.
-/// The grid is kept as the cells that differ from the layout's start (`(y·width + x, cell)`),
-/// which tells the grids of one layout apart as the whole grid would, at a fraction of the
-/// hashing.
-#[derive(Clone, Debug, PartialEq, Eq, Hash)]
-struct DoorKeyState {
-    pos: (usize, usize),
-    dir: u8,
-    carrying: Option<Cell>,
-    changed: Vec<(u32, Cell)>,
-}
-
-/// The cells of a DoorKey layout that its actions can change, with their start content.
-/// MiniGrid's actions write only the cell in front of the agent, in three ways
-/// (`DoorKey::step_minigrid`): pickup empties a cell holding a pickable object, toggle changes
-/// a door's state, drop puts the carried object on an empty cell. Without drop (the paper's
-/// action set) only the start's pickable objects and doors can ever change, so only they are
-/// compared; with it, every cell is.
-struct DoorKeyGrid {
-    watched: Vec<(u32, Cell)>,
-}
-
-impl DoorKeyGrid {
-    fn new(start: &DoorKey) -> DoorKeyGrid {
-        let can_drop = start.config().actions.actions().contains(&Action::Drop);
-        let watched = start
-            .layout()
-            .cells
-            .into_iter()
-            .enumerate()
-            .filter(|(_, cell)| can_drop || cell.can_pickup() || cell.object == DOOR)
-            .map(|(i, cell)| (i as u32, cell))
-            .collect();
-        DoorKeyGrid { watched }
-    }
-
-    fn state(&self, env: &DoorKey) -> DoorKeyState {
-        let width = env.width() as u32;
-        let changed = self
-            .watched
-            .iter()
-            .filter_map(|&(i, start)| {
-                let now = env.cell((i % width) as i64, (i / width) as i64);
-                (now != start).then_some((i, now))
-            })
-            .collect();
-        DoorKeyState {
-            pos: env.agent_pos(),
-            dir: env.agent_dir(),
-            carrying: env.carrying(),
-            changed,
-        }
-    }
-}
-
-/// OfficeWorld's state apart from the step count: the position and the task flags (coffee,
-/// mail, rooms A–D).
-type OfficeState = ((usize, usize), bool, bool, [bool; 4]);
-
-pub(crate) fn office_state(env: &OfficeWorld) -> OfficeState {
-    (
-        env.agent_pos(),
-        env.has_coffee(),
-        env.has_mail(),
-        env.visited(),
-    )
 }
 
 /// One layout's ceiling.
@@ -514,11 +435,11 @@ impl<K: Hash + Eq> StateGraph<K> {
 #[cfg(test)]
 mod tests {
     use srdqn_env::doorkey::Layout;
-    use srdqn_env::minigrid::{LOCKED, YELLOW};
-    use srdqn_env::{DoorKeyConfig, OfficeTask};
+    use srdqn_env::minigrid::{Cell, LOCKED, YELLOW};
+    use srdqn_env::{DoorKey, DoorKeyConfig, OfficeTask};
 
     use super::*;
-    use crate::domain::doorkey::DoorKeyDomain;
+    use crate::domain::doorkey::{DoorKeyDomain, DoorKeyGrid, doorkey_ceiling};
 
     const OFFICE_MAX_STEPS: f64 = 250.0;
 

@@ -122,8 +122,8 @@ class Policy:
     :meth:`make_env` builds such environments as training did.
     """
 
-    def __init__(self, run_dir: Union[str, "os.PathLike[str]"]) -> None:
-        self._core = native.Policy(os.fspath(run_dir))
+    def __init__(self, run_dir: Union[str, "os.PathLike[str]"], model: str = "final") -> None:
+        self._core = native.Policy(os.fspath(run_dir), _model_file(model))
         self.run_dir = Path(run_dir)
         #: The run's configuration as ``config.toml`` records it (TOML text).
         self.config_toml: str = self._core.config_toml
@@ -289,11 +289,21 @@ class Policy:
         return returns
 
 
-def load(run_dir: Union[str, "os.PathLike[str]"]) -> Policy:
-    """The trained network of the run folder ``run_dir`` (its ``config.toml`` and
-    ``model.bin``; or a ``checkpoint/`` folder inside a run folder, its ``online.bin``) as a
-    :class:`Policy`."""
-    return Policy(run_dir)
+def _model_file(model: str) -> Optional[str]:
+    if model == "final":
+        return None
+    if model == "best":
+        return "best_model.bin"
+    return os.fspath(model)
+
+
+def load(run_dir: Union[str, "os.PathLike[str]"], model: str = "final") -> Policy:
+    """The trained network of the run folder ``run_dir`` as a :class:`Policy`: ``model`` is
+    ``"final"`` (``model.bin``; or, for a ``checkpoint/`` folder inside a run folder, its
+    ``online.bin``), ``"best"`` (``best_model.bin``, the network of the run's best greedy
+    evaluation, as SB3's ``EvalCallback`` keeps it), or a file of the run folder
+    (``"snapshots/model_N_steps.bin"``)."""
+    return Policy(run_dir, model)
 
 
 def eval_seed(seed: int, k: int) -> int:

@@ -4,6 +4,7 @@
 
 use rand_pcg::Pcg64Mcg;
 use srdqn_advisor::{DoorKeyFeatures, rules};
+use srdqn_env::minigrid::{Action, Cell, DOOR};
 use srdqn_env::{
     ActionSet, DoorKey, DoorKeyConfig, Environment, FrameStack, ObjectMemory, Observation,
 };
@@ -159,7 +160,7 @@ impl Domain for DoorKeyDomain {
     }
 
     fn layout_ceiling(start: &DoorKey, settings: &Settings, rng: &mut Pcg64Mcg) -> LayoutCeiling {
-        ceiling::doorkey_ceiling(start, settings, rng)
+        doorkey_ceiling(start, settings, rng)
     }
 }
 
@@ -178,5 +179,70 @@ impl Render for DoorKey {
 
     fn stage(&self) -> String {
         scene::doorkey_stage(self)
+    }
+}
+
+/// [`ceiling::layout_ceiling`] of a DoorKey layout.
+pub(crate) fn doorkey_ceiling(
+    start: &DoorKey,
+    settings: &Settings,
+    rng: &mut Pcg64Mcg,
+) -> LayoutCeiling {
+    let grid = DoorKeyGrid::new(start);
+    ceiling::layout_ceiling(start, |e| grid.state(e), settings, rng)
+}
+
+/// DoorKey's state apart from the step count: the agent's pose, what it carries and the grid.
+/// The grid is kept as the cells that differ from the layout's start (`(y·width + x, cell)`),
+/// which tells the grids of one layout apart as the whole grid would, at a fraction of the
+/// hashing.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub(crate) struct DoorKeyState {
+    pos: (usize, usize),
+    dir: u8,
+    carrying: Option<Cell>,
+    changed: Vec<(u32, Cell)>,
+}
+
+/// The cells of a DoorKey layout that its actions can change, with their start content.
+/// MiniGrid's actions write only the cell in front of the agent, in three ways
+/// (`DoorKey::step_minigrid`): pickup empties a cell holding a pickable object, toggle changes
+/// a door's state, drop puts the carried object on an empty cell. Without drop (the paper's
+/// action set) only the start's pickable objects and doors can ever change, so only they are
+/// compared; with it, every cell is.
+pub(crate) struct DoorKeyGrid {
+    watched: Vec<(u32, Cell)>,
+}
+
+impl DoorKeyGrid {
+    pub(crate) fn new(start: &DoorKey) -> DoorKeyGrid {
+        let can_drop = start.config().actions.actions().contains(&Action::Drop);
+        let watched = start
+            .layout()
+            .cells
+            .into_iter()
+            .enumerate()
+            .filter(|(_, cell)| can_drop || cell.can_pickup() || cell.object == DOOR)
+            .map(|(i, cell)| (i as u32, cell))
+            .collect();
+        DoorKeyGrid { watched }
+    }
+
+    pub(crate) fn state(&self, env: &DoorKey) -> DoorKeyState {
+        let width = env.width() as u32;
+        let changed = self
+            .watched
+            .iter()
+            .filter_map(|&(i, start)| {
+                let now = env.cell((i % width) as i64, (i / width) as i64);
+                (now != start).then_some((i, now))
+            })
+            .collect();
+        DoorKeyState {
+            pos: env.agent_pos(),
+            dir: env.agent_dir(),
+            carrying: env.carrying(),
+            changed,
+        }
     }
 }

@@ -149,7 +149,7 @@ impl Domain for OfficeDomain {
         settings: &Settings,
         rng: &mut Pcg64Mcg,
     ) -> LayoutCeiling {
-        ceiling::layout_ceiling(start, ceiling::office_state, settings, rng)
+        ceiling::layout_ceiling(start, office_state, settings, rng)
     }
 }
 
@@ -271,4 +271,17 @@ impl<'de> Deserialize<'de> for MapName {
             )),
         }
     }
+}
+
+/// OfficeWorld's state apart from the step count: the position and the task flags (coffee,
+/// mail, rooms A–D).
+type OfficeState = ((usize, usize), bool, bool, [bool; 4]);
+
+fn office_state(env: &OfficeWorld) -> OfficeState {
+    (
+        env.agent_pos(),
+        env.has_coffee(),
+        env.has_mail(),
+        env.visited(),
+    )
 }
