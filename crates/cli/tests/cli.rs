@@ -607,7 +607,10 @@ fn overhead_times_alternate_blocks_of_one_run() {
     let o = run(&with, &["--keep-mode", "--set", "advisor.mode=none"]);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("mode = \"none\" with --keep-mode"), "{err}");
+    assert!(
+        err.contains("mode = \"none\"") && err.contains("never be asked"),
+        "{err}"
+    );
 
     let o = run(&with, &["--block", "0"]);
     assert!(!o.status.success());

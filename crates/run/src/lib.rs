@@ -59,6 +59,7 @@ pub mod config;
 pub mod domain;
 pub mod export;
 pub mod folder;
+pub mod overhead;
 pub mod playback;
 pub mod policy;
 pub mod report;
