@@ -31,15 +31,9 @@ thread_local! {
 /// Row-major `[rows × cols]` transpose of `src` into `dst` (`[cols × rows]`).
 fn transpose(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]) {
     let (src, dst) = (&src[..rows * cols], &mut dst[..rows * cols]);
+    // Also with AVX-512 (whose CPUs all have AVX2; checked anyway): see transpose_avx2.
     #[cfg(target_arch = "x86_64")]
-    if isa() == Isa::Avx512 && rows * cols < i32::MAX as usize {
-        // SAFETY: AVX-512F was detected; the slices were cut to rows·cols, which is what
-        // transpose_avx512 reads and writes, and fits the i32 gather indices.
-        unsafe { transpose_avx512(rows, cols, src, dst) };
-        return;
-    }
-    #[cfg(target_arch = "x86_64")]
-    if isa() == Isa::Avx2Fma {
+    if isa() != Isa::Base && std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: AVX2 was detected; the slices were cut to rows·cols, which is what
         // transpose_avx2 reads and writes.
         unsafe { transpose_avx2(rows, cols, src, dst) };
@@ -52,34 +46,12 @@ fn transpose(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]) {
     }
 }
 
-/// Each 16 consecutive outputs `dst[c·rows + r0 .. +16]` are one strided gather from `src`.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn transpose_avx512(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]) {
-    use std::arch::x86_64::*;
-    assert!(src.len() >= rows * cols && dst.len() >= rows * cols);
-    let lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-    let vindex = _mm512_mullo_epi32(lane, _mm512_set1_epi32(cols as i32));
-    for r0 in (0..rows).step_by(16) {
-        let lanes = (rows - r0).min(16);
-        let mask: __mmask16 = if lanes == 16 { !0 } else { (1u16 << lanes) - 1 };
-        for c in 0..cols {
-            // SAFETY: the active lanes read src[(r0 + l)·cols + c] for l < lanes, i.e. rows
-            // below `rows` and columns below `cols`, inside src; the store writes
-            // dst[c·rows + r0 .. + lanes] inside dst. Masked lanes are not accessed.
-            unsafe {
-                let base = src.as_ptr().add(r0 * cols + c);
-                let v = _mm512_mask_i32gather_ps::<4>(_mm512_setzero_ps(), mask, vindex, base);
-                _mm512_mask_storeu_ps(dst.as_mut_ptr().add(c * rows + r0), mask, v);
-            }
-        }
-    }
-}
-
 /// Blocks of 8×8 transposed in registers (unpack, shuffle, lane permute: 24 shuffles per 64
 /// values); the columns and rows past the last full block are copied one value at a time.
 /// AVX2's gathers, used before, are microcoded on AMD's cores: measured on a 2-core AMD EPYC,
-/// `srdqn train` on DoorKey-16x16 ran faster with these blocks (see docs/results.md).
+/// `srdqn train` on DoorKey-16x16 ran faster with these blocks (see docs/results.md). Machines
+/// with AVX-512 use these blocks too: the 16-lane AVX-512 gathers used there before took a
+/// fifth of a DoorKey run's profile on a 2-core Intel Xeon (Ice Lake), these a sixteenth.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn transpose_avx2(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]) {
