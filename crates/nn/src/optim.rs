@@ -169,8 +169,30 @@ struct AdamScalars {
 /// The element-wise update; compiled for the baseline, with AVX2 and with AVX-512F enabled
 /// (auto-vectorised; the arithmetic and its order are the same, no FMA contraction, so all
 /// three give the same bits).
+///
+/// Once `1 − β₂ᵗ` rounds its square root to 1 in `f32` (β₂ = 0.999: from step 16,628 on, all
+/// but the first percent of a run's gradient steps), the division by it is left out: `x / 1`
+/// is `x` for every `f32`, NaN included, so the bits are the same, and the loop runs one
+/// division a value fewer (it is bound by the divider: a square root and two divisions a
+/// value before).
 #[inline(always)]
 fn adam_loop(k: &AdamScalars, params: &mut [f32], grads: &[f32], m: &mut [f32], v: &mut [f32]) {
+    if k.bc2_sqrt == 1.0 {
+        adam_loop_with::<true>(k, params, grads, m, v)
+    } else {
+        adam_loop_with::<false>(k, params, grads, m, v)
+    }
+}
+
+/// [`adam_loop`] with `UNIT_BC2` = whether `bc2_sqrt` is 1.
+#[inline(always)]
+fn adam_loop_with<const UNIT_BC2: bool>(
+    k: &AdamScalars,
+    params: &mut [f32],
+    grads: &[f32],
+    m: &mut [f32],
+    v: &mut [f32],
+) {
     let small = k.w1.abs() < 0.5;
     for (((p, &g), m), v) in params
         .iter_mut()
@@ -187,7 +209,8 @@ fn adam_loop(k: &AdamScalars, params: &mut [f32], grads: &[f32], m: &mut [f32], 
         // exp_avg_sq.mul_(beta2).addcmul_(grad, grad, value=1 - beta2)
         *v = *v * k.b2 + k.w2 * g * g;
         // denom = (exp_avg_sq.sqrt() / bias_correction2_sqrt).add_(eps)
-        let denom = v.sqrt() / k.bc2_sqrt + k.eps;
+        let root = v.sqrt();
+        let denom = if UNIT_BC2 { root } else { root / k.bc2_sqrt } + k.eps;
         // param.addcdiv_(exp_avg, denom, value=-step_size)
         *p += -k.step_size * *m / denom;
     }
@@ -333,5 +356,90 @@ pub fn polyak(target: &mut [f32], source: &[f32], tau: f32) {
     let keep = 1.0 - tau;
     for (t, &s) in target.iter_mut().zip(source) {
         *t = *t * keep + tau * s;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Parameters, gradients and moments with the values an update may meet: ordinary ones of
+    /// every sign and size, zeros, denormals, infinities and NaN.
+    fn values(n: usize, seed: u32) -> Vec<f32> {
+        let special = [
+            0.0,
+            -0.0,
+            1e-40,
+            -1e-40,
+            f32::MIN_POSITIVE,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            f32::MAX,
+            1.0,
+        ];
+        let mut s = seed;
+        (0..n)
+            .map(|i| {
+                s = s.wrapping_mul(1664525).wrapping_add(1013904223);
+                if i % 13 == 0 {
+                    special[(s >> 8) as usize % special.len()]
+                } else {
+                    let mant = (s >> 8) as f32 / (1u32 << 24) as f32 - 0.5;
+                    mant * 10f32.powi((s % 17) as i32 - 12)
+                }
+            })
+            .collect()
+    }
+
+    fn bits(v: &[f32]) -> Vec<u32> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// An update of parameters, first and second moments.
+    type Update<'a> = &'a dyn Fn(&mut [f32], &mut [f32], &mut [f32]);
+
+    /// Leaving out the division by a unit `bc2_sqrt` changes no bit, in any kernel variant.
+    #[test]
+    fn the_unit_bias_correction_path_gives_the_same_bits() {
+        for w1 in [0.1f32, 0.7] {
+            let k = AdamScalars {
+                step_size: 1e-4,
+                bc2_sqrt: 1.0,
+                w1,
+                b2: 0.999,
+                w2: 0.001,
+                eps: 1e-8,
+            };
+            // 1000 values: whole vectors and a tail.
+            let n = 1000;
+            let (p0, g) = (values(n, 1), values(n, 2));
+            let m0 = values(n, 3);
+            let v0: Vec<f32> = values(n, 4).iter().map(|x| x.abs()).collect();
+            let run = |f: Update| {
+                let (mut p, mut m, mut v): (Vec<f32>, Vec<f32>, Vec<f32>) =
+                    (p0.clone(), m0.clone(), v0.clone());
+                f(&mut p, &mut m, &mut v);
+                (bits(&p), bits(&m), bits(&v))
+            };
+            let general = run(&|p, m, v| adam_loop_with::<false>(&k, p, &g, m, v));
+            assert_eq!(
+                run(&|p, m, v| adam_loop_with::<true>(&k, p, &g, m, v)),
+                general
+            );
+            assert_eq!(run(&|p, m, v| adam_apply(&k, p, &g, m, v)), general);
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: AVX2 was detected just above.
+                let avx2 = run(&|p, m, v| unsafe { adam_avx2(&k, p, &g, m, v) });
+                assert_eq!(avx2, general);
+            }
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: AVX-512F was detected just above.
+                let avx512 = run(&|p, m, v| unsafe { adam_avx512(&k, p, &g, m, v) });
+                assert_eq!(avx512, general);
+            }
+        }
     }
 }
