@@ -499,11 +499,16 @@ impl ReplayBuffer {
         if seq < self.lo || seq >= self.next_seq {
             return None;
         }
-        let slot = (seq % self.capacity as u64) as usize;
+        Some(self.at_slot((seq % self.capacity as u64) as usize))
+    }
+
+    /// The transition stored in `slot`.
+    #[inline]
+    fn at_slot(&self, slot: usize) -> Transition<'_> {
         let f = self.tr_frame[slot] as usize;
-        let nf = (f + 1) % self.n_frames;
+        let nf = if f + 1 == self.n_frames { 0 } else { f + 1 };
         let fl = self.frame_len();
-        Some(Transition {
+        Transition {
             obs: &self.frames[f * fl..(f + 1) * fl],
             action: self.tr_action[slot] as usize,
             reward: self.tr_reward[slot],
@@ -511,7 +516,7 @@ impl ReplayBuffer {
             terminated: self.tr_terminated[slot],
             states: (self.slots > 0).then(|| self.tr_state[slot]),
             tag: self.tr_tag.get(slot).copied(),
-        })
+        }
     }
 
     /// Fills `batch` with transitions drawn uniformly with replacement from those held
@@ -539,16 +544,26 @@ impl ReplayBuffer {
                 *b = 1;
             }
         };
-        // Draw the whole batch first and ask for its frames, so that the cache misses of the
-        // 2·n random frames overlap instead of coming one copy at a time.
+        // Draw the whole batch first and ask for its transitions' entries, then for their
+        // frames, so that the cache misses of the n random entries and then of the 2·n random
+        // frames overlap instead of coming one copy at a time. A held transition's slot is the
+        // oldest one's plus its distance from it, modulo the capacity (no division per draw).
+        let cap = self.capacity;
+        let lo_slot = (self.lo % cap as u64) as usize;
+        let slot_of = |seq: u64| {
+            let s = lo_slot + (seq - self.lo) as usize;
+            if s >= cap { s - cap } else { s }
+        };
         for b in 0..n {
             let seq = self.lo + rng.random_range(0..len);
             batch.seq[b] = seq;
-            self.prefetch(seq);
+            self.prefetch_entry(slot_of(seq));
+        }
+        for &seq in &batch.seq[..n] {
+            self.prefetch_frames(slot_of(seq));
         }
         for b in 0..n {
-            let seq = batch.seq[b];
-            let t = self.get(seq).expect("seq is in the held range");
+            let t = self.at_slot(slot_of(batch.seq[b]));
             let (obs, next) = (
                 &mut batch.obs[b * ol..(b + 1) * ol],
                 &mut batch.next_obs[b * ol..(b + 1) * ol],
@@ -568,24 +583,37 @@ impl ReplayBuffer {
         Ok(())
     }
 
-    /// Hints the CPU to bring transition `seq`'s frame and next frame into the cache (a
-    /// no-op off x86_64).
+    /// Hints the CPU to bring the entries of the transition in `slot` into the cache: its
+    /// frame index, action, reward, termination, tag and states (a no-op off x86_64).
     #[inline]
-    fn prefetch(&self, seq: u64) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-            let slot = (seq % self.capacity as u64) as usize;
-            let f = self.tr_frame[slot] as usize;
-            let fl = self.frame_len();
-            for frame in [f, (f + 1) % self.n_frames] {
-                let bytes = &self.frames[frame * fl..(frame + 1) * fl];
-                for line in bytes.chunks(64) {
-                    // SAFETY: SSE, which `_mm_prefetch` needs, is part of every x86_64 CPU;
-                    // a prefetch only hints the cache and never faults, and the pointer lies
-                    // inside a live slice anyway.
-                    unsafe { _mm_prefetch::<_MM_HINT_T0>(line.as_ptr().cast()) };
-                }
+    fn prefetch_entry(&self, slot: usize) {
+        prefetch(&self.tr_frame[slot]);
+        prefetch(&self.tr_action[slot]);
+        prefetch(&self.tr_reward[slot]);
+        prefetch(&self.tr_terminated[slot]);
+        if let Some(tag) = self.tr_tag.get(slot) {
+            prefetch(tag);
+        }
+        if let Some(states) = self.tr_state.get(slot) {
+            prefetch(states);
+        }
+    }
+
+    /// Hints the CPU to bring the frame and next frame of the transition in `slot` into the
+    /// cache: every cache line they touch, also the last one of a frame that does not start
+    /// on a line (a no-op off x86_64).
+    #[inline]
+    fn prefetch_frames(&self, slot: usize) {
+        let f = self.tr_frame[slot] as usize;
+        let fl = self.frame_len();
+        let nf = if f + 1 == self.n_frames { 0 } else { f + 1 };
+        for frame in [f, nf] {
+            let bytes = &self.frames[frame * fl..(frame + 1) * fl];
+            for line in bytes.chunks(64) {
+                prefetch(&line[0]);
+            }
+            if let Some(last) = bytes.last() {
+                prefetch(last);
             }
         }
     }
@@ -647,4 +675,20 @@ impl ReplayBuffer {
         }
         Ok(())
     }
+}
+
+/// Hints the CPU to bring the cache line holding `value` into all levels of the cache (a no-op
+/// off x86_64).
+#[inline(always)]
+fn prefetch<T>(value: &T) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        // SAFETY: SSE, which `_mm_prefetch` needs, is part of every x86_64 CPU; a prefetch
+        // only hints the cache and never faults, and the pointer comes from a live reference
+        // anyway.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>((value as *const T).cast()) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = value;
 }
