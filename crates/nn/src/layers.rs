@@ -17,6 +17,100 @@
 pub use crate::gemm::sgemm as matmul;
 use crate::gemm::sgemm;
 
+/// An element-wise loop compiled three times — for the baseline, with AVX2 and with AVX-512F
+/// enabled — and run in the widest variant the CPU has (the GEMM's choice). The body is the
+/// same code in each, and the compiler auto-vectorises it without contracting a multiply and
+/// an add into an FMA, so every variant gives the same bits (tests
+/// `vectorised_loops_give_the_portable_bits`); only the width of the vectors differs (the
+/// baseline's SSE2 takes four floats an instruction, AVX-512 sixteen). The variants are
+/// `portable`, `avx2` and `avx512` in the module named first.
+macro_rules! vectorised {
+    (
+        mod $variants:ident;
+        $(#[$meta:meta])* $vis:vis fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $body:block
+    ) => {
+        mod $variants {
+            #[allow(unused_imports)]
+            use super::*;
+
+            #[inline(always)]
+            pub(super) fn portable($($arg: $ty),*) $body
+
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx512f")]
+            pub(super) fn avx512($($arg: $ty),*) {
+                portable($($arg),*)
+            }
+
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2")]
+            pub(super) fn avx2($($arg: $ty),*) {
+                portable($($arg),*)
+            }
+        }
+
+        $(#[$meta])*
+        $vis fn $name($($arg: $ty),*) {
+            #[cfg(target_arch = "x86_64")]
+            if crate::gemm::use_avx512() {
+                // SAFETY: use_avx512() is true only after AVX-512F was detected at run time.
+                return unsafe { $variants::avx512($($arg),*) };
+            }
+            #[cfg(target_arch = "x86_64")]
+            if crate::gemm::use_avx2() {
+                // SAFETY: use_avx2() is true only after AVX2 was detected at run time.
+                return unsafe { $variants::avx2($($arg),*) };
+            }
+            $variants::portable($($arg),*)
+        }
+    };
+}
+
+vectorised! {
+    mod scale_bytes_variants;
+    /// `x[i] = obs[i]·scale`: the network's input from a batch of `u8` observations.
+    pub(crate) fn scale_bytes(obs: &[u8], scale: f32, x: &mut [f32]) {
+        for (x, &o) in x.iter_mut().zip(obs) {
+            *x = o as f32 * scale;
+        }
+    }
+}
+
+vectorised! {
+    mod add_bias_variants;
+    /// `y[b, o] += bias[o]` for the rows of `y` (`bias.len()` values each), then the ReLU when
+    /// `relu` (`(y + bias).max(0)`: the same bits as adding and then [`relu_forward`]).
+    fn add_bias(y: &mut [f32], bias: &[f32], relu: bool) {
+        let out = bias.len();
+        if relu {
+            for row in y.chunks_exact_mut(out) {
+                for (v, b) in row.iter_mut().zip(bias) {
+                    *v = (*v + b).max(0.0);
+                }
+            }
+        } else {
+            for row in y.chunks_exact_mut(out) {
+                for (v, b) in row.iter_mut().zip(bias) {
+                    *v += b;
+                }
+            }
+        }
+    }
+}
+
+vectorised! {
+    mod bias_grad_variants;
+    /// `db = Σ_b dy[b, ·]` over the rows of `dy` (`db.len()` values each), summed in row order.
+    fn bias_grad(dy: &[f32], db: &mut [f32]) {
+        db.fill(0.0);
+        for row in dy.chunks_exact(db.len()) {
+            for (d, g) in db.iter_mut().zip(row) {
+                *d += g;
+            }
+        }
+    }
+}
+
 /// Dot product with 16 independent accumulators (lets the compiler vectorise a float sum).
 #[inline]
 pub(crate) fn dot(a: &[f32], b: &[f32]) -> f32 {
@@ -55,6 +149,22 @@ pub fn linear_forward(
     bias: &[f32],
     y: &mut [f32],
 ) {
+    linear_forward_relu(batch, inp, out, x, w, bias, y, false);
+}
+
+/// [`linear_forward`], then [`relu_forward`] on `y` when `relu` (the bias and the ReLU in one
+/// pass over `y`, with the same bits).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn linear_forward_relu(
+    batch: usize,
+    inp: usize,
+    out: usize,
+    x: &[f32],
+    w: &[f32],
+    bias: &[f32],
+    y: &mut [f32],
+    relu: bool,
+) {
     let (x, w, bias, y) = (
         &x[..batch * inp],
         &w[..out * inp],
@@ -63,14 +173,13 @@ pub fn linear_forward(
     );
     if batch == 1 {
         crate::gemm::gemv(out, inp, w, x, bias, y);
+        if relu {
+            relu_forward(y);
+        }
         return;
     }
     sgemm(batch, inp, out, x, false, w, true, 0.0, y);
-    for row in y.chunks_exact_mut(out) {
-        for (v, b) in row.iter_mut().zip(bias) {
-            *v += b;
-        }
-    }
+    add_bias(y, bias, relu);
 }
 
 /// Gradients of [`linear_forward`]: `dw = dyᵀ·x`, `db = Σ_b dy`, and `dx = dy·w` when `dx` is
@@ -89,13 +198,7 @@ pub fn linear_backward(
 ) {
     let dy = &dy[..batch * out];
     sgemm(out, batch, inp, dy, true, x, false, 0.0, dw);
-    let db = &mut db[..out];
-    db.fill(0.0);
-    for row in dy.chunks_exact(out) {
-        for (d, g) in db.iter_mut().zip(row) {
-            *d += g;
-        }
-    }
+    bias_grad(dy, &mut db[..out]);
     if let Some(dx) = dx {
         sgemm(batch, out, inp, dy, false, w, false, 0.0, dx);
     }
@@ -344,20 +447,26 @@ fn one_hot_backward_loop(
     });
 }
 
-/// ReLU in place.
-pub fn relu_forward(y: &mut [f32]) {
-    for v in y {
-        *v = v.max(0.0);
+vectorised! {
+    mod relu_forward_variants;
+    /// ReLU in place.
+    pub fn relu_forward(y: &mut [f32]) {
+        for v in y {
+            *v = v.max(0.0);
+        }
     }
 }
 
-/// ReLU backward in place: `dy[i] = 0` where the ReLU *output* `y[i]` is not positive.
-pub fn relu_backward(y: &[f32], dy: &mut [f32]) {
-    // Written as a select, not a conditional store, so that it compiles to a vector compare
-    // and mask (the branchy form was 8% of a DoorKey run's profile). Same result: `y` is a
-    // ReLU output, never NaN, so `v > 0` is exactly `!(v <= 0)`.
-    for (g, &v) in dy.iter_mut().zip(y) {
-        *g = if v > 0.0 { *g } else { 0.0 };
+vectorised! {
+    mod relu_backward_variants;
+    /// ReLU backward in place: `dy[i] = 0` where the ReLU *output* `y[i]` is not positive.
+    pub fn relu_backward(y: &[f32], dy: &mut [f32]) {
+        // Written as a select, not a conditional store, so that it compiles to a vector
+        // compare and mask (the branchy form was 8% of a DoorKey run's profile). Same result:
+        // `y` is a ReLU output, never NaN, so `v > 0` is exactly `!(v <= 0)`.
+        for (g, &v) in dy.iter_mut().zip(y) {
+            *g = if v > 0.0 { *g } else { 0.0 };
+        }
     }
 }
 
@@ -580,5 +689,113 @@ pub fn dueling_backward(batch: usize, n: usize, dq: &[f32], dh: &mut [f32]) {
         for a in 0..n {
             out[1 + a] = g[a] - mean;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Values of every kind an element-wise loop may meet.
+    fn values(n: usize, seed: u32) -> Vec<f32> {
+        let special = [
+            0.0,
+            -0.0,
+            1e-40,
+            -1e-40,
+            f32::INFINITY,
+            -f32::INFINITY,
+            1.0,
+            -1.0,
+        ];
+        let mut s = seed;
+        (0..n)
+            .map(|i| {
+                s = s.wrapping_mul(1664525).wrapping_add(1013904223);
+                if i % 7 == 0 {
+                    special[(s >> 8) as usize % special.len()]
+                } else {
+                    ((s >> 8) as f32 / (1u32 << 24) as f32 - 0.5) * 10f32.powi((s % 9) as i32 - 4)
+                }
+            })
+            .collect()
+    }
+
+    fn bits(v: &[f32]) -> Vec<u32> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// Every vectorised loop gives the portable loop's bits in each variant the CPU runs, on
+    /// widths with and without a vector remainder.
+    #[test]
+    fn vectorised_loops_give_the_portable_bits() {
+        type Variant = (&'static str, bool);
+        #[cfg(target_arch = "x86_64")]
+        let variants: [Variant; 2] = [
+            ("avx2", std::arch::is_x86_feature_detected!("avx2")),
+            ("avx512", std::arch::is_x86_feature_detected!("avx512f")),
+        ];
+        #[cfg(not(target_arch = "x86_64"))]
+        let variants: [Variant; 0] = [];
+        for (isa, _) in variants.into_iter().filter(|v| v.1) {
+            for (rows, cols) in [(1, 1), (3, 5), (32, 64), (32, 7), (2, 147), (5, 33)] {
+                let n = rows * cols;
+                let (a, b) = (values(n, 1), values(cols, 2));
+                let bytes: Vec<u8> = (0..n).map(|i| (i * 37 % 256) as u8).collect();
+                // Runs a variant of a loop that writes `out` (starting from `a`).
+                let check = |what: &str, run: &dyn Fn(&str, &mut [f32])| {
+                    let (mut fast, mut portable) = (a.clone(), a.clone());
+                    run(isa, &mut fast);
+                    run("portable", &mut portable);
+                    assert_eq!(bits(&fast), bits(&portable), "{what} {isa} {rows}x{cols}");
+                };
+                macro_rules! call {
+                    ($module:ident, $variant:expr, $($arg:expr),*) => {
+                        match $variant {
+                            "portable" => $module::portable($($arg),*),
+                            // SAFETY: this variant's features were detected above.
+                            #[cfg(target_arch = "x86_64")]
+                            "avx2" => unsafe { $module::avx2($($arg),*) },
+                            // SAFETY: as above.
+                            #[cfg(target_arch = "x86_64")]
+                            _ => unsafe { $module::avx512($($arg),*) },
+                            #[cfg(not(target_arch = "x86_64"))]
+                            _ => unreachable!(),
+                        }
+                    };
+                }
+                check("scale_bytes", &|v, out| {
+                    call!(scale_bytes_variants, v, &bytes, 0.1, out)
+                });
+                for relu in [false, true] {
+                    check("add_bias", &|v, out| {
+                        call!(add_bias_variants, v, out, &b, relu)
+                    });
+                }
+                check("bias_grad", &|v, out| {
+                    call!(bias_grad_variants, v, &a, &mut out[..cols])
+                });
+                check("relu_forward", &|v, out| {
+                    call!(relu_forward_variants, v, out)
+                });
+                let y: Vec<f32> = b.iter().cycle().take(n).map(|x| x.max(0.0)).collect();
+                check("relu_backward", &|v, out| {
+                    call!(relu_backward_variants, v, &y, out)
+                });
+            }
+        }
+    }
+
+    /// The bias and the ReLU in one pass give the bits of the two passes.
+    #[test]
+    fn the_fused_bias_and_relu_equal_the_two_passes() {
+        let (rows, cols) = (9, 21);
+        let (y0, b) = (values(rows * cols, 3), values(cols, 4));
+        let mut fused = y0.clone();
+        add_bias(&mut fused, &b, true);
+        let mut apart = y0;
+        add_bias(&mut apart, &b, false);
+        relu_forward(&mut apart);
+        assert_eq!(bits(&fused), bits(&apart));
     }
 }

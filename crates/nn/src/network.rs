@@ -442,10 +442,7 @@ impl QNetwork {
         if self.config.one_hot.is_some() {
             self.one_hot_indices(obs)?;
         } else {
-            let scale = self.config.scale;
-            for (x, &o) in self.acts[0].iter_mut().zip(obs) {
-                *x = o as f32 * scale;
-            }
+            layers::scale_bytes(obs, self.config.scale, &mut self.acts[0]);
         }
         self.run_forward(batch);
         Ok(self.q())
@@ -561,7 +558,7 @@ impl QNetwork {
                     w,
                     b,
                 } => {
-                    layers::linear_forward(
+                    layers::linear_forward_relu(
                         batch,
                         inp,
                         out,
@@ -569,10 +566,8 @@ impl QNetwork {
                         &self.params[w..w + out * inp],
                         &self.params[b..b + out],
                         y,
+                        relu,
                     );
-                    if relu {
-                        layers::relu_forward(&mut y[..batch * out]);
-                    }
                 }
                 Layer::Conv {
                     ref shape,
