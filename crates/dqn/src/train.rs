@@ -358,9 +358,9 @@ pub fn initial_state<E: TrainingEnv>(
 ///
 /// The loop reads top to bottom in SB3's order of operations (0–7 below). Its state is
 /// [`TrainState`], updated in place (what a checkpoint holds at an episode boundary); the
-/// episode's running statistics are an [`EpisodeStats`]; the TD targets, with the options of
+/// episode's running statistics are an `EpisodeStats`; the TD targets, with the options of
 /// `[agent.extensions]` (n-step returns, Double DQN, advantage learning), are
-/// [`td_targets_for`].
+/// `td_targets_for`.
 ///
 /// Flushes denormal floats to zero on the calling thread while it runs (see
 /// [`srdqn_nn::FlushDenormals`]) and restores the thread's previous setting when it returns,

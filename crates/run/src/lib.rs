@@ -6,9 +6,10 @@
 //! everywhere:
 //! * [`RunConfig`] ([`config`]): the TOML file, typed (serde enums for every name), with
 //!   errors naming the file, line and key;
-//! * [`build()`] ([`build`](mod@build)): configuration → environment (and evaluation copy) and
+//! * [`build()`] ([`assemble`]): configuration → environment (and evaluation copy) and
 //!   advisor, handed to a [`WithRun`] visitor with their concrete types (static dispatch on
-//!   the per-step path); the only place environments are matched;
+//!   the per-step path), through the [`domain`] the configuration names (the only place
+//!   environments are matched);
 //! * [`RunFolder`] ([`folder`]): the documented run-folder format (files, CSV columns,
 //!   checkpoints with checksums, the writer's lock), written and read there alone;
 //! * [`train`] ([`runner`]): one run into its folder — fresh, resumed exactly, or whatever the
@@ -24,7 +25,9 @@
 //!   reproduction goes on in another sitting);
 //! * [`policy`]: a trained network loaded from a run or checkpoint folder
 //!   ([`TrainedPolicy`], [`RunFolder::load_policy`]) and evaluated on the environment it was
-//!   trained on;
+//!   trained on; [`playback`]: such a network played episode by episode (loops, Q spread,
+//!   guided), and [`overhead`]: the symbolic overhead measured inside one run;
+//! * [`tensorboard`]: TensorBoard event files (`tensorboard = true`);
 //! * [`export`]: such a network as a `.safetensors` file in PyTorch's or Stable-Baselines3's
 //!   `state_dict` names, with the metadata to rebuild the model.
 //!
