@@ -107,6 +107,9 @@ fn hint(err: &anyhow::Error) -> String {
     };
     match err.downcast_ref::<E>() {
         Some(E::Exists { .. }) => "; choose another --out, or pass --force to replace it".into(),
+        Some(E::Complete { .. }) => {
+            "; train it further with `srdqn train --resume --out DIR --total-timesteps N`".into()
+        }
         Some(E::NoCheckpoint { started: true, .. }) => "; start it afresh with --force".into(),
         Some(E::Checkpoint { .. }) => "; start the run afresh with --force".into(),
         Some(E::Interrupted { dir, .. }) => resume(dir),

@@ -125,6 +125,7 @@ fn train_is_deterministic_and_resumes_exactly() {
         out_a.to_str().unwrap(),
     ]);
     assert!(String::from_utf8_lossy(&done.stderr).contains("already complete"));
+    assert!(String::from_utf8_lossy(&done.stderr).contains("--total-timesteps"));
 
     // eval reads the run folder.
     let eval = srdqn(&[
@@ -160,6 +161,30 @@ fn train_is_deterministic_and_resumes_exactly() {
             "{state}"
         );
     }
+
+    // A finished run trained further: its config now says the new budget and the old schedule.
+    let further = srdqn(&[
+        "train",
+        "--resume",
+        "--quiet",
+        "--out",
+        out_a.to_str().unwrap(),
+        "--total-timesteps",
+        "8000",
+    ]);
+    assert!(
+        further.status.success(),
+        "{}",
+        String::from_utf8_lossy(&further.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out_a.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["steps"], 8000);
+    let config = std::fs::read_to_string(out_a.join("config.toml")).unwrap();
+    assert!(
+        config.contains("total_timesteps = 8000") && config.contains("schedule_timesteps = 6000"),
+        "{config}"
+    );
     std::fs::remove_dir_all(&tmp).unwrap();
 }
 

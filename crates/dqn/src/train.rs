@@ -23,6 +23,10 @@ pub struct RunSpec {
     pub seed: u64,
     /// How long to train.
     pub budget: Budget,
+    /// The budget that ε's schedule and the replay buffer's cap are computed from, when not
+    /// `budget` (`None`): a run trained further than first planned keeps the schedule of its
+    /// first budget, so that it is the first run up to that budget.
+    pub schedule: Option<Budget>,
     /// Greedy evaluation every this many env steps (0: only at the end).
     pub eval_freq: u64,
     /// Episodes per evaluation (0: no evaluation).
@@ -45,11 +49,19 @@ pub struct RunSpec {
     pub snapshot_freq: u64,
 }
 
+impl RunSpec {
+    /// The budget ε's schedule and the buffer's cap follow.
+    pub fn schedule(&self) -> Budget {
+        self.schedule.unwrap_or(self.budget)
+    }
+}
+
 impl Default for RunSpec {
     fn default() -> Self {
         RunSpec {
             seed: 0,
             budget: Budget::Timesteps(100_000),
+            schedule: None,
             eval_freq: 10_000,
             n_eval_episodes: 10,
             eval_epsilon: 0.0,
@@ -280,7 +292,7 @@ pub fn buffer_size_checked<E: TrainingEnv>(
     let (slots, per_step) = (env.state_slots(), env.experiences_per_step().max(1));
     // A buffer larger than the whole run never wraps: cap it to save memory.
     // `buffer_size` counts experiences; with several per step (CRM) the frames are shared.
-    let capacity = match run.budget {
+    let capacity = match run.schedule() {
         Budget::Timesteps(total) => config
             .buffer_size
             .min((total.max(1) as usize).saturating_mul(per_step)),
@@ -518,14 +530,14 @@ pub fn train<E: TrainingEnv, G: Guidance>(
                 .polyak_update(&state.online, config.tau as f32)?;
         }
         if config.exploration_schedule == ExplorationSchedule::Sb3 {
-            state.epsilon = epsilon(config, run.budget, state.step, state.episodes);
+            state.epsilon = epsilon(config, run.schedule(), state.step, state.episodes);
         }
 
         // --- 4. Episode end: ε (paper schedule), record; the reset waits for the next step.
         if outcome.done() {
             state.episodes += 1;
             if config.exploration_schedule == ExplorationSchedule::Paper {
-                state.epsilon = epsilon(config, run.budget, state.step, state.episodes);
+                state.epsilon = epsilon(config, run.schedule(), state.step, state.episodes);
             }
             if state.online.params().iter().any(|w| !w.is_finite()) {
                 return Err(TrainError::NonFinite {

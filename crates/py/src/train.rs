@@ -52,6 +52,10 @@ pub fn run_error(e: &srdqn_run::RunError) -> PyErr {
         E::NoCheckpoint { started: true, .. } | E::Checkpoint { .. } => {
             "; force=True starts it afresh".to_string()
         }
+        E::Complete { dir } => format!(
+            "; srdqn.train(out={:?}, resume=True, total_timesteps=N) trains it further",
+            dir.display().to_string()
+        ),
         E::Interrupted { dir, .. } => format!(
             "; srdqn.train(out={:?}, resume=True) continues it",
             dir.display().to_string()
@@ -123,7 +127,7 @@ pub fn json_to_toml(json: &str) -> PyResult<String> {
 
 /// Trains one run into `out` (see `srdqn.train`); returns the run folder.
 #[pyfunction]
-#[pyo3(signature = (out, config_path = None, config_text = None, name = "<config>", sets = Vec::new(), force = false, resume = false, strict = false))]
+#[pyo3(signature = (out, config_path = None, config_text = None, name = "<config>", sets = Vec::new(), force = false, resume = false, strict = false, total_timesteps = None, episodes = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn train(
     py: Python<'_>,
@@ -135,7 +139,24 @@ pub fn train(
     force: bool,
     resume: bool,
     strict: bool,
+    total_timesteps: Option<u64>,
+    episodes: Option<u64>,
 ) -> PyResult<PathBuf> {
+    let further = match (total_timesteps, episodes) {
+        (Some(_), Some(_)) => {
+            return Err(PyValueError::new_err(
+                "give total_timesteps or episodes, not both",
+            ));
+        }
+        (Some(t), None) => Some(srdqn_dqn::Budget::Timesteps(t)),
+        (None, Some(e)) => Some(srdqn_dqn::Budget::Episodes(e)),
+        (None, None) => None,
+    };
+    if further.is_some() && !resume {
+        return Err(PyValueError::new_err(
+            "total_timesteps and episodes train a run further: pass resume=True with them",
+        ));
+    }
     if resume && force {
         return Err(PyValueError::new_err(
             "resume=True continues the folder's run; force=True replaces it: not both",
@@ -182,7 +203,10 @@ pub fn train(
                     strict,
                     ..TrainOptions::default()
                 };
-                srdqn_run::train(&config, &dir, options, &mut Silent)
+                match further {
+                    Some(budget) => srdqn_run::train_further(&dir, budget, options, &mut Silent),
+                    None => srdqn_run::train(&config, &dir, options, &mut Silent),
+                }
             });
             let mut signal: Option<PyErr> = None;
             while let Err(mpsc::RecvTimeoutError::Timeout) = wait.recv_timeout(SIGNAL_POLL) {

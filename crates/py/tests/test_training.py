@@ -511,3 +511,20 @@ def test_load_the_best_model_and_a_snapshot(tmp_path):
     assert np.array_equal(snapshot.q_values(obs), final.q_values(obs)), "2000 is the last step"
     with pytest.raises(OSError):
         srdqn.load(run, model="snapshots/model_7_steps.bin")
+
+
+def test_a_finished_run_trained_further_is_the_longer_run_in_one_go(tmp_path):
+    """`srdqn.train(out=run, resume=True, total_timesteps=N)` continues a complete run: the
+    result equals the run of its new config.toml (N steps, the first budget's schedule) trained
+    in one go."""
+    text = 'keep_final = "full"\ncheckpoint_freq = 500\ncheckpoint_secs = 0\n' + TINY
+    run = srdqn.train(text, tmp_path / "run")
+    with pytest.raises(srdqn.RunError, match="total_timesteps"):
+        srdqn.train(out=run, resume=True)
+    srdqn.train(out=run, resume=True, total_timesteps=3000)
+    assert json.loads((run / "summary.json").read_text())["steps"] == 3000
+    once = srdqn.train(run / "config.toml", tmp_path / "once")
+    assert learning_columns(run / "episodes.csv") == learning_columns(once / "episodes.csv")
+    assert (run / "model.bin").read_bytes() == (once / "model.bin").read_bytes()
+    with pytest.raises(ValueError, match="resume=True"):
+        srdqn.train(TINY, tmp_path / "x", total_timesteps=3000)

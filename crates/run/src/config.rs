@@ -5,7 +5,8 @@
 //! out = "runs/doorkey5-dqn"        # optional; default runs/<config name>-seed<seed>
 //! checkpoint_freq = 100000         # optional: checkpoint every N env steps (0: by time only)
 //! checkpoint_secs = 60             # optional: and every N seconds of training (default 60)
-//! keep_final = "model"             # model (default): drop the checkpoint when complete | full
+//! keep_final = "model"             # model (default): drop the checkpoint when complete | full:
+//!                                  # keep the last one (a run trained further continues from it)
 //! snapshot_freq = 0                # optional: the network every N env steps (snapshots/)
 //! tensorboard = false              # optional: TensorBoard scalars (tensorboard/)
 //!
@@ -22,6 +23,9 @@
 //!
 //! [budget]
 //! total_timesteps = 100000         # or: episodes = 5000
+//! # schedule_timesteps = 50000     # ε and the buffer cap as for this budget (written by
+//!                                  # `srdqn train --resume --total-timesteps`: a run trained
+//!                                  # further keeps its first budget's schedule)
 //!
 //! [eval]
 //! eval_freq = 10000                # greedy evaluation every N env steps
@@ -189,7 +193,10 @@ pub enum KeepFinal {
     /// (the replay buffer, ~150 MB per million DoorKey transitions) is removed.
     #[default]
     Model,
-    /// Also the final checkpoint.
+    /// Also a checkpoint: the last one taken at an episode boundary, which a run trained
+    /// further (`srdqn train --resume --total-timesteps N`) continues from exactly; when the run
+    /// took none, its final state, marked as taken mid-episode (a run trained further then
+    /// starts from the beginning).
     Full,
 }
 
@@ -338,6 +345,14 @@ pub struct BudgetSection {
     /// Episodes.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub episodes: Option<u64>,
+    /// The env steps that ε's schedule and the replay buffer's cap are computed from, when not
+    /// `total_timesteps` (a run trained further keeps its first budget's schedule:
+    /// `srdqn train --resume --total-timesteps N` writes it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub schedule_timesteps: Option<u64>,
+    /// The same for a budget in episodes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub schedule_episodes: Option<u64>,
 }
 
 impl Default for BudgetSection {
@@ -345,6 +360,8 @@ impl Default for BudgetSection {
         BudgetSection {
             total_timesteps: Some(100_000),
             episodes: None,
+            schedule_timesteps: None,
+            schedule_episodes: None,
         }
     }
 }
@@ -497,7 +514,7 @@ impl RunConfig {
                 srdqn_env::frame_stack::MAX_FRAMES
             ));
         }
-        self.budget()?;
+        self.schedule()?;
         self.agent.validate().map_err(|e| format!("[agent] {e}"))?;
         if self.checkpoint_secs.is_nan() || self.checkpoint_secs < 0.0 {
             return Err(format!(
@@ -575,11 +592,39 @@ impl RunConfig {
         }
     }
 
+    /// The budget ε's schedule and the replay buffer's cap are computed from: the budget, or
+    /// `schedule_timesteps` / `schedule_episodes` (of the same kind).
+    pub fn schedule(&self) -> Result<Budget, String> {
+        let budget = self.budget()?;
+        match (
+            budget,
+            self.budget.schedule_timesteps,
+            self.budget.schedule_episodes,
+        ) {
+            (_, Some(0), _) | (_, _, Some(0)) => {
+                Err("[budget]: a schedule must be positive".into())
+            }
+            (Budget::Timesteps(_), Some(t), None) => Ok(Budget::Timesteps(t)),
+            (Budget::Episodes(_), None, Some(e)) => Ok(Budget::Episodes(e)),
+            (budget, None, None) => Ok(budget),
+            (Budget::Timesteps(_), _, Some(_)) => Err(
+                "[budget] schedule_episodes: the budget is in env steps (total_timesteps); \
+                 give schedule_timesteps"
+                    .into(),
+            ),
+            (Budget::Episodes(_), Some(_), _) => Err(
+                "[budget] schedule_timesteps: the budget is in episodes; give schedule_episodes"
+                    .into(),
+            ),
+        }
+    }
+
     /// The run specification for the trainer.
     pub fn run_spec(&self) -> Result<RunSpec, RunError> {
         Ok(RunSpec {
             seed: self.seed,
             budget: self.budget().map_err(RunError::Config)?,
+            schedule: Some(self.schedule().map_err(RunError::Config)?),
             eval_freq: self.eval.eval_freq,
             n_eval_episodes: self.eval.n_eval_episodes,
             eval_epsilon: self.eval.epsilon,

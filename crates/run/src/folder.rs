@@ -338,6 +338,11 @@ struct CheckpointMeta {
     /// Bytes of the TensorBoard event file then (absent: none was written).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     tensorboard_bytes: Option<u64>,
+    /// Taken at the end of a budget, in the middle of an episode (`keep_final = "full"` with
+    /// no checkpoint at an episode boundary): a run trained further cannot continue from it
+    /// exactly, since the episode in progress is not in it.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    mid_episode: bool,
     /// Length and CRC-32 of every other file of the checkpoint.
     files: Vec<FileSum>,
 }
@@ -559,9 +564,18 @@ impl RunFolder {
     /// previous checkpoint stays; when the swap fails, the previous one is put back if it
     /// can be. [`RunFolder::checkpoint_step`] then says which checkpoint a resume reads.
     pub fn write_checkpoint(&self, state: &TrainState, rows: Written) -> Result<(), RunError> {
+        self.write_checkpoint_of(state, rows, false)
+    }
+
+    fn write_checkpoint_of(
+        &self,
+        state: &TrainState,
+        rows: Written,
+        mid_episode: bool,
+    ) -> Result<(), RunError> {
         let tmp = self.path("checkpoint.tmp");
         remove_dir(&tmp)?;
-        if let Err(e) = self.build_checkpoint(&tmp, state, rows) {
+        if let Err(e) = self.build_checkpoint(&tmp, state, rows, mid_episode) {
             let _ = remove_dir(&tmp);
             return Err(e);
         }
@@ -609,6 +623,7 @@ impl RunFolder {
         tmp: &Path,
         state: &TrainState,
         rows: Written,
+        mid_episode: bool,
     ) -> Result<(), RunError> {
         fs::create_dir_all(tmp).map_err(io_err("cannot create", tmp))?;
         let mut files = Vec::new();
@@ -672,6 +687,7 @@ impl RunFolder {
             episode_rows: rows.episodes,
             eval_rows: rows.evals,
             tensorboard_bytes: rows.tensorboard,
+            mid_episode,
             files,
         };
         let json = serde_json::to_vec_pretty(&meta).expect("plain data");
@@ -777,9 +793,10 @@ impl RunFolder {
         )))
     }
 
-    /// Writes the final files: `model.bin`, the checkpoint if `keep` is [`KeepFinal::Full`],
-    /// then `summary.json` (last: the run is complete once it exists); with
-    /// [`KeepFinal::Model`] the checkpoint is then removed.
+    /// Writes the final files: `model.bin`; with [`KeepFinal::Full`] a checkpoint (the last one
+    /// taken at an episode boundary, which a run trained further continues from; the final
+    /// state, marked as taken mid-episode, when there is none); then `summary.json` (last: the
+    /// run is complete once it exists). With [`KeepFinal::Model`] the checkpoint is removed.
     pub fn finish(
         &self,
         state: &TrainState,
@@ -791,8 +808,8 @@ impl RunFolder {
             &self.path(MODEL_FILE),
             &srdqn_nn::encode(&state.online, None),
         )?;
-        if keep == KeepFinal::Full {
-            self.write_checkpoint(state, rows)?;
+        if keep == KeepFinal::Full && !self.path(CHECKPOINT_DIR).join("state.json").is_file() {
+            self.write_checkpoint_of(state, rows, true)?;
         }
         let text = serde_json::to_string_pretty(summary).expect("plain data");
         write_atomic(&self.path(SUMMARY_FILE), text.as_bytes())?;
@@ -837,6 +854,47 @@ impl RunFolder {
             .zip(&lengths[from..])
             .map(|(&r, &l)| (r, l as u64))
             .collect())
+    }
+
+    /// Makes the run's checkpoint, if it was taken at an episode boundary, the checkpoint of
+    /// `config` (the run's configuration with a larger budget): its record of `config.toml`
+    /// is updated, `config.toml` rewritten and `summary.json` removed, so that the folder holds
+    /// a checkpointed run of `config`. `false` when there is no such checkpoint. Stopped
+    /// half-way, it is done again by calling it again.
+    pub fn extend_checkpoint(&self, config: &RunConfig) -> Result<bool, RunError> {
+        let live = self.path(CHECKPOINT_DIR);
+        if !live.join("state.json").is_file() {
+            return Ok(false);
+        }
+        let mut meta = verify(&live)?;
+        if meta.mid_episode {
+            return Ok(false);
+        }
+        let text = config.to_toml()?;
+        let new_crc = crc32fast::hash(text.as_bytes());
+        if meta.config_crc32 != self.config_crc()? && meta.config_crc32 != new_crc {
+            return Err(RunError::Checkpoint {
+                path: live.join("state.json"),
+                message: format!(
+                    "made for another configuration than {}",
+                    self.path(CONFIG_FILE).display()
+                ),
+            });
+        }
+        // The checkpoint's record first: a stop after it leaves a folder this call accepts.
+        meta.config_crc32 = new_crc;
+        let json = serde_json::to_vec_pretty(&meta).expect("plain data");
+        write_atomic(&live.join("state.json"), &json)?;
+        write_atomic(&self.path(CONFIG_FILE), text.as_bytes())?;
+        match fs::remove_file(self.path(SUMMARY_FILE)) {
+            Ok(()) => Ok(true),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(true),
+            Err(source) => Err(RunError::Io {
+                path: self.path(SUMMARY_FILE),
+                action: "cannot remove",
+                source,
+            }),
+        }
     }
 
     /// Removes the checkpoint folders (a complete run kept as [`KeepFinal::Model`]).

@@ -77,7 +77,7 @@ pub use assemble::{AdvisorUse, Built, Render, RunEnv, Sources, WithRun, build};
 pub use config::{KeepFinal, RuleSet, RunConfig};
 pub use folder::{RunFolder, Status};
 pub use policy::{BuiltEnv, EvalOptions, EvalReport, TrainedPolicy, build_env};
-pub use runner::{Progress, Silent, Start, TrainOptions, Trained, check, train};
+pub use runner::{Progress, Silent, Start, TrainOptions, Trained, check, train, train_further};
 
 /// Why a run could not be configured, built, trained or read. The messages state facts; what to
 /// do about them is the caller's to say in its own terms (the binary names its options,

@@ -175,6 +175,94 @@ pub fn train(
     build(&config, AdvisorUse::AsConfigured, job)?.map(Trained::Finished)
 }
 
+/// Trains the run in `dir` further, to the larger `budget` (of the kind its budget is: env
+/// steps or episodes). The run keeps the schedule of its first budget (ε and the replay
+/// buffer's cap: `[budget] schedule_timesteps`), so the result is the run of the new
+/// configuration — `config.toml` records it — trained in one go, whose first part is the
+/// run as it was. It continues from the run's checkpoint at an episode boundary when it kept
+/// one (`keep_final = "full"`, or a checkpointed run), else it trains the new configuration
+/// from the start; `progress` is told which, and when ε's schedule makes the run differ from
+/// one planned for `budget` from the start.
+pub fn train_further(
+    dir: &Path,
+    budget: Budget,
+    options: TrainOptions,
+    progress: &mut dyn Progress,
+) -> Result<Trained, RunError> {
+    let old = {
+        let folder = RunFolder::lock(dir)?;
+        match folder.status() {
+            Status::Complete | Status::Checkpointed => folder.read_config()?,
+            Status::Empty | Status::Started => {
+                return Err(RunError::NoCheckpoint {
+                    dir: dir.to_path_buf(),
+                    started: folder.status() == Status::Started,
+                });
+            }
+        }
+    };
+    let (first, schedule) = (
+        old.budget().map_err(RunError::Config)?,
+        old.schedule().map_err(RunError::Config)?,
+    );
+    let mut config = old.clone();
+    match (first, budget) {
+        (Budget::Timesteps(had), Budget::Timesteps(more)) if more > had => {
+            config.budget.total_timesteps = Some(more);
+        }
+        (Budget::Episodes(had), Budget::Episodes(more)) if more > had => {
+            config.budget.episodes = Some(more);
+        }
+        (had, more) => {
+            return Err(RunError::Config(format!(
+                "[budget]: the run has {}; training it further needs more {}, not {}",
+                describe(had),
+                match had {
+                    Budget::Timesteps(_) => "env steps",
+                    Budget::Episodes(_) => "episodes",
+                },
+                describe(more)
+            )));
+        }
+    }
+    match schedule {
+        Budget::Timesteps(t) => config.budget.schedule_timesteps = Some(t),
+        Budget::Episodes(e) => config.budget.schedule_episodes = Some(e),
+    }
+    config.validate().map_err(RunError::Config)?;
+    let agent = &config.agent;
+    if agent.exploration_fraction > 0.0
+        && agent.exploration_initial_eps != agent.exploration_final_eps
+    {
+        progress.message(&format!(
+            "epsilon keeps the schedule of {} (exploration_fraction {} of it): the run is the \
+             one of {} with that schedule, not the one planned for {} from the start",
+            describe(schedule),
+            agent.exploration_fraction,
+            describe(budget),
+            describe(budget)
+        ));
+    }
+    let continued = RunFolder::lock(dir)?.extend_checkpoint(&config)?;
+    let start = if continued {
+        progress.message(&format!(
+            "training {} further, to {}, from its checkpoint",
+            dir.display(),
+            describe(budget)
+        ));
+        Start::Resume
+    } else {
+        progress.message(&format!(
+            "{} kept no checkpoint at an episode boundary (keep_final = \"model\"): training \
+             the run of {} from the start, the same run as far as it went",
+            dir.display(),
+            describe(budget)
+        ));
+        Start::Fresh { force: true }
+    };
+    train(&config, dir, TrainOptions { start, ..options }, progress)
+}
+
 /// Whether `config` would train: builds its environment and advisor (reading its rule files),
 /// checks that its network fits the environment's observations, and drops them; returns the
 /// clingo-style notes on its rules (rules that cannot act: see [`crate::Built::notes`]).

@@ -961,3 +961,83 @@ fn best_model_snapshots_and_tensorboard_events_survive_a_resume() {
     assert!(plain.join("best_model.bin").is_file());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// What a run said (`Progress::message`).
+#[derive(Default)]
+struct Messages(Vec<String>);
+
+impl srdqn_run::Progress for Messages {
+    fn message(&mut self, text: &str) {
+        self.0.push(text.to_string());
+    }
+}
+
+/// `srdqn train --resume --total-timesteps N`: a complete run trained further is the run of
+/// its new configuration (the larger budget, the first budget's schedule) trained in one go —
+/// from the run's checkpoint when it kept one at an episode boundary, else from the start.
+#[test]
+fn a_run_trained_further_equals_the_longer_run_trained_in_one_go() {
+    use srdqn_dqn::Budget;
+    let dir = tmp("further");
+    for (keep, from) in [("full", "from its checkpoint"), ("model", "from the start")] {
+        let c = config(&[&format!("keep_final={keep}")]);
+        let run = dir.join(format!("run-{keep}"));
+        train(&c, &run, fresh(false), &mut Silent).unwrap();
+        let mut said = Messages::default();
+        let Trained::Finished(summary) = srdqn_run::train_further(
+            &run,
+            Budget::Timesteps(8000),
+            TrainOptions::default(),
+            &mut said,
+        )
+        .unwrap() else {
+            panic!("trained further")
+        };
+        assert_eq!(summary.steps, 8000);
+        let text = said.0.join("\n");
+        assert!(text.contains(from), "{keep}: {text}");
+        assert!(
+            text.contains("epsilon keeps the schedule of 5000 env steps"),
+            "{text}"
+        );
+        let longer = RunConfig::load(&run.join("config.toml"), &[]).unwrap();
+        assert_eq!(
+            (
+                longer.budget.total_timesteps,
+                longer.budget.schedule_timesteps
+            ),
+            (Some(8000), Some(5000))
+        );
+        let once = dir.join(format!("once-{keep}"));
+        train(&longer, &once, fresh(false), &mut Silent).unwrap();
+        assert_eq!(learning_record(&run), learning_record(&once), "{keep}");
+    }
+    // Not more than it has: refused by name; a folder without a run: refused.
+    let e = srdqn_run::train_further(
+        &dir.join("run-full"),
+        Budget::Timesteps(8000),
+        TrainOptions::default(),
+        &mut Silent,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("needs more env steps"), "{e}");
+    let e = srdqn_run::train_further(
+        &dir.join("run-full"),
+        Budget::Episodes(900),
+        TrainOptions::default(),
+        &mut Silent,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("[budget]"), "{e}");
+    std::fs::create_dir_all(dir.join("empty")).unwrap();
+    assert!(
+        srdqn_run::train_further(
+            &dir.join("empty"),
+            Budget::Timesteps(9000),
+            TrainOptions::default(),
+            &mut Silent,
+        )
+        .is_err()
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

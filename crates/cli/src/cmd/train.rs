@@ -41,6 +41,19 @@ pub struct TrainArgs {
     /// to exactly the result of an uninterrupted run.
     #[arg(long, conflicts_with_all = ["config", "sets", "seed", "force"])]
     resume: bool,
+    /// With --resume: train the run further, to this many env steps in all, keeping the
+    /// schedule of its first budget (`[budget] schedule_timesteps`): the result is the run of
+    /// that budget and schedule trained in one go.
+    #[arg(
+        long,
+        value_name = "N",
+        requires = "resume",
+        conflicts_with = "episodes"
+    )]
+    total_timesteps: Option<u64>,
+    /// With --resume: the same for a run whose budget is in episodes.
+    #[arg(long, value_name = "N", requires = "resume")]
+    episodes: Option<u64>,
     /// Testing aid: stop abruptly, as a crash would, right after writing checkpoint N.
     #[arg(long, hide = true, value_name = "N")]
     stop_at_checkpoint: Option<u64>,
@@ -90,7 +103,15 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
         strict: args.strict,
     };
     let mut console = Console::new(args.quiet);
-    let trained = srdqn_run::train(&config, &out, options, &mut console)?;
+    let further = match (args.total_timesteps, args.episodes) {
+        (Some(t), _) => Some(srdqn_dqn::Budget::Timesteps(t)),
+        (None, Some(e)) => Some(srdqn_dqn::Budget::Episodes(e)),
+        (None, None) => None,
+    };
+    let trained = match further {
+        Some(budget) => srdqn_run::train_further(&out, budget, options, &mut console)?,
+        None => srdqn_run::train(&config, &out, options, &mut console)?,
+    };
     let Trained::Finished(summary) = trained else {
         unreachable!("only Start::Auto leaves a complete run as it is")
     };

@@ -36,6 +36,8 @@ def train(
     force: bool = False,
     resume: bool = False,
     strict: bool = False,
+    total_timesteps: Optional[int] = None,
+    episodes: Optional[int] = None,
 ) -> Path:
     """Trains one run with the Rust trainer into the run folder ``out``; returns the folder.
 
@@ -53,6 +55,12 @@ def train(
         seed: the run's seed (overrides the config's ``seed``).
         force: replace a run already in ``out`` (otherwise that is an error).
         resume: continue the checkpointed run in ``out`` exactly where it stopped.
+        total_timesteps, episodes: with ``resume=True``, train the run in ``out`` (complete or
+            checkpointed) further, to this budget in all. It keeps the schedule of its first
+            budget (ε and the replay buffer's cap; ``[budget] schedule_timesteps`` records it),
+            so the result is the run of that configuration trained in one go; it continues
+            from the run's checkpoint at an episode boundary (``keep_final = "full"``) or
+            trains from the start.
         strict: refuse rules that cannot act as written (a body atom nothing defines,
             ``do(c)`` for no action ``c``, no ``do/1`` at all) with a ``RunError`` before
             anything is written, instead of training with a note in ``run.log`` (such a run
@@ -80,6 +88,10 @@ def train(
     kwargs: Dict[str, Any] = dict(
         sets=all_sets, force=bool(force), resume=bool(resume), strict=bool(strict)
     )
+    if total_timesteps is not None:
+        kwargs["total_timesteps"] = int(total_timesteps)
+    if episodes is not None:
+        kwargs["episodes"] = int(episodes)
     if config is None:
         if not resume:
             raise TypeError("train() needs a config (a path, TOML text or a dict)")
