@@ -13,10 +13,7 @@ shift 3 2>/dev/null || shift $#
 cd "$(dirname "$0")/.."
 . bench/lib.sh
 ARGS=("$@")
-if [[ ${#ARGS[@]} -eq 0 ]]; then
-  ARGS=(--config configs/paper/doorkey.toml --set env.keys=4 --set advisor.mode=both
-        --set advisor.rho=0.8 --set budget.total_timesteps=1000000)
-fi
+[[ ${#ARGS[@]} -eq 0 ]] && ARGS=("${AB_DEFAULT_ARGS[@]}")
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 for p in $(seq 1 "$PAIRS"); do

@@ -1,5 +1,9 @@
 # Helpers shared by the speed scripts under bench/ (source it: `. bench/lib.sh`).
 
+# The A/B scripts' default run: the reproduction's SR-DQN on DoorKey-8x8 with 4 keys, 1M steps.
+AB_DEFAULT_ARGS=(--config configs/paper/doorkey.toml --set env.keys=4 --set advisor.mode=both
+                 --set advisor.rho=0.8 --set budget.total_timesteps=1000000)
+
 # Steps per second of a finished run folder (summary.json: training time only).
 sps() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['steps_per_second'])" "$1/summary.json"; }
 

@@ -282,16 +282,6 @@ pub struct EnvSection {
     pub keys: toml::Table,
 }
 
-impl EnvSection {
-    /// `[env] name = …` alone: the domain's defaults.
-    pub fn named(name: EnvName) -> EnvSection {
-        EnvSection {
-            name,
-            keys: toml::Table::new(),
-        }
-    }
-}
-
 impl Serialize for EnvSection {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeMap;

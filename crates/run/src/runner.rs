@@ -468,7 +468,7 @@ impl Observer for FolderWriter<'_, '_> {
         // SB3 logs every `log_interval` = 4 episodes, the means over the last 100.
         if self.config.tensorboard && row.episode.is_multiple_of(4) {
             let n = self.recent.len() as f64;
-            let mut values = vec![
+            let values = [
                 ("rollout/ep_rew_mean", self.recent.iter().sum::<f64>() / n),
                 (
                     "rollout/ep_len_mean",
@@ -476,11 +476,13 @@ impl Observer for FolderWriter<'_, '_> {
                 ),
                 ("rollout/exploration_rate", row.epsilon),
                 ("time/fps", row.step as f64 / row.wall_time.max(1e-9)),
+                ("train/loss", row.mean_loss.unwrap_or(f64::NAN)),
             ];
-            if let Some(loss) = row.mean_loss {
-                values.push(("train/loss", loss));
-            }
-            self.tables.scalars(row.step, &values).map_err(output)?;
+            // Before learning starts there is no loss to show (SB3 logs none either).
+            let shown = values.len() - usize::from(row.mean_loss.is_none());
+            self.tables
+                .scalars(row.step, &values[..shown])
+                .map_err(output)?;
         }
         Ok(())
     }

@@ -921,7 +921,6 @@ fn best_model_snapshots_and_tensorboard_events_survive_a_resume() {
         .collect();
     snapshots.sort();
     assert_eq!(snapshots, ["model_2000_steps.bin", "model_4000_steps.bin"]);
-    // The last snapshot at the budget's end is the final model.
     let events = events_without_wall_time(&whole.join("tensorboard/events.out.tfevents.srdqn"));
     let tagged = |tag: &str| {
         events
