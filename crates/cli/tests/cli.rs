@@ -207,8 +207,12 @@ fn config_errors_name_file_key_and_line() {
     ]);
     assert_eq!(out.status.code(), Some(65));
     let err = String::from_utf8_lossy(&out.stderr);
+    // As a compiler names a place: file:line:column, then the key.
     assert!(
-        err.contains("bad.toml") && err.contains("line 4") && err.contains("lerning_rate"),
+        err.contains(&format!(
+            "{}:4:1: [agent] lerning_rate: unknown field",
+            config.display()
+        )),
         "{err}"
     );
     let out = srdqn(&[

@@ -17,7 +17,9 @@
 
 use srdqn_run::stats;
 
+use crate::keys::{GroupKey, Setting, Study, Variant};
 use crate::{ABLATION_REFERENCE, Group, SCALABILITY, find, overhead_percent};
+use srdqn_env::officeworld::OfficeTask;
 
 /// The return a claim reads.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -72,36 +74,66 @@ enum Role {
     RmDqn,
 }
 
-/// Variants of the baselines beside the reproduction's own: (experiment, variant, label).
+/// Variants of the baselines beside the reproduction's own: (study, variant, label).
 /// DoorKey-8x8 only for the DoorKey ones (`experiments/paper/doorkey_baselines.toml`).
-pub const BASELINE_VARIANTS: [(&str, &str, &str); 5] = [
-    ("doorkey_baselines", "dqn_sb3_eps", "DQN (SB3 ε)"),
-    ("doorkey_baselines", "rm_dqn_sb3_eps", "RM-DQN (SB3 ε)"),
-    ("doorkey_baselines", "rm_dqn_shaping", "RM-DQN with shaping"),
-    ("office", "rm_dqn_shaping", "RM-DQN with shaping"),
-    ("office", "rm_dqn_flags", "RM-DQN, flags observation"),
+pub const BASELINE_VARIANTS: [(Study, Variant, &str); 5] = [
+    (Study::DoorkeyBaselines, Variant::DqnSb3Eps, "DQN (SB3 ε)"),
+    (
+        Study::DoorkeyBaselines,
+        Variant::RmDqnSb3Eps,
+        "RM-DQN (SB3 ε)",
+    ),
+    (
+        Study::DoorkeyBaselines,
+        Variant::RmDqnShaping,
+        "RM-DQN with shaping",
+    ),
+    (Study::Office, Variant::RmDqnShaping, "RM-DQN with shaping"),
+    (
+        Study::Office,
+        Variant::RmDqnFlags,
+        "RM-DQN, flags observation",
+    ),
 ];
 
 /// The DoorKey settings where the extra baselines run.
-const DOORKEY_8X8: [&str; 3] = ["setting=8x8_1key", "setting=8x8_2keys", "setting=8x8_4keys"];
+const DOORKEY_8X8: [Setting; 3] = [
+    Setting::DoorKey { size: 8, keys: 1 },
+    Setting::DoorKey { size: 8, keys: 2 },
+    Setting::DoorKey { size: 8, keys: 4 },
+];
 
-/// The candidates for a baseline in a setting, the reproduction's own first.
-fn candidates(role: Role, experiment: &str, setting: &str) -> Vec<(&'static str, &'static str)> {
-    let own = match (role, experiment) {
-        (Role::Dqn, "office") => ("office", "dqn"),
-        (Role::RmDqn, "office") => ("office", "rm_dqn"),
-        (Role::Dqn, _) => ("doorkey", "dqn"),
-        (Role::RmDqn, _) => ("doorkey", "rm_dqn"),
+/// The baselines' forms that play `role`.
+fn plays(role: Role, variant: Variant) -> bool {
+    match role {
+        Role::Dqn => matches!(variant, Variant::Dqn | Variant::DqnSb3Eps),
+        Role::RmDqn => matches!(
+            variant,
+            Variant::RmDqn | Variant::RmDqnSb3Eps | Variant::RmDqnShaping | Variant::RmDqnFlags
+        ),
+    }
+}
+
+/// The candidates for a baseline in a setting of `study`, the reproduction's own first.
+fn candidates(role: Role, study: Study, setting: Setting) -> Vec<(Study, Variant)> {
+    let own = match role {
+        Role::Dqn => Variant::Dqn,
+        Role::RmDqn => Variant::RmDqn,
     };
-    let mut out = vec![own];
-    let doorkey_8x8 = experiment == "doorkey" && DOORKEY_8X8.contains(&setting);
+    let own_study = if study == Study::Office {
+        Study::Office
+    } else {
+        Study::Doorkey
+    };
+    let mut out = vec![(own_study, own)];
+    let doorkey_8x8 = study == Study::Doorkey && DOORKEY_8X8.contains(&setting);
     for (e, v, _) in BASELINE_VARIANTS {
-        let fits = match (role, e) {
-            (Role::Dqn, "doorkey_baselines") => doorkey_8x8 && v.starts_with("dqn"),
-            (Role::RmDqn, "doorkey_baselines") => doorkey_8x8 && v.starts_with("rm_dqn"),
-            (Role::RmDqn, "office") => experiment == "office",
-            _ => false,
-        };
+        let fits = plays(role, v)
+            && match e {
+                Study::DoorkeyBaselines => doorkey_8x8,
+                Study::Office => study == Study::Office,
+                _ => false,
+            };
         if fits {
             out.push((e, v));
         }
@@ -109,11 +141,11 @@ fn candidates(role: Role, experiment: &str, setting: &str) -> Vec<(&'static str,
     out
 }
 
-/// The label of a variant in tables and figures, when it is not its method's name.
+/// The label of a group's variant in tables and figures, when it is not its method's name.
 pub fn variant_label(experiment: &str, variant: &str) -> Option<&'static str> {
     BASELINE_VARIANTS
         .iter()
-        .find(|(e, v, _)| *e == experiment && *v == variant)
+        .find(|(e, v, _)| e.name() == experiment && v.name() == variant)
         .map(|(_, _, l)| *l)
 }
 
@@ -241,10 +273,10 @@ impl Claim {
 /// run's final ε of random actions (`srdqn_run::ceiling`), for claim 3's "acceptable".
 #[derive(Clone, Debug)]
 pub struct SettingCeiling {
-    /// The experiment.
-    pub experiment: String,
+    /// The study.
+    pub study: Study,
     /// The setting.
-    pub setting: String,
+    pub setting: Setting,
     /// Its discounted and undiscounted ε-ceiling.
     pub with_epsilon: [f64; 2],
 }
@@ -259,20 +291,16 @@ struct Needs<'a> {
 }
 
 impl<'a> Needs<'a> {
-    fn get(&mut self, experiment: &str, variant: &str, setting: &str) -> Option<&'a Group> {
-        let g = find(self.groups, experiment, variant, setting).filter(|g| g.has_numbers());
+    fn get(&mut self, study: Study, variant: Variant, setting: Setting) -> Option<&'a Group> {
+        let key = GroupKey::new(study, variant, setting);
+        let g = find(self.groups, key).filter(|g| g.has_numbers());
         match g {
             Some(g) => {
                 self.partial |= g.complete < g.planned;
                 Some(g)
             }
             None => {
-                let name = if setting.is_empty() {
-                    format!("{experiment}/{variant}")
-                } else {
-                    format!("{experiment}/{variant}/{setting}")
-                };
-                self.missing.push(name);
+                self.missing.push(key.path());
                 None
             }
         }
@@ -280,14 +308,15 @@ impl<'a> Needs<'a> {
 
     /// A baseline: the reproduction's own, or the strongest of its variants that have runs
     /// (the own one must have runs). Its label names the variant.
-    fn baseline(&mut self, role: Role, experiment: &str, setting: &str) -> Option<Picked<'a>> {
-        let all = candidates(role, experiment, setting);
+    fn baseline(&mut self, role: Role, study: Study, setting: Setting) -> Option<Picked<'a>> {
+        let all = candidates(role, study, setting);
         let (own_e, own_v) = all[0];
         let own = self.get(own_e, own_v, setting)?;
         let mut best = own;
         if self.baselines == Baselines::Strongest {
             for &(e, v) in &all[1..] {
-                if let Some(g) = find(self.groups, e, v, setting).filter(|g| g.has_numbers()) {
+                let key = GroupKey::new(e, v, setting);
+                if let Some(g) = find(self.groups, key).filter(|g| g.has_numbers()) {
                     self.partial |= g.complete < g.planned;
                     if mean(&g.finals(self.metric)) > mean(&best.finals(self.metric)) {
                         best = g;
@@ -400,13 +429,15 @@ pub const OVERHEAD_PERCENT: f64 = 5.0;
 /// A seed "learns" when its final return exceeds this share of the best seed's in its setting.
 pub const LEARNS_SHARE: f64 = 0.1;
 
-fn short(setting: &str) -> &str {
-    setting.split_once('=').map_or(setting, |(_, v)| v)
+fn short(setting: Setting) -> String {
+    setting.value()
 }
 
 /// Every claim of the paper, judged on `groups`; `ceilings` gives claim 3 its threshold.
 pub fn claims(groups: &[Group], ceilings: &[SettingCeiling]) -> Vec<Claim> {
-    let dk = "doorkey";
+    let dk = Study::Doorkey;
+    let office = Study::Office;
+    let srdqn = Variant::Srdqn;
     let mut out = Vec::new();
     out.push(claim(
         "1",
@@ -415,10 +446,10 @@ pub fn claims(groups: &[Group], ceilings: &[SettingCeiling]) -> Vec<Claim> {
          of the three (the interval of each method − 0.8×best above 0)",
         groups,
         |n| {
-            let s = "setting=8x8_1key";
+            let s = Setting::DoorKey { size: 8, keys: 1 };
             let d = n.baseline(Role::Dqn, dk, s);
             let r = n.baseline(Role::RmDqn, dk, s);
-            let sr = n.get(dk, "srdqn", s);
+            let sr = n.get(dk, srdqn, s);
             let (d, r, sr) = (d?, r?, sr?);
             let m = n.metric;
             let all = [
@@ -449,10 +480,13 @@ pub fn claims(groups: &[Group], ceilings: &[SettingCeiling]) -> Vec<Claim> {
         |n| {
             let mut sides = Vec::new();
             let mut text = Vec::new();
-            for s in ["setting=8x8_2keys", "setting=8x8_4keys"] {
+            for s in [
+                Setting::DoorKey { size: 8, keys: 2 },
+                Setting::DoorKey { size: 8, keys: 4 },
+            ] {
                 let d = n.baseline(Role::Dqn, dk, s);
                 let r = n.baseline(Role::RmDqn, dk, s);
-                let sr = n.get(dk, "srdqn", s);
+                let sr = n.get(dk, srdqn, s);
                 let (d, r, sr) = (d?, r?, sr?);
                 let m = n.metric;
                 let (a, t1) = ordering(&sr.finals(m), &d.group.finals(m), 2.0, "SR-DQN", d.label);
@@ -481,10 +515,13 @@ pub fn claims(groups: &[Group], ceilings: &[SettingCeiling]) -> Vec<Claim> {
         |n| {
             let mut sides = Vec::new();
             let mut text = Vec::new();
-            for s in ["setting=16x16_1key", "setting=16x16_2keys"] {
+            for s in [
+                Setting::DoorKey { size: 16, keys: 1 },
+                Setting::DoorKey { size: 16, keys: 2 },
+            ] {
                 let d = n.baseline(Role::Dqn, dk, s);
                 let r = n.baseline(Role::RmDqn, dk, s);
-                let sr = n.get(dk, "srdqn", s);
+                let sr = n.get(dk, srdqn, s);
                 let (d, r, sr) = (d?, r?, sr?);
                 let m = n.metric;
                 let (a, t1) = ordering(&sr.finals(m), &d.group.finals(m), 1.0, "SR-DQN", d.label);
@@ -501,7 +538,7 @@ pub fn claims(groups: &[Group], ceilings: &[SettingCeiling]) -> Vec<Claim> {
                 );
                 let ceiling = ceilings
                     .iter()
-                    .find(|c| c.experiment == dk && c.setting == s)
+                    .find(|c| c.study == dk && c.setting == s)
                     .map(|c| c.with_epsilon[(m == Metric::Undiscounted) as usize]);
                 match ceiling {
                     Some(c) => {
@@ -531,10 +568,13 @@ pub fn claims(groups: &[Group], ceilings: &[SettingCeiling]) -> Vec<Claim> {
         |n| {
             let mut sides = Vec::new();
             let mut text = Vec::new();
-            for s in ["env.task=DeliverCoffeeAndMail", "env.task=PatrolABC"] {
-                let d = n.baseline(Role::Dqn, "office", s);
-                let r = n.baseline(Role::RmDqn, "office", s);
-                let sr = n.get("office", "srdqn", s);
+            for s in [
+                Setting::Office(OfficeTask::DeliverCoffeeAndMail),
+                Setting::Office(OfficeTask::PatrolABC),
+            ] {
+                let d = n.baseline(Role::Dqn, office, s);
+                let r = n.baseline(Role::RmDqn, office, s);
+                let sr = n.get(office, srdqn, s);
                 let (d, r, sr) = (d?, r?, sr?);
                 let m = n.metric;
                 let (a, t1) = ordering(&sr.finals(m), &d.group.finals(m), 1.0, "SR-DQN", d.label);
@@ -583,9 +623,10 @@ pub fn claims(groups: &[Group], ceilings: &[SettingCeiling]) -> Vec<Claim> {
         groups,
         |n| {
             let d = n.baseline(Role::Dqn, dk, ABLATION_REFERENCE);
-            let full = n.get(dk, "srdqn", ABLATION_REFERENCE);
-            let x = n.get("ablation_components", "exploration", "");
-            let t = n.get("ablation_components", "exploitation", "");
+            let full = n.get(dk, srdqn, ABLATION_REFERENCE);
+            let components = Study::AblationComponents;
+            let x = n.get(components, Variant::Exploration, Setting::None);
+            let t = n.get(components, Variant::Exploitation, Setting::None);
             let (d, full, x, t) = (d?, full?, x?, t?);
             let m = n.metric;
             let parts = [
@@ -618,10 +659,10 @@ pub fn claims(groups: &[Group], ceilings: &[SettingCeiling]) -> Vec<Claim> {
          of ε_f/ε_r (final return) above 0",
         groups,
         |n| {
-            let e = "ablation_epsilon";
-            let reference = n.get(dk, "srdqn", ABLATION_REFERENCE);
-            let low1 = n.get(e, "run", "epsilon=f0.1_r0.1");
-            let low2 = n.get(e, "run", "epsilon=f0.2_r0.2");
+            let (e, run) = (Study::AblationEpsilon, Variant::Run);
+            let reference = n.get(dk, srdqn, ABLATION_REFERENCE);
+            let low1 = n.get(e, run, epsilon(1, 1));
+            let low2 = n.get(e, run, epsilon(2, 2));
             let (reference, low1, low2) = (reference?, low1?, low2?);
             let m = n.metric;
             Some(reference_above(
@@ -639,10 +680,10 @@ pub fn claims(groups: &[Group], ceilings: &[SettingCeiling]) -> Vec<Claim> {
          than at 0.3/0.3: the interval of either difference above 0 (both below: against)",
         groups,
         |n| {
-            let e = "ablation_epsilon";
-            let reference = n.get(dk, "srdqn", ABLATION_REFERENCE);
-            let hi1 = n.get(e, "run", "epsilon=f0.5_r0.3");
-            let hi2 = n.get(e, "run", "epsilon=f0.5_r0.5");
+            let (e, run) = (Study::AblationEpsilon, Variant::Run);
+            let reference = n.get(dk, srdqn, ABLATION_REFERENCE);
+            let hi1 = n.get(e, run, epsilon(5, 3));
+            let hi2 = n.get(e, run, epsilon(5, 5));
             let (reference, hi1, hi2) = (reference?, hi1?, hi2?);
             let m = n.metric;
             let a = ordering(
@@ -681,9 +722,9 @@ pub fn claims(groups: &[Group], ceilings: &[SettingCeiling]) -> Vec<Claim> {
          (final return) above 0",
         groups,
         |n| {
-            let reference = n.get(dk, "srdqn", ABLATION_REFERENCE);
-            let low = n.get("ablation_rho", "run", "advisor.rho=0.5");
-            let high = n.get("ablation_rho", "run", "advisor.rho=0.99");
+            let reference = n.get(dk, srdqn, ABLATION_REFERENCE);
+            let low = n.get(Study::AblationRho, Variant::Run, Setting::Rho(50));
+            let high = n.get(Study::AblationRho, Variant::Run, Setting::Rho(99));
             let (reference, low, high) = (reference?, low?, high?);
             let m = n.metric;
             Some(reference_above(
@@ -705,8 +746,8 @@ pub fn claims(groups: &[Group], ceilings: &[SettingCeiling]) -> Vec<Claim> {
         |n| {
             let (mut worst, mut worst_wall) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
             let mut all = true;
-            for (e, s, _) in SCALABILITY {
-                let (Some(d), Some(sr)) = (n.get(e, "dqn", s), n.get(e, "srdqn", s)) else {
+            for (e, s) in SCALABILITY {
+                let (Some(d), Some(sr)) = (n.get(e, Variant::Dqn, s), n.get(e, srdqn, s)) else {
                     all = false;
                     continue;
                 };
@@ -731,6 +772,11 @@ pub fn claims(groups: &[Group], ceilings: &[SettingCeiling]) -> Vec<Claim> {
         },
     ));
     out
+}
+
+/// The ablation's setting of ε_f and ε_r, in tenths.
+fn epsilon(f_tenths: u8, r_tenths: u8) -> Setting {
+    Setting::Epsilon { f_tenths, r_tenths }
 }
 
 /// The reference setting's final return above each of two others' (both orderings on the

@@ -21,15 +21,19 @@ use std::path::{Path, PathBuf};
 
 use srdqn_advisor::Mode;
 
-use srdqn_run::RunError;
+use srdqn_env::officeworld::OfficeTask;
 use srdqn_run::ceiling::Ceiling;
 use srdqn_run::config::RunConfig;
 use srdqn_run::folder::{EPISODES_FILE, SUMMARY_FILE};
 use srdqn_run::report::RunReport;
 use srdqn_run::stats;
 use srdqn_run::sweep::{Experiment, PlannedRun, plan};
+use srdqn_run::{ConfigIssue, RunError};
 
 pub mod claims;
+pub mod keys;
+
+pub use keys::{GroupKey, Setting, Study, Variant};
 
 pub use claims::{
     ACCEPTABLE_SHARE, BASELINE_VARIANTS, Baselines, CLOSE, Claim, Judgement, LEARNS_SHARE, Metric,
@@ -38,17 +42,8 @@ pub use claims::{
 
 /// The experiment files of the reproduction (`experiments/paper/<name>.toml`), in the order
 /// they run: the tuning searches first (their results fix the base configs), then the
-/// scalability studies, then the ablations.
-pub const EXPERIMENTS: [&str; 8] = [
-    "tune_doorkey",
-    "tune_office",
-    "office",
-    "doorkey",
-    "doorkey_baselines",
-    "ablation_components",
-    "ablation_epsilon",
-    "ablation_rho",
-];
+/// scalability studies, then the ablations ([`Study::ALL`]).
+pub const EXPERIMENTS: [Study; 8] = Study::ALL;
 
 /// The folder of the experiment files, relative to the workspace root.
 pub const EXPERIMENTS_DIR: &str = "experiments/paper";
@@ -88,7 +83,7 @@ impl Scale {
 
     /// Applies the scale's overrides to a planned run's configuration (after every override
     /// of the experiment file, its axes included), then checks it again.
-    pub fn apply(self, config: &mut RunConfig) -> Result<(), String> {
+    pub fn apply(self, config: &mut RunConfig) -> Result<(), ConfigIssue> {
         match self {
             Scale::Full => {}
             Scale::Quick => {
@@ -143,8 +138,8 @@ pub fn plan_experiment(
     let mut runs = plan(&experiment, &out)?;
     for run in &mut runs {
         scale.apply(&mut run.config).map_err(|e| {
-            RunError::Config(format!(
-                "{}: run {} at the {} scale: {e}",
+            e.in_source(format!(
+                "{}: run {} at the {} scale",
                 file.display(),
                 run.id,
                 scale.name()
@@ -167,7 +162,7 @@ pub fn plan_all(
 ) -> Result<Vec<ExperimentPlan>, RunError> {
     EXPERIMENTS
         .iter()
-        .map(|name| plan_experiment(experiments_dir, name, runs_root, scale))
+        .map(|study| plan_experiment(experiments_dir, study.name(), runs_root, scale))
         .collect()
 }
 
@@ -195,7 +190,10 @@ pub fn method_of(config: &RunConfig) -> &'static str {
 /// A group's method as its table row names it: OfficeWorld's SR-DQN with the shipped rules
 /// apart from the one with the paper's, and each baseline variant by its own name.
 fn method_label(g: &Group) -> &'static str {
-    match OFFICE_SHIPPED_RULES.iter().find(|(v, _)| *v == g.variant) {
+    match OFFICE_SHIPPED_RULES
+        .iter()
+        .find(|(v, _)| v.name() == g.variant)
+    {
         Some((_, label)) => label,
         None => variant_label(&g.experiment, &g.variant).unwrap_or(g.method),
     }
@@ -473,16 +471,12 @@ pub fn groups(records: &[RunRecord]) -> Vec<Group> {
         .collect()
 }
 
-/// The group of `experiment`, `variant`, `setting`.
-pub fn find<'a>(
-    groups: &'a [Group],
-    experiment: &str,
-    variant: &str,
-    setting: &str,
-) -> Option<&'a Group> {
-    groups
-        .iter()
-        .find(|g| g.experiment == experiment && g.variant == variant && g.setting == setting)
+/// The group of `key`.
+pub fn find(groups: &[Group], key: GroupKey) -> Option<&Group> {
+    let setting = key.setting.id();
+    groups.iter().find(|g| {
+        g.experiment == key.study.name() && g.variant == key.variant.name() && g.setting == setting
+    })
 }
 
 /// One line of a figure: a label and the run folders (seeds) it averages.
@@ -526,7 +520,20 @@ impl Panel {
     }
 }
 
-fn line(
+/// The line of the group `key`.
+fn line(plans: &[ExperimentPlan], label: &str, key: GroupKey) -> PanelLine {
+    line_of(
+        plans,
+        label,
+        key.study.name(),
+        key.variant.name(),
+        &key.setting.id(),
+    )
+}
+
+/// The line of a group named as the plans name it (the tuning and ablation searches, whose
+/// groups are read from the plans).
+fn line_of(
     plans: &[ExperimentPlan],
     label: &str,
     experiment: &str,
@@ -563,34 +570,42 @@ fn plan_groups(plans: &[ExperimentPlan], experiment: &str) -> Vec<(String, Strin
     out
 }
 
-/// The scalability settings: (experiment, setting, title).
-pub const SCALABILITY: [(&str, &str, &str); 7] = [
+/// The scalability settings: (study, setting), in the figures' order.
+pub const SCALABILITY: [(Study, Setting); 7] = [
     (
-        "office",
-        "env.task=DeliverCoffeeAndMail",
-        "OfficeWorld DeliverCoffeeAndMail",
+        Study::Office,
+        Setting::Office(OfficeTask::DeliverCoffeeAndMail),
     ),
-    ("office", "env.task=PatrolABC", "OfficeWorld PatrolABC"),
-    ("doorkey", "setting=8x8_1key", "DoorKey 8x8, 1 key"),
-    ("doorkey", "setting=8x8_2keys", "DoorKey 8x8, 2 keys"),
-    ("doorkey", "setting=8x8_4keys", "DoorKey 8x8, 4 keys"),
-    ("doorkey", "setting=16x16_1key", "DoorKey 16x16, 1 key"),
-    ("doorkey", "setting=16x16_2keys", "DoorKey 16x16, 2 keys"),
+    (Study::Office, Setting::Office(OfficeTask::PatrolABC)),
+    (Study::Doorkey, Setting::DoorKey { size: 8, keys: 1 }),
+    (Study::Doorkey, Setting::DoorKey { size: 8, keys: 2 }),
+    (Study::Doorkey, Setting::DoorKey { size: 8, keys: 4 }),
+    (Study::Doorkey, Setting::DoorKey { size: 16, keys: 1 }),
+    (Study::Doorkey, Setting::DoorKey { size: 16, keys: 2 }),
 ];
 
 /// The methods of the scalability studies: (variant, label).
-pub const METHODS: [(&str, &str); 3] = [("dqn", "DQN"), ("rm_dqn", "RM-DQN"), ("srdqn", "SR-DQN")];
+pub const METHODS: [(Variant, &str); 3] = [
+    (Variant::Dqn, "DQN"),
+    (Variant::RmDqn, "RM-DQN"),
+    (Variant::Srdqn, "SR-DQN"),
+];
 
 /// OfficeWorld's SR-DQN with the shipped variants of the paper's rules: (variant, label).
-pub const OFFICE_SHIPPED_RULES: [(&str, &str); 1] =
-    [("srdqn_shipped_rules", "SR-DQN, shipped rules")];
+pub const OFFICE_SHIPPED_RULES: [(Variant, &str); 1] =
+    [(Variant::SrdqnShippedRules, "SR-DQN, shipped rules")];
 
 /// The reference setting of the ablations (DoorKey 8x8, 4 keys, of `doorkey`).
-pub const ABLATION_REFERENCE: &str = "setting=8x8_4keys";
+pub const ABLATION_REFERENCE: Setting = Setting::DoorKey { size: 8, keys: 4 };
+
+/// The reference runs of the ablations: `doorkey`'s `variant` at [`ABLATION_REFERENCE`].
+fn reference(variant: Variant) -> GroupKey {
+    GroupKey::new(Study::Doorkey, variant, ABLATION_REFERENCE)
+}
 
 /// `f0.1_r0.3` → `ε_f = 0.1, ε_r = 0.3`.
 fn epsilon_label(setting: &str) -> String {
-    let value = setting.strip_prefix("epsilon=").unwrap_or(setting);
+    let value = setting.split_once('=').map_or(setting, |(_, v)| v);
     match value.strip_prefix('f').and_then(|v| v.split_once("_r")) {
         Some((f, r)) => format!("ε_f = {f}, ε_r = {r}"),
         None => value.to_string(),
@@ -601,12 +616,11 @@ fn epsilon_label(setting: &str) -> String {
 /// one per tuning search (per task for OfficeWorld).
 pub fn panels(plans: &[ExperimentPlan]) -> Vec<Panel> {
     let mut out = Vec::new();
-    for (experiment, setting, title) in SCALABILITY {
-        let value = setting.split_once('=').map_or(setting, |(_, v)| v);
+    for (study, setting) in SCALABILITY {
         out.push(Panel {
-            name: format!("{experiment}_{value}"),
-            title: title.to_string(),
-            paper: if experiment == "office" {
+            name: format!("{}_{}", study.name(), setting.value()),
+            title: setting.title(),
+            paper: if study == Study::Office {
                 "OfficeWorld figure".into()
             } else {
                 "DoorKey figure".into()
@@ -619,78 +633,81 @@ pub fn panels(plans: &[ExperimentPlan]) -> Vec<Panel> {
                 .chain(
                     OFFICE_SHIPPED_RULES
                         .iter()
-                        .filter(|_| experiment == "office"),
+                        .filter(|_| study == Study::Office),
                 )
-                .map(|(v, label)| line(plans, label, experiment, v, setting))
+                .map(|&(v, label)| line(plans, label, GroupKey::new(study, v, setting)))
                 .chain(
                     BASELINE_VARIANTS
                         .iter()
                         .filter(|(e, v, _)| {
-                            plan_groups(plans, e).contains(&(v.to_string(), setting.to_string()))
+                            plan_groups(plans, e.name())
+                                .contains(&(v.name().to_string(), setting.id()))
                         })
-                        .map(|(e, v, label)| line(plans, label, e, v, setting)),
+                        .map(|&(e, v, label)| line(plans, label, GroupKey::new(e, v, setting))),
                 )
                 .collect(),
         });
     }
     out.push(Panel {
-        name: "ablation_components".into(),
+        name: Study::AblationComponents.name().into(),
         title: "Ablation: SR-DQN's components (DoorKey 8x8, 4 keys)".into(),
         paper: "ablation figure, left".into(),
         lines: vec![
-            line(plans, "DQN", "doorkey", "dqn", ABLATION_REFERENCE),
+            line(plans, "DQN", reference(Variant::Dqn)),
             line(
                 plans,
                 "SR-Exploration",
-                "ablation_components",
-                "exploration",
-                "",
+                GroupKey::new(
+                    Study::AblationComponents,
+                    Variant::Exploration,
+                    Setting::None,
+                ),
             ),
             line(
                 plans,
                 "SR-Exploitation",
-                "ablation_components",
-                "exploitation",
-                "",
+                GroupKey::new(
+                    Study::AblationComponents,
+                    Variant::Exploitation,
+                    Setting::None,
+                ),
             ),
-            line(plans, "SR-DQN", "doorkey", "srdqn", ABLATION_REFERENCE),
+            line(plans, "SR-DQN", reference(Variant::Srdqn)),
         ],
     });
     let mut eps = vec![line(
         plans,
         "ε_f = 0.3, ε_r = 0.3",
-        "doorkey",
-        "srdqn",
-        ABLATION_REFERENCE,
+        reference(Variant::Srdqn),
     )];
-    for (variant, setting) in plan_groups(plans, "ablation_epsilon") {
-        eps.push(line(
+    let epsilon = Study::AblationEpsilon.name();
+    for (variant, setting) in plan_groups(plans, epsilon) {
+        eps.push(line_of(
             plans,
             &epsilon_label(&setting),
-            "ablation_epsilon",
+            epsilon,
             &variant,
             &setting,
         ));
     }
     out.push(Panel {
-        name: "ablation_epsilon".into(),
+        name: Study::AblationEpsilon.name().into(),
         title: "Ablation: ε_f and ε_r (DoorKey 8x8, 4 keys)".into(),
         paper: "ablation figure, centre".into(),
         lines: eps,
     });
-    let mut rho: Vec<(f64, PanelLine)> = vec![(
-        0.8,
-        line(plans, "ρ = 0.8", "doorkey", "srdqn", ABLATION_REFERENCE),
-    )];
-    for (variant, setting) in plan_groups(plans, "ablation_rho") {
-        let value = setting.strip_prefix("advisor.rho=").unwrap_or(&setting);
+    let mut rho: Vec<(f64, PanelLine)> =
+        vec![(0.8, line(plans, "ρ = 0.8", reference(Variant::Srdqn)))];
+    let ablation_rho = Study::AblationRho.name();
+    for (variant, setting) in plan_groups(plans, ablation_rho) {
+        let value = setting.split_once('=').map_or(setting.as_str(), |(_, v)| v);
         let x = value.parse::<f64>().unwrap_or(f64::INFINITY);
         rho.push((
             x,
-            line(
+            line_of(
                 plans,
                 &format!("ρ = {value}"),
-                "ablation_rho",
+                ablation_rho,
                 &variant,
                 &setting,
             ),
@@ -698,26 +715,27 @@ pub fn panels(plans: &[ExperimentPlan]) -> Vec<Panel> {
     }
     rho.sort_by(|a, b| a.0.total_cmp(&b.0));
     out.push(Panel {
-        name: "ablation_rho".into(),
+        name: ablation_rho.into(),
         title: "Ablation: ρ (DoorKey 8x8, 4 keys)".into(),
         paper: "ablation figure, right".into(),
         lines: rho.into_iter().map(|(_, l)| l).collect(),
     });
     // The tuning searches: one panel per task.
-    for experiment in ["tune_doorkey", "tune_office"] {
+    for experiment in [Study::TuneDoorkey.name(), Study::TuneOffice.name()] {
         let mut by_task: Vec<(String, Vec<PanelLine>)> = Vec::new();
         for (variant, setting) in plan_groups(plans, experiment) {
-            let (task, rest): (Vec<&str>, Vec<&str>) =
-                setting.split(',').partition(|p| p.starts_with("env.task="));
+            let (task, rest): (Vec<&str>, Vec<&str>) = setting
+                .split(',')
+                .partition(|p| p.starts_with(keys::TASK_AXIS));
             let task = task.first().map_or(String::new(), |t| {
-                t.trim_start_matches("env.task=").to_string()
+                t.trim_start_matches(keys::TASK_AXIS).to_string()
             });
             let label = rest
                 .iter()
                 .map(|p| p.trim_start_matches("agent."))
                 .collect::<Vec<_>>()
                 .join(", ");
-            let l = line(plans, &label, experiment, &variant, &setting);
+            let l = line_of(plans, &label, experiment, &variant, &setting);
             match by_task.iter_mut().find(|(t, _)| *t == task) {
                 Some((_, lines)) => lines.push(l),
                 None => by_task.push((task, vec![l])),
@@ -761,7 +779,7 @@ fn train_mean(g: &Group) -> f64 {
 #[derive(Clone, Debug)]
 pub struct TimeRow {
     /// The setting's title.
-    pub setting: &'static str,
+    pub setting: String,
     /// DQN's mean seconds.
     pub dqn: Option<f64>,
     /// SR-DQN's mean seconds.
@@ -791,11 +809,14 @@ pub fn overhead_percent(share: f64) -> f64 {
 pub fn times(groups: &[Group]) -> Vec<TimeRow> {
     SCALABILITY
         .iter()
-        .map(|(e, s, title)| TimeRow {
-            setting: title,
-            dqn: find(groups, e, "dqn", s).and_then(|g| g.seconds),
-            srdqn: find(groups, e, "srdqn", s).and_then(|g| g.seconds),
-            advisor_share: find(groups, e, "srdqn", s).and_then(|g| g.advisor_share),
+        .map(|&(e, s)| {
+            let srdqn = find(groups, GroupKey::new(e, Variant::Srdqn, s));
+            TimeRow {
+                setting: s.title(),
+                dqn: find(groups, GroupKey::new(e, Variant::Dqn, s)).and_then(|g| g.seconds),
+                srdqn: srdqn.and_then(|g| g.seconds),
+                advisor_share: srdqn.and_then(|g| g.advisor_share),
+            }
         })
         .collect()
 }
@@ -804,13 +825,13 @@ pub fn times(groups: &[Group]) -> Vec<TimeRow> {
 /// reference runs of `doorkey` it shares (with the note that says so).
 pub fn table_rows<'a>(groups: &'a [Group], experiment: &str) -> Vec<(&'a Group, &'static str)> {
     let mut rows: Vec<(&Group, &str)> = Vec::new();
-    let shared: &[&str] = match experiment {
-        "ablation_components" => &["dqn", "srdqn"],
-        "ablation_epsilon" | "ablation_rho" => &["srdqn"],
+    let shared: &[Variant] = match Study::from_name(experiment) {
+        Some(Study::AblationComponents) => &[Variant::Dqn, Variant::Srdqn],
+        Some(Study::AblationEpsilon | Study::AblationRho) => &[Variant::Srdqn],
         _ => &[],
     };
-    for variant in shared {
-        if let Some(g) = find(groups, "doorkey", variant, ABLATION_REFERENCE) {
+    for &variant in shared {
+        if let Some(g) = find(groups, reference(variant)) {
             rows.push((g, " (doorkey.toml)"));
         }
     }
@@ -874,7 +895,7 @@ pub fn tuning_choice(groups: &[Group], experiment: &str) -> Option<(String, f64)
         let key = g
             .setting
             .split(',')
-            .filter(|p| !p.starts_with("env.task="))
+            .filter(|p| !p.starts_with(keys::TASK_AXIS))
             .collect::<Vec<_>>()
             .join(",");
         let v = train_mean(g);
@@ -911,10 +932,10 @@ pub struct Reproduction {
 /// The ceiling of one setting at one final ε.
 #[derive(Clone, Debug)]
 pub struct CeilingRow {
-    /// The experiment.
-    pub experiment: String,
-    /// The setting (as the groups name it).
-    pub setting: String,
+    /// The study.
+    pub study: Study,
+    /// The setting.
+    pub setting: Setting,
     /// The setting's title (and the ε).
     pub title: String,
     /// The ceiling.
@@ -934,25 +955,28 @@ pub fn ceilings(plans: &[ExperimentPlan], scale: Scale) -> Result<Vec<CeilingRow
         Scale::Full | Scale::Quick => (CEILING_LAYOUTS, CEILING_EPISODES),
     };
     let mut out: Vec<CeilingRow> = Vec::new();
-    for (experiment, setting, title) in SCALABILITY {
+    for (study, setting) in SCALABILITY {
+        let id = setting.id();
         let runs = plans
             .iter()
             .filter(|p| {
-                p.name == experiment || (experiment == "doorkey" && p.name == "doorkey_baselines")
+                p.name == study.name()
+                    || (study == Study::Doorkey && p.name == Study::DoorkeyBaselines.name())
             })
             .flat_map(|p| p.runs.iter())
-            .filter(|r| split_id(&r.id).1 == setting);
+            .filter(|r| split_id(&r.id).1 == id);
         for run in runs {
             let eps = run.config.agent.exploration_final_eps;
-            if out.iter().any(|c| {
-                c.experiment == experiment && c.setting == setting && c.ceiling.epsilon == eps
-            }) {
+            if out
+                .iter()
+                .any(|c| c.study == study && c.setting == setting && c.ceiling.epsilon == eps)
+            {
                 continue;
             }
             out.push(CeilingRow {
-                experiment: experiment.to_string(),
-                setting: setting.to_string(),
-                title: title.to_string(),
+                study,
+                setting,
+                title: setting.title(),
                 ceiling: srdqn_run::ceiling::ceiling(&run.config, layouts, episodes)?,
             });
         }
@@ -989,16 +1013,16 @@ impl Reproduction {
             .filter(|c| {
                 self.plans
                     .iter()
-                    .filter(|p| p.name == c.experiment)
+                    .filter(|p| p.name == c.study.name())
                     .flat_map(|p| p.runs.iter())
                     .any(|r| {
-                        split_id(&r.id) == ("srdqn".to_string(), c.setting.clone())
+                        split_id(&r.id) == (Variant::Srdqn.name().to_string(), c.setting.id())
                             && r.config.agent.exploration_final_eps == c.ceiling.epsilon
                     })
             })
             .map(|c| SettingCeiling {
-                experiment: c.experiment.clone(),
-                setting: c.setting.clone(),
+                study: c.study,
+                setting: c.setting,
                 with_epsilon: [
                     c.ceiling.with_epsilon.discounted,
                     c.ceiling.with_epsilon.undiscounted,
@@ -1283,13 +1307,15 @@ impl Reproduction {
         let _ = writeln!(s, "## Final returns\n");
         for p in &self.plans {
             let _ = writeln!(s, "### `{}`\n", p.name);
-            if let Some((choice, v)) =
-                tuning_choice(&self.groups, &p.name).filter(|_| p.name.starts_with("tune_"))
-            {
+            if let Some((choice, v)) = tuning_choice(&self.groups, &p.name).filter(|_| {
+                [Study::TuneDoorkey, Study::TuneOffice]
+                    .iter()
+                    .any(|t| t.name() == p.name)
+            }) {
                 let _ = writeln!(
                     s,
                     "Chosen (highest mean final return{}): `{choice}` ({v:.3}).\n",
-                    if p.name == "tune_office" {
+                    if p.name == Study::TuneOffice.name() {
                         ", averaged over the two tasks"
                     } else {
                         ""
@@ -1551,6 +1577,21 @@ mod tests {
             Scale::Full,
         )
         .expect("the shipped experiment files plan");
+        // The typed names are the files' own: every variant a file plans is a `Variant`, and
+        // every `Variant` is planned by some file.
+        let named: std::collections::BTreeSet<String> = plans
+            .iter()
+            .flat_map(|p| p.runs.iter().map(|r| split_id(&r.id).0))
+            .collect();
+        for v in Variant::ALL {
+            assert!(named.contains(v.name()), "{v:?} is planned by no file");
+        }
+        for n in &named {
+            assert!(
+                Variant::from_name(n).is_some(),
+                "variant {n} has no `Variant`"
+            );
+        }
         let panels = panels(&plans);
         // 2 OfficeWorld + 5 DoorKey + 3 ablation panels, then tuning: DoorKey and 2 tasks.
         assert_eq!(panels.len(), 13);
@@ -1609,9 +1650,10 @@ mod tests {
     fn claim_eight_judges_the_overhead_timed_inside_the_runs_not_the_wall_time() {
         let setup = |share: f64, sr_seconds: f64| {
             let mut g = Vec::new();
-            for (e, s, _) in SCALABILITY {
-                g.push(group(e, "dqn", s, &[0.1], 5));
-                let mut sr = group(e, "srdqn", s, &[0.2], 5);
+            for (e, s) in SCALABILITY {
+                let (e, s) = (e.name(), s.id());
+                g.push(group(e, "dqn", &s, &[0.1], 5));
+                let mut sr = group(e, "srdqn", &s, &[0.2], 5);
                 sr.advisor_share = Some(share);
                 sr.seconds = Some(sr_seconds);
                 g.push(sr);
@@ -1639,13 +1681,20 @@ mod tests {
     #[test]
     fn times_give_the_increment() {
         let t = TimeRow {
-            setting: "x",
+            setting: "x".into(),
             dqn: Some(200.0),
             srdqn: Some(202.0),
             advisor_share: Some(0.2),
         };
         assert!((t.increment().unwrap() - 1.0).abs() < 1e-12);
-        assert_eq!(TimeRow { srdqn: None, ..t }.increment(), None);
+        assert_eq!(
+            TimeRow {
+                srdqn: None,
+                ..t.clone()
+            }
+            .increment(),
+            None
+        );
         // A fifth of the time in the advisor is a quarter on top of the rest.
         assert!((t.overhead().unwrap() - 25.0).abs() < 1e-9);
     }

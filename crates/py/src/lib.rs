@@ -50,7 +50,12 @@ fn _srdqn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(train::eval_seed, m)?)?;
     m.add_function(wrap_pyfunction!(train::json_to_toml, m)?)?;
     m.add("RunError", m.py().get_type::<train::RunError>())?;
-    m.add("ConfigError", m.py().get_type::<train::ConfigError>())?;
+    let config_error = m.py().get_type::<train::ConfigError>();
+    // Every ConfigError has these, `None` unless the error knows them (instances set theirs).
+    for attribute in ["key", "source", "line", "column"] {
+        config_error.setattr(attribute, m.py().None())?;
+    }
+    m.add("ConfigError", config_error)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -37,7 +37,9 @@ create_exception!(
     ConfigError,
     PyValueError,
     "A configuration the run library rejects: the message names the source, line and key \
-     (unknown keys, ill-typed values, wrong names), or a rule file that cannot be read."
+     (unknown keys, ill-typed values, wrong names), or a rule file that cannot be read. \
+     ``key`` (dotted, ``\"env.size\"``), ``source``, ``line`` and ``column`` hold those parts, \
+     each ``None`` where not known."
 );
 
 /// How often the waiting thread runs Python's signal handlers.
@@ -68,7 +70,8 @@ pub fn run_error(e: &srdqn_run::RunError) -> PyErr {
     };
     let message = format!("{}{hint}", srdqn_run::error_chain(e));
     let kind = match e {
-        E::Config(_) | E::Rules(_) => return ConfigError::new_err(message),
+        E::Config(issue) => return config_error(issue),
+        E::Rules(_) => return config_error(&srdqn_run::ConfigIssue::new(message)),
         E::Export(_) => return PyValueError::new_err(message),
         E::Io { .. } => return PyOSError::new_err(message),
         E::Locked { .. } => "locked",
@@ -85,6 +88,22 @@ pub fn run_error(e: &srdqn_run::RunError) -> PyErr {
         // Setting an attribute on a fresh exception cannot fail in practice; the message
         // carries everything anyway.
         let _ = err.value(py).setattr("kind", kind);
+    });
+    err
+}
+
+/// `ConfigError` for `issue`, its parts as attributes: `key` (dotted, `"env.size"`), `source`,
+/// `line` and `column`, each `None` where not known.
+pub fn config_error(issue: &srdqn_run::ConfigIssue) -> PyErr {
+    let err = ConfigError::new_err(issue.to_string());
+    Python::attach(|py| {
+        let value = err.value(py);
+        // Setting attributes on a fresh exception cannot fail in practice; the message
+        // carries everything anyway.
+        let _ = value.setattr("key", issue.key.clone());
+        let _ = value.setattr("source", issue.source.clone());
+        let _ = value.setattr("line", issue.line);
+        let _ = value.setattr("column", issue.column);
     });
     err
 }
@@ -470,10 +489,7 @@ impl Policy {
     /// take it (``"doorkey"`` → ``DoorKeyEnv``, ``"officeworld"`` → ``OfficeWorldEnv``).
     fn env_kwargs<'py>(&self, py: Python<'py>) -> PyResult<(&'static str, Bound<'py, PyDict>)> {
         use srdqn_run::domain::PyValue;
-        let env = srdqn_run::domain::python_env(&self.trained.config).map_err(|e| match e {
-            srdqn_run::RunError::Config(m) => PyValueError::new_err(m),
-            e => run_error(&e),
-        })?;
+        let env = srdqn_run::domain::python_env(&self.trained.config).map_err(|e| run_error(&e))?;
         let kwargs = PyDict::new(py);
         for (key, value) in env.kwargs {
             match value {

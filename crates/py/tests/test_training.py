@@ -187,10 +187,19 @@ def test_bad_config_key_names_key_and_line(tmp_path):
     bad = TINY.replace("learning_starts = 500", "learning_start = 500")
     with pytest.raises(srdqn.ConfigError) as e:
         srdqn.train(bad, tmp_path / "bad")
-    assert "learning_start" in str(e.value) and "line 10" in str(e.value)
+    assert "learning_start" in str(e.value) and ":10:" in str(e.value)
+    assert (e.value.key, e.value.line, e.value.column) == ("agent.learning_start", 10, 1)
     assert isinstance(e.value, ValueError)
-    with pytest.raises(srdqn.ConfigError, match="size"):
+    with pytest.raises(srdqn.ConfigError, match="size") as e:
         srdqn.train({"env": {"name": "doorkey", "size": "big"}}, tmp_path / "bad")
+    assert e.value.key == "env.size"
+    # A semantic error has its key but no place; an override names itself as the source.
+    with pytest.raises(srdqn.ConfigError) as e:
+        srdqn.train(TINY, tmp_path / "bad", sets=["agent.gamma=2.0"])
+    assert (e.value.key, e.value.line) == ("agent.gamma", None)
+    with pytest.raises(srdqn.ConfigError) as e:
+        srdqn.train(TINY, tmp_path / "bad", sets=["agent.gamma"])
+    assert e.value.source == "override `agent.gamma`" and e.value.key is None
     path = tmp_path / "bad.toml"
     path.write_text(bad)
     with pytest.raises(srdqn.ConfigError, match="bad.toml"):

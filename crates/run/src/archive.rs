@@ -41,7 +41,7 @@ pub const ARCHIVE_COLUMNS: [&str; 6] = [
 pub fn condense_episodes(text: &str, steps: u64, path: &Path) -> Result<String, RunError> {
     let table = CsvTable::parse(text, path);
     if table.has(WEIGHT_COLUMN) {
-        return Err(RunError::Config(format!(
+        return Err(RunError::config(format!(
             "{}: already condensed (it has an `{WEIGHT_COLUMN}` column)",
             path.display()
         )));
@@ -92,7 +92,7 @@ pub fn archive_run(src: &Path, dst: &Path) -> Result<(), RunError> {
     let steps = serde_json::from_slice::<serde_json::Value>(&summary)
         .ok()
         .and_then(|s| s["steps"].as_u64())
-        .ok_or_else(|| RunError::Config(format!("{}: no `steps`", summary_path.display())))?;
+        .ok_or_else(|| RunError::config(format!("{}: no `steps`", summary_path.display())))?;
     let episodes_path = src.join(EPISODES_FILE);
     let episodes =
         fs::read_to_string(&episodes_path).map_err(io_err("cannot read", &episodes_path))?;
@@ -118,7 +118,7 @@ pub fn archive_runs(root: &Path, dirs: &[PathBuf], out: &Path) -> Result<Vec<Pat
             continue;
         }
         let relative = dir.strip_prefix(root).map_err(|_| {
-            RunError::Config(format!(
+            RunError::config(format!(
                 "{} is not inside {}",
                 dir.display(),
                 root.display()

@@ -15,9 +15,9 @@ use srdqn_env::{Environment, FrameStack, Labelled, ObjectMemory};
 use srdqn_render::Image;
 use srdqn_rm::RewardMachine;
 
-use crate::RunError;
 use crate::config::{AdvisorSection, RewardMachineSection, RunConfig};
 use crate::domain::{Domain, DomainVisitor};
+use crate::{ConfigIssue, RunError};
 
 /// The shipped reward machines of `machines/`, embedded: (path, text).
 pub mod machines {
@@ -68,7 +68,7 @@ pub fn load_machine(
         None => RewardMachine::parse(&format!("{} (built in)", default.0), default.1)
             .map_err(Into::into),
     };
-    machine.map_err(|e| RunError::Config(format!("[reward_machine] {e}")))
+    machine.map_err(|e| ConfigIssue::at_key("reward_machine", e.to_string()).into())
 }
 
 /// Wraps `env` in its reward machine.
@@ -87,7 +87,7 @@ fn with_machine<E: Environment + Labelled>(
         }),
     };
     RewardMachineEnv::new(env, machine, options)
-        .map_err(|e| RunError::Config(format!("[reward_machine] {e}")))
+        .map_err(|e| ConfigIssue::at_key("reward_machine", e.to_string()).into())
 }
 
 impl<E: Render> Render for RewardMachineEnv<E> {
@@ -257,28 +257,27 @@ impl<V: WithRun> DomainVisitor for BuildDomain<'_, V> {
             section,
             visitor,
         } = self;
-        let env = D::env(&D::read_config(&config.env).map_err(RunError::Config)?)
-            .map_err(RunError::Config)?;
+        let env = D::env(&D::read_config(&config.env)?)?;
         let extensions = &config.agent.extensions;
         if let Some(rm) = &config.reward_machine {
             if extensions.frame_stack != 1 {
-                return Err(RunError::Config(
-                    "[agent.extensions] frame_stack: a reward machine's run observes one frame; \
-                     leave it at 1"
-                        .into(),
-                ));
+                return Err(ConfigIssue::at_key(
+                    "agent.extensions.frame_stack",
+                    "a reward machine's run observes one frame; leave it at 1",
+                )
+                .into());
             }
             if extensions.object_memory {
-                return Err(RunError::Config(
-                    "[agent.extensions] object_memory: a reward machine's run observes the view \
-                     alone; leave it off"
-                        .into(),
-                ));
+                return Err(ConfigIssue::at_key(
+                    "agent.extensions.object_memory",
+                    "a reward machine's run observes the view alone; leave it off",
+                )
+                .into());
             }
             if section.is_some() {
-                return Err(RunError::Config(
-                    "[reward_machine]: an RM-DQN run has no advisor".into(),
-                ));
+                return Err(
+                    ConfigIssue::at_key("reward_machine", "an RM-DQN run has no advisor").into(),
+                );
             }
             let default = D::default_machine(&env);
             let env = with_machine(env, rm, default, config.agent.gamma)?;
@@ -293,12 +292,12 @@ impl<V: WithRun> DomainVisitor for BuildDomain<'_, V> {
         let frames = extensions.frame_stack;
         let stacked = |env| {
             FrameStack::new(env, frames)
-                .map_err(|e| RunError::Config(format!("[agent.extensions] {e}")))
+                .map_err(|e| ConfigIssue::at_key("agent.extensions.frame_stack", e.to_string()))
         };
         if extensions.object_memory {
             // Always over a stack (of one frame, a copy, when not asked for), so that one more
             // environment type is compiled, not two.
-            let env = D::remember(stacked(env)?).map_err(RunError::Config)?;
+            let env = D::remember(stacked(env)?)?;
             return Ok(visitor.run(with_sources(env, features, sources, &section)?));
         }
         if frames > 1 {

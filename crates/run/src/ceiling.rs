@@ -78,7 +78,7 @@ pub fn ceiling(
     episodes_per_layout: usize,
 ) -> Result<Ceiling, RunError> {
     if layouts == 0 || episodes_per_layout == 0 {
-        return Err(RunError::Config(format!(
+        return Err(RunError::config(format!(
             "ceiling: {layouts} layouts of {episodes_per_layout} episodes; both must be at \
              least 1"
         )));

@@ -92,7 +92,7 @@ use serde::{Deserialize, Serialize};
 use srdqn_advisor::{Mode, Rescale};
 use srdqn_dqn::{Budget, DqnConfig, RunSpec};
 
-use crate::RunError;
+use crate::{ConfigIssue, RunError};
 
 /// The largest DoorKey side accepted: the view, the grid and the replay buffer stay small,
 /// and a MiniGrid episode (10·size² steps) stays under 41k steps.
@@ -404,23 +404,23 @@ impl RunConfig {
                 base.join(&*p)
             };
             *p = std::fs::canonicalize(&joined).map_err(|e| {
-                RunError::Config(format!("{key}: cannot read {} ({e})", joined.display()))
+                ConfigIssue::at_key(key, format!("cannot read {} ({e})", joined.display()))
             })?;
             Ok(())
         };
         if let Some(rm) = &mut self.reward_machine
             && let Some(p) = &mut rm.file
         {
-            resolve(p, "[reward_machine] file")?;
+            resolve(p, "reward_machine.file")?;
         }
         let Some(advisor) = &mut self.advisor else {
             return Ok(());
         };
         for p in advisor.policy.iter_mut().flatten() {
-            resolve(p, "[advisor] policy")?;
+            resolve(p, "advisor.policy")?;
         }
         if let Some(p) = &mut advisor.action_map {
-            resolve(p, "[advisor] action_map")?;
+            resolve(p, "advisor.action_map")?;
         }
         Ok(())
     }
@@ -428,47 +428,44 @@ impl RunConfig {
     /// As [`RunConfig::load`], from text; `name` names the source in errors.
     pub fn parse(text: &str, name: &str, sets: &[String]) -> Result<RunConfig, RunError> {
         // Deserialise the file alone first, so errors carry its line and column.
-        let mut config: RunConfig = toml::from_str(text)
-            .map_err(|e| RunError::Config(format!("{name}: {}", e.to_string().trim_end())))?;
+        let mut config: RunConfig =
+            toml::from_str(text).map_err(|e| ConfigIssue::from_toml(&e, name, Some(text)))?;
         // `[env]` is kept as a table for its domain; read it as the domain's section from the
         // text too, for the same reason.
-        crate::domain::check_text(config.env.name, text, name).map_err(RunError::Config)?;
+        crate::domain::check_text(config.env.name, text, name)?;
         if sets.is_empty() {
-            config
-                .upgrade()
-                .map_err(|e| RunError::Config(format!("{name}: {e}")))?;
+            config.upgrade().map_err(|e| e.in_source(name))?;
         } else {
             let mut table: toml::Table =
-                toml::from_str(text).map_err(|e| RunError::Config(format!("{name}: {e}")))?;
+                toml::from_str(text).map_err(|e| ConfigIssue::from_toml(&e, name, Some(text)))?;
             for set in sets {
                 apply_set(&mut table, set)?;
             }
-            config = Self::from_table(table, &format!("{name} with --set"))?;
+            config = Self::from_table(table, &format!("{name} with its overrides"))?;
         }
-        config
-            .validate()
-            .map_err(|e| RunError::Config(format!("{name}: {e}")))?;
+        config.validate().map_err(|e| e.in_source(name))?;
         Ok(config)
     }
 
     /// Deserialises an already merged table (no validation); `name` names it in errors.
     pub fn from_table(table: toml::Table, name: &str) -> Result<RunConfig, RunError> {
-        let mut config = RunConfig::deserialize(table)
-            .map_err(|e| RunError::Config(format!("{name}: {}", e.to_string().trim_end())))?;
-        config
-            .upgrade()
-            .map_err(|e| RunError::Config(format!("{name}: {e}")))?;
+        let mut config =
+            RunConfig::deserialize(table).map_err(|e| ConfigIssue::from_toml(&e, name, None))?;
+        config.upgrade().map_err(|e| e.in_source(name))?;
         Ok(config)
     }
 
     /// Moves `[env] frame_stack` and `object_memory`, where configurations written before
     /// `[agent.extensions]` existed have them, to `[agent.extensions]`; both places at once is
     /// an error naming both.
-    fn upgrade(&mut self) -> Result<(), String> {
+    fn upgrade(&mut self) -> Result<(), ConfigIssue> {
         let both = |key: &str| {
-            format!(
-                "`{key}` is given both under [env] and under [agent.extensions]; keep the one \
-                 under [agent.extensions]"
+            ConfigIssue::at_key(
+                format!("agent.extensions.{key}"),
+                format!(
+                    "`{key}` is given both under [env] and under [agent.extensions]; keep the \
+                     one under [agent.extensions]"
+                ),
             )
         };
         let extensions = &mut self.agent.extensions;
@@ -476,16 +473,18 @@ impl RunConfig {
             let k = v
                 .as_integer()
                 .and_then(|k| usize::try_from(k).ok())
-                .ok_or_else(|| format!("[env] frame_stack: {v} is not a number of frames"))?;
+                .ok_or_else(|| {
+                    ConfigIssue::at_key("env.frame_stack", format!("{v} is not a number of frames"))
+                })?;
             if extensions.frame_stack != 1 && extensions.frame_stack != k {
                 return Err(both("frame_stack"));
             }
             extensions.frame_stack = k;
         }
         if let Some(v) = self.env.keys.remove("object_memory") {
-            let on = v
-                .as_bool()
-                .ok_or_else(|| format!("[env] object_memory: {v} is not true or false"))?;
+            let on = v.as_bool().ok_or_else(|| {
+                ConfigIssue::at_key("env.object_memory", format!("{v} is not true or false"))
+            })?;
             if extensions.object_memory && !on {
                 return Err(both("object_memory"));
             }
@@ -495,46 +494,57 @@ impl RunConfig {
     }
 
     /// Checks what serde cannot: the environment's keys, the budget, the agent, ρ.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ConfigIssue> {
         crate::domain::check(&self.env)?;
         let frames = self.agent.extensions.frame_stack;
         if !(1..=srdqn_env::frame_stack::MAX_FRAMES).contains(&frames) {
-            return Err(format!(
-                "[agent.extensions] frame_stack: {frames} is not in 1..={}",
-                srdqn_env::frame_stack::MAX_FRAMES
+            return Err(ConfigIssue::at_key(
+                "agent.extensions.frame_stack",
+                format!(
+                    "{frames} is not in 1..={}",
+                    srdqn_env::frame_stack::MAX_FRAMES
+                ),
             ));
         }
         self.schedule()?;
-        self.agent.validate().map_err(|e| format!("[agent] {e}"))?;
+        self.agent.validate().map_err(|e| match e {
+            srdqn_dqn::TrainError::Config { key, message } => {
+                ConfigIssue::at_key(format!("agent.{key}"), message)
+            }
+            other => ConfigIssue::at_key("agent", other.to_string()),
+        })?;
         if self.checkpoint_secs.is_nan() || self.checkpoint_secs < 0.0 {
-            return Err(format!(
-                "checkpoint_secs: {} is not a number of seconds ≥ 0",
-                self.checkpoint_secs
+            return Err(ConfigIssue::at_key(
+                "checkpoint_secs",
+                format!("{} is not a number of seconds ≥ 0", self.checkpoint_secs),
             ));
         }
         if !(0.0..=1.0).contains(&self.eval.epsilon) {
-            return Err(format!(
-                "[eval] epsilon: {} is not a probability in [0, 1]",
-                self.eval.epsilon
+            return Err(ConfigIssue::at_key(
+                "eval.epsilon",
+                format!("{} is not a probability in [0, 1]", self.eval.epsilon),
             ));
         }
         if self.agent.extensions.advice_margin > 0.0 && !self.guided() {
-            return Err(
-                "[agent.extensions] advice_margin: the margin loss teaches the advised actions; it \
-                 needs an [advisor] with a mode other than none"
-                    .into(),
-            );
+            return Err(ConfigIssue::at_key(
+                "agent.extensions.advice_margin",
+                "the margin loss teaches the advised actions; it needs an [advisor] with a mode \
+                 other than none",
+            ));
         }
         if let Some(a) = &self.advisor
             && !(0.0..1.0).contains(&a.rho)
         {
-            return Err(format!("[advisor] rho: {} is not in [0, 1)", a.rho));
+            return Err(ConfigIssue::at_key(
+                "advisor.rho",
+                format!("{} is not in [0, 1)", a.rho),
+            ));
         }
         if let Some(rm) = &self.reward_machine {
             if !(0.0..=1.0).contains(&rm.rs_gamma) {
-                return Err(format!(
-                    "[reward_machine] rs_gamma: {} is not in [0, 1]",
-                    rm.rs_gamma
+                return Err(ConfigIssue::at_key(
+                    "reward_machine.rs_gamma",
+                    format!("{} is not in [0, 1]", rm.rs_gamma),
                 ));
             }
             if rm.crm
@@ -544,47 +554,48 @@ impl RunConfig {
                 // task's progress would pair it with machine states that contradict it.
                 // Rewriting the observation per machine state cannot be done in general: it
                 // may carry progress that the task's machine does not track.
-                return Err(format!(
-                    "[reward_machine] crm = true with {why}: CRM's counterfactual experiences \
-                     would pair that progress with machine states that contradict it; use \
-                     another [env] observation or crm = false"
+                return Err(ConfigIssue::at_key(
+                    "reward_machine.crm",
+                    format!(
+                        "true with {why}: CRM's counterfactual experiences would pair that \
+                         progress with machine states that contradict it; use another [env] \
+                         observation or crm = false"
+                    ),
                 ));
             }
             if self.guided() {
-                return Err(
-                    "[reward_machine]: RM-DQN and SR-DQN are separate methods; drop \
-                            [advisor] (or set its mode to none)"
-                        .into(),
-                );
+                return Err(ConfigIssue::at_key(
+                    "reward_machine",
+                    "RM-DQN and SR-DQN are separate methods; drop [advisor] (or set its mode to \
+                     none)",
+                ));
             }
             if self.agent.policy == srdqn_dqn::Policy::CnnPolicy {
-                return Err(
-                    "[reward_machine]: the observation is the environment's followed \
-                            by the one-hot machine state, flat: use [agent] policy = \
-                            \"MlpPolicy\""
-                        .into(),
-                );
+                return Err(ConfigIssue::at_key(
+                    "reward_machine",
+                    "the observation is the environment's followed by the one-hot machine \
+                     state, flat: use [agent] policy = \"MlpPolicy\"",
+                ));
             }
         }
         Ok(())
     }
 
     /// The budget.
-    pub fn budget(&self) -> Result<Budget, String> {
+    pub fn budget(&self) -> Result<Budget, ConfigIssue> {
+        let bad = |message: &str| Err(ConfigIssue::at_key("budget", message));
         match (self.budget.total_timesteps, self.budget.episodes) {
             (Some(t), None) if t > 0 => Ok(Budget::Timesteps(t)),
             (None, Some(e)) if e > 0 => Ok(Budget::Episodes(e)),
-            (Some(_), Some(_)) => {
-                Err("[budget]: give `total_timesteps` or `episodes`, not both".into())
-            }
-            (None, None) => Err("[budget]: give `total_timesteps` or `episodes`".into()),
-            _ => Err("[budget]: the budget must be positive".into()),
+            (Some(_), Some(_)) => bad("give `total_timesteps` or `episodes`, not both"),
+            (None, None) => bad("give `total_timesteps` or `episodes`"),
+            _ => bad("the budget must be positive"),
         }
     }
 
     /// The budget ε's schedule and the replay buffer's cap are computed from: the budget, or
     /// `schedule_timesteps` / `schedule_episodes` (of the same kind).
-    pub fn schedule(&self) -> Result<Budget, String> {
+    pub fn schedule(&self) -> Result<Budget, ConfigIssue> {
         let budget = self.budget()?;
         match (
             budget,
@@ -592,20 +603,19 @@ impl RunConfig {
             self.budget.schedule_episodes,
         ) {
             (_, Some(0), _) | (_, _, Some(0)) => {
-                Err("[budget]: a schedule must be positive".into())
+                Err(ConfigIssue::at_key("budget", "a schedule must be positive"))
             }
             (Budget::Timesteps(_), Some(t), None) => Ok(Budget::Timesteps(t)),
             (Budget::Episodes(_), None, Some(e)) => Ok(Budget::Episodes(e)),
             (budget, None, None) => Ok(budget),
-            (Budget::Timesteps(_), _, Some(_)) => Err(
-                "[budget] schedule_episodes: the budget is in env steps (total_timesteps); \
-                 give schedule_timesteps"
-                    .into(),
-            ),
-            (Budget::Episodes(_), Some(_), _) => Err(
-                "[budget] schedule_timesteps: the budget is in episodes; give schedule_episodes"
-                    .into(),
-            ),
+            (Budget::Timesteps(_), _, Some(_)) => Err(ConfigIssue::at_key(
+                "budget.schedule_episodes",
+                "the budget is in env steps (total_timesteps); give schedule_timesteps",
+            )),
+            (Budget::Episodes(_), Some(_), _) => Err(ConfigIssue::at_key(
+                "budget.schedule_timesteps",
+                "the budget is in episodes; give schedule_episodes",
+            )),
         }
     }
 
@@ -613,8 +623,8 @@ impl RunConfig {
     pub fn run_spec(&self) -> Result<RunSpec, RunError> {
         Ok(RunSpec {
             seed: self.seed,
-            budget: self.budget().map_err(RunError::Config)?,
-            schedule: Some(self.schedule().map_err(RunError::Config)?),
+            budget: self.budget()?,
+            schedule: Some(self.schedule()?),
             eval_freq: self.eval.eval_freq,
             n_eval_episodes: self.eval.n_eval_episodes,
             eval_epsilon: self.eval.epsilon,
@@ -643,7 +653,7 @@ impl RunConfig {
 
     /// The configuration as `config.toml` records it.
     pub fn to_toml(&self) -> Result<String, RunError> {
-        toml::to_string(self).map_err(|e| RunError::Config(format!("cannot print the config: {e}")))
+        toml::to_string(self).map_err(|e| RunError::config(format!("cannot print the config: {e}")))
     }
 }
 
@@ -695,16 +705,17 @@ pub fn parse_value(raw: &str) -> toml::Value {
 /// paths ([`PATH_KEYS`]) are made absolute from the current folder: typed on a command line,
 /// they are relative to where the user stands, not to the config file.
 pub fn apply_set(table: &mut toml::Table, set: &str) -> Result<(), RunError> {
+    let source = format!("override `{set}`");
     let (key, raw) = set
         .split_once('=')
-        .ok_or_else(|| RunError::Config(format!("--set `{set}`: expected key=value")))?;
+        .ok_or_else(|| ConfigIssue::new("expected key=value").in_source(&source))?;
     let cwd = std::env::current_dir().map_err(|source| RunError::Io {
         path: ".".into(),
         action: "cannot read the current folder",
         source,
     })?;
     set_key(table, key.trim(), parse_value(raw), &cwd)
-        .map_err(|e| RunError::Config(format!("--set `{set}`: {e}")))
+        .map_err(|e| ConfigIssue::at_key(key.trim(), e).in_source(source).into())
 }
 
 /// Sets the dotted `key` to `value` in `table`; rule paths ([`PATH_KEYS`]) that are relative
@@ -757,9 +768,15 @@ mod tests {
     const GOOD: &str = "seed = 3\n[env]\nname = \"doorkey\"\nsize = 5\n[agent]\ngamma = 0.95\n";
 
     fn err(text: &str) -> String {
-        RunConfig::parse(text, "t.toml", &[])
-            .unwrap_err()
-            .to_string()
+        issue(text).to_string()
+    }
+
+    /// The configuration error of `text`, read as `t.toml`.
+    fn issue(text: &str) -> ConfigIssue {
+        match RunConfig::parse(text, "t.toml", &[]) {
+            Err(RunError::Config(issue)) => issue,
+            other => panic!("{text}: {other:?}"),
+        }
     }
 
     #[test]
@@ -773,109 +790,159 @@ mod tests {
         assert_eq!((c.agent.gamma, env.n_keys, env.size), (0.9, 2, 5));
     }
 
+    /// Checks that `text`'s error is at `line` of t.toml, about `key`, and says `word`.
+    fn assert_issue(text: &str, line: usize, key: &str, word: &str) {
+        let issue = issue(text);
+        assert_eq!(issue.source.as_deref(), Some("t.toml"), "{text}: {issue}");
+        assert_eq!(issue.line, Some(line), "{text}: {issue}");
+        assert_eq!(issue.key.as_deref(), Some(key), "{text}: {issue}");
+        assert!(issue.message.contains(word), "{text}: {issue}");
+        let printed = issue.to_string();
+        assert!(printed.starts_with(&format!("t.toml:{line}:")), "{printed}");
+    }
+
     #[test]
     fn unknown_and_ill_typed_keys_name_key_and_line() {
-        let e = err("seed = 3\n[env]\nname = \"doorkey\"\n[agent]\ngama = 0.95\n");
-        assert!(
-            e.contains("t.toml") && e.contains("line 5") && e.contains("gama"),
-            "{e}"
+        let gama = "seed = 3\n[env]\nname = \"doorkey\"\n[agent]\ngama = 0.95\n";
+        assert_issue(gama, 5, "agent.gama", "gama");
+        assert_issue(
+            "[env]\nname = \"doorkey\"\nsize = \"big\"\n",
+            3,
+            "env.size",
+            "string",
         );
-        let e = err("[env]\nname = \"doorkey\"\nsize = \"big\"\n");
-        assert!(e.contains("line 3") && e.contains("size"), "{e}");
         // A key of another domain, or misspelt, is reported where it is written, with the
         // keys the domain accepts.
-        let e = err("[env]\nname = \"doorkey\"\nsize = 5\ntask = \"PatrolAB\"\n");
-        assert!(
-            e.contains("line 4") && e.contains("task") && e.contains("keys"),
-            "{e}"
+        assert_issue(
+            "[env]\nname = \"doorkey\"\nsize = 5\ntask = \"PatrolAB\"\n",
+            4,
+            "env.task",
+            "keys",
         );
-        let e = err("[env]\nsize = 5\nname = \"officeworld\"\n");
-        assert!(
-            e.contains("line 2") && e.contains("size") && e.contains("map"),
-            "{e}"
+        assert_issue(
+            "[env]\nsize = 5\nname = \"officeworld\"\n",
+            2,
+            "env.size",
+            "map",
         );
+        // An override has no line; its source is the override.
         let e = RunConfig::parse(GOOD, "t.toml", &["agent.gama=1".into()]).unwrap_err();
         assert!(e.to_string().contains("gama"), "{e}");
+        let Err(RunError::Config(bad_set)) = RunConfig::parse(GOOD, "t.toml", &["agent".into()])
+        else {
+            panic!("an override without `=` is refused");
+        };
+        assert_eq!(bad_set.source.as_deref(), Some("override `agent`"));
     }
 
     #[test]
     fn names_are_checked_where_they_are_written() {
         let cases = [
-            ("[env]\nname = \"grid\"\n", "line 2", "doorkey"),
+            ("[env]\nname = \"grid\"\n", 2, "env.name", "doorkey"),
             (
                 "[env]\nname = \"doorkey\"\nactions = \"all\"\n",
-                "line 3",
+                3,
+                "env.actions",
                 "minigrid",
             ),
             (
                 "[env]\nname = \"officeworld\"\ntask = \"Coffee\"\n",
-                "line 3",
+                3,
+                "env.task",
                 "PatrolAB",
             ),
             (
                 "[env]\nname = \"officeworld\"\nmap = \"rand\"\n",
-                "line 3",
+                3,
+                "env.map",
                 "random:SEED",
             ),
             (
                 "[env]\nname = \"doorkey\"\n[advisor]\nmode = \"all\"\n",
-                "line 4",
+                4,
+                "advisor.mode",
                 "exploitation",
             ),
             (
                 "keep_final = \"some\"\n[env]\nname = \"doorkey\"\n",
-                "line 1",
+                1,
+                "keep_final",
                 "full",
             ),
             (
                 "[env]\nname = \"officeworld\"\n[advisor]\nmode = \"both\"\nrules = \"papers\"\n",
-                "line 5",
+                5,
+                "advisor.rules",
                 "paper",
             ),
         ];
-        for (text, line, expected) in cases {
-            let e = err(text);
-            assert!(e.contains(line) && e.contains(expected), "{text}: {e}");
+        for (text, line, key, expected) in cases {
+            assert_issue(text, line, key, expected);
         }
     }
 
     #[test]
     fn semantic_errors_name_the_key() {
         let cases = [
-            ("[env]\nname = \"doorkey\"\nsize = 5\nkeys = 3\n", "keys"),
+            (
+                "[env]\nname = \"doorkey\"\nsize = 5\nkeys = 3\n",
+                "env.keys",
+            ),
             (
                 "[env]\nname = \"doorkey\"\ntask = \"DeliverCoffee\"\n",
-                "task",
+                "env.task",
             ),
-            ("[env]\nname = \"officeworld\"\nsize = 5\n", "size"),
+            ("[env]\nname = \"officeworld\"\nsize = 5\n", "env.size"),
             (
                 "[env]\nname = \"doorkey\"\nobservation = \"flags\"\n",
-                "observation",
+                "env.observation",
             ),
-            ("[env]\nname = \"doorkey\"\nsize = 100000\n", "size"),
-            ("[env]\nname = \"doorkey\"\nmax_steps = 0\n", "max_steps"),
-            ("[env]\nname = \"doorkey\"\n[agent]\ngamma = 2.0\n", "gamma"),
-            ("[env]\nname = \"doorkey\"\n[advisor]\nrho = 1.0\n", "rho"),
+            ("[env]\nname = \"doorkey\"\nsize = 100000\n", "env.size"),
+            (
+                "[env]\nname = \"doorkey\"\nmax_steps = 0\n",
+                "env.max_steps",
+            ),
+            (
+                "[env]\nname = \"doorkey\"\n[agent]\ngamma = 2.0\n",
+                "agent.gamma",
+            ),
+            (
+                "[env]\nname = \"doorkey\"\n[advisor]\nrho = 1.0\n",
+                "advisor.rho",
+            ),
             (
                 "[env]\nname = \"doorkey\"\n[budget]\nepisodes = 5\ntotal_timesteps = 5\n",
                 "budget",
             ),
+            (
+                "[env]\nname = \"doorkey\"\n[agent.extensions]\nn_step = 0\n",
+                "agent.extensions.n_step",
+            ),
         ];
         for (text, key) in cases {
-            let e = err(text);
-            assert!(e.contains(key), "{text}: {e}");
+            let issue = issue(text);
+            assert_eq!(issue.key.as_deref(), Some(key), "{text}: {issue}");
+            assert_eq!(issue.source.as_deref(), Some("t.toml"), "{text}: {issue}");
         }
     }
 
     #[test]
     fn reward_machine_section_errors_name_key_and_line() {
         let base = "[env]\nname = \"doorkey\"\n[reward_machine]\n";
-        let e = err(&format!("{base}crm = true\nshapng = true\n"));
-        assert!(e.contains("line 5") && e.contains("shapng"), "{e}");
-        let e = err(&format!("{base}crm = \"yes\"\n"));
-        assert!(e.contains("line 4") && e.contains("crm"), "{e}");
-        let e = err(&format!("{base}rs_gamma = 1.5\n"));
-        assert!(e.contains("rs_gamma"), "{e}");
+        assert_issue(
+            &format!("{base}crm = true\nshapng = true\n"),
+            5,
+            "reward_machine.shapng",
+            "shaping",
+        );
+        assert_issue(
+            &format!("{base}crm = \"yes\"\n"),
+            4,
+            "reward_machine.crm",
+            "bool",
+        );
+        let e = issue(&format!("{base}rs_gamma = 1.5\n"));
+        assert_eq!(e.key.as_deref(), Some("reward_machine.rs_gamma"), "{e}");
         let e = err(&format!("{base}[agent]\npolicy = \"CnnPolicy\"\n"));
         assert!(e.contains("MlpPolicy"), "{e}");
         let e = err(&format!("{base}[advisor]\nmode = \"both\"\n"));
@@ -888,12 +955,12 @@ mod tests {
         assert_eq!(c.to_toml().unwrap(), again.to_toml().unwrap());
         let mut missing = c.clone();
         missing.reward_machine.as_mut().unwrap().file = Some("no/such.txt".into());
-        let e = missing
-            .resolve_paths(Path::new("."))
-            .unwrap_err()
-            .to_string();
+        let Err(RunError::Config(e)) = missing.resolve_paths(Path::new(".")) else {
+            panic!("a missing machine file is refused");
+        };
+        assert_eq!(e.key.as_deref(), Some("reward_machine.file"), "{e}");
         assert!(
-            e.contains("[reward_machine] file") && e.contains("no/such.txt"),
+            e.to_string().contains("[reward_machine] file") && e.message.contains("no/such.txt"),
             "{e}"
         );
     }

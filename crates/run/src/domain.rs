@@ -20,10 +20,10 @@ use srdqn_advisor::FeatureMap;
 use srdqn_dqn::TrainingEnv;
 use srdqn_env::{Environment, FrameStack, Labelled};
 
-use crate::RunError;
 use crate::assemble::{Render, Sources};
 use crate::ceiling::{LayoutCeiling, Settings};
 use crate::config::{AdvisorSection, EnvSection, RunConfig};
+use crate::{ConfigIssue, RunError};
 
 pub mod doorkey;
 pub mod officeworld;
@@ -95,15 +95,15 @@ pub trait Domain: 'static {
     /// `FrameStack<Self::Env>` here and refuses.
     type Remembered: Environment + Render + TrainingEnv + Clone + Send + 'static;
 
-    /// The section as this domain's configuration, checked; an error names the key (`[env]
-    /// size: …`).
-    fn config(section: &Self::Section) -> Result<Self::Config, String>;
+    /// The section as this domain's configuration, checked; an error names the key
+    /// (`env.size`).
+    fn config(section: &Self::Section) -> Result<Self::Config, ConfigIssue>;
     /// The configuration of an `[env]` table that names this domain.
-    fn read_config(env: &EnvSection) -> Result<Self::Config, String> {
+    fn read_config(env: &EnvSection) -> Result<Self::Config, ConfigIssue> {
         Self::config(&section::<Self>(env)?)
     }
     /// The environment of a configuration.
-    fn env(config: &Self::Config) -> Result<Self::Env, String>;
+    fn env(config: &Self::Config) -> Result<Self::Env, ConfigIssue>;
     /// The feature map for an environment (fixed maps are read once here).
     fn features(env: &Self::Env) -> Self::Features;
     /// The rule sources of `[advisor]`: its files, or the shipped ones for the environment.
@@ -111,9 +111,9 @@ pub trait Domain: 'static {
     /// The shipped reward machine of the environment (and task): (path, text).
     fn default_machine(env: &Self::Env) -> (&'static str, &'static str);
     /// The object memory over a stack of views, or why this domain has none.
-    fn remember(env: FrameStack<Self::Env>) -> Result<Self::Remembered, String>;
+    fn remember(env: FrameStack<Self::Env>) -> Result<Self::Remembered, ConfigIssue>;
     /// How the Python package makes this environment.
-    fn python_env(config: &Self::Config) -> Result<PythonEnv, String>;
+    fn python_env(config: &Self::Config) -> Result<PythonEnv, ConfigIssue>;
     /// When the observation itself holds the task's progress (so that CRM's counterfactual
     /// machine states would contradict it), the `[env]` setting that makes it so, in words.
     fn progress_in_observation(_config: &Self::Config) -> Option<&'static str> {
@@ -130,20 +130,20 @@ pub trait Domain: 'static {
 pub const COMMON_ENV_KEYS: [&str; 3] = ["name", "frame_stack", "object_memory"];
 
 /// Domain `D`'s typed section of `env`; an error names the key.
-pub fn section<D: Domain + ?Sized>(env: &EnvSection) -> Result<D::Section, String> {
+pub fn section<D: Domain + ?Sized>(env: &EnvSection) -> Result<D::Section, ConfigIssue> {
     let table = toml::Value::Table(env.keys.clone());
     Section::<D::Section>::deserialize(table)
         .map(|s| s.0)
-        .map_err(|e| format!("[env] {}", e.to_string().trim_end()))
+        .map_err(|e| ConfigIssue::new(e.message().trim_end()).under("env"))
 }
 
 /// Checks `[env]` of a configuration file's text against the section of the domain it names,
-/// so that an error carries the key's line and column (a table already read has none); the
-/// error is toml's, which names `name` (the file) and the position.
-pub fn check_text(env: EnvName, text: &str, name: &str) -> Result<(), String> {
+/// so that an error carries the key's line and column (a table already read has none), and
+/// names `name` (the file).
+pub fn check_text(env: EnvName, text: &str, name: &str) -> Result<(), ConfigIssue> {
     struct Text<'a>(&'a str, &'a str);
     impl DomainVisitor for Text<'_> {
-        type Output = Result<(), String>;
+        type Output = Result<(), ConfigIssue>;
         fn visit<D: Domain>(self) -> Self::Output {
             #[derive(Deserialize)]
             struct File<S> {
@@ -151,7 +151,7 @@ pub fn check_text(env: EnvName, text: &str, name: &str) -> Result<(), String> {
             }
             toml::from_str::<File<D::Section>>(self.0)
                 .map(|file| drop(file.env.0))
-                .map_err(|e| format!("{}: {}", self.1, e.to_string().trim_end()))
+                .map_err(|e| ConfigIssue::from_toml(&e, self.1, Some(self.0)))
         }
     }
     with_domain(env, Text(text, name))
@@ -237,10 +237,10 @@ pub fn canonical_keys(env: &EnvSection) -> toml::Table {
 }
 
 /// Checks `[env]`: the domain's section, and that its environment builds.
-pub fn check(section: &EnvSection) -> Result<(), String> {
+pub fn check(section: &EnvSection) -> Result<(), ConfigIssue> {
     struct Check<'a>(&'a EnvSection);
     impl DomainVisitor for Check<'_> {
-        type Output = Result<(), String>;
+        type Output = Result<(), ConfigIssue>;
         fn visit<D: Domain>(self) -> Self::Output {
             D::env(&D::read_config(self.0)?).map(|_| ())
         }
@@ -252,7 +252,7 @@ pub fn check(section: &EnvSection) -> Result<(), String> {
 pub fn describe(config: &RunConfig) -> Result<String, RunError> {
     struct Describe<'a>(&'a EnvSection);
     impl DomainVisitor for Describe<'_> {
-        type Output = Result<String, String>;
+        type Output = Result<String, ConfigIssue>;
         fn visit<D: Domain>(self) -> Self::Output {
             D::read_config(self.0).map(|c| format!("{c:?}"))
         }
@@ -264,7 +264,7 @@ pub fn describe(config: &RunConfig) -> Result<String, RunError> {
 pub fn python_env(config: &RunConfig) -> Result<PythonEnv, RunError> {
     struct Python<'a>(&'a EnvSection);
     impl DomainVisitor for Python<'_> {
-        type Output = Result<PythonEnv, String>;
+        type Output = Result<PythonEnv, ConfigIssue>;
         fn visit<D: Domain>(self) -> Self::Output {
             D::python_env(&D::read_config(self.0)?)
         }
@@ -274,10 +274,10 @@ pub fn python_env(config: &RunConfig) -> Result<PythonEnv, RunError> {
 
 /// The `[env]` setting, in words, under which the observation holds the task's progress
 /// ([`Domain::progress_in_observation`]); `None` when it does not.
-pub fn progress_in_observation(section: &EnvSection) -> Result<Option<&'static str>, String> {
+pub fn progress_in_observation(section: &EnvSection) -> Result<Option<&'static str>, ConfigIssue> {
     struct Progress<'a>(&'a EnvSection);
     impl DomainVisitor for Progress<'_> {
-        type Output = Result<Option<&'static str>, String>;
+        type Output = Result<Option<&'static str>, ConfigIssue>;
         fn visit<D: Domain>(self) -> Self::Output {
             Ok(D::progress_in_observation(&D::read_config(self.0)?))
         }

@@ -281,7 +281,7 @@ impl CsvTable {
     /// and the column.
     pub(crate) fn numbers(&self, name: &str) -> Result<Vec<f64>, RunError> {
         let c = self.index.get(name).copied().ok_or_else(|| {
-            RunError::Config(format!("{}: no column `{name}`", self.path.display()))
+            RunError::config(format!("{}: no column `{name}`", self.path.display()))
         })?;
         self.rows
             .iter()
@@ -292,7 +292,7 @@ impl CsvTable {
                     return Ok(f64::NAN);
                 }
                 cell.parse::<f64>().map_err(|_| {
-                    RunError::Config(format!(
+                    RunError::config(format!(
                         "{}:{}: `{name}` = `{cell}` is not a number",
                         self.path.display(),
                         i + 2

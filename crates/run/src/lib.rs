@@ -62,6 +62,7 @@ pub mod config;
 pub mod domain;
 pub mod export;
 pub mod folder;
+pub mod issue;
 pub mod overhead;
 pub mod playback;
 pub mod policy;
@@ -76,6 +77,7 @@ use std::path::PathBuf;
 pub use assemble::{AdvisorUse, Built, Render, RunEnv, Sources, WithRun, build};
 pub use config::{KeepFinal, RuleSet, RunConfig};
 pub use folder::{RunFolder, Status};
+pub use issue::ConfigIssue;
 pub use policy::{BuiltEnv, EvalOptions, EvalReport, TrainedPolicy, build_env};
 pub use runner::{Progress, Silent, Start, TrainOptions, Trained, check, train, train_further};
 
@@ -85,9 +87,9 @@ pub use runner::{Progress, Silent, Start, TrainOptions, Trained, check, train, t
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum RunError {
-    /// A configuration or experiment file is wrong; the message names the file, line, key.
+    /// A configuration or experiment file is wrong: the issue names the source, line, key.
     #[error("{0}")]
-    Config(String),
+    Config(ConfigIssue),
     /// The rules could not be read as a program (the message has file:line:col).
     #[error("{0}")]
     Rules(String),
@@ -180,6 +182,19 @@ pub enum RunError {
     /// Training failed.
     #[error(transparent)]
     Train(#[from] srdqn_dqn::TrainError),
+}
+
+impl From<ConfigIssue> for RunError {
+    fn from(issue: ConfigIssue) -> RunError {
+        RunError::Config(issue)
+    }
+}
+
+impl RunError {
+    /// A configuration error with no key or place: `message` says it all.
+    pub(crate) fn config(message: impl Into<String>) -> RunError {
+        RunError::Config(ConfigIssue::new(message))
+    }
 }
 
 /// `error` and its causes, as one line: "cannot write F: No space left on device (os error 28)".

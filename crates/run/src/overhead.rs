@@ -38,20 +38,18 @@ pub fn measure_overhead(
     say: &mut dyn FnMut(&str),
 ) -> Result<OverheadReport, RunError> {
     if options.block == 0 {
-        return Err(RunError::Config(
-            "the block must hold at least one step".into(),
-        ));
+        return Err(RunError::config("the block must hold at least one step"));
     }
     let Some(section) = config.advisor.as_mut() else {
-        return Err(RunError::Config(
-            "no [advisor] section: there is no symbolic part to measure".into(),
+        return Err(RunError::config(
+            "no [advisor] section: there is no symbolic part to measure",
         ));
     };
     if !options.keep_mode {
         section.mode = Mode::Observe;
     } else if section.mode == Mode::None {
-        return Err(RunError::Config(
-            "[advisor] mode = \"none\" with the mode kept: the advisor would never be asked".into(),
+        return Err(RunError::config(
+            "[advisor] mode = \"none\" with the mode kept: the advisor would never be asked",
         ));
     }
     let mode = section.mode;
@@ -72,7 +70,7 @@ pub fn measure_overhead(
     };
     let report = build(&config, AdvisorUse::Always(None), measure)??;
     let Some(report) = report else {
-        return Err(RunError::Config(format!(
+        return Err(RunError::config(format!(
             "too few steps: no complete pair of {}-step blocks after learning_starts ({}); \
              raise budget.total_timesteps or make the blocks shorter",
             options.block, config.agent.learning_starts
@@ -101,8 +99,8 @@ impl WithRun for Measure<'_, '_> {
             mut env, advisor, ..
         } = built;
         let Some(advisor) = advisor else {
-            return Err(RunError::Config(
-                "[advisor]: the run builds no advisor to measure".into(),
+            return Err(RunError::config(
+                "[advisor]: the run builds no advisor to measure",
             ));
         };
         let mut guidance = Alternating::new(advisor, self.block, self.start);

@@ -93,7 +93,7 @@ impl TrainedPolicy {
             source,
         })?;
         let mut network = QNetwork::zeroed(&net_config(&config.agent, &spec)?)
-            .map_err(|e| RunError::Config(format!("{}: {e}", config_path.display())))?;
+            .map_err(|e| RunError::config(format!("{}: {e}", config_path.display())))?;
         // A checkpoint's online.bin also holds the optimizer's state: read it and drop it.
         let mut adam = srdqn_nn::Adam::new(network.num_params(), srdqn_nn::AdamConfig::default());
         let optimizer = model_path

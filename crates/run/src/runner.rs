@@ -141,7 +141,7 @@ pub fn train(
             if let Some(recorded) = &recorded
                 && recorded.to_toml()? != config.to_toml()?
             {
-                return Err(RunError::Config(format!(
+                return Err(RunError::config(format!(
                     "{} holds a {} run made with another configuration (its config.toml); \
                      move it away, or give the sweep another --out",
                     dir.display(),
@@ -214,7 +214,7 @@ pub fn train_further(
             config.budget.episodes = Some(more);
         }
         (had, more) => {
-            return Err(RunError::Config(format!(
+            return Err(RunError::config(format!(
                 "[budget]: the run has {}; training it further needs more {}, not {}",
                 describe(had),
                 match had {

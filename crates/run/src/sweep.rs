@@ -50,9 +50,9 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use serde::Deserialize;
 use srdqn_dqn::Summary;
 
-use crate::RunError;
 use crate::config::{RunConfig, set_key};
 use crate::runner::{Progress, Start, TrainOptions, Trained};
+use crate::{ConfigIssue, RunError};
 
 /// An experiment file, read.
 #[derive(Clone, Debug)]
@@ -124,20 +124,16 @@ impl Experiment {
     pub fn load(path: &Path) -> Result<Experiment, RunError> {
         let text = crate::read_text(path)?;
         let name = path.display().to_string();
-        let file: ExperimentFile = toml::from_str(&text)
-            .map_err(|e| RunError::Config(format!("{name}: {}", e.to_string().trim_end())))?;
+        let file: ExperimentFile =
+            toml::from_str(&text).map_err(|e| ConfigIssue::from_toml(&e, &name, Some(&text)))?;
         let here = path.parent().unwrap_or(Path::new("."));
         let seeds = match file.seeds {
             Seeds::Count(0) => {
-                return Err(RunError::Config(format!(
-                    "{name}: seeds: at least one seed"
-                )));
+                return Err(no_seeds(&name));
             }
             Seeds::Count(n) => (0..n).collect(),
             Seeds::List(list) if list.is_empty() => {
-                return Err(RunError::Config(format!(
-                    "{name}: seeds: at least one seed"
-                )));
+                return Err(no_seeds(&name));
             }
             Seeds::List(list) => list,
         };
@@ -148,9 +144,12 @@ impl Experiment {
         for (variant, overrides) in &file.variants {
             check_name(&name, "variants", variant)?;
             let toml::Value::Table(t) = overrides else {
-                return Err(RunError::Config(format!(
-                    "{name}: variants.{variant}: expected a table of config overrides"
-                )));
+                return Err(ConfigIssue::at_key(
+                    format!("variants.{variant}"),
+                    "expected a table of config overrides",
+                )
+                .in_source(&name)
+                .into());
             };
             let mut t = t.clone();
             match t.remove("base") {
@@ -159,9 +158,12 @@ impl Experiment {
                     variant_bases.push((variant.clone(), here.join(base)));
                 }
                 Some(other) => {
-                    return Err(RunError::Config(format!(
-                        "{name}: variants.{variant}.base: {other} is not a config file's path"
-                    )));
+                    return Err(ConfigIssue::at_key(
+                        format!("variants.{variant}.base"),
+                        format!("{other} is not a config file's path"),
+                    )
+                    .in_source(&name)
+                    .into());
                 }
             }
             let mut list = Vec::new();
@@ -185,16 +187,18 @@ impl Experiment {
                     named.iter().map(|(l, v)| (l.clone(), v.clone())).collect()
                 }
                 _ => {
-                    return Err(RunError::Config(format!(
-                        "{name}: axes.\"{key}\": expected a list of values or a table of named \
-                         values"
-                    )));
+                    return Err(ConfigIssue::at_key(
+                        format!("axes.\"{key}\""),
+                        "expected a list of values or a table of named values",
+                    )
+                    .in_source(&name)
+                    .into());
                 }
             };
             if labelled.is_empty() {
-                return Err(RunError::Config(format!(
-                    "{name}: axes.\"{key}\": no values"
-                )));
+                return Err(ConfigIssue::at_key(format!("axes.\"{key}\""), "no values")
+                    .in_source(&name)
+                    .into());
             }
             axes.push((key.clone(), labelled));
         }
@@ -224,10 +228,19 @@ fn check_name(file: &str, what: &str, name: &str) -> Result<(), RunError> {
     if ok {
         Ok(())
     } else {
-        Err(RunError::Config(format!(
-            "{file}: {what}.{name}: a name of letters, digits, `-`, `_` and `.` (it names a folder)"
-        )))
+        Err(ConfigIssue::at_key(
+            format!("{what}.{name}"),
+            "a name of letters, digits, `-`, `_` and `.` (it names a folder)",
+        )
+        .in_source(file)
+        .into())
     }
+}
+
+fn no_seeds(file: &str) -> RunError {
+    ConfigIssue::at_key("seeds", "at least one seed")
+        .in_source(file)
+        .into()
 }
 
 /// One run of a sweep.
@@ -262,7 +275,7 @@ pub fn plan(exp: &Experiment, out: &Path) -> Result<Vec<PlannedRun>, RunError> {
             source,
         })?;
         toml::from_str(&text).map_err(|e| {
-            RunError::Config(format!("{}: {}", path.display(), e.to_string().trim_end()))
+            ConfigIssue::from_toml(&e, &path.display().to_string(), Some(&text)).into()
         })
     };
     let base_table = read_base(&exp.base)?;
@@ -330,16 +343,14 @@ pub fn plan(exp: &Experiment, out: &Path) -> Result<Vec<PlannedRun>, RunError> {
                 }
                 for (key, value) in pairs {
                     set_key(&mut table, &key, value, &here).map_err(|e| {
-                        RunError::Config(format!("{exp_name}: run {id}: `{key}`: {e}"))
+                        ConfigIssue::at_key(&key, e).in_source(format!("{exp_name}: run {id}"))
                     })?;
                 }
                 table.insert("seed".into(), toml::Value::Integer(seed as i64));
                 table.remove("out");
                 let context = format!("{exp_name}: run {id}");
                 let mut config = RunConfig::from_table(table, &context)?;
-                config
-                    .validate()
-                    .map_err(|e| RunError::Config(format!("{context}: {e}")))?;
+                config.validate().map_err(|e| e.in_source(&context))?;
                 config.resolve_paths(base_dir)?;
                 runs.push(PlannedRun {
                     dir: out.join(&id),

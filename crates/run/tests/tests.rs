@@ -370,15 +370,19 @@ fn an_experiment_expands_to_deterministic_disjoint_shards() {
     let err = plan(&exp, Path::new("OUT")).unwrap_err().to_string();
     assert!(err.contains("bad.toml") && err.contains("gama"), "{err}");
     std::fs::write(dir.join("bad.toml"), "base = \"base.toml\"\nseeds = 0\n").unwrap();
-    let err = Experiment::load(&dir.join("bad.toml"))
-        .unwrap_err()
-        .to_string();
-    assert!(err.contains("seeds"), "{err}");
+    let issue = config_issue(Experiment::load(&dir.join("bad.toml")).map(drop));
+    assert_eq!(issue.key.as_deref(), Some("seeds"), "{issue}");
     std::fs::write(dir.join("bad.toml"), "base = \"base.toml\"\nseed = 2\n").unwrap();
-    let err = Experiment::load(&dir.join("bad.toml"))
-        .unwrap_err()
-        .to_string();
-    assert!(err.contains("line 2") && err.contains("seed"), "{err}");
+    let issue = config_issue(Experiment::load(&dir.join("bad.toml")).map(drop));
+    assert_eq!(
+        (issue.line, issue.column, issue.key.as_deref()),
+        (Some(2), Some(1), Some("seed")),
+        "{issue}"
+    );
+    assert!(
+        issue.source.as_deref().unwrap().ends_with("bad.toml"),
+        "{issue}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -856,8 +860,18 @@ fn a_variant_may_have_its_own_base_config() {
         "base = \"office.toml\"\nseeds = 1\n[variants.doorkey]\nbase = 3\n",
     )
     .unwrap();
-    let err = Experiment::load(&dir.join("bad.toml")).unwrap_err();
-    assert!(err.to_string().contains("variants.doorkey.base"), "{err}");
+    let issue = config_issue(Experiment::load(&dir.join("bad.toml")).map(drop));
+    assert_eq!(
+        issue.key.as_deref(),
+        Some("variants.doorkey.base"),
+        "{issue}"
+    );
+    assert!(
+        issue
+            .to_string()
+            .contains("[variants.doorkey] base: 3 is not"),
+        "{issue}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -1039,4 +1053,12 @@ fn a_run_trained_further_equals_the_longer_run_trained_in_one_go() {
         .is_err()
     );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The configuration issue of a result that must be one.
+fn config_issue(result: Result<(), RunError>) -> srdqn_run::ConfigIssue {
+    match result {
+        Err(RunError::Config(issue)) => issue,
+        other => panic!("expected a configuration error, got {other:?}"),
+    }
 }

@@ -176,7 +176,16 @@ class RunError(RuntimeError):
     kind: str
 
 class ConfigError(ValueError):
-    """A configuration the run library rejects (the message names the source, line and key)."""
+    """A configuration the run library rejects (the message names the source, line and key).
+
+    ``key`` is the dotted key at fault (``"env.size"``, ``"agent.extensions.n_step"``, a section
+    such as ``"reward_machine"``); ``source`` the file or text; ``line`` and ``column`` 1-based.
+    Each is ``None`` where not known (a rule file that cannot be read has none)."""
+
+    key: Optional[str]
+    source: Optional[str]
+    line: Optional[int]
+    column: Optional[int]
 
 def train(
     out: Optional[str],

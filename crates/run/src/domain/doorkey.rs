@@ -4,6 +4,7 @@
 
 use rand_pcg::Pcg64Mcg;
 use srdqn_advisor::{DoorKeyFeatures, rules};
+use srdqn_env::doorkey::DoorKeyError;
 use srdqn_env::minigrid::{Action, Cell, DOOR};
 use srdqn_env::{
     ActionSet, DoorKey, DoorKeyConfig, Environment, FrameStack, ObjectMemory, Observation,
@@ -13,10 +14,10 @@ use srdqn_render::{Image, scene};
 use serde::{Deserialize, Serialize};
 
 use super::{Domain, PyValue, PythonEnv};
-use crate::RunError;
 use crate::assemble::{Render, Sources, builtin, machines, sources};
 use crate::ceiling::{self, LayoutCeiling, Settings};
 use crate::config::{AdvisorSection, MAX_DOORKEY_SIZE};
+use crate::{ConfigIssue, RunError};
 
 /// MiniGrid DoorKey (one key, or several of distinct colours).
 pub struct DoorKeyDomain;
@@ -70,14 +71,15 @@ impl Domain for DoorKeyDomain {
     type Features = DoorKeyFeatures;
     type Remembered = ObjectMemory<FrameStack<DoorKey>>;
 
-    fn config(e: &DoorKeySection) -> Result<DoorKeyConfig, String> {
+    fn config(e: &DoorKeySection) -> Result<DoorKeyConfig, ConfigIssue> {
         if e.max_steps == Some(0) {
-            return Err("[env] max_steps: must be at least 1".into());
+            return Err(ConfigIssue::at_key("env.max_steps", "must be at least 1"));
         }
         let size = e.size.unwrap_or(8);
         if size > MAX_DOORKEY_SIZE {
-            return Err(format!(
-                "[env] size: {size} is above the largest DoorKey side, {MAX_DOORKEY_SIZE}"
+            return Err(ConfigIssue::at_key(
+                "env.size",
+                format!("{size} is above the largest DoorKey side, {MAX_DOORKEY_SIZE}"),
             ));
         }
         Ok(DoorKeyConfig {
@@ -95,8 +97,15 @@ impl Domain for DoorKeyDomain {
         })
     }
 
-    fn env(config: &DoorKeyConfig) -> Result<DoorKey, String> {
-        DoorKey::new(config.clone()).map_err(|e| format!("[env] {e}"))
+    fn env(config: &DoorKeyConfig) -> Result<DoorKey, ConfigIssue> {
+        DoorKey::new(config.clone()).map_err(|e| {
+            let key = match e {
+                DoorKeyError::TooSmall { .. } | DoorKeyError::TooLarge { .. } => "env.size",
+                DoorKeyError::NoKeys | DoorKeyError::TooManyKeys { .. } => "env.keys",
+                _ => "env",
+            };
+            ConfigIssue::at_key(key, e.to_string())
+        })
     }
 
     fn features(_env: &DoorKey) -> DoorKeyFeatures {
@@ -117,20 +126,20 @@ impl Domain for DoorKeyDomain {
         machines::DOORKEY
     }
 
-    fn remember(env: FrameStack<DoorKey>) -> Result<Self::Remembered, String> {
+    fn remember(env: FrameStack<DoorKey>) -> Result<Self::Remembered, ConfigIssue> {
+        const KEY: &str = "agent.extensions.object_memory";
         if env.inner().config().observation == Observation::Full {
-            return Err(
-                "[agent.extensions] object_memory: the full observation already shows every \
-                 object; remember objects of the `partial` view"
-                    .into(),
-            );
+            return Err(ConfigIssue::at_key(
+                KEY,
+                "the full observation already shows every object; remember objects of the \
+                 `partial` view",
+            ));
         }
         let view_cells = env.inner().spec().obs_len() / 3;
-        ObjectMemory::new(env, view_cells)
-            .map_err(|e| format!("[agent.extensions] object_memory: {e}"))
+        ObjectMemory::new(env, view_cells).map_err(|e| ConfigIssue::at_key(KEY, e.to_string()))
     }
 
-    fn python_env(c: &DoorKeyConfig) -> Result<PythonEnv, String> {
+    fn python_env(c: &DoorKeyConfig) -> Result<PythonEnv, ConfigIssue> {
         Ok(PythonEnv {
             kind: "doorkey",
             kwargs: vec![

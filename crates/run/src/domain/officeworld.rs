@@ -11,10 +11,10 @@ use srdqn_render::{Image, scene};
 use serde::{Deserialize, Serialize};
 
 use super::{Domain, PyValue, PythonEnv};
-use crate::RunError;
 use crate::assemble::{Render, Sources, builtin, machines, sources};
 use crate::ceiling::{self, LayoutCeiling, Settings};
 use crate::config::{AdvisorSection, RuleSet};
+use crate::{ConfigIssue, RunError};
 
 /// OfficeWorld (Toro Icarte et al.; ISA's variant and maps).
 pub struct OfficeDomain;
@@ -55,9 +55,9 @@ impl Domain for OfficeDomain {
     type Features = OfficeFeatures;
     type Remembered = FrameStack<OfficeWorld>;
 
-    fn config(e: &OfficeSection) -> Result<OfficeWorldConfig, String> {
+    fn config(e: &OfficeSection) -> Result<OfficeWorldConfig, ConfigIssue> {
         if e.max_steps == Some(0) {
-            return Err("[env] max_steps: must be at least 1".into());
+            return Err(ConfigIssue::at_key("env.max_steps", "must be at least 1"));
         }
         Ok(OfficeWorldConfig {
             task: e.task.map_or(OfficeTask::DeliverCoffee, |t| t.0),
@@ -73,8 +73,8 @@ impl Domain for OfficeDomain {
         })
     }
 
-    fn env(config: &OfficeWorldConfig) -> Result<OfficeWorld, String> {
-        OfficeWorld::new(config.clone()).map_err(|e| format!("[env] {e}"))
+    fn env(config: &OfficeWorldConfig) -> Result<OfficeWorld, ConfigIssue> {
+        OfficeWorld::new(config.clone()).map_err(|e| ConfigIssue::at_key("env.map", e.to_string()))
     }
 
     fn features(env: &OfficeWorld) -> OfficeFeatures {
@@ -100,14 +100,14 @@ impl Domain for OfficeDomain {
         }
     }
 
-    fn remember(_env: FrameStack<OfficeWorld>) -> Result<Self::Remembered, String> {
-        Err(
-            "[agent.extensions] object_memory: OfficeWorld has no MiniGrid-coded view to remember"
-                .into(),
-        )
+    fn remember(_env: FrameStack<OfficeWorld>) -> Result<Self::Remembered, ConfigIssue> {
+        Err(ConfigIssue::at_key(
+            "agent.extensions.object_memory",
+            "OfficeWorld has no MiniGrid-coded view to remember",
+        ))
     }
 
-    fn python_env(c: &OfficeWorldConfig) -> Result<PythonEnv, String> {
+    fn python_env(c: &OfficeWorldConfig) -> Result<PythonEnv, ConfigIssue> {
         Ok(PythonEnv {
             kind: "officeworld",
             kwargs: vec![
@@ -118,10 +118,10 @@ impl Domain for OfficeDomain {
                         MapSource::Paper => PyValue::None,
                         MapSource::Random(seed) => PyValue::Int(seed as i64),
                         MapSource::Given(_) => {
-                            return Err(
-                                "the run's OfficeWorld map is not the paper's or a random one"
-                                    .into(),
-                            );
+                            return Err(ConfigIssue::at_key(
+                                "env.map",
+                                "the run's OfficeWorld map is not the paper's or a random one",
+                            ));
                         }
                     },
                 ),
@@ -184,12 +184,16 @@ pub fn office_sources(section: &AdvisorSection, task: OfficeTask) -> Result<Sour
     let policy = match task {
         OfficeTask::DeliverCoffee | OfficeTask::DeliverCoffeeAndMail => Ok(coffee),
         OfficeTask::PatrolAB | OfficeTask::PatrolABC => Ok(visit),
-        other => Err(RunError::Config(format!(
-            "[advisor] no built-in policy for {} (rules = \"{}\"): name one with \
-             `policy = [\"FILE.lp\"]`",
-            other.name(),
-            if paper { "paper" } else { "shipped" }
-        ))),
+        other => Err(ConfigIssue::at_key(
+            "advisor.policy",
+            format!(
+                "no built-in policy for {} (rules = \"{}\"): name one with \
+                 `policy = [\"FILE.lp\"]`",
+                other.name(),
+                if paper { "paper" } else { "shipped" }
+            ),
+        )
+        .into()),
     };
     sources(section, policy, map)
 }
