@@ -220,6 +220,8 @@ pub fn build<V: WithRun>(
     advisor: AdvisorUse,
     visitor: V,
 ) -> Result<V::Output, RunError> {
+    // A configuration read from a file is checked already; one made in code may not be.
+    config.validate()?;
     let section = match advisor {
         AdvisorUse::Never => None,
         AdvisorUse::AsConfigured => config.advisor.clone().filter(|_| config.guided()),
@@ -260,20 +262,6 @@ impl<V: WithRun> DomainVisitor for BuildDomain<'_, V> {
         let env = D::env(&D::read_config(&config.env)?)?;
         let extensions = &config.agent.extensions;
         if let Some(rm) = &config.reward_machine {
-            if extensions.frame_stack != 1 {
-                return Err(ConfigIssue::at_key(
-                    "agent.extensions.frame_stack",
-                    "a reward machine's run observes one frame; leave it at 1",
-                )
-                .into());
-            }
-            if extensions.object_memory {
-                return Err(ConfigIssue::at_key(
-                    "agent.extensions.object_memory",
-                    "a reward machine's run observes the view alone; leave it off",
-                )
-                .into());
-            }
             if section.is_some() {
                 return Err(
                     ConfigIssue::at_key("reward_machine", "an RM-DQN run has no advisor").into(),

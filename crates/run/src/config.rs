@@ -541,6 +541,18 @@ impl RunConfig {
             ));
         }
         if let Some(rm) = &self.reward_machine {
+            if frames != 1 {
+                return Err(ConfigIssue::at_key(
+                    "agent.extensions.frame_stack",
+                    "a reward machine's run observes one frame; leave it at 1",
+                ));
+            }
+            if self.agent.extensions.object_memory {
+                return Err(ConfigIssue::at_key(
+                    "agent.extensions.object_memory",
+                    "a reward machine's run observes the view alone; leave it off",
+                ));
+            }
             if !(0.0..=1.0).contains(&rm.rs_gamma) {
                 return Err(ConfigIssue::at_key(
                     "reward_machine.rs_gamma",

@@ -617,25 +617,36 @@ fn every_shipped_config_and_experiment_would_train() {
 }
 
 /// Memory of past views is for the learner of a view: an RM-DQN run, whose machine state is
-/// its memory, refuses both, by key, before it writes anything.
+/// its memory, refuses both, by key, when its configuration is read (before anything is
+/// written), and when one made in code is built.
 #[test]
 fn a_reward_machine_run_refuses_stacked_views_and_object_memory() {
-    let doorkey = |set: Option<&str>| {
-        let sets: Vec<String> = set.into_iter().map(String::from).collect();
-        let text = "[env]\nname = \"doorkey\"\n[reward_machine]\ncrm = false\n";
-        RunConfig::parse(text, "rm.toml", &sets).unwrap()
-    };
-    assert_eq!(doorkey(None).method(), "RM-DQN");
-    assert!(srdqn_run::check(&doorkey(None)).is_ok());
+    let text = "[env]\nname = \"doorkey\"\n[reward_machine]\ncrm = false\n";
+    let doorkey = |sets: &[String]| RunConfig::parse(text, "rm.toml", sets);
+    let plain = doorkey(&[]).unwrap();
+    assert_eq!(plain.method(), "RM-DQN");
+    assert!(srdqn_run::check(&plain).is_ok());
     for (set, key) in [
-        ("agent.extensions.frame_stack=2", "frame_stack"),
-        ("agent.extensions.object_memory=true", "object_memory"),
+        (
+            "agent.extensions.frame_stack=2",
+            "agent.extensions.frame_stack",
+        ),
+        (
+            "agent.extensions.object_memory=true",
+            "agent.extensions.object_memory",
+        ),
     ] {
-        let err = srdqn_run::check(&doorkey(Some(set)))
-            .unwrap_err()
-            .to_string();
-        assert!(err.contains(key), "{set}: {err}");
+        let issue = config_issue(doorkey(&[set.to_string()]).map(drop));
+        assert_eq!(issue.key.as_deref(), Some(key), "{set}: {issue}");
     }
+    let mut in_code = plain.clone();
+    in_code.agent.extensions.object_memory = true;
+    let issue = config_issue(srdqn_run::check(&in_code).map(drop));
+    assert_eq!(
+        issue.key.as_deref(),
+        Some("agent.extensions.object_memory"),
+        "{issue}"
+    );
 }
 
 /// A run whose observation remembers (stacked views, the object memory) resumes exactly: the
