@@ -51,6 +51,7 @@
 pub mod doorkey;
 pub mod frame_stack;
 pub mod minigrid;
+pub mod np_random;
 pub mod object_memory;
 pub mod officeworld;
 
