@@ -9,8 +9,11 @@
 //!    here; DoorKey is square).
 //! 5. The key uniformly on an empty left cell other than the agent's.
 //!
-//! With one key the door and key are yellow, as MiniGrid, and every layout is solvable, so the
-//! distribution is exactly MiniGrid's. With `n > 1` keys (the paper's multi-key DoorKey) the door
+//! With one key the door and key are yellow, as MiniGrid, and every layout is solvable; with
+//! [`Layouts::MiniGrid`] (the default) the draws come from NumPy's generator seeded as
+//! Gymnasium seeds it ([`crate::np_random`]), so `reset(Some(s))` builds the very layout
+//! MiniGrid builds for `reset(seed=s)`; [`Layouts::Srdqn`] draws the same distribution from
+//! srdqn's own generator (the layouts of runs recorded before MiniGrid's were matched). With `n > 1` keys (the paper's multi-key DoorKey) the door
 //! colour is uniform over MiniGrid's six colours, the matching key is placed first and the other
 //! keys, of distinct other colours, after it the same way; a layout in which the matching key
 //! cannot be reached and picked up, or the cell in front of the door reached, without picking up
@@ -34,7 +37,7 @@ use crate::minigrid::{
     self, Action, CLOSED, COLOR_NAMES, Cell, DIR_TO_VEC, DOOR, EMPTY, GOAL, KEY, LOCKED, OPEN,
     VIEW, VIEW_LEN, WALL, YELLOW, right_vec,
 };
-use crate::{EnvSpec, Environment, Labelled, Proposition, Step, label_bit, seeded_rng};
+use crate::{EnvSpec, Environment, Labelled, Proposition, Step, label_bit, np_random, seeded_rng};
 
 /// Cells of wall padding around the stored grid, so that the view (up to 6 cells ahead and 3 to
 /// each side) reads outside the map without bounds checks: outside cells are walls, as
@@ -85,6 +88,37 @@ pub enum Observation {
     Full,
 }
 
+/// Where DoorKey's layouts come from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Layouts {
+    /// MiniGrid's for one key: NumPy's generator (`np_random`, seeded as Gymnasium seeds it),
+    /// so a seed gives MiniGrid's layout; srdqn's generator for several keys, which MiniGrid
+    /// does not have.
+    #[default]
+    MiniGrid,
+    /// srdqn's generator for every layout (`Pcg64Mcg`): the same distribution, other layouts
+    /// per seed; the layouts of runs recorded before MiniGrid's were matched.
+    Srdqn,
+}
+
+/// The generator of the current layout.
+#[derive(Clone, Debug)]
+enum LayoutRng {
+    Srdqn(Pcg64Mcg),
+    NumPy(np_random::Pcg64),
+}
+
+impl LayoutRng {
+    /// The generator `config` asks for, seeded with `seed`.
+    fn new(config: &DoorKeyConfig, seed: u64) -> LayoutRng {
+        if config.layouts == Layouts::MiniGrid && config.n_keys == 1 {
+            LayoutRng::NumPy(np_random::Pcg64::from_seed(u128::from(seed)))
+        } else {
+            LayoutRng::Srdqn(seeded_rng(seed))
+        }
+    }
+}
+
 /// How to build a [`DoorKey`].
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct DoorKeyConfig {
@@ -98,6 +132,8 @@ pub struct DoorKeyConfig {
     pub observation: Observation,
     /// Step limit; `None` is MiniGrid's `10·size²`.
     pub max_steps: Option<u32>,
+    /// Where the layouts come from.
+    pub layouts: Layouts,
 }
 
 impl Default for DoorKeyConfig {
@@ -108,6 +144,7 @@ impl Default for DoorKeyConfig {
             actions: ActionSet::Minigrid,
             observation: Observation::Partial,
             max_steps: None,
+            layouts: Layouts::MiniGrid,
         }
     }
 }
@@ -353,7 +390,7 @@ pub struct DoorKey {
     config: DoorKeyConfig,
     spec: EnvSpec,
     fixed: Option<Layout>,
-    rng: Pcg64Mcg,
+    rng: LayoutRng,
     width: usize,
     height: usize,
     stride: usize,
@@ -464,7 +501,7 @@ impl DoorKey {
         DoorKey {
             spec,
             fixed,
-            rng: seeded_rng(0),
+            rng: LayoutRng::new(&config, 0),
             width,
             height,
             stride,
@@ -578,7 +615,11 @@ impl DoorKey {
 
     /// MiniGrid's `_rand_int(low, high)`: uniform in `[low, high)`.
     fn rand_int(&mut self, low: usize, high: usize) -> usize {
-        self.rng.random_range(low..high)
+        match &mut self.rng {
+            LayoutRng::Srdqn(rng) => rng.random_range(low..high),
+            // Below MAX_SIZE every bound fits i64 and the range NumPy's 32-bit method.
+            LayoutRng::NumPy(rng) => rng.integers(low as i64, high as i64) as usize,
+        }
     }
 
     /// MiniGrid's `place_obj` over the left room `x ∈ [0, split), y ∈ [0, H)`: uniform
@@ -881,7 +922,7 @@ impl Environment for DoorKey {
 
     fn reset(&mut self, seed: Option<u64>, obs: &mut [u8]) {
         if let Some(seed) = seed {
-            self.rng = seeded_rng(seed);
+            self.rng = LayoutRng::new(&self.config, seed);
         }
         if self.fixed.is_some() {
             self.load_fixed();

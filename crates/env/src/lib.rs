@@ -55,7 +55,7 @@ pub mod np_random;
 pub mod object_memory;
 pub mod officeworld;
 
-pub use doorkey::{ActionSet, DoorKey, DoorKeyConfig, Observation};
+pub use doorkey::{ActionSet, DoorKey, DoorKeyConfig, Layouts, Observation};
 pub use frame_stack::{FrameStack, FrameStackError};
 pub use object_memory::{ObjectMemory, ObjectMemoryError};
 pub use officeworld::{OfficeObservation, OfficeTask, OfficeWorld, OfficeWorldConfig};

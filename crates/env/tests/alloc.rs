@@ -2,7 +2,7 @@
 //! global allocator (its own test binary, so no other test's allocations are counted).
 
 use srdqn_env::{
-    ActionSet, DoorKey, DoorKeyConfig, Environment, FrameStack, ObjectMemory, Observation,
+    ActionSet, DoorKey, DoorKeyConfig, Environment, FrameStack, Layouts, ObjectMemory, Observation,
     OfficeWorld, OfficeWorldConfig,
 };
 
@@ -38,6 +38,15 @@ fn step_and_reset_allocate_nothing() {
                 actions: ActionSet::Paper,
                 observation: Observation::Full,
                 max_steps: Some(50),
+                layouts: Layouts::Srdqn,
+            })
+            .unwrap(),
+        ),
+        // MiniGrid's layouts (NumPy's generator) for one key.
+        Box::new(
+            DoorKey::new(DoorKeyConfig {
+                size: 16,
+                ..DoorKeyConfig::default()
             })
             .unwrap(),
         ),

@@ -15,7 +15,7 @@ use srdqn_env::doorkey::Layout;
 use srdqn_env::minigrid::Cell;
 use srdqn_env::officeworld::MapSource;
 use srdqn_env::{
-    ActionSet, Environment, Labelled, Observation, OfficeObservation, OfficeTask,
+    ActionSet, Environment, Labelled, Layouts, Observation, OfficeObservation, OfficeTask,
     OfficeWorldConfig, Step,
 };
 
@@ -43,12 +43,24 @@ fn doorkey_observation(name: &str) -> PyResult<Observation> {
     }
 }
 
+fn doorkey_layouts(name: &str) -> PyResult<Layouts> {
+    match name {
+        "minigrid" => Ok(Layouts::MiniGrid),
+        "srdqn" => Ok(Layouts::Srdqn),
+        _ => Err(PyValueError::new_err(format!(
+            "layouts {name:?}: expected \"minigrid\" (with one key, MiniGrid's layout for the \
+             same seed) or \"srdqn\" (this package's generator)"
+        ))),
+    }
+}
+
 fn doorkey_config(
     size: usize,
     n_keys: usize,
     actions: &str,
     observation: &str,
     max_steps: Option<u32>,
+    layouts: &str,
 ) -> PyResult<srdqn_env::DoorKeyConfig> {
     if max_steps == Some(0) {
         return Err(PyValueError::new_err("max_steps must be at least 1"));
@@ -59,6 +71,7 @@ fn doorkey_config(
         actions: action_set(actions)?,
         observation: doorkey_observation(observation)?,
         max_steps,
+        layouts: doorkey_layouts(layouts)?,
     })
 }
 
@@ -138,17 +151,19 @@ impl DoorKey {
 
 #[pymethods]
 impl DoorKey {
-    /// A DoorKey that draws a new layout at every reset, from this crate's PCG generator.
+    /// A DoorKey that draws a new layout at every reset: with one key and
+    /// ``layouts="minigrid"``, the layout MiniGrid draws for the same seed.
     #[new]
-    #[pyo3(signature = (size = 8, n_keys = 1, actions = "minigrid", observation = "partial", max_steps = None))]
+    #[pyo3(signature = (size = 8, n_keys = 1, actions = "minigrid", observation = "partial", max_steps = None, layouts = "minigrid"))]
     fn new(
         size: usize,
         n_keys: usize,
         actions: &str,
         observation: &str,
         max_steps: Option<u32>,
+        layouts: &str,
     ) -> PyResult<Self> {
-        let config = doorkey_config(size, n_keys, actions, observation, max_steps)?;
+        let config = doorkey_config(size, n_keys, actions, observation, max_steps, layouts)?;
         Ok(DoorKey::wrap(
             srdqn_env::DoorKey::new(config).map_err(value_error)?,
         ))
@@ -191,7 +206,8 @@ impl DoorKey {
             agent_dir,
             carrying: carrying.map(|(o, c, s)| Cell::new(o, c, s)),
         };
-        let config = doorkey_config(width, 1, actions, observation, max_steps)?;
+        // A fixed world draws nothing: the generator does not matter.
+        let config = doorkey_config(width, 1, actions, observation, max_steps, "minigrid")?;
         Ok(DoorKey::wrap(
             srdqn_env::DoorKey::from_layout(config, layout).map_err(value_error)?,
         ))
@@ -624,7 +640,7 @@ fn slice_mut<'a, T: numpy::Element>(
 impl VecEnv {
     /// ``num_envs`` DoorKeys (same arguments as :class:`DoorKey`).
     #[staticmethod]
-    #[pyo3(signature = (num_envs, size = 8, n_keys = 1, actions = "minigrid", observation = "partial", max_steps = None))]
+    #[pyo3(signature = (num_envs, size = 8, n_keys = 1, actions = "minigrid", observation = "partial", max_steps = None, layouts = "minigrid"))]
     fn doorkey(
         num_envs: usize,
         size: usize,
@@ -632,8 +648,9 @@ impl VecEnv {
         actions: &str,
         observation: &str,
         max_steps: Option<u32>,
+        layouts: &str,
     ) -> PyResult<Self> {
-        let config = doorkey_config(size, n_keys, actions, observation, max_steps)?;
+        let config = doorkey_config(size, n_keys, actions, observation, max_steps, layouts)?;
         let envs = (0..num_envs)
             .map(|_| srdqn_env::DoorKey::new(config.clone()))
             .collect::<Result<Vec<_>, _>>()

@@ -2,10 +2,10 @@
 our DoorKey gives identical observations (image, direction, mission), rewards, terminated and
 truncated at every step.
 
-Layouts: ``reset(seed=s)`` draws from our own generator, so for the same seed MiniGrid and we
-lay out different worlds. Each episode therefore resets MiniGrid with a seed, reads its world
-(grid, agent pose, step limit) and starts ours from that explicit layout
-(:meth:`srdqn.DoorKeyEnv.from_minigrid`); from there on both are stepped independently.
+Layouts: with one key, ``reset(seed=s)`` builds MiniGrid's own layout for ``s``
+(``test_reset_with_a_seed_builds_minigrids_layout``). The episodes below start ours from
+MiniGrid's world as read back (:meth:`srdqn.DoorKeyEnv.from_minigrid`), which also covers the
+full observation; from there on both are stepped independently.
 """
 
 import numpy as np
@@ -61,3 +61,25 @@ def test_identical_to_minigrid(size, observation, episodes):
         assert done
     # The comparison covered the interesting events, not only wandering.
     assert goals > 0 and truncations > 0 and pickups > 0, (steps, goals, truncations, pickups)
+
+
+@pytest.mark.parametrize("size", [5, 6, 8, 16])
+def test_reset_with_a_seed_builds_minigrids_layout(size):
+    reference = MiniGridDoorKey(size=size)
+    ours = srdqn.DoorKeyEnv(size=size)
+    other = srdqn.DoorKeyEnv(size=size, layouts="srdqn")
+    differ = 0
+    for seed in range(200):
+        ref_obs, _ = reference.reset(seed=seed)
+        obs, _ = ours.reset(seed=seed)
+        where = f"DoorKey-{size}x{size} seed {seed}"
+        assert np.array_equal(ours.grid.encode(), reference.unwrapped.grid.encode()), where
+        assert ours.agent_pos == tuple(int(v) for v in reference.unwrapped.agent_pos), where
+        assert obs["direction"] == ref_obs["direction"], where
+        assert np.array_equal(obs["image"], ref_obs["image"]), where
+        other.reset(seed=seed)
+        differ += int(not np.array_equal(other.grid.encode(), ours.grid.encode()))
+    # The package's own generator lays out other worlds for the same seeds.
+    assert differ > 100, differ
+    with pytest.raises(ValueError, match="layouts"):
+        srdqn.DoorKeyEnv(layouts="numpy")

@@ -16,6 +16,8 @@
 //! keys = 1                         # doorkey: number of keys (1 to 6)
 //! actions = "paper"                # doorkey: minigrid (7) | paper (5)
 //! observation = "partial"          # doorkey: partial (7x7 view) | full
+//! layouts = "minigrid"             # doorkey: minigrid (one key: MiniGrid's layout for the
+//!                                  #   seed) | srdqn (our generator; runs recorded before)
 //! # task = "DeliverCoffee"         # officeworld task
 //! # map = "paper"                  # officeworld: paper | random:SEED
 //! # observation = "flags"          # officeworld: flags (position + task flags) | position
@@ -390,6 +392,40 @@ impl RunConfig {
         let text = crate::read_text(path)?;
         let name = path.display().to_string();
         let mut config = Self::parse(&text, &name, sets)?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        config.resolve_paths(base)?;
+        Ok(config)
+    }
+
+    /// Reads a run folder's recorded `config.toml` (as [`RunConfig::load`]): a key its domain
+    /// added after the run was recorded ([`crate::domain::AddedKey`]) and that the file lacks
+    /// takes the value that reproduces the run, not today's default.
+    pub fn load_recorded(path: &Path) -> Result<RunConfig, RunError> {
+        let text = crate::read_text(path)?;
+        let name = path.display().to_string();
+        let mut table: toml::Table =
+            toml::from_str(&text).map_err(|e| ConfigIssue::from_toml(&e, &name, Some(&text)))?;
+        let domain = table
+            .get("env")
+            .and_then(|env| env.get("name"))
+            .and_then(|n| n.as_str())
+            .and_then(|n| EnvName::deserialize(toml::Value::String(n.into())).ok());
+        let text = match (domain, table.get_mut("env").and_then(|e| e.as_table_mut())) {
+            (Some(domain), Some(env))
+                if crate::domain::added_keys(domain)
+                    .iter()
+                    .any(|a| !env.contains_key(a.key)) =>
+            {
+                for added in crate::domain::added_keys(domain) {
+                    env.entry(added.key)
+                        .or_insert_with(|| toml::Value::String(added.before.into()));
+                }
+                toml::to_string(&table)
+                    .map_err(|e| RunError::config(format!("{name}: cannot print: {e}")))?
+            }
+            _ => text,
+        };
+        let mut config = Self::parse(&text, &name, &[])?;
         let base = path.parent().unwrap_or(Path::new("."));
         config.resolve_paths(base)?;
         Ok(config)
@@ -1022,6 +1058,42 @@ mod tests {
         assert_eq!(shifted.advisor.unwrap().rescale, Rescale::Shifted);
         assert_eq!(again.advisor.unwrap().mode, Mode::Exploration);
         assert_eq!(again.keep_final, KeepFinal::Full);
+    }
+
+    #[test]
+    fn doorkey_layouts_default_to_minigrids_but_recorded_runs_keep_theirs() {
+        use crate::domain::doorkey::DoorKeyDomain;
+        use srdqn_env::Layouts;
+        let user = RunConfig::parse(GOOD, "t.toml", &[]).unwrap();
+        let layouts = |c: &RunConfig| DoorKeyDomain::read_config(&c.env).unwrap().layouts;
+        assert_eq!(layouts(&user), Layouts::MiniGrid);
+        // Recorded explicitly, so that the run reads back the same whatever the default.
+        let recorded = user.to_toml().unwrap();
+        assert!(recorded.contains("layouts = \"minigrid\""), "{recorded}");
+        let dir = std::env::temp_dir().join(format!("srdqn-layouts-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("config.toml");
+        std::fs::write(&path, &recorded).unwrap();
+        assert_eq!(
+            layouts(&RunConfig::load_recorded(&path).unwrap()),
+            Layouts::MiniGrid
+        );
+        // A run recorded before the key existed drew its layouts from srdqn's generator.
+        std::fs::write(&path, GOOD).unwrap();
+        let old = RunConfig::load_recorded(&path).unwrap();
+        assert_eq!(layouts(&old), Layouts::Srdqn);
+        assert_eq!(
+            layouts(&RunConfig::load(&path, &[]).unwrap()),
+            Layouts::MiniGrid
+        );
+        let again = old.to_toml().unwrap();
+        assert!(again.contains("layouts = \"srdqn\""), "{again}");
+        // Other domains have no such key.
+        let office = "[env]\nname = \"officeworld\"\n";
+        std::fs::write(&path, office).unwrap();
+        let o = RunConfig::load_recorded(&path).unwrap();
+        assert!(!o.to_toml().unwrap().contains("layouts"));
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -122,6 +122,34 @@ pub trait Domain: 'static {
     /// The ceiling of one layout: the optimal agent by breadth-first search over this domain's
     /// states ([`crate::ceiling`]).
     fn layout_ceiling(start: &Self::Env, settings: &Settings, rng: &mut Pcg64Mcg) -> LayoutCeiling;
+    /// Keys added to the section after runs were recorded without them (see [`AddedKey`]).
+    const ADDED_KEYS: &'static [AddedKey] = &[];
+}
+
+/// A key of a domain's section that runs recorded before it existed lack, where its default
+/// does not reproduce them: a recorded `config.toml` without it reads as `before`
+/// ([`crate::RunConfig::load_recorded`]), and every `config.toml` written since records it,
+/// so that a user's file without it keeps meaning `default`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct AddedKey {
+    /// The key.
+    pub key: &'static str,
+    /// The value that reproduces the runs recorded without it.
+    pub before: &'static str,
+    /// Its default.
+    pub default: &'static str,
+}
+
+/// The keys added to `name`'s section since runs were first recorded.
+pub fn added_keys(name: EnvName) -> &'static [AddedKey] {
+    struct Added;
+    impl DomainVisitor for Added {
+        type Output = &'static [AddedKey];
+        fn visit<D: Domain>(self) -> Self::Output {
+            D::ADDED_KEYS
+        }
+    }
+    with_domain(name, Added)
 }
 
 /// The `[env]` keys that no domain's section holds: `name`, and the wrappers' keys of
@@ -223,14 +251,20 @@ impl<'de, K: serde::de::DeserializeSeed<'de>> serde::de::DeserializeSeed<'de> fo
     }
 }
 
-/// `env`'s keys in the order and form of its domain's section (defaults left out), or as
-/// written when they are not a valid section (the error is reported elsewhere).
+/// `env`'s keys in the order and form of its domain's section (defaults left out, but for the
+/// [`AddedKey`]s, always recorded), or as written when they are not a valid section (the error
+/// is reported elsewhere).
 pub fn canonical_keys(env: &EnvSection) -> toml::Table {
     struct Canonical<'a>(&'a EnvSection);
     impl DomainVisitor for Canonical<'_> {
         type Output = Option<toml::Table>;
         fn visit<D: Domain>(self) -> Self::Output {
-            toml::Table::try_from(section::<D>(self.0).ok()?).ok()
+            let mut keys = toml::Table::try_from(section::<D>(self.0).ok()?).ok()?;
+            for added in D::ADDED_KEYS {
+                keys.entry(added.key)
+                    .or_insert_with(|| toml::Value::String(added.default.into()));
+            }
+            Some(keys)
         }
     }
     with_domain(env.name, Canonical(env)).unwrap_or_else(|| env.keys.clone())

@@ -495,7 +495,7 @@ impl RunFolder {
 
     /// Reads `config.toml`.
     pub fn read_config(&self) -> Result<RunConfig, RunError> {
-        RunConfig::load(&self.path(CONFIG_FILE), &[])
+        RunConfig::load_recorded(&self.path(CONFIG_FILE))
     }
 
     fn config_crc(&self) -> Result<u32, RunError> {

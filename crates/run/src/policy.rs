@@ -85,7 +85,7 @@ impl TrainedPolicy {
     /// checkpoint's `online.bin`) of the run whose configuration is `config_path`.
     pub fn load_model(config_path: &Path, model_path: &Path) -> Result<TrainedPolicy, RunError> {
         let (config_path, model_path) = (config_path.to_path_buf(), model_path.to_path_buf());
-        let config = RunConfig::load(&config_path, &[])?;
+        let config = RunConfig::load_recorded(&config_path)?;
         let spec = build(&config, AdvisorUse::Never, SpecOf)?;
         let bytes = std::fs::read(&model_path).map_err(|source| RunError::Io {
             path: model_path.clone(),

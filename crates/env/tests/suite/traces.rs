@@ -5,7 +5,7 @@
 use serde::Deserialize;
 use srdqn_env::doorkey::Layout;
 use srdqn_env::minigrid::{Action, Cell};
-use srdqn_env::{DoorKey, DoorKeyConfig, Environment};
+use srdqn_env::{DoorKey, DoorKeyConfig, Environment, Layouts};
 
 #[derive(Deserialize)]
 struct Trace {
@@ -95,6 +95,55 @@ fn all_88_minigrid_episodes_replay_identically() {
         }
     }
     assert!(steps_checked > 1000, "only {steps_checked} steps checked");
+}
+
+/// With one key, `reset(Some(seed))` builds the layout MiniGrid built for that seed (NumPy's
+/// generator, [`Layouts::MiniGrid`]); the recorded multi-key layouts are MiniGrid's recoloured
+/// (the fixture's README), which no seed of ours reproduces.
+#[test]
+fn one_key_layouts_equal_minigrids_for_the_same_seed() {
+    let mut compared = 0;
+    for t in traces().iter().filter(|t| t.n_keys == 1) {
+        let mut env = DoorKey::new(DoorKeyConfig {
+            size: t.size,
+            ..DoorKeyConfig::default()
+        })
+        .unwrap();
+        let mut obs = vec![0u8; env.spec().obs_len()];
+        env.reset(Some(t.seed), &mut obs);
+        let what = format!("DoorKey-{0}x{0} seed {1}", t.size, t.seed);
+        let ours = env.layout();
+        assert_eq!(ours.cells, layout(t).cells, "{what}: grid");
+        assert_eq!(
+            ours.agent_pos,
+            (t.agent_pos[0], t.agent_pos[1]),
+            "{what}: pos"
+        );
+        assert_eq!(ours.agent_dir, t.agent_dir, "{what}: dir");
+        assert_eq!(obs, t.image, "{what}: image");
+        compared += 1;
+    }
+    assert!(compared >= 20, "only {compared} one-key layouts");
+    // srdqn's own generator draws the same distribution, but other layouts per seed.
+    let t = traces().into_iter().find(|t| t.n_keys == 1).unwrap();
+    let mut ours = DoorKey::new(DoorKeyConfig {
+        size: t.size,
+        layouts: Layouts::Srdqn,
+        ..DoorKeyConfig::default()
+    })
+    .unwrap();
+    let mut minigrid = DoorKey::new(DoorKeyConfig {
+        size: t.size,
+        ..DoorKeyConfig::default()
+    })
+    .unwrap();
+    let mut obs = vec![0u8; ours.spec().obs_len()];
+    let differ = (0..20).any(|seed| {
+        ours.reset(Some(seed), &mut obs);
+        minigrid.reset(Some(seed), &mut obs);
+        ours.layout() != minigrid.layout()
+    });
+    assert!(differ, "the two generators give other layouts");
 }
 
 #[test]

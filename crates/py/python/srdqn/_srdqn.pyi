@@ -48,6 +48,7 @@ class DoorKey:
         actions: str = "minigrid",
         observation: str = "partial",
         max_steps: Optional[int] = None,
+        layouts: str = "minigrid",
     ) -> None: ...
     @staticmethod
     def from_layout(
@@ -137,6 +138,7 @@ class VecEnv:
         actions: str = "minigrid",
         observation: str = "partial",
         max_steps: Optional[int] = None,
+        layouts: str = "minigrid",
     ) -> "VecEnv": ...
     @staticmethod
     def officeworld(

@@ -67,10 +67,14 @@ class DoorKeyEnv(gym.Env):
         render_mode: ``None``, ``"rgb_array"`` or ``"ansi"``.
         tile_size: pixels per cell for ``"rgb_array"``.
 
-    Layouts are drawn by the package's own generator: ``reset(seed=s)`` is deterministic in
-    ``s`` but differs from MiniGrid's layout for the same ``s`` (the distribution is the
-    same). To reproduce a MiniGrid episode, build the environment from its layout with
-    :meth:`from_minigrid` or :meth:`from_layout`.
+        layouts: ``"minigrid"``: with one key, ``reset(seed=s)`` builds the layout MiniGrid
+            builds for ``s`` (NumPy's generator, seeded as Gymnasium seeds it); several keys
+            (which MiniGrid does not have) use the package's own generator. ``"srdqn"``: the
+            package's generator for every layout (the same distribution; the layouts of runs
+            recorded before MiniGrid's were matched).
+
+    To replay a recorded MiniGrid episode from its world, build the environment from its
+    layout with :meth:`from_minigrid` or :meth:`from_layout`.
     """
 
     metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 10}
@@ -85,6 +89,7 @@ class DoorKeyEnv(gym.Env):
         max_steps: Optional[int] = None,
         render_mode: Optional[str] = None,
         tile_size: int = 16,
+        layouts: str = "minigrid",
         *,
         _core: Optional[native.DoorKey] = None,
     ):
@@ -92,7 +97,7 @@ class DoorKeyEnv(gym.Env):
         if obs_mode not in OBS_MODES:
             raise ValueError(f"obs_mode {obs_mode!r}: expected one of {OBS_MODES}")
         self.core = _core if _core is not None else native.DoorKey(
-            size, n_keys, actions, observation, max_steps
+            size, n_keys, actions, observation, max_steps, layouts
         )
         self.obs_mode = obs_mode
         self.render_mode = render_mode

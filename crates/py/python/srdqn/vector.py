@@ -116,10 +116,13 @@ class DoorKeyVectorEnv(_NativeVectorEnv):
         max_steps: Optional[int] = None,
         render_mode: Optional[str] = None,
         copy: bool = True,
+        layouts: str = "minigrid",
     ):
         if obs_mode not in OBS_MODES:
             raise ValueError(f"obs_mode {obs_mode!r}: expected one of {OBS_MODES}")
-        core = native.VecEnv.doorkey(num_envs, size, n_keys, actions, observation, max_steps)
+        core = native.VecEnv.doorkey(
+            num_envs, size, n_keys, actions, observation, max_steps, layouts
+        )
         self.obs_mode = obs_mode
         single = doorkey_observation_space(tuple(core.obs_shape), obs_mode)
         self._setup(core, single, copy, render_mode)

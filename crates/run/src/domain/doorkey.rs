@@ -7,13 +7,13 @@ use srdqn_advisor::{DoorKeyFeatures, rules};
 use srdqn_env::doorkey::DoorKeyError;
 use srdqn_env::minigrid::{Action, Cell, DOOR};
 use srdqn_env::{
-    ActionSet, DoorKey, DoorKeyConfig, Environment, FrameStack, ObjectMemory, Observation,
+    ActionSet, DoorKey, DoorKeyConfig, Environment, FrameStack, Layouts, ObjectMemory, Observation,
 };
 use srdqn_render::{Image, scene};
 
 use serde::{Deserialize, Serialize};
 
-use super::{Domain, PyValue, PythonEnv};
+use super::{AddedKey, Domain, PyValue, PythonEnv};
 use crate::assemble::{Render, Sources, builtin, machines, sources};
 use crate::ceiling::{self, LayoutCeiling, Settings};
 use crate::config::{AdvisorSection, MAX_DOORKEY_SIZE};
@@ -41,6 +41,20 @@ pub struct DoorKeySection {
     /// The step limit (default MiniGrid's 10·size²).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_steps: Option<u32>,
+    /// Where the layouts come from (default `minigrid`: with one key, the layout MiniGrid
+    /// builds for the same seed; `srdqn`: srdqn's own generator, as runs recorded before).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub layouts: Option<LayoutsName>,
+}
+
+/// `[env] layouts`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LayoutsName {
+    /// MiniGrid's (NumPy's generator) for one key.
+    Minigrid,
+    /// srdqn's generator for every layout.
+    Srdqn,
 }
 
 /// `[env] actions`.
@@ -70,6 +84,12 @@ impl Domain for DoorKeyDomain {
     type Env = DoorKey;
     type Features = DoorKeyFeatures;
     type Remembered = ObjectMemory<FrameStack<DoorKey>>;
+    /// Runs recorded before `layouts` existed drew every layout from srdqn's generator.
+    const ADDED_KEYS: &'static [AddedKey] = &[AddedKey {
+        key: "layouts",
+        before: "srdqn",
+        default: "minigrid",
+    }];
 
     fn config(e: &DoorKeySection) -> Result<DoorKeyConfig, ConfigIssue> {
         if e.max_steps == Some(0) {
@@ -94,6 +114,10 @@ impl Domain for DoorKeyDomain {
                 Some(DoorKeyObservation::Full) => Observation::Full,
             },
             max_steps: e.max_steps,
+            layouts: match e.layouts {
+                None | Some(LayoutsName::Minigrid) => Layouts::MiniGrid,
+                Some(LayoutsName::Srdqn) => Layouts::Srdqn,
+            },
         })
     }
 
@@ -163,6 +187,13 @@ impl Domain for DoorKeyDomain {
                     "max_steps",
                     c.max_steps
                         .map_or(PyValue::None, |m| PyValue::Int(m as i64)),
+                ),
+                (
+                    "layouts",
+                    PyValue::Str(match c.layouts {
+                        Layouts::MiniGrid => "minigrid",
+                        Layouts::Srdqn => "srdqn",
+                    }),
                 ),
             ],
         })
