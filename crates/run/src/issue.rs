@@ -92,6 +92,16 @@ impl ConfigIssue {
             issue.line = Some(before.matches('\n').count() + 1);
             issue.column = Some(before[line_start..].chars().count() + 1);
             issue.key = key_at(text, span.start);
+        } else {
+            // Without a place, toml names the key on the message's last line: "in `a.b`".
+            let shown = error.to_string();
+            issue.key = shown
+                .trim_end()
+                .lines()
+                .last()
+                .and_then(|l| l.strip_prefix("in `"))
+                .and_then(|l| l.strip_suffix('`'))
+                .map(str::to_string);
         }
         issue
     }
@@ -240,6 +250,7 @@ mod tests {
 
     #[test]
     fn a_toml_error_gets_its_line_column_and_key() {
+        use serde::Deserialize;
         #[derive(serde::Deserialize, Debug)]
         #[serde(deny_unknown_fields)]
         #[allow(dead_code)]
@@ -280,9 +291,20 @@ mod tests {
                     .starts_with(&format!("f.toml:{line}:{column}: "))
             );
         }
-        // Without the text (a merged table), only the message is known.
-        let error = toml::from_str::<File>("seed = -1\n[agent]\n").unwrap_err();
+        // From a merged table there is no place, but toml still names the key.
+        let mut table = toml::Table::new();
+        table.insert("seed".into(), toml::Value::Array(vec![]));
+        table.insert("agent".into(), toml::Value::Table(toml::Table::new()));
+        let error = File::deserialize(table).unwrap_err();
         let issue = ConfigIssue::from_toml(&error, "t", None);
-        assert_eq!((issue.line, issue.key.as_deref()), (None, None));
+        assert_eq!(
+            (issue.line, issue.key.as_deref()),
+            (None, Some("seed")),
+            "{issue}"
+        );
+        assert!(
+            issue.to_string().starts_with("t: seed: invalid type"),
+            "{issue}"
+        );
     }
 }
