@@ -32,48 +32,11 @@ use rand_pcg::Pcg64Mcg;
 
 use crate::minigrid::{
     self, Action, CLOSED, COLOR_NAMES, Cell, DIR_TO_VEC, DOOR, EMPTY, GOAL, KEY, LOCKED, OPEN,
-    VIEW, VIEW_LEN, WALL, YELLOW, right_vec,
+    PaddedGrid, VIEW, WALL, YELLOW, success_reward,
 };
 use crate::{EnvSpec, Environment, Labelled, Proposition, Step, label_bit, seeded_rng};
 
-/// Cells of wall padding around the stored grid, so that the view (up to 6 cells ahead and 3 to
-/// each side) reads outside the map without bounds checks: outside cells are walls, as
-/// MiniGrid's `Grid.slice`.
-const PAD: usize = VIEW - 1;
-
-/// Which primitive actions the agent has.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum ActionSet {
-    /// All seven MiniGrid actions, ids as MiniGrid.
-    #[default]
-    Minigrid,
-    /// The paper's five: left, right, forward, pickup, toggle (the paper's "open").
-    Paper,
-}
-
-impl ActionSet {
-    /// The MiniGrid action behind each of this set's action ids.
-    pub const fn actions(self) -> &'static [Action] {
-        match self {
-            ActionSet::Minigrid => &Action::ALL,
-            ActionSet::Paper => &[
-                Action::Left,
-                Action::Right,
-                Action::Forward,
-                Action::Pickup,
-                Action::Toggle,
-            ],
-        }
-    }
-
-    /// The set's name as written in configs: `minigrid` or `paper`.
-    pub const fn name(self) -> &'static str {
-        match self {
-            ActionSet::Minigrid => "minigrid",
-            ActionSet::Paper => "paper",
-        }
-    }
-}
+pub use crate::minigrid::ActionSet;
 
 /// What the agent observes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -356,17 +319,13 @@ pub struct DoorKey {
     rng: Pcg64Mcg,
     width: usize,
     height: usize,
-    stride: usize,
-    /// Padded grid, `(height + 2·PAD) × stride` cells; the padding is wall.
-    grid: Vec<Cell>,
+    /// The map, padded with walls for the view.
+    grid: PaddedGrid,
     agent: (usize, usize),
     dir: u8,
     carrying: Option<Cell>,
     step_count: u32,
     max_steps: u32,
-    /// For each heading, the padded-grid offset of every view cell `(i, j)` from the agent,
-    /// at index `i·7 + j`.
-    view_offsets: [[isize; VIEW * VIEW]; 4],
     /// Scratch for the solvability check of multi-key layouts (kept to avoid allocating).
     queue: VecDeque<usize>,
     seen: Vec<bool>,
@@ -416,21 +375,6 @@ impl DoorKey {
     }
 
     fn build(config: DoorKeyConfig, width: usize, height: usize, fixed: Option<Layout>) -> Self {
-        let stride = width + 2 * PAD;
-        let mut view_offsets = [[0isize; VIEW * VIEW]; 4];
-        for (dir, offsets) in view_offsets.iter_mut().enumerate() {
-            let (fx, fy) = DIR_TO_VEC[dir];
-            let (rx, ry) = right_vec(dir as u8);
-            for i in 0..VIEW {
-                for j in 0..VIEW {
-                    let ahead = (VIEW - 1 - j) as i32;
-                    let side = i as i32 - (VIEW / 2) as i32;
-                    let dx = ahead * fx + side * rx;
-                    let dy = ahead * fy + side * ry;
-                    offsets[i * VIEW + j] = dy as isize * stride as isize + dx as isize;
-                }
-            }
-        }
         let obs_shape = match config.observation {
             Observation::Partial => vec![VIEW, VIEW, 3],
             Observation::Full => vec![width, height, 3],
@@ -467,14 +411,12 @@ impl DoorKey {
             rng: seeded_rng(0),
             width,
             height,
-            stride,
-            grid: vec![Cell::WALL; stride * (height + 2 * PAD)],
+            grid: PaddedGrid::new(width, height),
             agent: (1, 1),
             dir: 0,
             carrying: None,
             step_count: 0,
             max_steps,
-            view_offsets,
             queue: VecDeque::with_capacity(width * height),
             seen: vec![false; width * height],
             door: usize::MAX,
@@ -499,10 +441,7 @@ impl DoorKey {
 
     /// The cell at `(x, y)`; outside the map, a wall.
     pub fn cell(&self, x: i64, y: i64) -> Cell {
-        if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 {
-            return Cell::WALL;
-        }
-        self.grid[self.index(x as usize, y as usize)]
+        self.grid.get_or_wall(x, y)
     }
 
     /// The agent's column and row.
@@ -535,7 +474,7 @@ impl DoorKey {
         let mut cells = Vec::with_capacity(self.width * self.height);
         for y in 0..self.height {
             for x in 0..self.width {
-                cells.push(self.grid[self.index(x, y)]);
+                cells.push(self.grid.get(x, y));
             }
         }
         Layout {
@@ -550,12 +489,11 @@ impl DoorKey {
 
     #[inline]
     fn index(&self, x: usize, y: usize) -> usize {
-        (y + PAD) * self.stride + x + PAD
+        self.grid.index(x, y)
     }
 
     fn set(&mut self, x: usize, y: usize, cell: Cell) {
-        let i = self.index(x, y);
-        self.grid[i] = cell;
+        self.grid.set(x, y, cell);
     }
 
     fn load_fixed(&mut self) {
@@ -587,7 +525,7 @@ impl DoorKey {
         loop {
             let x = self.rand_int(0, split);
             let y = self.rand_int(0, self.height);
-            if self.grid[self.index(x, y)].is_empty() && (x, y) != self.agent {
+            if self.grid.get(x, y).is_empty() && (x, y) != self.agent {
                 self.set(x, y, obj);
                 return (x, y);
             }
@@ -687,7 +625,7 @@ impl DoorKey {
                     continue;
                 }
                 let next = ny as usize * self.width + nx as usize;
-                let cell = self.grid[self.index(nx as usize, ny as usize)];
+                let cell = self.grid.get(nx as usize, ny as usize);
                 let free = cell.can_overlap() || (key_free && next == key_index);
                 if free && !self.seen[next] {
                     self.seen[next] = true;
@@ -704,45 +642,10 @@ impl DoorKey {
         }
     }
 
-    /// MiniGrid's `gen_obs` image: gather the rotated 7×7 window, propagate visibility
-    /// (`Grid.process_vis`), encode, and show the carried object at the agent's cell.
+    /// MiniGrid's `gen_obs` image (the shared view writer).
     fn write_view(&self, obs: &mut [u8]) {
-        assert_eq!(obs.len(), VIEW_LEN, "observation buffer length");
-        let base = self.index(self.agent.0, self.agent.1) as isize;
-        let offsets = &self.view_offsets[self.dir as usize];
-        let mut view = [Cell::WALL; VIEW * VIEW];
-        for (cell, &offset) in view.iter_mut().zip(offsets) {
-            *cell = self.grid[(base + offset) as usize];
-        }
-        let mut mask = [false; VIEW * VIEW];
-        let at = |i: usize, j: usize| i * VIEW + j;
-        mask[at(VIEW / 2, VIEW - 1)] = true;
-        for j in (0..VIEW).rev() {
-            for i in 0..VIEW - 1 {
-                if mask[at(i, j)] && view[at(i, j)].see_behind() {
-                    mask[at(i + 1, j)] = true;
-                    if j > 0 {
-                        mask[at(i + 1, j - 1)] = true;
-                        mask[at(i, j - 1)] = true;
-                    }
-                }
-            }
-            for i in (1..VIEW).rev() {
-                if mask[at(i, j)] && view[at(i, j)].see_behind() {
-                    mask[at(i - 1, j)] = true;
-                    if j > 0 {
-                        mask[at(i - 1, j - 1)] = true;
-                        mask[at(i, j - 1)] = true;
-                    }
-                }
-            }
-        }
-        for ((out, cell), visible) in obs.chunks_exact_mut(3).zip(&view).zip(&mask) {
-            let code = if *visible { cell.encode() } else { [0; 3] };
-            out.copy_from_slice(&code);
-        }
-        let me = at(VIEW / 2, VIEW - 1) * 3;
-        obs[me..me + 3].copy_from_slice(&self.carrying.unwrap_or(Cell::EMPTY).encode());
+        self.grid
+            .write_view(self.agent, self.dir, self.carrying, obs);
     }
 
     /// `FullyObsWrapper`: every cell, flat `(x·H + y)·3 + c`, the agent as `(agent, red, dir)`.
@@ -758,7 +661,7 @@ impl DoorKey {
                 let code = if (x, y) == self.agent {
                     [minigrid::AGENT, minigrid::RED, self.dir]
                 } else {
-                    self.grid[self.index(x, y)].encode()
+                    self.grid.get(x, y).encode()
                 };
                 obs[at..at + 3].copy_from_slice(&code);
             }
@@ -767,10 +670,8 @@ impl DoorKey {
 
     /// The cell in front of the agent: its grid index and content.
     fn front(&self) -> (usize, usize, Cell) {
-        let (dx, dy) = DIR_TO_VEC[self.dir as usize];
-        let x = (self.agent.0 as i64 + dx as i64) as usize;
-        let y = (self.agent.1 as i64 + dy as i64) as usize;
-        (x, y, self.grid[self.index(x, y)])
+        let (x, y) = PaddedGrid::front(self.agent, self.dir);
+        (x, y, self.grid.get(x, y))
     }
 
     /// Applies one MiniGrid action (`MiniGridEnv.step`), whatever the configured action set.
@@ -788,7 +689,7 @@ impl DoorKey {
                 }
                 if front.object == GOAL {
                     terminated = true;
-                    reward = 1.0 - 0.9 * (self.step_count as f64 / self.max_steps as f64);
+                    reward = success_reward(self.step_count, self.max_steps);
                 }
                 if front.object == minigrid::LAVA {
                     terminated = true;
@@ -835,37 +736,14 @@ impl DoorKey {
         }
     }
 
-    /// Draws the world as text, one row per line: `##` wall, `G ` goal, `K`/`D` key/door
-    /// followed by the colour's letter (`D` locked, `d` closed, `_` open), the agent as an arrow.
+    /// Draws the world as text, one row per line, two characters a cell
+    /// ([`minigrid::glyph`]): `##` wall, `G ` goal, `K`/`D` key/door followed by the colour's
+    /// letter (`D` locked, `d` closed, `_` open), the agent as an arrow; then what it carries.
     /// Colour letters: `r`ed, `g`reen, `b`lue, `p`urple, `y`ellow and gr`a`y — grey is `a`, so
     /// that it differs from green (MiniGrid's own text rendering gives both `G`).
     pub fn render(&self) -> String {
         let mut out = String::new();
-        for y in 0..self.height {
-            for x in 0..self.width {
-                if (x, y) == self.agent {
-                    out.push_str([">>", "vv", "<<", "^^"][self.dir as usize]);
-                    continue;
-                }
-                let cell = self.grid[self.index(x, y)];
-                // One letter per colour, in COLOR_NAMES' order (grey: `a`, not green's `g`).
-                let initial = ['r', 'g', 'b', 'p', 'y', 'a'][cell.color as usize % 6];
-                match cell.object {
-                    WALL => out.push_str("##"),
-                    GOAL => out.push_str("G "),
-                    KEY => {
-                        out.push('K');
-                        out.push(initial);
-                    }
-                    DOOR => {
-                        out.push(['_', 'd', 'D'][cell.state as usize % 3]);
-                        out.push(initial);
-                    }
-                    _ => out.push_str(". "),
-                }
-            }
-            out.push('\n');
-        }
+        self.grid.render_rows(self.agent, self.dir, &mut out);
         match self.carrying {
             Some(c) => out.push_str(&format!("carrying: {}\n", c.describe())),
             None => out.push_str("carrying: nothing\n"),
@@ -926,10 +804,10 @@ impl Labelled for DoorKey {
 
     fn labels(&self) -> u32 {
         let mut labels = 0;
-        if self.grid[self.index(self.agent.0, self.agent.1)].object == GOAL {
+        if self.grid.get(self.agent.0, self.agent.1).object == GOAL {
             labels |= label_bit('g');
         }
-        if let Some(door) = self.grid.get(self.door) {
+        if let Some(door) = self.grid.at(self.door) {
             if self
                 .carrying
                 .is_some_and(|c| c.object == KEY && c.color == door.color)

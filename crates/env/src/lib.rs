@@ -49,14 +49,17 @@
 #![forbid(unsafe_code)]
 
 pub mod doorkey;
+pub mod family;
 pub mod frame_stack;
 pub mod minigrid;
 pub mod np_random;
 pub mod object_memory;
 pub mod officeworld;
 
-pub use doorkey::{ActionSet, DoorKey, DoorKeyConfig, Observation};
+pub use doorkey::{DoorKey, DoorKeyConfig, Observation};
+pub use family::{FamilyEnv, MiniGridId, Mission};
 pub use frame_stack::{FrameStack, FrameStackError};
+pub use minigrid::ActionSet;
 pub use object_memory::{ObjectMemory, ObjectMemoryError};
 pub use officeworld::{OfficeObservation, OfficeTask, OfficeWorld, OfficeWorldConfig};
 

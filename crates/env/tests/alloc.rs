@@ -2,8 +2,8 @@
 //! global allocator (its own test binary, so no other test's allocations are counted).
 
 use srdqn_env::{
-    ActionSet, DoorKey, DoorKeyConfig, Environment, FrameStack, ObjectMemory, Observation,
-    OfficeWorld, OfficeWorldConfig,
+    ActionSet, DoorKey, DoorKeyConfig, Environment, FamilyEnv, FrameStack, MiniGridId,
+    ObjectMemory, Observation, OfficeWorld, OfficeWorldConfig,
 };
 
 #[global_allocator]
@@ -21,7 +21,9 @@ fn allocations_while_playing(env: &mut dyn Environment, steps: usize) -> usize {
             .wrapping_add(1442695040888963407);
         let action = (state >> 33) as usize % n;
         if env.step(action, &mut obs).done() {
-            env.reset(None, &mut obs);
+            // Every other episode reseeds: `reset(Some(_))` must not allocate either.
+            let seed = (state >> 40) & 1 == 0;
+            env.reset(seed.then_some(state >> 45), &mut obs);
         }
     }
     srdqn_testkit::allocations() - before
@@ -51,6 +53,14 @@ fn step_and_reset_allocate_nothing() {
             .unwrap(),
         ),
     ];
+    // The 12 MiniGrid family ids, reset with a seed (a new NumPy generator) and without.
+    for id in MiniGridId::ALL {
+        envs.push(Box::new(FamilyEnv::new(id)));
+    }
+    envs.push(Box::new(FamilyEnv::with_actions(
+        MiniGridId::ObstructedMaze1Dlhb,
+        ActionSet::Paper,
+    )));
     for env in &mut envs {
         let name = env.spec().name.clone();
         assert_eq!(allocations_while_playing(env.as_mut(), 20_000), 0, "{name}");
