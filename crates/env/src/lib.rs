@@ -1,6 +1,6 @@
 //! The gridworld environments of SR-DQN, with Gymnasium's API and MiniGrid's exact behaviour.
 //!
-//! This crate provides the two domains of the paper:
+//! This crate provides the two domains of the paper, and MiniGrid's key/door/box/ball family:
 //!
 //! * [`DoorKey`]: MiniGrid's `DoorKeyEnv` reproduced cell for cell — grid generation, the seven
 //!   actions, `max_steps = 10·size²`, the reward `1 − 0.9·step_count/max_steps`, and the 7×7
@@ -8,6 +8,20 @@
 //!   encoding — extended to several keys of distinct colours (the paper's "2 keys" and "4 keys").
 //! * [`OfficeWorld`]: the 12×9 office map of Toro Icarte et al. with the tasks of the paper
 //!   (which follows ISA's gym-subgoal-automata), on the paper's map or on random maps.
+//! * [`FamilyEnv`] ([`family`]): twelve MiniGrid 3.2.0 ids exact **seed for seed** (the layout
+//!   of `reset(Some(seed))` is MiniGrid's `reset(seed=seed)`, drawn from NumPy's generator
+//!   reproduced in [`np_random`]) and step for step, chosen by [`MiniGridId`]:
+//!
+//!   | ids | task |
+//!   |---|---|
+//!   | `MiniGrid-Unlock-v0` | open the locked door (key in the agent's room) |
+//!   | `MiniGrid-UnlockPickup-v0`, `-BlockedUnlockPickup-v0` | pick up the box behind the locked door (blocked: a ball in front of it) |
+//!   | `MiniGrid-KeyCorridorS3R1-v0`, `-S3R2-v0`, `-S3R3-v0`, `-S4R3-v0`, `-S5R3-v0`, `-S6R3-v0` | find the key in a side room, pick up the ball behind the locked door |
+//!   | `MiniGrid-ObstructedMaze-1Dl-v0`, `-1Dlh-v0`, `-1Dlhb-v0` | pick up the blue ball behind the locked door (h: key in a box, b: door blocked by a ball) |
+//!
+//!   Keys, balls, boxes (toggled into their contents), drops, doors locked/closed/open, success
+//!   by object identity, the mission as a [`Mission`]; MiniGrid's seven actions or the paper's
+//!   five ([`ActionSet`]).
 //!
 //! It is **not** a learning library: it knows nothing of networks, replay, reasoning or rules.
 //! Feature maps for the symbolic advisor read an environment's public state; they live elsewhere.
@@ -28,9 +42,10 @@
 //! [`ObjectMemory`] wraps a DoorKey view (or a stack of them) to add the last object of each
 //! kind seen in the episode.
 //!
-//! Randomness comes from a PCG generator seeded from the `u64` seed, so an episode is a pure
-//! function of its seed and actions. MiniGrid's numpy stream is not reproduced; its
-//! *distribution* over layouts is.
+//! Randomness comes from a generator seeded from the `u64` seed, so an episode is a pure
+//! function of its seed and actions. The family draws from NumPy's own stream, so its layouts
+//! are MiniGrid's seed for seed; DoorKey and OfficeWorld draw from a PCG generator, which gives
+//! MiniGrid's *distribution* over DoorKey layouts, not its layout for a given seed.
 //!
 //! # Example
 //!

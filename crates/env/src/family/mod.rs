@@ -20,8 +20,8 @@
 //! `obs["image"]`, the 7×7×3 view with visibility as [`DoorKey`](crate::DoorKey)'s (the same
 //! code, [`crate::minigrid`]), the carried object at view cell (3, 6).
 //!
-//! Inside: [`world`] (grid, object ids and box contents, base dynamics), [`room_grid`]
-//! (MiniGrid's `RoomGrid` helpers and random draws) and [`generate`] (the per-id `_gen_grid`s).
+//! Inside: `world` (grid, object ids and box contents, base dynamics), `room_grid` (MiniGrid's
+//! `RoomGrid` helpers and random draws) and `generate` (the per-id `_gen_grid`s).
 //! Everything is allocated at construction; `reset` and `step` allocate nothing.
 //!
 //! ```
@@ -219,7 +219,7 @@ pub enum Mission {
     /// "pick up the {colour} {object}": a box (UnlockPickup, BlockedUnlockPickup) or a ball
     /// (KeyCorridor, ObstructedMaze).
     PickUp {
-        /// Object code: [`BOX`] or [`BALL`].
+        /// Object code: [`BOX`] or [`BALL`] (any other code reads as a ball).
         object: u8,
         /// Colour code (`COLOR_TO_IDX`).
         color: u8,

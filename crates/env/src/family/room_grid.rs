@@ -27,8 +27,8 @@ impl Draws<'_> {
         COLORS_BY_NAME[self.int(0, COLORS_BY_NAME.len())]
     }
 
-    /// `_rand_subset(COLOR_NAMES, 6)`: `_rand_elem` on the remaining names, six times (the last
-    /// on one name draws nothing).
+    /// `_rand_subset(COLOR_NAMES, 6)`: `_rand_elem` on the remaining names, six times (the
+    /// sixth, from a single name, draws nothing).
     pub(crate) fn color_permutation(&mut self) -> [u8; 6] {
         let mut left = COLORS_BY_NAME;
         let mut n = left.len();
