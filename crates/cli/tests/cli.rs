@@ -398,6 +398,59 @@ fn env_replay_reproduces_minigrid_traces() {
     assert_eq!(bad.status.code(), Some(65));
 }
 
+/// MiniGrid's key/door/box/ball family, read through gzip: each line's `env` picks the
+/// environment, built from the line's `seed`; the output is the file, byte for byte. A line
+/// whose seed builds another layout, or with an unknown id, is caught.
+#[test]
+fn env_replay_reproduces_the_minigrid_family_traces_from_their_seeds() {
+    let traces =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../env/tests/data/family_traces.jsonl.gz");
+    let out = srdqn(&["env", "replay", traces.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.ends_with("144 episodes replayed identically, 0 differed\n"),
+        "{stderr}"
+    );
+    let mut original = String::new();
+    std::io::Read::read_to_string(
+        &mut flate2::read::GzDecoder::new(std::fs::File::open(&traces).unwrap()),
+        &mut original,
+    )
+    .unwrap();
+    assert_eq!(String::from_utf8_lossy(&out.stdout), original);
+    let envs: std::collections::BTreeSet<String> = original
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap()["env"].to_string())
+        .collect();
+    assert_eq!(envs.len(), 12, "{envs:?}");
+    // Another seed builds another layout; an unknown id is an error naming the line.
+    let tmp = std::env::temp_dir().join(format!("srdqn-replay-family-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let mut first: serde_json::Value =
+        serde_json::from_str(original.lines().next().unwrap()).unwrap();
+    first["seed"] = 1000.into();
+    let altered = tmp.join("altered.jsonl");
+    std::fs::write(&altered, format!("{first}\n")).unwrap();
+    let out = srdqn(&["env", "replay", altered.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("(line 1: initial layout: grid)"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    first["env"] = "MiniGrid-Nothing-v0".into();
+    std::fs::write(&altered, format!("{first}\n")).unwrap();
+    let out = srdqn(&["env", "replay", altered.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(65));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("altered.jsonl:1") && err.contains("MiniGrid-Nothing-v0"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
 #[test]
 fn sr_dqn_trains_deterministically_and_explains() {
     let tmp = std::env::temp_dir().join(format!("srdqn-sr-{}", std::process::id()));

@@ -1,4 +1,5 @@
-//! `srdqn env`: replay recorded MiniGrid traces through our DoorKey, and draw episodes.
+//! `srdqn env`: replay recorded MiniGrid traces through our environments (DoorKey and
+//! MiniGrid's key/door/box/ball family), and draw episodes.
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::path::PathBuf;
@@ -10,15 +11,17 @@ use rand::{RngExt, SeedableRng};
 use serde_json::{Map, Value, json};
 use srdqn_env::doorkey::Layout;
 use srdqn_env::minigrid::{Action, Cell, KEY};
-use srdqn_env::{DoorKey, DoorKeyConfig, Environment, Step};
+use srdqn_env::{ActionSet, DoorKey, DoorKeyConfig, Environment, FamilyEnv, Step};
 
 /// Environment subcommands.
 #[derive(Subcommand)]
 pub enum EnvCommand {
-    /// Replays MiniGrid trace lines (JSON, one per line) through our DoorKey and prints each
-    /// with the `image` and `steps` our DoorKey produces, in the same format; then, on
-    /// standard error, how many episodes replayed identically to the trace's recorded ones
-    /// and how many differed (exit status 1 if any did).
+    /// Replays MiniGrid trace lines (JSON, one per line; a `.gz` file is read through gzip)
+    /// and prints each with the `image` and `steps` ours produce, in the same format; then,
+    /// on standard error, how many episodes replayed identically to the trace's recorded ones
+    /// and how many differed (exit status 1 if any did). The environment is each line's `env`
+    /// (a MiniGrid id, replayed from its `seed`); a line without it is DoorKey, replayed from
+    /// its layout.
     Replay {
         /// Trace file (JSON lines); standard input when absent.
         file: Option<PathBuf>,
@@ -69,13 +72,16 @@ pub fn run(command: EnvCommand) -> anyhow::Result<ExitCode> {
 
 fn replay(file: Option<PathBuf>) -> anyhow::Result<ExitCode> {
     let (name, reader): (String, Box<dyn Read>) = match &file {
-        Some(path) => (
-            path.display().to_string(),
-            Box::new(
-                std::fs::File::open(path)
-                    .with_context(|| format!("cannot open {}", path.display()))?,
-            ),
-        ),
+        Some(path) => {
+            let file = std::fs::File::open(path)
+                .with_context(|| format!("cannot open {}", path.display()))?;
+            let reader: Box<dyn Read> = if path.extension().is_some_and(|e| e == "gz") {
+                Box::new(flate2::read::MultiGzDecoder::new(file))
+            } else {
+                Box::new(file)
+            };
+            (path.display().to_string(), reader)
+        }
         None => ("<stdin>".to_string(), Box::new(std::io::stdin())),
     };
     let stdout = std::io::stdout();
@@ -165,10 +171,24 @@ fn compare(recorded: &Map<String, Value>, image: &Value, steps: &[Value]) -> Ver
     Verdict::Same
 }
 
-/// Reads one trace object, runs its actions from its layout, and returns the object with
-/// `image` and `steps` replaced by ours, and how ours compare with the trace's.
+/// Reads one trace object, runs its actions, and returns the object with `image` and `steps`
+/// replaced by ours, and how ours compare with the trace's. A line naming a MiniGrid id in
+/// `env` other than DoorKey's is replayed on that environment from its `seed` (the layout it
+/// builds must be the line's); a DoorKey line (no `env`, or a DoorKey id) from its layout.
 pub fn replay_line(line: &str) -> anyhow::Result<(String, Verdict)> {
     let mut trace: Map<String, Value> = serde_json::from_str(line).context("not a JSON object")?;
+    let family = match trace.get("env") {
+        None | Some(Value::Null) => None,
+        Some(Value::String(name)) if name.starts_with("MiniGrid-DoorKey-") => None,
+        Some(Value::String(name)) => Some(
+            FamilyEnv::from_name(name, ActionSet::Minigrid)
+                .map_err(|e| anyhow!("field `env`: {e}"))?,
+        ),
+        Some(other) => bail!("field `env`: expected a MiniGrid id, not {other}"),
+    };
+    if let Some(env) = family {
+        return replay_family(trace, env);
+    }
     let layout = trace_layout(&trace)?;
     let max_steps = match trace.get("max_steps") {
         None => None,
@@ -178,20 +198,7 @@ pub fn replay_line(line: &str) -> anyhow::Result<(String, Verdict)> {
                 .ok_or_else(|| anyhow!("field `max_steps`: expected a positive integer"))?,
         ),
     };
-    let actions: Vec<Action> = field(&trace, "actions")?
-        .as_array()
-        .ok_or_else(|| anyhow!("field `actions`: expected an array"))?
-        .iter()
-        .enumerate()
-        .map(|(i, a)| {
-            a.as_u64()
-                .and_then(|a| u8::try_from(a).ok())
-                .and_then(Action::from_id)
-                .ok_or_else(|| {
-                    anyhow!("field `actions[{i}]`: {a} is not a MiniGrid action id 0..=6")
-                })
-        })
-        .collect::<anyhow::Result<_>>()?;
+    let actions = trace_actions(&trace)?;
     let config = DoorKeyConfig {
         max_steps,
         ..DoorKeyConfig::default()
@@ -220,6 +227,98 @@ pub fn replay_line(line: &str) -> anyhow::Result<(String, Verdict)> {
         }));
     }
     let verdict = compare(&trace, &image, &steps);
+    trace.insert("image".into(), image);
+    trace.insert("steps".into(), Value::Array(steps));
+    Ok((Value::Object(trace).to_string(), verdict))
+}
+
+/// `actions` of a trace line as MiniGrid actions.
+fn trace_actions(trace: &Map<String, Value>) -> anyhow::Result<Vec<Action>> {
+    field(trace, "actions")?
+        .as_array()
+        .ok_or_else(|| anyhow!("field `actions`: expected an array"))?
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            a.as_u64()
+                .and_then(|a| u8::try_from(a).ok())
+                .and_then(Action::from_id)
+                .ok_or_else(|| {
+                    anyhow!("field `actions[{i}]`: {a} is not a MiniGrid action id 0..=6")
+                })
+        })
+        .collect()
+}
+
+/// A family line (see [`replay_line`]): `reset(seed)`, the layout compared with the line's
+/// (grid, box contents, target, pose, mission), then its actions.
+fn replay_family(
+    mut trace: Map<String, Value>,
+    mut env: FamilyEnv,
+) -> anyhow::Result<(String, Verdict)> {
+    let seed = field(&trace, "seed")?
+        .as_u64()
+        .ok_or_else(|| anyhow!("field `seed`: expected a non-negative integer"))?;
+    let actions = trace_actions(&trace)?;
+    let mut obs = vec![0u8; env.spec().obs_len()];
+    env.reset(Some(seed), &mut obs);
+    let (width, height) = (env.width(), env.height());
+    let mut grid = Vec::with_capacity(width * height);
+    let mut contains = Vec::new();
+    for y in 0..height as i64 {
+        for x in 0..width as i64 {
+            let c = env.cell(x, y);
+            grid.push(json!([c.object, c.color, c.state]));
+            if let Some(inside) = env.contents(x, y) {
+                contains.push(json!([x, y, inside.object, inside.color]));
+            }
+        }
+    }
+    let (ax, ay) = env.agent_pos();
+    let ours_layout = [
+        ("width", json!(width)),
+        ("height", json!(height)),
+        ("max_steps", json!(env.max_steps())),
+        ("grid", Value::Array(grid)),
+        ("contains", Value::Array(contains)),
+        ("target", json!(env.target_pos().map(|(x, y)| [x, y]))),
+        ("agent_pos", json!([ax, ay])),
+        ("agent_dir", json!(env.agent_dir())),
+        ("mission", json!(env.mission().text())),
+    ];
+    let mut layout_differs = None;
+    for (key, ours) in &ours_layout {
+        if trace.get(*key).is_some_and(|theirs| theirs != ours) && layout_differs.is_none() {
+            layout_differs = Some(format!("initial layout: {key}"));
+        }
+    }
+    let image = json!(obs);
+    let mut steps = Vec::with_capacity(actions.len());
+    for action in actions {
+        let Step {
+            reward,
+            terminated,
+            truncated,
+        } = env.step_minigrid(action, &mut obs);
+        let (x, y) = env.agent_pos();
+        let carrying = env.carrying().map(|c| json!([c.object, c.color]));
+        steps.push(json!({
+            "image": obs,
+            "dir": env.agent_dir(),
+            "pos": [x, y],
+            "carrying": carrying,
+            "reward": reward,
+            "terminated": terminated,
+            "truncated": truncated,
+        }));
+    }
+    let verdict = match layout_differs {
+        Some(what) => Verdict::Differs(what),
+        None => compare(&trace, &image, &steps),
+    };
+    for (key, ours) in ours_layout {
+        trace.insert(key.into(), ours);
+    }
     trace.insert("image".into(), image);
     trace.insert("steps".into(), Value::Array(steps));
     Ok((Value::Object(trace).to_string(), verdict))
