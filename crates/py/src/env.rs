@@ -326,6 +326,163 @@ impl DoorKey {
     }
 }
 
+/// One of MiniGrid's key/door/box/ball tasks (``MiniGrid-Unlock-v0``, the six
+/// ``MiniGrid-KeyCorridor…-v0``, …), stepped in Rust: layouts equal MiniGrid's for the same
+/// seed, steps equal MiniGrid's.
+///
+/// Observations are MiniGrid's ``image``: ``uint8`` arrays of shape ``(7, 7, 3)``.
+#[pyclass(module = "srdqn._srdqn")]
+pub struct MiniGridFamily {
+    env: srdqn_env::FamilyEnv,
+    obs: Vec<u8>,
+    started: bool,
+}
+
+#[pymethods]
+impl MiniGridFamily {
+    /// The environment of MiniGrid id ``env_id`` with ``actions`` ``"minigrid"`` (seven) or
+    /// ``"paper"`` (left, right, forward, pickup, toggle).
+    #[new]
+    #[pyo3(signature = (env_id, actions = "minigrid"))]
+    fn new(env_id: &str, actions: &str) -> PyResult<Self> {
+        let env =
+            srdqn_env::FamilyEnv::from_name(env_id, action_set(actions)?).map_err(value_error)?;
+        let obs = vec![0; env.spec().obs_len()];
+        Ok(MiniGridFamily {
+            env,
+            obs,
+            started: false,
+        })
+    }
+
+    /// The ids this class runs, in MiniGrid's names.
+    #[staticmethod]
+    fn ids() -> Vec<&'static str> {
+        srdqn_env::MiniGridId::ALL
+            .iter()
+            .map(|id| id.name())
+            .collect()
+    }
+
+    /// Starts an episode and returns its first observation. ``seed`` reseeds the generator
+    /// (as Gymnasium's ``reset(seed=...)``); ``None`` continues its stream.
+    #[pyo3(signature = (seed = None))]
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> Bound<'py, PyArrayDyn<u8>> {
+        self.env.reset(seed, &mut self.obs);
+        self.started = true;
+        to_array(py, &self.env.spec().obs_shape, &self.obs)
+    }
+
+    /// Applies an action id; returns ``(obs, reward, terminated, truncated)``.
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        action: i64,
+    ) -> PyResult<(Bound<'py, PyArrayDyn<u8>>, f64, bool, bool)> {
+        if !self.started {
+            return Err(PyRuntimeError::new_err("step before the first reset"));
+        }
+        let action = check_action(action, self.env.spec().num_actions())?;
+        let Step {
+            reward,
+            terminated,
+            truncated,
+        } = self.env.step(action, &mut self.obs);
+        let obs = to_array(py, &self.env.spec().obs_shape, &self.obs);
+        Ok((obs, reward, terminated, truncated))
+    }
+
+    /// The world as text, then the mission and what the agent carries.
+    fn render(&self) -> String {
+        self.env.render()
+    }
+
+    /// The grid without the agent, ``(width, height, 3)`` in MiniGrid's encoding, ``[x, y]``.
+    fn grid<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<u8>> {
+        let (w, h) = (self.env.width(), self.env.height());
+        let mut data = Vec::with_capacity(w * h * 3);
+        for x in 0..w {
+            for y in 0..h {
+                data.extend_from_slice(&self.env.cell(x as i64, y as i64).encode());
+            }
+        }
+        to_array(py, &[w, h, 3], &data)
+    }
+
+    /// MiniGrid's mission string, e.g. ``"pick up the blue ball"``.
+    #[getter]
+    fn mission(&self) -> &'static str {
+        self.env.mission().text()
+    }
+
+    /// The agent's ``(x, y)``, x right, y down.
+    #[getter]
+    fn agent_pos(&self) -> (usize, usize) {
+        self.env.agent_pos()
+    }
+
+    /// The agent's heading: 0 = +x, 1 = +y, 2 = -x, 3 = -y (MiniGrid's ``agent_dir``).
+    #[getter]
+    fn agent_dir(&self) -> u8 {
+        self.env.agent_dir()
+    }
+
+    /// The carried object as ``(object, colour, state)`` codes, or ``None``.
+    #[getter]
+    fn carrying(&self) -> Option<(u8, u8, u8)> {
+        self.env.carrying().map(cell_tuple)
+    }
+
+    /// ``(x, y)`` of the object whose pickup (or, in Unlock, whose opening) ends the
+    /// episode, while it lies on the grid.
+    #[getter]
+    fn target_pos(&self) -> Option<(usize, usize)> {
+        self.env.target_pos()
+    }
+
+    /// Steps taken in this episode.
+    #[getter]
+    fn step_count(&self) -> u32 {
+        self.env.step_count()
+    }
+
+    /// The step limit (MiniGrid's for the id).
+    #[getter]
+    fn max_steps(&self) -> u32 {
+        self.env.max_steps()
+    }
+
+    /// Grid width, walls included.
+    #[getter]
+    fn width(&self) -> usize {
+        self.env.width()
+    }
+
+    /// Grid height, walls included.
+    #[getter]
+    fn height(&self) -> usize {
+        self.env.height()
+    }
+
+    /// Shape of one observation.
+    #[getter]
+    fn obs_shape(&self) -> Vec<usize> {
+        self.env.spec().obs_shape.clone()
+    }
+
+    /// One name per action id.
+    #[getter]
+    fn action_names(&self) -> Vec<&'static str> {
+        self.env.spec().action_names.clone()
+    }
+
+    /// The MiniGrid id.
+    #[getter]
+    fn name(&self) -> &'static str {
+        self.env.id().name()
+    }
+}
+
 /// OfficeWorld (Toro Icarte et al.; ISA's variant), stepped in Rust.
 ///
 /// Observations are ``uint8`` arrays: a one-hot of the agent's cell (index ``y*12 + x``, 108

@@ -42,6 +42,7 @@ fn _srdqn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<built::BuiltEnv>()?;
     m.add_class::<env::DoorKey>()?;
     m.add_class::<env::OfficeWorld>()?;
+    m.add_class::<env::MiniGridFamily>()?;
     m.add_class::<env::VecEnv>()?;
     m.add_class::<reasoner::Reasoner>()?;
     m.add("AspError", m.py().get_type::<reasoner::AspError>())?;

@@ -83,3 +83,53 @@ def test_reset_with_a_seed_builds_minigrids_layout(size):
     assert differ > 100, differ
     with pytest.raises(ValueError, match="layouts"):
         srdqn.DoorKeyEnv(layouts="numpy")
+
+
+FAMILY = [
+    "MiniGrid-Unlock-v0",
+    "MiniGrid-UnlockPickup-v0",
+    "MiniGrid-BlockedUnlockPickup-v0",
+    "MiniGrid-KeyCorridorS3R1-v0",
+    "MiniGrid-KeyCorridorS3R2-v0",
+    "MiniGrid-KeyCorridorS3R3-v0",
+    "MiniGrid-KeyCorridorS4R3-v0",
+    "MiniGrid-KeyCorridorS5R3-v0",
+    "MiniGrid-KeyCorridorS6R3-v0",
+    "MiniGrid-ObstructedMaze-1Dl-v0",
+    "MiniGrid-ObstructedMaze-1Dlh-v0",
+    "MiniGrid-ObstructedMaze-1Dlhb-v0",
+]
+
+
+def test_the_family_ids_are_minigrids_own():
+    assert srdqn.FAMILY_IDS == tuple(FAMILY)
+
+
+@pytest.mark.parametrize("env_id", FAMILY)
+def test_family_env_equals_minigrid_seed_for_seed_and_step_for_step(env_id):
+    import gymnasium as gym
+
+    reference = gym.make(env_id)
+    ours = gym.make("srdqn/" + env_id.removeprefix("MiniGrid-"))
+    rng = np.random.default_rng(len(env_id))
+    steps = rewarded = 0
+    for seed in range(8):
+        ref_obs, _ = reference.reset(seed=seed)
+        obs, _ = ours.reset(seed=seed)
+        where = f"{env_id} seed {seed}"
+        assert np.array_equal(ours.unwrapped.grid.encode(), reference.unwrapped.grid.encode()), where
+        assert obs["mission"] == ref_obs["mission"], where
+        assert obs["direction"] == ref_obs["direction"], where
+        assert np.array_equal(obs["image"], ref_obs["image"]), where
+        for action in rng.choice(7, size=300, p=[0.2, 0.2, 0.3, 0.1, 0.08, 0.1, 0.02]):
+            ref_obs, ref_r, ref_term, ref_trunc, _ = reference.step(int(action))
+            obs, r, term, trunc, _ = ours.step(int(action))
+            at = f"{where} step {ours.unwrapped.step_count} action {action}"
+            assert np.array_equal(obs["image"], ref_obs["image"]), at
+            assert obs["direction"] == ref_obs["direction"], at
+            assert r == ref_r and (term, trunc) == (ref_term, ref_trunc), at
+            steps += 1
+            rewarded += int(r > 0)
+            if term or trunc:
+                break
+    assert steps > 500, steps

@@ -1,7 +1,11 @@
 """SR-DQN from Python: Gymnasium environments and the ASP reasoner, stepped and solved in Rust.
 
 - :class:`DoorKeyEnv`: MiniGrid's DoorKey (observations, rewards and dynamics identical to
-  MiniGrid 3.2.0 on the same layout), with several keys as an option.
+  MiniGrid 3.2.0; with one key, MiniGrid's layout for each seed), with several keys as an
+  option.
+- :class:`MiniGridFamilyEnv`: MiniGrid's key/door/box/ball tasks (Unlock, UnlockPickup,
+  BlockedUnlockPickup, KeyCorridor, ObstructedMaze-1Dl/1Dlh/1Dlhb), layouts and steps equal to
+  MiniGrid 3.2.0's for the same seed.
 - :class:`OfficeWorldEnv`: OfficeWorld with every task of the paper.
 - :class:`DoorKeyVectorEnv`, :class:`OfficeWorldVectorEnv`: N environments stepped in one call
   into NumPy arrays (Gymnasium's ``VectorEnv``, next-step autoreset).
@@ -13,13 +17,21 @@
 Importing the package registers the environments with Gymnasium under the ``srdqn/``
 namespace, e.g. ``gymnasium.make("srdqn/DoorKey-8x8-v0")`` (see :data:`ENV_IDS`).
 
-Layouts come from the package's own seeded generator (PCG), not NumPy's: ``reset(seed=s)``
-gives a different layout from MiniGrid's for the same ``s``, drawn from the same distribution.
+Layouts: ``reset(seed=s)`` draws from NumPy's generator as Gymnasium seeds MiniGrid, so a seed
+gives MiniGrid's layout; only the multi-key DoorKey, which MiniGrid does not have (and
+``DoorKeyEnv(layouts="srdqn")``), draws from the package's own generator.
 """
 
 from srdqn._srdqn import AspError, ConfigError, Reasoner, RunError, __version__
 from srdqn import _srdqn as native
-from srdqn.envs import DoorKeyEnv, OfficeWorldEnv, OFFICE_TASKS, MISSION
+from srdqn.envs import (
+    FAMILY_IDS,
+    MISSION,
+    OFFICE_TASKS,
+    DoorKeyEnv,
+    MiniGridFamilyEnv,
+    OfficeWorldEnv,
+)
 from srdqn.vector import DoorKeyVectorEnv, OfficeWorldVectorEnv
 from srdqn.registration import ENV_IDS, register_envs
 from srdqn.training import Policy, eval_seed, load, train
@@ -32,7 +44,9 @@ __all__ = [
     "DoorKeyEnv",
     "DoorKeyVectorEnv",
     "ENV_IDS",
+    "FAMILY_IDS",
     "MISSION",
+    "MiniGridFamilyEnv",
     "OFFICE_TASKS",
     "OfficeWorldEnv",
     "OfficeWorldVectorEnv",

@@ -1,4 +1,5 @@
-"""Gymnasium environments over the Rust cores: :class:`DoorKeyEnv` and :class:`OfficeWorldEnv`."""
+"""Gymnasium environments over the Rust cores: :class:`DoorKeyEnv`, :class:`MiniGridFamilyEnv`
+and :class:`OfficeWorldEnv`."""
 
 from __future__ import annotations
 
@@ -253,6 +254,121 @@ class _Grid:
         if vis_mask is not None:
             raise NotImplementedError("Grid.encode(vis_mask=...)")
         return np.array(self._core.grid(), dtype=np.uint8)
+
+
+#: MiniGrid's key/door/box/ball ids that :class:`MiniGridFamilyEnv` runs, as MiniGrid names
+#: them (registered as ``srdqn/<id without the MiniGrid- prefix>``).
+FAMILY_IDS = tuple(native.MiniGridFamily.ids())
+
+
+class MiniGridFamilyEnv(gym.Env):
+    """One of MiniGrid's key/door/box/ball tasks stepped in Rust, exact to MiniGrid 3.2.0:
+    ``reset(seed=s)`` builds MiniGrid's layout for ``s`` and every step equals MiniGrid's
+    (boxes that hold keys, balls, drop, one carried object, MiniGrid's rewards and limits).
+
+    Args:
+        env_id: one of :data:`FAMILY_IDS`, e.g. ``"MiniGrid-KeyCorridorS3R1-v0"``.
+        actions: ``"minigrid"`` (all seven actions, MiniGrid's ids) or ``"paper"`` (left,
+            right, forward, pickup, toggle; no drop, so the pickup tasks cannot be solved).
+        obs_mode: ``"dict"`` (MiniGrid's ``{"image", "direction", "mission"}``), ``"image"``
+            or ``"flat"``.
+        render_mode: ``None``, ``"rgb_array"`` or ``"ansi"``.
+        tile_size: pixels per cell for ``"rgb_array"``.
+    """
+
+    metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 10}
+
+    def __init__(
+        self,
+        env_id: str = "MiniGrid-Unlock-v0",
+        actions: str = "minigrid",
+        obs_mode: str = "dict",
+        render_mode: Optional[str] = None,
+        tile_size: int = 16,
+    ):
+        _check_render_mode(render_mode, self.metadata["render_modes"])
+        if obs_mode not in OBS_MODES:
+            raise ValueError(f"obs_mode {obs_mode!r}: expected one of {OBS_MODES}")
+        self.core = native.MiniGridFamily(env_id, actions)
+        self.obs_mode = obs_mode
+        self.render_mode = render_mode
+        self.tile_size = int(tile_size)
+        image = spaces.Box(low=0, high=255, shape=tuple(self.core.obs_shape), dtype=np.uint8)
+        if obs_mode == "dict":
+            mission = spaces.Text(max_length=64, charset=string.ascii_lowercase + " ")
+            self.observation_space = spaces.Dict(
+                {"image": image, "direction": spaces.Discrete(4), "mission": mission}
+            )
+        elif obs_mode == "image":
+            self.observation_space = image
+        else:
+            size = int(np.prod(self.core.obs_shape))
+            self.observation_space = spaces.Box(low=0, high=255, shape=(size,), dtype=np.uint8)
+        self.action_space = spaces.Discrete(len(self.core.action_names))
+        self._seeded = False
+
+    def _obs(self, image: np.ndarray):
+        if self.obs_mode == "dict":
+            return {
+                "image": image,
+                "direction": int(self.core.agent_dir),
+                "mission": self.core.mission,
+            }
+        if self.obs_mode == "image":
+            return image
+        return image.reshape(-1)
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        """Gymnasium's reset: ``seed`` builds MiniGrid's layout for it, ``None`` continues
+        the stream (the first reset without a seed draws one from ``self.np_random``)."""
+        super().reset(seed=seed)
+        if seed is None and not self._seeded:
+            seed = int(self.np_random.integers(0, 2**63 - 1))
+        self._seeded = True
+        image = self.core.reset(seed)
+        return self._obs(image), {}
+
+    def step(self, action):
+        image, reward, terminated, truncated = self.core.step(int(action))
+        return self._obs(image), float(reward), bool(terminated), bool(truncated), {}
+
+    def render(self):
+        """``"ansi"``: the text rendering; ``"rgb_array"``: a ``(H*tile, W*tile, 3)`` image."""
+        if self.render_mode == "ansi":
+            return self.core.render()
+        if self.render_mode == "rgb_array":
+            return _render.doorkey_rgb(self.core, self.tile_size)
+        return None
+
+    @property
+    def mission(self) -> str:
+        """MiniGrid's mission string for the current layout."""
+        return self.core.mission
+
+    @property
+    def agent_pos(self) -> Tuple[int, int]:
+        """The agent's ``(x, y)``, x right, y down."""
+        return self.core.agent_pos
+
+    @property
+    def agent_dir(self) -> int:
+        """The agent's heading: 0 right, 1 down, 2 left, 3 up."""
+        return self.core.agent_dir
+
+    @property
+    def step_count(self) -> int:
+        """Steps taken in this episode."""
+        return self.core.step_count
+
+    @property
+    def max_steps(self) -> int:
+        """The step limit of the id (MiniGrid's)."""
+        return self.core.max_steps
+
+    @property
+    def grid(self) -> "_Grid":
+        """The world without the agent, as MiniGrid's ``env.grid``: ``grid.encode()``."""
+        return _Grid(self.core)
 
 
 class _CoreSteps:

@@ -17,7 +17,7 @@ PALETTE = np.array(
 _FLOOR = np.array([20, 20, 20], dtype=np.uint8)
 _GRID_LINE = np.array([45, 45, 45], dtype=np.uint8)
 
-EMPTY, WALL, DOOR, KEY, GOAL = 1, 2, 4, 5, 8
+EMPTY, WALL, DOOR, KEY, BALL, BOX, GOAL = 1, 2, 4, 5, 6, 7, 8
 
 
 def _triangle(tile: int, direction: int) -> np.ndarray:
@@ -55,11 +55,19 @@ def _tile(code, tile: int) -> np.ndarray:
             out[3:-2, 3:-2] = _FLOOR
         else:  # open: a thin strip along the edge
             out[1:, 1:3] = rgb
+    elif obj == BALL:  # a disc
+        c = (np.arange(tile) + 0.5) / tile
+        y, x = np.meshgrid(c, c, indexing="ij")
+        out[(x - 0.5) ** 2 + (y - 0.5) ** 2 <= 0.09] = rgb
+    elif obj == BOX:  # an outlined square
+        out[lo:hi, lo:hi] = rgb
+        out[lo + 2 : hi - 2, lo + 2 : hi - 2] = _FLOOR
     return out
 
 
 def doorkey_rgb(core, tile: int = 16) -> np.ndarray:
-    """The world of a native ``DoorKey`` as an ``(height*tile, width*tile, 3)`` image."""
+    """The world of a native ``DoorKey`` (or ``MiniGridFamily``) as an
+    ``(height*tile, width*tile, 3)`` image."""
     grid = core.grid()
     width, height = grid.shape[:2]
     image = np.zeros((height * tile, width * tile, 3), dtype=np.uint8)
