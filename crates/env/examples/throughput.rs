@@ -7,7 +7,9 @@
 use std::time::Instant;
 
 use rand::{RngExt, SeedableRng};
-use srdqn_env::{DoorKey, DoorKeyConfig, Environment, OfficeWorld, OfficeWorldConfig};
+use srdqn_env::{
+    DoorKey, DoorKeyConfig, Environment, FamilyEnv, MiniGridId, OfficeWorld, OfficeWorldConfig,
+};
 
 fn measure(name: &str, env: &mut dyn Environment, steps: usize) {
     let mut obs = vec![0u8; env.spec().obs_len()];
@@ -43,6 +45,11 @@ fn main() {
         })
         .expect("valid config");
         measure(&format!("DoorKey-{size}x{size}"), &mut env, steps);
+    }
+    for id in MiniGridId::ALL {
+        // MiniGrid's seven actions, as MiniGrid's own environments sample them.
+        let mut env = FamilyEnv::new(id);
+        measure(id.name(), &mut env, steps);
     }
     let mut office = OfficeWorld::new(OfficeWorldConfig::default()).expect("paper map");
     measure("OfficeWorld-DeliverCoffee", &mut office, steps);
