@@ -70,6 +70,10 @@ fn step_and_reset_allocate_nothing() {
         MiniGridId::ObstructedMaze1Dlhb,
         ActionSet::Paper,
     )));
+    envs.push(Box::new(
+        FamilyEnv::new(MiniGridId::KeyCorridorS4R3)
+            .with_observation(srdqn_env::family::FamilyObservation::ImageAndMission),
+    ));
     for env in &mut envs {
         let name = env.spec().name.clone();
         assert_eq!(allocations_while_playing(env.as_mut(), 20_000), 0, "{name}");

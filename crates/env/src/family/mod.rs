@@ -44,7 +44,7 @@ mod world;
 use std::fmt;
 
 use crate::minigrid::{
-    Action, ActionSet, BALL, BOX, Cell, DOOR, OPEN, VIEW, success_reward, view_highs,
+    Action, ActionSet, BALL, BOX, Cell, DOOR, OPEN, VIEW, VIEW_LEN, success_reward, view_highs,
 };
 use crate::np_random::Pcg64;
 use crate::{EnvSpec, Environment, Step};
@@ -318,11 +318,32 @@ impl fmt::Display for Mission {
     }
 }
 
+/// What a [`FamilyEnv`] observes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum FamilyObservation {
+    /// MiniGrid's `image`: the 7×7×3 view (147 bytes), as `ImgObsWrapper`.
+    #[default]
+    Image,
+    /// The view, then the mission as a 50th cell: `[verb, object, colour]` — verb
+    /// [`MISSION_PICK_UP`] or [`MISSION_OPEN`], the object's MiniGrid code, its colour code
+    /// (the target door's for "open the door"); shape `[50, 3]`, 150 bytes. What a feature map
+    /// reads the mission from (MiniGrid gives it as text beside the image).
+    ImageAndMission,
+}
+
+/// The mission cell's verb "pick up".
+pub const MISSION_PICK_UP: u8 = 0;
+/// The mission cell's verb "open".
+pub const MISSION_OPEN: u8 = 1;
+
 /// One of the family's environments (see the module documentation).
 #[derive(Clone, Debug)]
 pub struct FamilyEnv {
     id: MiniGridId,
     actions: ActionSet,
+    observation: FamilyObservation,
+    /// The mission as the observation's 50th cell ([`FamilyObservation::ImageAndMission`]).
+    mission_cell: [u8; 3],
     spec: EnvSpec,
     rng: Pcg64,
     rooms: RoomGrid,
@@ -357,6 +378,8 @@ impl FamilyEnv {
         let mut env = FamilyEnv {
             id,
             actions,
+            observation: FamilyObservation::Image,
+            mission_cell: [0; 3],
             spec,
             rng: Pcg64::from_seed(0),
             rooms,
@@ -371,6 +394,26 @@ impl FamilyEnv {
         env.generate();
         env.rng = Pcg64::from_seed(0);
         env
+    }
+
+    /// This environment observing `observation`.
+    pub fn with_observation(mut self, observation: FamilyObservation) -> FamilyEnv {
+        self.observation = observation;
+        if observation == FamilyObservation::ImageAndMission {
+            self.spec.obs_shape = vec![VIEW * VIEW + 1, 3];
+            // Verb up to "open", object up to the agent's code, colour up to grey.
+            self.spec.obs_highs.extend_from_slice(&[
+                MISSION_OPEN,
+                crate::minigrid::AGENT,
+                crate::minigrid::GREY,
+            ]);
+        }
+        self
+    }
+
+    /// What it observes.
+    pub fn observation(&self) -> FamilyObservation {
+        self.observation
     }
 
     /// The environment MiniGrid calls `name`, with the given action set.
@@ -392,6 +435,13 @@ impl FamilyEnv {
         self.target = task.target;
         self.target_start = task.target_pos;
         self.step_count = 0;
+        self.mission_cell = match self.mission {
+            Mission::OpenTheDoor => {
+                let (x, y) = self.target_start;
+                [MISSION_OPEN, DOOR, self.cell(x as i64, y as i64).color]
+            }
+            Mission::PickUp { object, color } => [MISSION_PICK_UP, object, color],
+        };
     }
 
     /// Which id this is.
@@ -524,9 +574,13 @@ impl FamilyEnv {
     }
 
     fn write_obs(&self, obs: &mut [u8]) {
+        let (view, mission) = obs.split_at_mut(VIEW_LEN);
         self.world
             .grid
-            .write_view(self.world.agent, self.world.dir, self.world.carrying, obs);
+            .write_view(self.world.agent, self.world.dir, self.world.carrying, view);
+        if self.observation == FamilyObservation::ImageAndMission {
+            mission.copy_from_slice(&self.mission_cell);
+        }
     }
 
     /// Draws the world as text, one row per line, two characters a cell

@@ -313,3 +313,40 @@ fn observations_stay_within_the_spec_highs_and_render_shows_balls_and_boxes() {
         }
     }
 }
+
+/// With the mission in the observation: the view unchanged, then `[verb, object, colour]` of
+/// the mission (the target door's colour for "open the door"), within the spec's highs.
+#[test]
+fn the_mission_observation_is_the_view_then_the_missions_cell() {
+    use srdqn_env::family::{FamilyObservation, MISSION_OPEN, MISSION_PICK_UP};
+    for id in MiniGridId::ALL {
+        let mut image = FamilyEnv::new(id);
+        let mut both = FamilyEnv::new(id).with_observation(FamilyObservation::ImageAndMission);
+        assert_eq!(both.spec().obs_shape, vec![50, 3]);
+        let highs = both.spec().highs();
+        assert_eq!(highs.len(), 150);
+        let (mut a, mut b) = (vec![0u8; 147], vec![0u8; 150]);
+        for seed in 0..20 {
+            image.reset(Some(seed), &mut a);
+            both.reset(Some(seed), &mut b);
+            for k in 0..30usize {
+                assert_eq!(a[..], b[..147], "{id:?} seed {seed}");
+                let expected = match both.mission() {
+                    Mission::OpenTheDoor => {
+                        let (x, y) = both.target_pos().expect("the door stays");
+                        [MISSION_OPEN, DOOR, both.cell(x as i64, y as i64).color]
+                    }
+                    Mission::PickUp { object, color } => [MISSION_PICK_UP, object, color],
+                };
+                assert_eq!(b[147..], expected, "{id:?} seed {seed}");
+                assert!(b.iter().zip(&highs).all(|(v, h)| v <= h));
+                let action = (seed as usize * 7 + k * 3) % 7;
+                let (s1, s2) = (image.step(action, &mut a), both.step(action, &mut b));
+                assert_eq!(s1, s2);
+                if s1.done() {
+                    break;
+                }
+            }
+        }
+    }
+}
