@@ -56,12 +56,12 @@ struct Preds {
 }
 
 /// The current view of an observation: the view itself, or the first (newest) of a stack.
-fn current_view(obs: &[u8]) -> Option<&[u8; VIEW_LEN]> {
+pub(crate) fn current_view(obs: &[u8]) -> Option<&[u8; VIEW_LEN]> {
     obs.get(..VIEW_LEN)?.try_into().ok()
 }
 
 /// The agent's cell in the view (column 3, bottom row), as a cell index `i * VIEW + j`.
-const ME: usize = (VIEW / 2) * VIEW + VIEW - 1;
+pub(crate) const ME: usize = (VIEW / 2) * VIEW + VIEW - 1;
 
 /// The cells of the view, but the agent's, that hold a key, a door or the goal, as a bit set
 /// over cell indices: a branch-free pass with a table lookup per cell.
@@ -149,14 +149,14 @@ impl DoorKeyFeatures {
 }
 
 /// [`spatial`] bits: `front(X)`, `straight(X)`, `on_left(X)`, `on_right(X)`.
-const FRONT: u8 = 1;
-const STRAIGHT: u8 = 2;
-const LEFT: u8 = 4;
-const RIGHT: u8 = 8;
+pub(crate) const FRONT: u8 = 1;
+pub(crate) const STRAIGHT: u8 = 2;
+pub(crate) const LEFT: u8 = 4;
+pub(crate) const RIGHT: u8 = 8;
 
 /// Which spatial facts hold for an object in view cell `k` (see the module documentation),
 /// as [`FRONT`] | [`STRAIGHT`] | [`LEFT`] | [`RIGHT`] bits.
-fn spatial(k: usize, blocked: bool) -> u8 {
+pub(crate) fn spatial(k: usize, blocked: bool) -> u8 {
     // The offset from the agent (column 3, bottom row): dx to the right, dy ahead.
     let (dx, dy) = ((k / VIEW) as i32 - 3, (VIEW - 1) as i32 - (k % VIEW) as i32);
     let front = dx == 0 && dy == 1;

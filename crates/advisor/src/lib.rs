@@ -2,9 +2,9 @@
 //! entails, turned into guidance for DQN (paper §4, Algorithms 2 and 3, Eq. 3).
 //!
 //! **What it is for.** An [`Advisor`] joins three parts:
-//! * a feature map F_F ([`FeatureMap`]; [`DoorKeyFeatures`], [`OfficeFeatures`]) that writes the
-//!   ground facts of the current observation into the reasoner as symbol ids — no strings per
-//!   step;
+//! * a feature map F_F ([`FeatureMap`]; [`DoorKeyFeatures`], [`MiniGridFeatures`] for every
+//!   MiniGrid task, [`OfficeFeatures`]) that writes the ground facts of the current
+//!   observation into the reasoner as symbol ids — no strings per step;
 //! * rule files read by [`srdqn_asp`]: the partial policy π_ASP (high-level actions such as
 //!   `pickup(X)`, `open(X)`, `goto(X)`) and the action map F_A (`do(Action)` atoms naming
 //!   primitive actions, shipped under `rules/`);
@@ -57,8 +57,8 @@
 // One concern per module: `mode` (the ablation), `feature_map` (the trait F_F and its
 // contract), `facts` (what a feature map writes: `Facts`, `Signature`), `memo` (exact answer
 // reuse), `advisor` (building and querying), `guidance` (Eq. 3, statistics), `timing` (the
-// sampled clock), `diagnostics` (rules that cannot act); `doorkey` and `officeworld` are the
-// two feature maps.
+// sampled clock), `diagnostics` (rules that cannot act); `doorkey`, `minigrid` (DoorKey's
+// vocabulary extended to the key/door/box/ball family) and `officeworld` are the feature maps.
 mod advisor;
 mod diagnostics;
 mod doorkey;
@@ -67,6 +67,7 @@ mod facts;
 mod feature_map;
 mod guidance;
 mod memo;
+mod minigrid;
 mod mode;
 mod officeworld;
 pub mod rules;
@@ -77,5 +78,6 @@ pub use doorkey::DoorKeyFeatures;
 pub use error::AdvisorError;
 pub use facts::{Facts, Signature};
 pub use feature_map::FeatureMap;
+pub use minigrid::MiniGridFeatures;
 pub use mode::{Mode, Rescale};
 pub use officeworld::OfficeFeatures;
