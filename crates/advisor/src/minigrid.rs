@@ -295,7 +295,9 @@ impl MiniGridFeatures {
             [MISSION_OBS] | [MISSION_CELLS, 3] => true,
             [frames, MISSION_OBS] | [frames, MISSION_CELLS, 3] => frames >= 1,
             // An object memory over the cell form: 50 cells per frame, then one per kind.
-            [cells, 3] => cells > KINDS.len() && (cells - KINDS.len()).is_multiple_of(MISSION_CELLS),
+            [cells, 3] => {
+                cells > KINDS.len() && (cells - KINDS.len()).is_multiple_of(MISSION_CELLS)
+            }
             _ => false,
         }
     }
@@ -434,8 +436,16 @@ impl FeatureMap for MiniGridFeatures {
             // Without a mission these are not inputs: a rule may still mention them (then
             // the reasoner reports them), and the map writes none.
             wanted: if self.mission { p("wanted") } else { None },
-            mission_pickup: if self.mission { p("mission_pickup") } else { None },
-            mission_open: if self.mission { p("mission_open") } else { None },
+            mission_pickup: if self.mission {
+                p("mission_pickup")
+            } else {
+                None
+            },
+            mission_open: if self.mission {
+                p("mission_open")
+            } else {
+                None
+            },
         };
         for (kind, kind_name) in ["door", "key", "ball", "box"].iter().enumerate() {
             for (c, color) in COLOR_NAMES.iter().enumerate() {
@@ -467,9 +477,8 @@ impl FeatureMap for MiniGridFeatures {
             return false;
         };
         let scan = self.scan(view);
-        let carried = carried(view).map_or(0, |(object, color)| {
-            object as u32 | (color as u32) << 8
-        });
+        let carried =
+            carried(view).map_or(0, |(object, color)| object as u32 | (color as u32) << 8);
         key.push(carried | (scan.blocked as u32) << 16 | (scan.front_empty as u32) << 17);
         key.push(self.memory);
         if self.mission {

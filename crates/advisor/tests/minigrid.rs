@@ -81,6 +81,8 @@ struct Coverage {
     by_action: HashMap<&'static str, usize>,
     carrying: usize,
     unlocked: usize,
+    /// Memo misses (states reasoned about) of DoorKey's map and of this one.
+    misses: (u64, u64),
 }
 
 /// Plays `steps` steps of `env`, half of the actions drawn from the advice and half uniformly,
@@ -151,6 +153,8 @@ fn compare_on(env: &mut impl Environment, steps: usize, seed: u64, cov: &mut Cov
             }
         }
     }
+    cov.misses.0 += dk_memo.memo_stats().1;
+    cov.misses.1 += mg_memo.memo_stats().1;
 }
 
 #[test]
@@ -182,7 +186,10 @@ fn doorkey_advice_and_facts_equal_doorkey_features_step_for_step() {
     assert_eq!((configs, cov.steps), (16, 64_000));
     assert!(cov.advised > cov.steps / 10, "{cov:?}");
     for a in ["left", "right", "forward", "pickup", "toggle"] {
-        assert!(cov.by_action.get(a).copied().unwrap_or(0) > 200, "{a}: {cov:?}");
+        assert!(
+            cov.by_action.get(a).copied().unwrap_or(0) > 200,
+            "{a}: {cov:?}"
+        );
     }
     assert!(cov.carrying > 2_000 && cov.unlocked > 2_000, "{cov:?}");
     eprintln!("{cov:?}");
@@ -197,7 +204,12 @@ fn stacked_views_and_object_memory_are_read_as_doorkey_reads_them() {
     };
     let doorkey = || DoorKey::new(config.clone()).unwrap();
     let mut cov = Coverage::default();
-    compare_on(&mut FrameStack::new(doorkey(), 3).unwrap(), 3_000, 1, &mut cov);
+    compare_on(
+        &mut FrameStack::new(doorkey(), 3).unwrap(),
+        3_000,
+        1,
+        &mut cov,
+    );
     let stacked = FrameStack::new(doorkey(), 2).unwrap();
     compare_on(
         &mut ObjectMemory::new(stacked, 49).unwrap(),
@@ -250,7 +262,11 @@ fn hand_advisor(
     shape: &[usize],
 ) -> Advisor<MiniGridFeatures> {
     let paper = paper_rules();
-    let sources = if sources.is_empty() { &paper[..] } else { sources };
+    let sources = if sources.is_empty() {
+        &paper[..]
+    } else {
+        sources
+    };
     let mut adv = Advisor::new(features, sources, &spec(shape), 0.8, Mode::Both).unwrap();
     adv.set_memo(false);
     adv
@@ -382,7 +398,11 @@ fn a_carried_ball_is_carried_and_has_no_place() {
     ] {
         assert!(facts.contains(&f.to_string()), "{f}: {facts:?}");
     }
-    assert_eq!(advice(&adv, &spec(&[7, 7, 3])), ["forward"], "on to the door");
+    assert_eq!(
+        advice(&adv, &spec(&[7, 7, 3])),
+        ["forward"],
+        "on to the door"
+    );
 }
 
 #[test]
@@ -393,13 +413,19 @@ fn the_mission_names_the_wanted_object_and_its_verb() {
     let obs = with_mission(&view, [MiniGridFeatures::VERB_PICK_UP, BALL, BLUE]);
     adv.on_reset(&obs);
     let facts = facts_of(&mut adv, &obs);
-    assert!(facts.contains(&"wanted(ball_blue)".to_string()), "{facts:?}");
+    assert!(
+        facts.contains(&"wanted(ball_blue)".to_string()),
+        "{facts:?}"
+    );
     assert!(facts.contains(&"mission_pickup".to_string()), "{facts:?}");
     assert!(!facts.contains(&"mission_open".to_string()), "{facts:?}");
     // "open the door": the door's colour; the door need not be in view.
     let obs = with_mission(&view, [MiniGridFeatures::VERB_OPEN, DOOR, YELLOW]);
     let facts = facts_of(&mut adv, &obs);
-    assert!(facts.contains(&"wanted(door_yellow)".to_string()), "{facts:?}");
+    assert!(
+        facts.contains(&"wanted(door_yellow)".to_string()),
+        "{facts:?}"
+    );
     assert!(facts.contains(&"mission_open".to_string()), "{facts:?}");
     assert!(!facts.iter().any(|f| f.starts_with("door(")), "{facts:?}");
     // A frame stack: the newest frame's mission, at bytes 147..150.
@@ -408,7 +434,10 @@ fn the_mission_names_the_wanted_object_and_its_verb() {
     stacked.on_reset(&stack);
     let facts = facts_of(&mut stacked, &stack);
     assert!(facts.contains(&"wanted(box_red)".to_string()), "{facts:?}");
-    assert!(!facts.contains(&"wanted(ball_green)".to_string()), "{facts:?}");
+    assert!(
+        !facts.contains(&"wanted(ball_green)".to_string()),
+        "{facts:?}"
+    );
     stack[147] = MiniGridFeatures::VERB_OPEN;
     assert!(facts_of(&mut stacked, &stack).contains(&"mission_open".to_string()));
     // Without a mission there are no mission facts, and a rule that reads one is reported.
@@ -421,7 +450,11 @@ fn the_mission_names_the_wanted_object_and_its_verb() {
     );
     plain.on_reset(&obs);
     let facts = facts_of(&mut plain, &obs);
-    assert!(!facts.iter().any(|f| f.starts_with("wanted") || f.starts_with("mission")));
+    assert!(
+        !facts
+            .iter()
+            .any(|f| f.starts_with("wanted") || f.starts_with("mission"))
+    );
 }
 
 /// Two frames, newest first: the newest asks for the red box, the older for the green ball.
@@ -442,7 +475,11 @@ fn seen_survives_leaving_the_view_and_is_cleared_by_reset() {
     put(&mut with_key, 3, 6, Cell::GOAL);
     let empty = empty_view();
     adv.on_reset(&empty);
-    assert!(!facts_of(&mut adv, &empty).iter().any(|f| f.starts_with("seen")));
+    assert!(
+        !facts_of(&mut adv, &empty)
+            .iter()
+            .any(|f| f.starts_with("seen"))
+    );
     let facts = facts_of(&mut adv, &with_key);
     assert!(facts.contains(&"key(key_red)".to_string()), "{facts:?}");
     let later = facts_of(&mut adv, &empty);
@@ -450,7 +487,11 @@ fn seen_survives_leaving_the_view_and_is_cleared_by_reset() {
     assert!(later.contains(&"seen(key_red)".to_string()), "{later:?}");
     assert!(later.contains(&"seen(goal)".to_string()), "{later:?}");
     adv.on_reset(&empty);
-    assert!(!facts_of(&mut adv, &empty).iter().any(|f| f.starts_with("seen")));
+    assert!(
+        !facts_of(&mut adv, &empty)
+            .iter()
+            .any(|f| f.starts_with("seen"))
+    );
 }
 
 #[test]
@@ -470,17 +511,26 @@ fn check_accepts_exactly_the_documented_shapes() {
     let neither: &[&[usize]] = &[&[147], &[13, 13, 3], &[48, 3], &[0, 150], &[151], &[2, 147]];
     for s in views {
         assert!(accepts(MiniGridFeatures::new(), s), "new {s:?}");
-        assert!(!accepts(MiniGridFeatures::with_mission(), s), "mission {s:?}");
+        assert!(
+            !accepts(MiniGridFeatures::with_mission(), s),
+            "mission {s:?}"
+        );
         assert!(!MiniGridFeatures::mission_in(&spec(s)));
     }
     for s in missions {
         assert!(accepts(MiniGridFeatures::new(), s), "new {s:?}");
-        assert!(accepts(MiniGridFeatures::with_mission(), s), "mission {s:?}");
+        assert!(
+            accepts(MiniGridFeatures::with_mission(), s),
+            "mission {s:?}"
+        );
         assert!(MiniGridFeatures::mission_in(&spec(s)));
     }
     for s in neither {
         assert!(!accepts(MiniGridFeatures::new(), s), "new {s:?}");
-        assert!(!accepts(MiniGridFeatures::with_mission(), s), "mission {s:?}");
+        assert!(
+            !accepts(MiniGridFeatures::with_mission(), s),
+            "mission {s:?}"
+        );
     }
     // The error says what is read.
     let err = Advisor::new(
@@ -621,7 +671,10 @@ fn observations(state: &State, at: &[usize]) -> (Vec<u8>, Vec<u8>) {
         }
         _ => {}
     }
-    (with_mission(&earlier, mission), with_mission(&view, mission))
+    (
+        with_mission(&earlier, mission),
+        with_mission(&view, mission),
+    )
 }
 
 /// Facts in the order written, as (predicate, arguments) words.
@@ -704,7 +757,10 @@ fn signatures_are_equal_exactly_when_the_facts_are() {
     // (and the same facts), and pairs with different ones.
     let (equal, different) = (equal.get(), different.get());
     eprintln!("{equal} pairs equal, {different} different");
-    assert!(equal > 1_000 && different > 10_000, "{equal} equal, {different} different");
+    assert!(
+        equal > 1_000 && different > 10_000,
+        "{equal} equal, {different} different"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -754,12 +810,20 @@ fn doc_policies_advise_on_hand_made_views() {
     assert_eq!(names(&unlock), ["pickup"], "the wanted door's key in front");
     advise(&mut unlock, &at(&[(-1, 0, Cell::key(RED))], open_red), true);
     assert_eq!(names(&unlock), ["left"], "the key to the left");
-    advise(&mut unlock, &at(&[(0, 1, Cell::key(GREEN))], open_red), true);
+    advise(
+        &mut unlock,
+        &at(&[(0, 1, Cell::key(GREEN))], open_red),
+        true,
+    );
     assert!(names(&unlock).is_empty(), "a key of another colour");
     let carrying = (0, 0, Cell::key(RED));
     let door = Cell::door(RED, LOCKED);
     advise(&mut unlock, &at(&[carrying, (0, 1, door)], open_red), true);
-    assert_eq!(names(&unlock), ["toggle"], "the door in front, its key in hand");
+    assert_eq!(
+        names(&unlock),
+        ["toggle"],
+        "the door in front, its key in hand"
+    );
     advise(&mut unlock, &at(&[carrying, (0, 3, door)], open_red), true);
     assert_eq!(names(&unlock), ["forward"], "on to the door");
 
@@ -770,18 +834,38 @@ fn doc_policies_advise_on_hand_made_views() {
     assert_eq!(names(&corridor), ["pickup"], "the wanted ball in front");
     let key = (0, 0, Cell::key(YELLOW));
     advise(&mut corridor, &at(&[key, (1, 2, ball)], blue_ball), true);
-    assert_eq!(names(&corridor), ["drop"], "the ball in view, a key in hand");
+    assert_eq!(
+        names(&corridor),
+        ["drop"],
+        "the ball in view, a key in hand"
+    );
     let yellow_door = Cell::door(YELLOW, LOCKED);
-    advise(&mut corridor, &at(&[key, (0, 1, yellow_door)], blue_ball), true);
-    assert_eq!(names(&corridor), ["toggle"], "the locked door, its key in hand");
+    advise(
+        &mut corridor,
+        &at(&[key, (0, 1, yellow_door)], blue_ball),
+        true,
+    );
+    assert_eq!(
+        names(&corridor),
+        ["toggle"],
+        "the locked door, its key in hand"
+    );
     // The key of a door seen locked earlier: the door first, then (turned away) the key.
     let key_right = at(&[(2, 0, Cell::key(YELLOW))], blue_ball);
     advise(&mut corridor, &key_right, true);
     assert!(names(&corridor).is_empty(), "no locked door seen yet");
     advise(&mut corridor, &at(&[(-1, 3, yellow_door)], blue_ball), true);
     advise(&mut corridor, &key_right, false);
-    assert_eq!(names(&corridor), ["right"], "the key of the door seen locked");
+    assert_eq!(
+        names(&corridor),
+        ["right"],
+        "the key of the door seen locked"
+    );
     let beside_ball = at(&[(2, 0, Cell::key(YELLOW)), (-1, 0, ball)], blue_ball);
     advise(&mut corridor, &beside_ball, false);
-    assert_eq!(names(&corridor), ["left"], "the ball, not the key, once the ball is seen");
+    assert_eq!(
+        names(&corridor),
+        ["left"],
+        "the ball, not the key, once the ball is seen"
+    );
 }
