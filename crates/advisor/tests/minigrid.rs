@@ -318,6 +318,27 @@ fn a_box_and_a_ball_in_view_are_named_by_kind_and_colour() {
 }
 
 #[test]
+fn two_objects_of_one_kind_and_colour_share_a_name() {
+    let mut adv = hand_advisor(MiniGridFeatures::new(), &[], &[7, 7, 3]);
+    let mut view = empty_view();
+    put(&mut view, 0, 1, Cell::key(RED));
+    put(&mut view, 2, 0, Cell::key(RED));
+    adv.on_reset(&view);
+    assert_eq!(
+        facts_of(&mut adv, &view),
+        [
+            "blocked",
+            "front(key_red)",
+            "key(key_red)",
+            "key(key_red)",
+            "notcarrying",
+            "on_right(key_red)",
+            "seen(key_red)",
+        ]
+    );
+}
+
+#[test]
 fn open_closed_and_locked_doors_and_the_memory_of_them() {
     let mut adv = hand_advisor(MiniGridFeatures::new(), &[], &[7, 7, 3]);
     let mut view = empty_view();
