@@ -48,8 +48,8 @@
 //! advisor.on_reset(&obs);
 //! advisor.advise(&obs);
 //! let names: Vec<_> = advisor.suggested().map(|a| env.spec().action_names[a]).collect();
-//! // Seed 1: the agent faces a wall; the matching key lies level with it, to its right.
-//! assert_eq!(names, ["right"]);
+//! // Seed 1 (MiniGrid's layout for it): the agent faces the key of the door's colour.
+//! assert_eq!(names, ["pickup"]);
 //! ```
 
 #![forbid(unsafe_code)]

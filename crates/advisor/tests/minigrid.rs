@@ -890,3 +890,55 @@ fn doc_policies_advise_on_hand_made_views() {
         "the ball, not the key, once the ball is seen"
     );
 }
+
+/// On the family's own observations with the mission (`FamilyObservation::ImageAndMission`),
+/// `with_mission` accepts the spec and `wanted(X)` names the mission's target, for every id,
+/// step after step; the verb follows the mission.
+#[test]
+fn the_family_mission_observation_gives_the_wanted_target() {
+    use srdqn_env::family::{FamilyEnv, FamilyObservation, MiniGridId, Mission};
+    let colours = ["red", "green", "blue", "purple", "yellow", "grey"];
+    for id in MiniGridId::ALL {
+        let mut env = FamilyEnv::new(id).with_observation(FamilyObservation::ImageAndMission);
+        assert!(MiniGridFeatures::mission_in(env.spec()), "{id:?}");
+        let mut adv = Advisor::new(
+            MiniGridFeatures::with_mission(),
+            &paper_rules(),
+            env.spec(),
+            0.8,
+            Mode::Both,
+        )
+        .unwrap();
+        adv.set_memo(false);
+        let mut obs = vec![0u8; env.spec().obs_len()];
+        for seed in 0..5 {
+            env.reset(Some(seed), &mut obs);
+            adv.on_reset(&obs);
+            let (wanted, verb) = match env.mission() {
+                Mission::OpenTheDoor => {
+                    let (x, y) = env.target_pos().unwrap();
+                    let c = env.cell(x as i64, y as i64).color as usize;
+                    (format!("wanted(door_{})", colours[c]), "mission_open")
+                }
+                Mission::PickUp { object, color } => {
+                    let kind = if object == BOX { "box" } else { "ball" };
+                    (
+                        format!("wanted({kind}_{})", colours[color as usize]),
+                        "mission_pickup",
+                    )
+                }
+            };
+            for k in 0..20usize {
+                let facts = facts_of(&mut adv, &obs);
+                assert!(facts.contains(&wanted), "{id:?} seed {seed}: {facts:?}");
+                assert!(
+                    facts.contains(&verb.to_string()),
+                    "{id:?} seed {seed}: {facts:?}"
+                );
+                if env.step(k * 5 % 7, &mut obs).done() {
+                    break;
+                }
+            }
+        }
+    }
+}

@@ -362,13 +362,14 @@ fn follow<E: Environment, G: Guidance>(env: &mut E, adv: &mut G, episodes: u64, 
 }
 
 #[test]
-fn advisor_alone_solves_163_of_200_doorkey_8x8_layouts() {
+fn advisor_alone_solves_166_of_200_doorkey_8x8_layouts() {
     let mut env = DoorKey::new(DoorKeyConfig { size: 8, ..paper() }).unwrap();
     let mut adv = doorkey_advisor(&env, 0.8, Mode::Both);
-    // Seeded throughout (layouts, the agent's draws): the README's 81.5% is exactly this.
+    // Seeded throughout (MiniGrid's layouts, the agent's draws): the README's 83.0% is
+    // exactly this.
     let wins = follow(&mut env, &mut adv, 200, 1);
     assert_eq!(
-        wins, 163,
+        wins, 166,
         "advisor-only wins on DoorKey-8x8 (1 key), of 200"
     );
 }

@@ -774,7 +774,8 @@ fn rule_paths_follow_where_they_are_written() {
     let (o, _) = run("conf/bad.toml", &[]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("rule file path or a list") && err.contains("line 13"),
+        err.contains("conf/bad.toml:13:10: [advisor] policy: invalid type")
+            && err.contains("rule file path or a list"),
         "{err}"
     );
     std::fs::remove_dir_all(&tmp).unwrap();
