@@ -116,6 +116,60 @@ fn cell_tuple(c: Cell) -> (u8, u8, u8) {
     (c.object, c.color, c.state)
 }
 
+/// `reset(seed)` into `obs`, as an array.
+fn reset_into<'py, E: Environment>(
+    py: Python<'py>,
+    env: &mut E,
+    obs: &mut [u8],
+    seed: Option<u64>,
+) -> Bound<'py, PyArrayDyn<u8>> {
+    env.reset(seed, obs);
+    to_array(py, &env.spec().obs_shape, obs)
+}
+
+/// `step(action)` into `obs`: `(obs, reward, terminated, truncated)`; an error before the first
+/// reset or for an action out of range.
+fn step_into<'py, E: Environment>(
+    py: Python<'py>,
+    env: &mut E,
+    obs: &mut [u8],
+    started: bool,
+    action: i64,
+) -> PyResult<(Bound<'py, PyArrayDyn<u8>>, f64, bool, bool)> {
+    if !started {
+        return Err(PyRuntimeError::new_err("step before the first reset"));
+    }
+    let action = check_action(action, env.spec().num_actions())?;
+    let Step {
+        reward,
+        terminated,
+        truncated,
+    } = env.step(action, obs);
+    Ok((
+        to_array(py, &env.spec().obs_shape, obs),
+        reward,
+        terminated,
+        truncated,
+    ))
+}
+
+/// A `width × height` grid without the agent, `(width, height, 3)` in MiniGrid's encoding,
+/// indexed `[x, y]`.
+fn grid_array<'py>(
+    py: Python<'py>,
+    width: usize,
+    height: usize,
+    cell: impl Fn(i64, i64) -> Cell,
+) -> Bound<'py, PyArrayDyn<u8>> {
+    let mut data = Vec::with_capacity(width * height * 3);
+    for x in 0..width as i64 {
+        for y in 0..height as i64 {
+            data.extend_from_slice(&cell(x, y).encode());
+        }
+    }
+    to_array(py, &[width, height, 3], &data)
+}
+
 pub(crate) fn to_array<'py>(
     py: Python<'py>,
     shape: &[usize],
@@ -217,9 +271,8 @@ impl DoorKey {
     /// ``None`` continues its stream.
     #[pyo3(signature = (seed = None))]
     fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> Bound<'py, PyArrayDyn<u8>> {
-        self.env.reset(seed, &mut self.obs);
         self.started = true;
-        to_array(py, &self.env.spec().obs_shape, &self.obs)
+        reset_into(py, &mut self.env, &mut self.obs, seed)
     }
 
     /// Applies an action id; returns ``(obs, reward, terminated, truncated)``.
@@ -228,17 +281,7 @@ impl DoorKey {
         py: Python<'py>,
         action: i64,
     ) -> PyResult<(Bound<'py, PyArrayDyn<u8>>, f64, bool, bool)> {
-        if !self.started {
-            return Err(PyRuntimeError::new_err("step before the first reset"));
-        }
-        let action = check_action(action, self.env.spec().num_actions())?;
-        let Step {
-            reward,
-            terminated,
-            truncated,
-        } = self.env.step(action, &mut self.obs);
-        let obs = to_array(py, &self.env.spec().obs_shape, &self.obs);
-        Ok((obs, reward, terminated, truncated))
+        step_into(py, &mut self.env, &mut self.obs, self.started, action)
     }
 
     /// The world as text (``##`` wall, ``G`` goal, ``K``/``D`` key/door with a colour letter,
@@ -249,14 +292,9 @@ impl DoorKey {
 
     /// The grid without the agent, ``(width, height, 3)`` in MiniGrid's encoding, ``[x, y]``.
     fn grid<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<u8>> {
-        let (w, h) = (self.env.width(), self.env.height());
-        let mut data = Vec::with_capacity(w * h * 3);
-        for x in 0..w {
-            for y in 0..h {
-                data.extend_from_slice(&self.env.cell(x as i64, y as i64).encode());
-            }
-        }
-        to_array(py, &[w, h, 3], &data)
+        grid_array(py, self.env.width(), self.env.height(), |x, y| {
+            self.env.cell(x, y)
+        })
     }
 
     /// The agent's ``(x, y)``, x right, y down.
@@ -368,9 +406,8 @@ impl MiniGridFamily {
     /// (as Gymnasium's ``reset(seed=...)``); ``None`` continues its stream.
     #[pyo3(signature = (seed = None))]
     fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> Bound<'py, PyArrayDyn<u8>> {
-        self.env.reset(seed, &mut self.obs);
         self.started = true;
-        to_array(py, &self.env.spec().obs_shape, &self.obs)
+        reset_into(py, &mut self.env, &mut self.obs, seed)
     }
 
     /// Applies an action id; returns ``(obs, reward, terminated, truncated)``.
@@ -379,17 +416,7 @@ impl MiniGridFamily {
         py: Python<'py>,
         action: i64,
     ) -> PyResult<(Bound<'py, PyArrayDyn<u8>>, f64, bool, bool)> {
-        if !self.started {
-            return Err(PyRuntimeError::new_err("step before the first reset"));
-        }
-        let action = check_action(action, self.env.spec().num_actions())?;
-        let Step {
-            reward,
-            terminated,
-            truncated,
-        } = self.env.step(action, &mut self.obs);
-        let obs = to_array(py, &self.env.spec().obs_shape, &self.obs);
-        Ok((obs, reward, terminated, truncated))
+        step_into(py, &mut self.env, &mut self.obs, self.started, action)
     }
 
     /// The world as text, then the mission and what the agent carries.
@@ -399,14 +426,9 @@ impl MiniGridFamily {
 
     /// The grid without the agent, ``(width, height, 3)`` in MiniGrid's encoding, ``[x, y]``.
     fn grid<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<u8>> {
-        let (w, h) = (self.env.width(), self.env.height());
-        let mut data = Vec::with_capacity(w * h * 3);
-        for x in 0..w {
-            for y in 0..h {
-                data.extend_from_slice(&self.env.cell(x as i64, y as i64).encode());
-            }
-        }
-        to_array(py, &[w, h, 3], &data)
+        grid_array(py, self.env.width(), self.env.height(), |x, y| {
+            self.env.cell(x, y)
+        })
     }
 
     /// MiniGrid's mission string, e.g. ``"pick up the blue ball"``.
@@ -514,9 +536,8 @@ impl OfficeWorld {
     /// observation.
     #[pyo3(signature = (seed = None))]
     fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> Bound<'py, PyArrayDyn<u8>> {
-        self.env.reset(seed, &mut self.obs);
         self.started = true;
-        to_array(py, &self.env.spec().obs_shape, &self.obs)
+        reset_into(py, &mut self.env, &mut self.obs, seed)
     }
 
     /// Applies an action id (0 up, 1 right, 2 down, 3 left); returns

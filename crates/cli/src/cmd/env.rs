@@ -207,25 +207,7 @@ pub fn replay_line(line: &str) -> anyhow::Result<(String, Verdict)> {
     let mut obs = vec![0u8; env.spec().obs_len()];
     env.reset(None, &mut obs);
     let image = json!(obs);
-    let mut steps = Vec::with_capacity(actions.len());
-    for action in actions {
-        let Step {
-            reward,
-            terminated,
-            truncated,
-        } = env.step_minigrid(action, &mut obs);
-        let (x, y) = env.agent_pos();
-        let carrying = env.carrying().map(|c| json!([c.object, c.color]));
-        steps.push(json!({
-            "image": obs,
-            "dir": env.agent_dir(),
-            "pos": [x, y],
-            "carrying": carrying,
-            "reward": reward,
-            "terminated": terminated,
-            "truncated": truncated,
-        }));
-    }
+    let steps = replay_steps(&mut env, &actions, &mut obs);
     let verdict = compare(&trace, &image, &steps);
     trace.insert("image".into(), image);
     trace.insert("steps".into(), Value::Array(steps));
@@ -293,25 +275,7 @@ fn replay_family(
         }
     }
     let image = json!(obs);
-    let mut steps = Vec::with_capacity(actions.len());
-    for action in actions {
-        let Step {
-            reward,
-            terminated,
-            truncated,
-        } = env.step_minigrid(action, &mut obs);
-        let (x, y) = env.agent_pos();
-        let carrying = env.carrying().map(|c| json!([c.object, c.color]));
-        steps.push(json!({
-            "image": obs,
-            "dir": env.agent_dir(),
-            "pos": [x, y],
-            "carrying": carrying,
-            "reward": reward,
-            "terminated": terminated,
-            "truncated": truncated,
-        }));
-    }
+    let steps = replay_steps(&mut env, &actions, &mut obs);
     let verdict = match layout_differs {
         Some(what) => Verdict::Differs(what),
         None => compare(&trace, &image, &steps),
@@ -322,6 +286,59 @@ fn replay_family(
     trace.insert("image".into(), image);
     trace.insert("steps".into(), Value::Array(steps));
     Ok((Value::Object(trace).to_string(), verdict))
+}
+
+/// What a replay reads from a MiniGrid environment after each step.
+trait MiniGridWorld {
+    fn step_minigrid(&mut self, action: Action, obs: &mut [u8]) -> Step;
+    fn agent_pos(&self) -> (usize, usize);
+    fn agent_dir(&self) -> u8;
+    fn carrying(&self) -> Option<Cell>;
+}
+
+macro_rules! minigrid_world {
+    ($($env:ty),*) => {$(
+        impl MiniGridWorld for $env {
+            fn step_minigrid(&mut self, action: Action, obs: &mut [u8]) -> Step {
+                <$env>::step_minigrid(self, action, obs)
+            }
+            fn agent_pos(&self) -> (usize, usize) {
+                <$env>::agent_pos(self)
+            }
+            fn agent_dir(&self) -> u8 {
+                <$env>::agent_dir(self)
+            }
+            fn carrying(&self) -> Option<Cell> {
+                <$env>::carrying(self)
+            }
+        }
+    )*};
+}
+minigrid_world!(DoorKey, FamilyEnv);
+
+/// The trace format's `steps` of `actions` played on `env`.
+fn replay_steps(env: &mut impl MiniGridWorld, actions: &[Action], obs: &mut [u8]) -> Vec<Value> {
+    actions
+        .iter()
+        .map(|&action| {
+            let Step {
+                reward,
+                terminated,
+                truncated,
+            } = env.step_minigrid(action, obs);
+            let (x, y) = env.agent_pos();
+            let carrying = env.carrying().map(|c| json!([c.object, c.color]));
+            json!({
+                "image": obs,
+                "dir": env.agent_dir(),
+                "pos": [x, y],
+                "carrying": carrying,
+                "reward": reward,
+                "terminated": terminated,
+                "truncated": truncated,
+            })
+        })
+        .collect()
 }
 
 fn field<'a>(trace: &'a Map<String, Value>, name: &str) -> anyhow::Result<&'a Value> {
