@@ -1125,7 +1125,7 @@ impl Reproduction {
         let _ = writeln!(
             s,
             "Runs: `{}` at the **{}** scale{}; the experiment files are \
-             `{EXPERIMENTS_DIR}/*.toml`; written by `srdqn report`. TableWriters: `runs.csv` (one line per run), \
+             `{EXPERIMENTS_DIR}/*.toml`; written by `srdqn report`. Tables: `runs.csv` (one line per run), \
              `final_returns.csv` (per setting and method), `times.csv`.\n",
             self.runs_root.display(),
             self.scale.name(),
