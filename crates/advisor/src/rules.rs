@@ -5,6 +5,12 @@
 pub const DOORKEY_POLICY: &str = include_str!("../../../rules/doorkey/policy.lp");
 /// `rules/doorkey/action_map.lp`: pickup/open/goto to primitive DoorKey actions.
 pub const DOORKEY_ACTION_MAP: &str = include_str!("../../../rules/doorkey/action_map.lp");
+/// `rules/minigrid/unlock.lp`: MiniGrid's Unlock (the key of the wanted door, then the door),
+/// read by `MiniGridFeatures::with_mission`; with DoorKey's action map.
+pub const MINIGRID_UNLOCK: &str = include_str!("../../../rules/minigrid/unlock.lp");
+/// `rules/minigrid/keycorridor.lp`: MiniGrid's KeyCorridor (the key of a door seen locked,
+/// the door, drop the key before the wanted ball, the ball).
+pub const MINIGRID_KEYCORRIDOR: &str = include_str!("../../../rules/minigrid/keycorridor.lp");
 /// `rules/officeworld/deliver_coffee.lp`: the paper's DeliverCoffee policy.
 pub const OFFICE_DELIVER_COFFEE: &str =
     include_str!("../../../rules/officeworld/deliver_coffee.lp");

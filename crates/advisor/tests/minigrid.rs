@@ -797,6 +797,13 @@ fn doc_policy(title: &str) -> &'static str {
         .unwrap_or_else(|| panic!("no ```prolog block starting with {title:?}"))
 }
 
+/// The shipped family policies are the page's examples, verbatim.
+#[test]
+fn the_shipped_family_policies_are_the_docs_examples() {
+    assert_eq!(rules::MINIGRID_UNLOCK, doc_policy("% Unlock"));
+    assert_eq!(rules::MINIGRID_KEYCORRIDOR, doc_policy("% KeyCorridor"));
+}
+
 #[test]
 fn doc_policies_advise_on_hand_made_views() {
     let shape = [150];

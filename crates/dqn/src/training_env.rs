@@ -4,7 +4,7 @@
 //! experience by the replay buffer) and extra experiences per step (CRM). Plain environments
 //! add nothing: [`TrainingEnv`]'s defaults, implemented here for `DoorKey` and `OfficeWorld`.
 
-use srdqn_env::{DoorKey, Environment, FrameStack, ObjectMemory, OfficeWorld, Step};
+use srdqn_env::{DoorKey, Environment, FamilyEnv, FrameStack, ObjectMemory, OfficeWorld, Step};
 
 /// One extra experience of the last step, on the same observation pair as the real one but
 /// with other one-hot states ([`srdqn_nn::NO_STATE`]: all zeros).
@@ -47,6 +47,7 @@ pub trait TrainingEnv: Environment {
 
 impl TrainingEnv for DoorKey {}
 impl TrainingEnv for OfficeWorld {}
+impl TrainingEnv for FamilyEnv {}
 /// A stack of plain observations: no state slots, no extra experiences. (The observation
 /// wrappers go inside a reward machine, never around one.)
 impl<E: Environment> TrainingEnv for FrameStack<E> {}

@@ -67,7 +67,7 @@ fn agent(img: &mut Image, x0: i64, y0: i64, t: i64, (dx, dy): (i32, i32)) {
     img.fill_triangle(tip, left, right, AGENT);
 }
 
-/// One DoorKey cell's object in the tile at `(x0, y0)` of side `t` (floor already drawn).
+/// One MiniGrid cell's object in the tile at `(x0, y0)` of side `t` (floor already drawn).
 fn doorkey_cell(img: &mut Image, cell: Cell, x0: i64, y0: i64, t: i64) {
     let c = color(cell.color);
     let u = (t / 16).max(1); // one "unit" of line thickness
@@ -135,21 +135,52 @@ pub fn view_origin(pos: (usize, usize), dir: u8) -> (i64, i64) {
 
 /// A DoorKey state with tiles of `tile` pixels.
 pub fn doorkey(env: &DoorKey, tile: usize) -> Image {
-    let (w, h, t) = (env.width(), env.height(), tile as i64);
+    minigrid_picture(
+        (env.width(), env.height()),
+        |x, y| env.cell(x, y),
+        env.agent_pos(),
+        env.agent_dir(),
+        tile,
+    )
+}
+
+/// `carrying red ball`, `carrying nothing`: what a picture of a MiniGrid world does not show.
+pub fn carried(cell: Option<Cell>) -> String {
+    let name = |table: &[&'static str], code: u8| *table.get(code as usize).unwrap_or(&"?");
+    match cell {
+        Some(c) => format!(
+            "carrying {} {}",
+            name(&minigrid::COLOR_NAMES, c.color),
+            name(&minigrid::OBJECT_NAMES, c.object)
+        ),
+        None => "carrying nothing".into(),
+    }
+}
+
+/// Any MiniGrid-coded world of `(width, height)` cells (`cell(x, y)`), the agent at `pos`
+/// facing `dir`, its 7×7 view tinted: DoorKey's picture, and that of every other MiniGrid
+/// environment.
+pub fn minigrid_picture(
+    (w, h): (usize, usize),
+    cell: impl Fn(i64, i64) -> Cell,
+    pos: (usize, usize),
+    dir: u8,
+    tile: usize,
+) -> Image {
+    let t = tile as i64;
     let mut img = Image::new(w * tile, h * tile, GRID);
     for y in 0..h {
         for x in 0..w {
             let (x0, y0) = (x as i64 * t, y as i64 * t);
             img.fill_rect(x0 + 1, y0 + 1, t - 1, t - 1, FLOOR);
-            doorkey_cell(&mut img, env.cell(x as i64, y as i64), x0, y0, t);
+            doorkey_cell(&mut img, cell(x as i64, y as i64), x0, y0, t);
         }
     }
-    let (vx, vy) = view_origin(env.agent_pos(), env.agent_dir());
+    let (vx, vy) = view_origin(pos, dir);
     let v = minigrid::VIEW as i64;
     img.tint_rect(vx * t, vy * t, v * t, v * t, VIEW_TINT.0, VIEW_TINT.1);
-    let (ax, ay) = env.agent_pos();
-    let heading = DIR_TO_VEC[(env.agent_dir() % 4) as usize];
-    agent(&mut img, ax as i64 * t, ay as i64 * t, t, heading);
+    let heading = DIR_TO_VEC[(dir % 4) as usize];
+    agent(&mut img, pos.0 as i64 * t, pos.1 as i64 * t, t, heading);
     img
 }
 

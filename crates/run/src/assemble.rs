@@ -21,6 +21,16 @@ use crate::{ConfigIssue, RunError};
 
 /// The shipped reward machines of `machines/`, embedded: (path, text).
 pub mod machines {
+    /// MiniGrid's Unlock: key → the locked door opened.
+    pub const MINIGRID_UNLOCK: (&str, &str) = (
+        "machines/minigrid/unlock.txt",
+        include_str!("../../../machines/minigrid/unlock.txt"),
+    );
+    /// MiniGrid's pickup tasks: key → the locked door opened → the mission's object.
+    pub const MINIGRID_KEY_DOOR_TARGET: (&str, &str) = (
+        "machines/minigrid/key_door_target.txt",
+        include_str!("../../../machines/minigrid/key_door_target.txt"),
+    );
     /// DoorKey: key → door → goal.
     pub const DOORKEY: (&str, &str) = (
         "machines/doorkey/key_door_goal.txt",

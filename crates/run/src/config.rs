@@ -11,7 +11,7 @@
 //! tensorboard = false              # optional: TensorBoard scalars (tensorboard/)
 //!
 //! [env]                            # `name`, then the keys of that domain's section
-//! name = "doorkey"                 # doorkey | officeworld
+//! name = "doorkey"                 # doorkey | officeworld | minigrid (MiniGrid's family)
 //! size = 5                         # doorkey: grid side (5 to 64)
 //! keys = 1                         # doorkey: number of keys (1 to 6)
 //! actions = "paper"                # doorkey: minigrid (7) | paper (5)
@@ -21,7 +21,10 @@
 //! # task = "DeliverCoffee"         # officeworld task
 //! # map = "paper"                  # officeworld: paper | random:SEED
 //! # observation = "flags"          # officeworld: flags (position + task flags) | position
-//! # max_steps = 250                # both; default MiniGrid's 10·size², OfficeWorld 250
+//! # max_steps = 250                # all; default MiniGrid's 10·size², OfficeWorld 250
+//! # id = "MiniGrid-Unlock-v0"      # minigrid: one of MiniGrid's 12 key/door/box/ball ids
+//! # observation = "mission"        # minigrid: mission (view + the mission's cell) | image
+//! # actions = "minigrid"           # minigrid: minigrid (7, the default) | paper (5)
 //!
 //! [budget]
 //! total_timesteps = 100000         # or: episodes = 5000
@@ -1094,6 +1097,27 @@ mod tests {
         let o = RunConfig::load_recorded(&path).unwrap();
         assert!(!o.to_toml().unwrap().contains("layouts"));
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn minigrid_family_configs_name_their_task() {
+        let base = "[env]\nname = \"minigrid\"\n";
+        let e = issue(base);
+        assert_eq!(e.key.as_deref(), Some("env.id"), "{e}");
+        assert!(e.message.contains("MiniGrid-KeyCorridorS3R1-v0"), "{e}");
+        let e = issue(&format!("{base}id = \"MiniGrid-Nope-v0\"\n"));
+        assert_eq!(e.key.as_deref(), Some("env.id"), "{e}");
+        assert!(e.message.contains("MiniGrid-Nope-v0"), "{e}");
+        let c = RunConfig::parse(
+            &format!("{base}id = \"MiniGrid-KeyCorridorS3R1-v0\"\n[reward_machine]\ncrm = false\n"),
+            "t.toml",
+            &[],
+        )
+        .unwrap();
+        assert_eq!(c.method(), "RM-DQN");
+        let env = crate::domain::minigrid::MiniGridDomain::read_config(&c.env).unwrap();
+        assert_eq!(env.id, srdqn_env::MiniGridId::KeyCorridorS3R1);
+        assert_eq!(env.actions, srdqn_env::ActionSet::Minigrid);
     }
 
     #[test]

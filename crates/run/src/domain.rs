@@ -26,6 +26,7 @@ use crate::config::{AdvisorSection, EnvSection, RunConfig};
 use crate::{ConfigIssue, RunError};
 
 pub mod doorkey;
+pub mod minigrid;
 pub mod officeworld;
 
 /// `[env] name`: the registered domains.
@@ -36,6 +37,8 @@ pub enum EnvName {
     Doorkey,
     /// OfficeWorld ([`officeworld::OfficeDomain`]).
     Officeworld,
+    /// MiniGrid's key/door/box/ball family ([`minigrid::MiniGridDomain`]).
+    Minigrid,
 }
 
 /// Receives the domain a configuration names, as a type.
@@ -51,6 +54,7 @@ pub fn with_domain<V: DomainVisitor>(name: EnvName, visitor: V) -> V::Output {
     match name {
         EnvName::Doorkey => visitor.visit::<doorkey::DoorKeyDomain>(),
         EnvName::Officeworld => visitor.visit::<officeworld::OfficeDomain>(),
+        EnvName::Minigrid => visitor.visit::<minigrid::MiniGridDomain>(),
     }
 }
 

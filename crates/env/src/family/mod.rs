@@ -47,7 +47,7 @@ use crate::minigrid::{
     Action, ActionSet, BALL, BOX, Cell, DOOR, OPEN, VIEW, VIEW_LEN, success_reward, view_highs,
 };
 use crate::np_random::Pcg64;
-use crate::{EnvSpec, Environment, Step};
+use crate::{EnvSpec, Environment, Labelled, Proposition, Step, label_bit};
 
 use room_grid::{Draws, RoomGrid};
 pub use world::ObjectId;
@@ -344,6 +344,8 @@ pub struct FamilyEnv {
     observation: FamilyObservation,
     /// The mission as the observation's 50th cell ([`FamilyObservation::ImageAndMission`]).
     mission_cell: [u8; 3],
+    /// The door that was locked at reset (every id has one), for the `o` label.
+    locked_door: Option<(usize, usize)>,
     spec: EnvSpec,
     rng: Pcg64,
     rooms: RoomGrid,
@@ -380,6 +382,7 @@ impl FamilyEnv {
             actions,
             observation: FamilyObservation::Image,
             mission_cell: [0; 3],
+            locked_door: None,
             spec,
             rng: Pcg64::from_seed(0),
             rooms,
@@ -411,6 +414,12 @@ impl FamilyEnv {
         self
     }
 
+    /// This environment with a step limit of `max_steps` (at least 1) instead of MiniGrid's.
+    pub fn with_max_steps(mut self, max_steps: u32) -> FamilyEnv {
+        self.max_steps = max_steps.max(1);
+        self
+    }
+
     /// What it observes.
     pub fn observation(&self) -> FamilyObservation {
         self.observation
@@ -435,6 +444,12 @@ impl FamilyEnv {
         self.target = task.target;
         self.target_start = task.target_pos;
         self.step_count = 0;
+        self.locked_door = (0..self.height())
+            .flat_map(|y| (0..self.width()).map(move |x| (x, y)))
+            .find(|&(x, y)| {
+                let c = self.cell(x as i64, y as i64);
+                c.object == DOOR && c.state == crate::minigrid::LOCKED
+            });
         self.mission_cell = match self.mission {
             Mission::OpenTheDoor => {
                 let (x, y) = self.target_start;
@@ -598,6 +613,50 @@ impl FamilyEnv {
         }
         out.push_str(&format!("mission: {}\n", self.mission));
         out
+    }
+}
+
+/// The propositions of [`FamilyEnv`]'s labels, for reward machines.
+pub const PROPOSITIONS: [Proposition; 3] = [
+    Proposition {
+        letter: 'k',
+        meaning: "the agent carries a key",
+    },
+    Proposition {
+        letter: 'o',
+        meaning: "the door that was locked at the start is open",
+    },
+    Proposition {
+        letter: 't',
+        meaning: "the agent carries the object the mission asks for (the step that picks it \
+                  up, which terminates the episode)",
+    },
+];
+
+/// `k`: a key is carried; `o`: the layout's locked door (every id has one) is open — in Unlock
+/// the step that opens it terminates the episode; `t`: the mission's target is carried.
+impl Labelled for FamilyEnv {
+    fn propositions(&self) -> &'static [Proposition] {
+        &PROPOSITIONS
+    }
+
+    fn labels(&self) -> u32 {
+        let mut labels = 0;
+        if self
+            .carrying()
+            .is_some_and(|c| c.object == crate::minigrid::KEY)
+        {
+            labels |= label_bit('k');
+        }
+        if let Some((x, y)) = self.locked_door
+            && self.cell(x as i64, y as i64).state == OPEN
+        {
+            labels |= label_bit('o');
+        }
+        if self.carrying().is_some() && self.carrying_id() == self.target_id() {
+            labels |= label_bit('t');
+        }
+        labels
     }
 }
 

@@ -350,3 +350,36 @@ fn the_mission_observation_is_the_view_then_the_missions_cell() {
         }
     }
 }
+
+/// The labels along UnlockPickup's solution: none at the start, `k` with the key, `k`+`o` once
+/// the locked door is open, `o` after the key is dropped, `o`+`t` on picking up the box.
+#[test]
+fn labels_follow_the_key_the_locked_door_and_the_target() {
+    use srdqn_env::{Labelled, label_bit};
+    let (k, o, t) = (label_bit('k'), label_bit('o'), label_bit('t'));
+    let mut env = FamilyEnv::new(MiniGridId::UnlockPickup);
+    assert_eq!(
+        env.propositions()
+            .iter()
+            .map(|p| p.letter)
+            .collect::<String>(),
+        "kot"
+    );
+    let mut obs = vec![0u8; 147];
+    env.reset(Some(7), &mut obs);
+    assert_eq!(env.labels(), 0);
+    let key = find(&env, KEY);
+    face(&mut env, key, &mut obs);
+    env.step_minigrid(Action::Pickup, &mut obs);
+    assert_eq!(env.labels(), k);
+    let door = find(&env, DOOR);
+    face(&mut env, door, &mut obs);
+    env.step_minigrid(Action::Toggle, &mut obs);
+    assert_eq!(env.labels(), k | o);
+    drop_here(&mut env, &mut obs);
+    assert_eq!(env.labels(), o);
+    let target = env.target_pos().unwrap();
+    face(&mut env, target, &mut obs);
+    assert!(env.step_minigrid(Action::Pickup, &mut obs).terminated);
+    assert_eq!(env.labels(), o | t);
+}

@@ -249,6 +249,9 @@ class Policy:
             int(extensions.get("frame_stack", env.get("frame_stack", 1))) != 1
             or bool(extensions.get("object_memory", env.get("object_memory", False)))
             or "reward_machine" in self.config
+            # MiniGrid's family observes the mission's cell beside the view by default, which
+            # the package's class (MiniGrid's own observation) does not: the run's own env.
+            or env.get("name") == "minigrid"
         )
         if wrapped:
             unknown = set(kwargs) - {"render_mode"}
