@@ -2,9 +2,9 @@
 //! environment did not pay (recorded apart, so results compare on the environment's reward
 //! alone), one-hot state slots at the end of the observation (stored as one byte per
 //! experience by the replay buffer) and extra experiences per step (CRM). Plain environments
-//! add nothing: [`TrainingEnv`]'s defaults, implemented here for `DoorKey` and `OfficeWorld`.
+//! add nothing: [`TrainingEnv`]'s defaults, for every [`PlainEnvironment`].
 
-use srdqn_env::{DoorKey, Environment, FamilyEnv, FrameStack, ObjectMemory, OfficeWorld, Step};
+use srdqn_env::{Environment, PlainEnvironment, Step};
 
 /// One extra experience of the last step, on the same observation pair as the real one but
 /// with other one-hot states ([`srdqn_nn::NO_STATE`]: all zeros).
@@ -45,11 +45,6 @@ pub trait TrainingEnv: Environment {
     }
 }
 
-impl TrainingEnv for DoorKey {}
-impl TrainingEnv for OfficeWorld {}
-impl TrainingEnv for FamilyEnv {}
-/// A stack of plain observations: no state slots, no extra experiences. (The observation
-/// wrappers go inside a reward machine, never around one.)
-impl<E: Environment> TrainingEnv for FrameStack<E> {}
-/// Views with the objects seen: no state slots, no extra experiences.
-impl<E: Environment> TrainingEnv for ObjectMemory<E> {}
+/// Every plain environment (the environments and observation wrappers of `srdqn-env`, which
+/// go inside a reward machine, never around one): nothing added.
+impl<E: PlainEnvironment> TrainingEnv for E {}

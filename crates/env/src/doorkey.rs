@@ -793,6 +793,8 @@ impl DoorKey {
     }
 }
 
+impl crate::PlainEnvironment for DoorKey {}
+
 impl Environment for DoorKey {
     fn spec(&self) -> &EnvSpec {
         &self.spec

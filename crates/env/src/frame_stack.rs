@@ -64,6 +64,8 @@ impl<E: Environment> FrameStack<E> {
     }
 }
 
+impl<E: Environment> crate::PlainEnvironment for FrameStack<E> {}
+
 impl<E: Environment> Environment for FrameStack<E> {
     fn spec(&self) -> &EnvSpec {
         &self.spec

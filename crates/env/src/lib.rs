@@ -153,6 +153,12 @@ pub trait Environment {
     fn step(&mut self, action: usize, obs: &mut [u8]) -> Step;
 }
 
+/// An environment that gives a learner nothing beyond [`Environment`]'s step: no reward of
+/// its own, no state slots, no extra experiences. Every environment and observation wrapper
+/// here is one (the learner's own wrappers, such as a reward machine, are not); `srdqn-dqn`
+/// gives each its `TrainingEnv` from this, so a new environment states it in its own module.
+pub trait PlainEnvironment: Environment {}
+
 /// One proposition an environment reports to reward machines: its letter and what it means.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Proposition {

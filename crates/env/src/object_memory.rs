@@ -122,6 +122,8 @@ impl<E: Environment> ObjectMemory<E> {
     }
 }
 
+impl<E: Environment> crate::PlainEnvironment for ObjectMemory<E> {}
+
 impl<E: Environment> Environment for ObjectMemory<E> {
     fn spec(&self) -> &EnvSpec {
         &self.spec

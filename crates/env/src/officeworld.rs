@@ -649,6 +649,8 @@ impl OfficeWorld {
     }
 }
 
+impl crate::PlainEnvironment for OfficeWorld {}
+
 impl Environment for OfficeWorld {
     fn spec(&self) -> &EnvSpec {
         &self.spec

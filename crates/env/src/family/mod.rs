@@ -660,6 +660,8 @@ impl Labelled for FamilyEnv {
     }
 }
 
+impl crate::PlainEnvironment for FamilyEnv {}
+
 impl Environment for FamilyEnv {
     fn spec(&self) -> &EnvSpec {
         &self.spec
