@@ -7,6 +7,11 @@ its config and seed, so two reproductions (in different sittings, or on differen
 agree here run for run.
 
     tools/compare_archives.py results/paper/runs OTHER/runs
+    tools/compare_archives.py --learning results/paper/runs OTHER/runs
+
+`--learning` compares what the runs learned across versions of srdqn: `episodes.csv` and
+`evals.csv` on the columns both files have (timing columns aside), nothing else (a later
+version writes `config.toml` in another form and adds columns).
 
 Prints one line per differing run and a total; exit 0 when every common run agrees, 1
 otherwise (2 when the trees share no run).
@@ -35,6 +40,29 @@ def table(path):
     return [[row.split(",")[i] for i in keep] for row in lines]
 
 
+def common_columns(path_a, path_b):
+    """Both tables on the columns both have (timing columns aside), in the first's order."""
+    with open(path_a) as f:
+        lines_a = f.read().splitlines()
+    with open(path_b) as f:
+        lines_b = f.read().splitlines()
+    ha, hb = lines_a[0].split(","), lines_b[0].split(",")
+    shared = [h for h in ha if h in hb and h not in TIMING_COLUMNS]
+    ia, ib = [ha.index(h) for h in shared], [hb.index(h) for h in shared]
+    rows_a = [[r.split(",")[i] for i in ia] for r in lines_a[1:]]
+    rows_b = [[r.split(",")[i] for i in ib] for r in lines_b[1:]]
+    return rows_a, rows_b
+
+
+def learning_differences(a, b):
+    out = []
+    for name in ("evals.csv", "episodes.csv"):
+        ta, tb = common_columns(os.path.join(a, name), os.path.join(b, name))
+        if ta != tb:
+            out.append(name)
+    return out
+
+
 def differences(a, b):
     out = []
     for name in ("config.toml", "evals.csv"):
@@ -52,9 +80,13 @@ def differences(a, b):
 
 
 def main():
-    if len(sys.argv) != 3:
+    args = sys.argv[1:]
+    learning = "--learning" in args
+    args = [a for a in args if a != "--learning"]
+    if len(args) != 2:
         sys.exit(__doc__)
-    left, right = sys.argv[1:]
+    left, right = args
+    compare = learning_differences if learning else differences
     ra, rb = runs(left), runs(right)
     common = sorted(ra & rb)
     if not common:
@@ -62,7 +94,7 @@ def main():
         return 2
     differing = 0
     for run in common:
-        d = differences(os.path.join(left, run), os.path.join(right, run))
+        d = compare(os.path.join(left, run), os.path.join(right, run))
         if d:
             differing += 1
             print(f"{run}: {'; '.join(d)}")
