@@ -1146,3 +1146,44 @@ fn a_buffer_too_large_for_memory_is_refused_before_the_folder_is_written() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `srdqn env show` draws a family task from `--id`, with its mission; a wrong id is an error
+/// naming the key and the ids.
+#[test]
+fn env_show_draws_a_family_task() {
+    let out = srdqn(&[
+        "env",
+        "show",
+        "--env",
+        "minigrid",
+        "--id",
+        "MiniGrid-KeyCorridorS3R1-v0",
+        "--steps",
+        "0",
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.starts_with("MiniGrid-KeyCorridorS3R1-v0 (seed 0)")
+            && text.contains("mission: pick up the"),
+        "{text}"
+    );
+    let bad = srdqn(&[
+        "env",
+        "show",
+        "--env",
+        "minigrid",
+        "--id",
+        "MiniGrid-Nope-v0",
+    ]);
+    assert_eq!(bad.status.code(), Some(65));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("[env] id") && err.contains("MiniGrid-Unlock-v0"),
+        "{err}"
+    );
+}

@@ -33,9 +33,13 @@ pub enum EnvCommand {
 /// Arguments of `srdqn env show`.
 #[derive(Args)]
 pub struct ShowArgs {
-    /// The environment: an `[env] name` of a run configuration (`doorkey`, `officeworld`).
+    /// The environment: an `[env] name` of a run configuration (`doorkey`, `officeworld`,
+    /// `minigrid`).
     #[arg(long, default_value = "doorkey")]
     env: String,
+    /// `[env] id` (MiniGrid's family: `MiniGrid-KeyCorridorS3R1-v0`, …).
+    #[arg(long)]
+    id: Option<String>,
     /// `[env] size` (DoorKey grid side; default 8).
     #[arg(long)]
     size: Option<usize>,
@@ -443,6 +447,7 @@ fn show(args: ShowArgs) -> anyhow::Result<ExitCode> {
         text.push_str(&format!("{key} = {value}\n"));
     }
     let words = [
+        ("id", &args.id),
         ("actions", &args.action_set),
         ("task", &args.task),
         ("map", &args.map),
