@@ -11,6 +11,10 @@ pub const MINIGRID_UNLOCK: &str = include_str!("../../../rules/minigrid/unlock.l
 /// `rules/minigrid/keycorridor.lp`: MiniGrid's KeyCorridor (the key of a door seen locked,
 /// the door, drop the key before the wanted ball, the ball).
 pub const MINIGRID_KEYCORRIDOR: &str = include_str!("../../../rules/minigrid/keycorridor.lp");
+/// `rules/minigrid/pickup.lp`: MiniGrid's pickup tasks (UnlockPickup, BlockedUnlockPickup,
+/// ObstructedMaze): the key of the locked door (from a box if need be, the blocking ball moved
+/// away), the door, the key dropped, the target.
+pub const MINIGRID_PICKUP: &str = include_str!("../../../rules/minigrid/pickup.lp");
 /// `rules/officeworld/deliver_coffee.lp`: the paper's DeliverCoffee policy.
 pub const OFFICE_DELIVER_COFFEE: &str =
     include_str!("../../../rules/officeworld/deliver_coffee.lp");

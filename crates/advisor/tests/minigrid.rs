@@ -949,3 +949,105 @@ fn the_family_mission_observation_gives_the_wanted_target() {
         }
     }
 }
+
+/// Episodes won (of `episodes`, seeds `seed..`) by an agent that takes a uniformly random
+/// suggested action, or a uniformly random action when there is no advice.
+fn follow_family(
+    env: &mut srdqn_env::FamilyEnv,
+    adv: &mut Advisor<MiniGridFeatures>,
+    episodes: u64,
+    seed: u64,
+) -> u64 {
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
+    let n = env.spec().num_actions();
+    let mut obs = vec![0u8; env.spec().obs_len()];
+    let mut w = vec![0.0; n];
+    let mut wins = 0;
+    for e in 0..episodes {
+        env.reset(Some(seed + e), &mut obs);
+        adv.on_reset(&obs);
+        loop {
+            adv.advise(&obs);
+            let a = if adv.exploration_weights(&mut w) {
+                let best: Vec<usize> = (0..n).filter(|&a| w[a] > 0.5).collect();
+                best[rng.random_range(0..best.len())]
+            } else {
+                rng.random_range(0..n)
+            };
+            let s = env.step(a, &mut obs);
+            if s.done() {
+                wins += (s.reward > 0.0) as u64;
+                break;
+            }
+        }
+    }
+    wins
+}
+
+/// The shipped family policies, followed alone (a random suggested action, else a random
+/// action), against a random agent, on 100 layouts of each id (seeded throughout): the wins,
+/// as docs/minigrid-facts.md reports them. Where a policy does not help yet (KeyCorridorS3R1,
+/// whose key must be dropped before the corridor of doors, and S5R3), this says so.
+#[test]
+fn the_shipped_family_policies_followed_alone_against_random_actions() {
+    use srdqn_env::family::{FamilyEnv, FamilyObservation, MiniGridId};
+    let policy = |id: MiniGridId| match id {
+        MiniGridId::Unlock => rules::MINIGRID_UNLOCK,
+        MiniGridId::KeyCorridorS3R1
+        | MiniGridId::KeyCorridorS3R2
+        | MiniGridId::KeyCorridorS3R3
+        | MiniGridId::KeyCorridorS4R3
+        | MiniGridId::KeyCorridorS5R3
+        | MiniGridId::KeyCorridorS6R3 => rules::MINIGRID_KEYCORRIDOR,
+        _ => rules::MINIGRID_PICKUP,
+    };
+    let mut table = Vec::new();
+    for id in MiniGridId::ALL {
+        let mut env = FamilyEnv::new(id).with_observation(FamilyObservation::ImageAndMission);
+        let sources = [
+            ("policy.lp", policy(id)),
+            ("action_map.lp", rules::DOORKEY_ACTION_MAP),
+        ];
+        let mut advised = Advisor::new(
+            MiniGridFeatures::with_mission(),
+            &sources,
+            env.spec(),
+            0.8,
+            Mode::Both,
+        )
+        .unwrap();
+        let notes: Vec<String> = advised.diagnostics().map(|d| d.to_string()).collect();
+        assert!(notes.is_empty(), "{id:?}: {notes:?}");
+        // No rule derives anything: the same agent with no advice, i.e. random actions.
+        let none = [
+            ("policy.lp", "nothing :- goal(nothing_at_all)."),
+            ("action_map.lp", rules::DOORKEY_ACTION_MAP),
+        ];
+        let mut random = Advisor::new(
+            MiniGridFeatures::with_mission(),
+            &none,
+            env.spec(),
+            0.8,
+            Mode::Both,
+        )
+        .unwrap();
+        let with = follow_family(&mut env, &mut advised, 100, 1);
+        let without = follow_family(&mut env, &mut random, 100, 1);
+        table.push((id.name(), with, without));
+    }
+    let measured = [
+        ("MiniGrid-Unlock-v0", 100, 3),
+        ("MiniGrid-UnlockPickup-v0", 33, 0),
+        ("MiniGrid-BlockedUnlockPickup-v0", 4, 1),
+        ("MiniGrid-KeyCorridorS3R1-v0", 0, 3),
+        ("MiniGrid-KeyCorridorS3R2-v0", 38, 2),
+        ("MiniGrid-KeyCorridorS3R3-v0", 28, 0),
+        ("MiniGrid-KeyCorridorS4R3-v0", 17, 0),
+        ("MiniGrid-KeyCorridorS5R3-v0", 0, 0),
+        ("MiniGrid-KeyCorridorS6R3-v0", 4, 0),
+        ("MiniGrid-ObstructedMaze-1Dl-v0", 32, 0),
+        ("MiniGrid-ObstructedMaze-1Dlh-v0", 35, 0),
+        ("MiniGrid-ObstructedMaze-1Dlhb-v0", 3, 0),
+    ];
+    assert_eq!(table, measured, "wins of 100 (with the policy, without)");
+}

@@ -126,8 +126,8 @@ impl Domain for MiniGridDomain {
     }
 
     /// The configured files, or the shipped policy of the task (`rules/minigrid/unlock.lp`
-    /// for Unlock, `keycorridor.lp` for the KeyCorridors; the others have none yet) with
-    /// DoorKey's action map.
+    /// for Unlock, `keycorridor.lp` for the KeyCorridors, `pickup.lp` for the other pickup
+    /// tasks) with DoorKey's action map.
     fn rules(advisor: &AdvisorSection, env: &FamilyEnv) -> Result<Sources, RunError> {
         let policy = match env.id() {
             MiniGridId::Unlock => Ok(builtin("rules/minigrid/unlock.lp", rules::MINIGRID_UNLOCK)),
@@ -140,15 +140,13 @@ impl Domain for MiniGridDomain {
                 "rules/minigrid/keycorridor.lp",
                 rules::MINIGRID_KEYCORRIDOR,
             )),
-            other => Err(ConfigIssue::at_key(
-                "advisor.policy",
-                format!(
-                    "no built-in policy for {}: name one with `policy = [\"FILE.lp\"]` \
-                     (the vocabulary: docs/minigrid-facts.md)",
-                    other.name()
-                ),
-            )
-            .into()),
+            MiniGridId::UnlockPickup
+            | MiniGridId::BlockedUnlockPickup
+            | MiniGridId::ObstructedMaze1Dl
+            | MiniGridId::ObstructedMaze1Dlh
+            | MiniGridId::ObstructedMaze1Dlhb => {
+                Ok(builtin("rules/minigrid/pickup.lp", rules::MINIGRID_PICKUP))
+            }
         };
         sources(
             advisor,
