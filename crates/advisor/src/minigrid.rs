@@ -258,10 +258,10 @@ impl MiniGridFeatures {
     pub const MISSION_AT: usize = VIEW_LEN;
     /// Bytes of the mission: verb, object code, colour code.
     pub const MISSION_LEN: usize = 3;
-    /// The mission's verb "pick up".
-    pub const VERB_PICK_UP: u8 = 0;
-    /// The mission's verb "open".
-    pub const VERB_OPEN: u8 = 1;
+    /// The mission's verb "pick up" (as the family writes it).
+    pub const VERB_PICK_UP: u8 = srdqn_env::family::MISSION_PICK_UP;
+    /// The mission's verb "open" (as the family writes it).
+    pub const VERB_OPEN: u8 = srdqn_env::family::MISSION_OPEN;
 
     /// A feature map of the view alone (DoorKey; any mission in the observation is ignored).
     pub fn new() -> Self {
@@ -281,11 +281,6 @@ impl MiniGridFeatures {
             mission: true,
             ..Self::new()
         }
-    }
-
-    /// Whether this map reads the mission.
-    pub fn reads_mission(&self) -> bool {
-        self.mission
     }
 
     /// Whether observations of `spec` carry the mission, by their shape (the module

@@ -3,6 +3,8 @@
 //! the memory), the shapes `check` accepts, the signature against the facts, and the example
 //! policies of `docs/minigrid-facts.md`.
 
+mod support;
+
 use std::cell::Cell as Counter;
 use std::collections::HashMap;
 
@@ -19,6 +21,7 @@ use srdqn_env::minigrid::{
 use srdqn_env::{
     ActionSet, DoorKey, DoorKeyConfig, EnvSpec, Environment, FrameStack, ObjectMemory,
 };
+use support::follow;
 
 const RED: u8 = 0;
 const GREEN: u8 = 1;
@@ -950,40 +953,6 @@ fn the_family_mission_observation_gives_the_wanted_target() {
     }
 }
 
-/// Episodes won (of `episodes`, seeds `seed..`) by an agent that takes a uniformly random
-/// suggested action, or a uniformly random action when there is no advice.
-fn follow_family(
-    env: &mut srdqn_env::FamilyEnv,
-    adv: &mut Advisor<MiniGridFeatures>,
-    episodes: u64,
-    seed: u64,
-) -> u64 {
-    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
-    let n = env.spec().num_actions();
-    let mut obs = vec![0u8; env.spec().obs_len()];
-    let mut w = vec![0.0; n];
-    let mut wins = 0;
-    for e in 0..episodes {
-        env.reset(Some(seed + e), &mut obs);
-        adv.on_reset(&obs);
-        loop {
-            adv.advise(&obs);
-            let a = if adv.exploration_weights(&mut w) {
-                let best: Vec<usize> = (0..n).filter(|&a| w[a] > 0.5).collect();
-                best[rng.random_range(0..best.len())]
-            } else {
-                rng.random_range(0..n)
-            };
-            let s = env.step(a, &mut obs);
-            if s.done() {
-                wins += (s.reward > 0.0) as u64;
-                break;
-            }
-        }
-    }
-    wins
-}
-
 /// The shipped family policies, followed alone (a random suggested action, else a random
 /// action), against a random agent, on 100 layouts of each id (seeded throughout): the wins,
 /// as docs/minigrid-facts.md reports them. Where a policy does not help yet (KeyCorridorS3R1,
@@ -1031,8 +1000,8 @@ fn the_shipped_family_policies_followed_alone_against_random_actions() {
             Mode::Both,
         )
         .unwrap();
-        let with = follow_family(&mut env, &mut advised, 100, 1);
-        let without = follow_family(&mut env, &mut random, 100, 1);
+        let with = follow(&mut env, &mut advised, 100, 1);
+        let without = follow(&mut env, &mut random, 100, 1);
         table.push((id.name(), with, without));
     }
     let measured = [

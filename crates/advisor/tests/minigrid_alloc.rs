@@ -128,22 +128,14 @@ fn signature_write_and_advice_allocate_nothing() {
     .unwrap();
     let walk = doorkey_walk(&mut env, 10_000);
     let spec = env.spec().clone();
-    for memo in [false, true] {
-        let mut adv = Advisor::new(
-            MiniGridFeatures::new(),
-            &paper_rules(),
-            &spec,
-            0.8,
-            Mode::Both,
-        )
-        .unwrap();
-        adv.set_memo(memo);
-        let mut features = adv.features().clone();
-        assert_eq!(feature_map_allocations(&mut features, &walk), 0, "DoorKey");
-        let (allocations, advised) = advisor_allocations(&mut adv, &walk, spec.num_actions());
-        assert_eq!(allocations, 0, "DoorKey advisor, memo {memo}");
-        assert!(advised > 100, "DoorKey advice at {advised} steps");
-    }
+    check(
+        MiniGridFeatures::new(),
+        &paper_rules(),
+        &spec,
+        &walk,
+        100,
+        "DoorKey",
+    );
 
     let views = random_views(10_000);
     let spec = EnvSpec {
@@ -163,20 +155,33 @@ fn signature_write_and_advice_allocate_nothing() {
         ),
         ("a.lp", rules::DOORKEY_ACTION_MAP),
     ];
+    check(
+        MiniGridFeatures::with_mission(),
+        &mission_rules,
+        &spec,
+        &views,
+        1_000,
+        "random mission views",
+    );
+}
+
+/// `features` (with and without the memo) allocates nothing on `walk`, alone and in an
+/// advisor over `rules`, which advises at more than `min_advised` of its steps.
+fn check(
+    features: MiniGridFeatures,
+    rules: &[(&str, &str)],
+    spec: &EnvSpec,
+    walk: &[(bool, Vec<u8>)],
+    min_advised: usize,
+    what: &str,
+) {
     for memo in [false, true] {
-        let mut adv = Advisor::new(
-            MiniGridFeatures::with_mission(),
-            &mission_rules,
-            &spec,
-            0.8,
-            Mode::Both,
-        )
-        .unwrap();
+        let mut adv = Advisor::new(features.clone(), rules, spec, 0.8, Mode::Both).unwrap();
         adv.set_memo(memo);
-        let mut features = adv.features().clone();
-        assert_eq!(feature_map_allocations(&mut features, &views), 0, "views");
-        let (allocations, advised) = advisor_allocations(&mut adv, &views, spec.num_actions());
-        assert_eq!(allocations, 0, "mission advisor, memo {memo}");
-        assert!(advised > 1_000, "advice at {advised} random views");
+        let mut map = adv.features().clone();
+        assert_eq!(feature_map_allocations(&mut map, walk), 0, "{what}");
+        let (allocations, advised) = advisor_allocations(&mut adv, walk, spec.num_actions());
+        assert_eq!(allocations, 0, "{what}: advisor, memo {memo}");
+        assert!(advised > min_advised, "{what}: advice at {advised} steps");
     }
 }

@@ -203,11 +203,6 @@ impl Setting {
             Setting::Rho(hundredths) => format!("ρ = {}", f64::from(hundredths) / 100.0),
         }
     }
-
-    /// Whether a run id's axis part is this setting.
-    pub fn is(self, id: &str) -> bool {
-        self.id() == id
-    }
 }
 
 /// A group of runs: a study's variant in a setting.
@@ -279,7 +274,6 @@ mod tests {
                 (setting.id().as_str(), setting.title().as_str()),
                 (id, title)
             );
-            assert!(setting.is(id));
         }
         assert_eq!(Setting::DoorKey { size: 8, keys: 4 }.value(), "8x8_4keys");
         let key = GroupKey::new(Study::Doorkey, Variant::Srdqn, Setting::Rho(80));

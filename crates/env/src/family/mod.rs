@@ -44,7 +44,7 @@ mod world;
 use std::fmt;
 
 use crate::minigrid::{
-    Action, ActionSet, BALL, BOX, Cell, DOOR, OPEN, VIEW, VIEW_LEN, success_reward, view_highs,
+    Action, ActionSet, BOX, Cell, DOOR, OPEN, VIEW, VIEW_LEN, success_reward, view_highs,
 };
 use crate::np_random::Pcg64;
 use crate::{EnvSpec, Environment, Labelled, Proposition, Step, label_bit};
@@ -219,7 +219,7 @@ pub enum Mission {
     /// "pick up the {colour} {object}": a box (UnlockPickup, BlockedUnlockPickup) or a ball
     /// (KeyCorridor, ObstructedMaze).
     PickUp {
-        /// Object code: [`BOX`] or [`BALL`] (any other code reads as a ball).
+        /// Object code: [`BOX`] or [`BALL`](crate::minigrid::BALL) (any other code reads as a ball).
         object: u8,
         /// Colour code (`COLOR_TO_IDX`).
         color: u8,
@@ -245,9 +245,6 @@ const PICK_UP_BALL: [&str; 6] = [
 ];
 
 impl Mission {
-    /// Number of distinct [`Mission::code`]s.
-    pub const CODES: u8 = 13;
-
     /// MiniGrid's mission string.
     pub fn text(self) -> &'static str {
         match self {
@@ -263,39 +260,7 @@ impl Mission {
         }
     }
 
-    /// A small code for feature maps: 0 "open the door", `1 + colour` "pick up the {colour}
-    /// box", `7 + colour` "pick up the {colour} ball" (colour codes `COLOR_TO_IDX`), below
-    /// [`Mission::CODES`].
-    pub fn code(self) -> u8 {
-        match self {
-            Mission::OpenTheDoor => 0,
-            Mission::PickUp { object, color } => {
-                if object == BOX {
-                    1 + color
-                } else {
-                    7 + color
-                }
-            }
-        }
-    }
-
-    /// The mission of a [`Mission::code`].
-    pub fn from_code(code: u8) -> Option<Mission> {
-        match code {
-            0 => Some(Mission::OpenTheDoor),
-            1..=6 => Some(Mission::PickUp {
-                object: BOX,
-                color: code - 1,
-            }),
-            7..=12 => Some(Mission::PickUp {
-                object: BALL,
-                color: code - 7,
-            }),
-            _ => None,
-        }
-    }
-
-    /// The kind of object the mission is about: [`DOOR`], [`BOX`] or [`BALL`].
+    /// The kind of object the mission is about: [`DOOR`], [`BOX`] or [`BALL`](crate::minigrid::BALL).
     pub fn object(self) -> u8 {
         match self {
             Mission::OpenTheDoor => DOOR,

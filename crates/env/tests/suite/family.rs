@@ -49,13 +49,17 @@ fn geometry_and_step_limits_are_minigrids() {
 }
 
 #[test]
-fn mission_codes_and_texts() {
-    for code in 0..Mission::CODES {
-        let mission = Mission::from_code(code).unwrap();
-        assert_eq!(mission.code(), code);
-        assert!(mission.text().starts_with("open") || mission.text().starts_with("pick up the "));
+fn mission_texts() {
+    for color in 0..6 {
+        for object in [BOX, BALL] {
+            let text = Mission::PickUp { object, color }.text();
+            assert!(
+                text.starts_with("pick up the ") && !text.contains('?'),
+                "{text}"
+            );
+        }
     }
-    assert_eq!(Mission::from_code(Mission::CODES), None);
+    assert_eq!(Mission::OpenTheDoor.text(), "open the door");
     let ball = Mission::PickUp {
         object: BALL,
         color: 3,

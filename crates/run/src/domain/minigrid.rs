@@ -169,11 +169,18 @@ impl Domain for MiniGridDomain {
     }
 
     fn python_env(c: &MiniGridConfig) -> Result<PythonEnv, ConfigIssue> {
-        if c.observation == FamilyObservation::ImageAndMission || c.max_steps.is_some() {
-            // The package's class observes MiniGrid's image (and its mission as text), at
-            // MiniGrid's step limit; a run of another form is played through its RunEnv.
+        // The package's class observes MiniGrid's image (and its mission as text), at
+        // MiniGrid's step limit; a run of another form is played through its RunEnv.
+        let other = if c.observation == FamilyObservation::ImageAndMission {
+            Some("env.observation")
+        } else if c.max_steps.is_some() {
+            Some("env.max_steps")
+        } else {
+            None
+        };
+        if let Some(key) = other {
             return Err(ConfigIssue::at_key(
-                "env.observation",
+                key,
                 "the Python class observes MiniGrid's image at MiniGrid's step limit; use the \
                  run's own environment (Policy.make_env)",
             ));
