@@ -181,7 +181,10 @@ impl<F: FeatureMap> Advisor<F> {
     /// Whether `obs` is the observation advised just before in this episode (its answer is
     /// then the current one). Only with answer reuse on.
     pub(crate) fn unchanged(&self, obs: &[u8]) -> bool {
-        self.memo.is_some() && self.last_valid && same_bytes(&self.last_obs, obs)
+        self.memo.is_some()
+            && self.last_valid
+            && self.features.facts_follow_obs()
+            && same_bytes(&self.last_obs, obs)
     }
 
     /// Remembers `obs` as the observation last advised, with its answer.
@@ -227,7 +230,8 @@ impl<F: FeatureMap> Advisor<F> {
 
     fn write_facts(&mut self, obs: &[u8]) {
         self.facts.clear();
-        self.features.write(obs, &mut self.facts);
+        self.features
+            .write_interning(obs, &mut self.facts, self.reasoner.symbols_mut());
     }
 
     /// A_π of the facts written last, by the reasoner. An unsatisfiable program suggests

@@ -57,3 +57,57 @@ pub(crate) fn action_notes(
     }
     notes
 }
+
+/// A predicate the rules read and no rule defines: what a feature map must write for them.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ReadPredicate {
+    /// Its name.
+    pub name: String,
+    /// Its arity.
+    pub arity: usize,
+    /// Where a rule first reads it: the source's name, line and column.
+    pub file: String,
+    /// 1-based line.
+    pub line: u32,
+    /// 1-based column.
+    pub col: u32,
+}
+
+/// The predicates `program`'s rule bodies read (`p(..)` or `not p(..)`) that no rule head
+/// defines, in the order they are first read, each with where. (`#defined` predicates count
+/// as read only where a body reads them.) Comparisons and `do/1` heads play no part.
+pub fn read_predicates(program: &Program) -> Vec<ReadPredicate> {
+    use srdqn_asp::ast::Literal;
+    let defined: std::collections::HashSet<(&str, usize)> = program
+        .ast()
+        .statements
+        .iter()
+        .filter_map(|s| match s {
+            Statement::Rule(rule) => rule.head.as_ref().map(|h| (h.name.as_str(), h.args.len())),
+            _ => None,
+        })
+        .collect();
+    let mut read: Vec<ReadPredicate> = Vec::new();
+    for statement in &program.ast().statements {
+        let Statement::Rule(rule) = statement else {
+            continue;
+        };
+        for literal in &rule.body {
+            let (Literal::Pos(atom) | Literal::Neg(atom)) = literal else {
+                continue;
+            };
+            let sig = (atom.name.as_str(), atom.args.len());
+            if defined.contains(&sig) || read.iter().any(|r| (r.name.as_str(), r.arity) == sig) {
+                continue;
+            }
+            read.push(ReadPredicate {
+                name: atom.name.clone(),
+                arity: atom.args.len(),
+                file: program.file_name(atom.pos.file).to_string(),
+                line: atom.pos.line,
+                col: atom.pos.col,
+            });
+        }
+    }
+    read
+}

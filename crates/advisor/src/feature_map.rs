@@ -1,6 +1,6 @@
 //! The feature map F_F: observation → ground facts, and the contract the advisor relies on.
 
-use srdqn_asp::Reasoner;
+use srdqn_asp::{Reasoner, Symbols};
 
 use crate::{AdvisorError, Facts, Signature};
 
@@ -83,6 +83,19 @@ pub trait FeatureMap {
     /// Writes the facts of `obs` into `facts` (cleared before), updating any episode memory.
     /// The answer is a function of these facts alone (see the trait's contract).
     fn write(&mut self, obs: &[u8], facts: &mut Facts);
+    /// As [`FeatureMap::write`], with the reasoner's symbol table: for a map whose facts name
+    /// constants first met at run time (a user's map, from Python), which it interns there.
+    /// The advisor calls this one; the default is `write`.
+    fn write_interning(&mut self, obs: &[u8], facts: &mut Facts, _symbols: &mut Symbols) {
+        self.write(obs, facts);
+    }
+    /// Whether the facts are a function of the observation's bytes (and the episode memory)
+    /// alone, so that an unchanged observation keeps its answer (the default). A map that
+    /// reads more — Gymnasium's `info`, a part of the observation the bytes leave out —
+    /// says `false`; the memo by facts stays exact either way.
+    fn facts_follow_obs(&self) -> bool {
+        true
+    }
     /// Optionally, a short key that determines exactly the facts [`FeatureMap::write`] would
     /// give for `obs` (with the episode memory), written into `key` (cleared before), with
     /// the same update of the memory as `write`. The answer memo is then keyed by it.

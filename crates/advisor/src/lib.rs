@@ -74,6 +74,7 @@ pub mod rules;
 mod timing;
 
 pub use advisor::Advisor;
+pub use diagnostics::{ReadPredicate, read_predicates};
 pub use doorkey::DoorKeyFeatures;
 pub use error::AdvisorError;
 pub use facts::{Facts, Signature};

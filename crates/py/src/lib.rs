@@ -21,7 +21,11 @@
 //!   and every diagnostic) for syntax and safety errors.
 //! - `train.rs`: `train` (the run library's trainer on a Rust thread, the GIL released, Python
 //!   signals polled so Ctrl-C stops the run with a checkpoint), `Policy` (a run's trained
-//!   network), `eval_seed`, and the `RunError` / `ConfigError` exceptions.
+//!   network), `eval_seed`, and the `RunError` / `ConfigError` exceptions; with `world`, a
+//!   run on the user's own Gymnasium environment.
+//! - `external.rs`: `PyWorld`, that environment as the learner's world (a Python
+//!   `srdqn.external.World` makes its observations bytes and checks its facts), and
+//!   `read_predicates`.
 //!
 //! Design decision: single environments return fresh NumPy arrays (Gymnasium callers keep
 //! observations), while `VecEnv` writes into arrays the Python side allocated once, so a batched
@@ -33,6 +37,7 @@ use pyo3::prelude::*;
 
 mod built;
 mod env;
+mod external;
 mod reasoner;
 mod train;
 
@@ -50,6 +55,7 @@ fn _srdqn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(train::train, m)?)?;
     m.add_function(wrap_pyfunction!(train::eval_seed, m)?)?;
     m.add_function(wrap_pyfunction!(train::json_to_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(external::read_predicates, m)?)?;
     m.add("RunError", m.py().get_type::<train::RunError>())?;
     let config_error = m.py().get_type::<train::ConfigError>();
     // Every ConfigError has these, `None` unless the error knows them (instances set theirs).

@@ -24,7 +24,7 @@ create_exception!(
 );
 
 /// The Python exception for a rejected program, with the first error's position as attributes.
-fn asp_error(py: Python<'_>, e: &srdqn_asp::Error) -> PyErr {
+pub(crate) fn asp_error(py: Python<'_>, e: &srdqn_asp::Error) -> PyErr {
     let err = AspError::new_err(e.to_string());
     let value = err.value(py);
     let first = e.first();

@@ -8,6 +8,8 @@
 //! exception ([`run_error`]); a panic of the training thread becomes `RuntimeError`.
 
 use std::path::{Path, PathBuf};
+use std::rc::Rc;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::time::Duration;
@@ -19,7 +21,10 @@ use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueEr
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use srdqn_nn::QNetwork;
+use srdqn_run::domain::external::{Provider, with_provider};
 use srdqn_run::{RunConfig, Silent, Start, TrainOptions, TrainedPolicy};
+
+use crate::external::{PyWorld, Shared};
 
 create_exception!(
     _srdqn,
@@ -146,7 +151,7 @@ pub fn json_to_toml(json: &str) -> PyResult<String> {
 
 /// Trains one run into `out` (see `srdqn.train`); returns the run folder.
 #[pyfunction]
-#[pyo3(signature = (out, config_path = None, config_text = None, name = "<config>", sets = Vec::new(), force = false, resume = false, strict = false, total_timesteps = None, episodes = None))]
+#[pyo3(signature = (out, config_path = None, config_text = None, name = "<config>", sets = Vec::new(), force = false, resume = false, strict = false, total_timesteps = None, episodes = None, world = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn train(
     py: Python<'_>,
@@ -160,6 +165,7 @@ pub fn train(
     strict: bool,
     total_timesteps: Option<u64>,
     episodes: Option<u64>,
+    world: Option<Py<PyAny>>,
 ) -> PyResult<PathBuf> {
     let further = match (total_timesteps, episodes) {
         (Some(_), Some(_)) => {
@@ -209,7 +215,27 @@ pub fn train(
         )
         .map_err(|e| run_error(&e))?,
     };
-    let stop = AtomicBool::new(false);
+    let stop = Arc::new(AtomicBool::new(false));
+    // The user's own environment (`[env] name = "external"`): its worlds share the run's stop
+    // flag, so that an exception in it stops the run with a checkpoint.
+    let shared = match &world {
+        Some(w) => {
+            // The rules of the run (of the folder's own configuration when it resumes) say
+            // which facts the feature map may write.
+            let recorded;
+            let rules_of = if resume {
+                recorded = RunConfig::load_recorded(&dir.join("config.toml"))
+                    .map_err(|e| run_error(&e))?;
+                &recorded
+            } else {
+                &config
+            };
+            w.bind(py)
+                .call_method1("set_inputs", (crate::external::rule_inputs(py, rules_of)?,))?;
+            Some(Shared::of(w.bind(py), stop.clone())?)
+        }
+        None => None,
+    };
     let (joined, signal) = py.detach(|| {
         std::thread::scope(|s| {
             let (done, wait) = mpsc::channel::<()>();
@@ -218,13 +244,25 @@ pub fn train(
                 let _done = done;
                 let options = TrainOptions {
                     start,
-                    stop: Some(&stop),
+                    stop: Some(&*stop),
                     strict,
                     ..TrainOptions::default()
                 };
-                match further {
+                let run = || match further {
                     Some(budget) => srdqn_run::train_further(&dir, budget, options, &mut Silent),
                     None => srdqn_run::train(&config, &dir, options, &mut Silent),
+                };
+                match (&world, &shared) {
+                    (Some(world), Some(shared)) => {
+                        let (world, shared) =
+                            (Python::attach(|py| world.clone_ref(py)), shared.clone());
+                        let provider: Provider = Rc::new(move || {
+                            let world = Python::attach(|py| world.clone_ref(py));
+                            Box::new(PyWorld::new(world, shared.clone()))
+                        });
+                        with_provider(provider, run)
+                    }
+                    _ => run(),
                 }
             });
             let mut signal: Option<PyErr> = None;
@@ -255,6 +293,25 @@ pub fn train(
             dir.display().to_string()
         )
     };
+    // An exception in the user's environment or feature map: raised as it was, with its
+    // traceback, once the run has stopped (and checkpointed at the episode's end).
+    if let Some(err) = shared.as_ref().and_then(Shared::take_failure) {
+        let step = match &result {
+            Err(srdqn_run::RunError::Interrupted { step, .. }) => Some(*step),
+            _ => None,
+        };
+        if let Some(step) = step {
+            // `add_note` is Python 3.11's; before it the exception goes as it came.
+            let _ = err.value(py).call_method1(
+                "add_note",
+                (format!("srdqn: the run {}", resume_hint(step)).replace(
+                    "resume=True)",
+                    "env=..., resume=True)",
+                ),),
+            );
+        }
+        return Err(err);
+    }
     match (result, signal) {
         (Ok(_), None) => Ok(dir),
         (Err(srdqn_run::RunError::Interrupted { step, .. }), Some(sig)) => {

@@ -362,7 +362,7 @@ fn with_advisor<E: Environment, F: FeatureMap>(
     })
 }
 
-fn read(paths: &[PathBuf]) -> Result<Sources, RunError> {
+pub(crate) fn read(paths: &[PathBuf]) -> Result<Sources, RunError> {
     paths
         .iter()
         .map(|p| {

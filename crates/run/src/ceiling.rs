@@ -96,6 +96,12 @@ pub fn ceiling(
     impl DomainVisitor for PerLayout<'_> {
         type Output = Result<Vec<LayoutCeiling>, RunError>;
         fn visit<D: Domain>(self) -> Self::Output {
+            if !D::SEARCHABLE {
+                return Err(RunError::config(format!(
+                    "ceiling: the states of a `{}` environment cannot be searched",
+                    D::NAME
+                )));
+            }
             let c = D::read_config(&self.config.env).map_err(RunError::Config)?;
             let env = D::env(&c).map_err(RunError::Config)?;
             Ok(over_layouts(
@@ -169,6 +175,16 @@ pub struct LayoutCeiling {
     optimal: Option<Optimal>,
     /// The mean returns of the simulated ε episodes.
     with_epsilon: Returns,
+}
+
+impl LayoutCeiling {
+    /// A layout where no rewarded ending was found.
+    pub(crate) fn unsolvable() -> LayoutCeiling {
+        LayoutCeiling {
+            optimal: None,
+            with_epsilon: Returns::ZERO,
+        }
+    }
 }
 
 /// An optimal episode of a layout.

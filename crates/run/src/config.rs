@@ -580,6 +580,12 @@ impl RunConfig {
             ));
         }
         if let Some(rm) = &self.reward_machine {
+            if self.env.name == crate::domain::EnvName::External {
+                return Err(ConfigIssue::at_key(
+                    "reward_machine",
+                    "the user's own environment reports no propositions for a reward machine",
+                ));
+            }
             if frames != 1 {
                 return Err(ConfigIssue::at_key(
                     "agent.extensions.frame_stack",

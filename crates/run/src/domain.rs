@@ -26,6 +26,7 @@ use crate::config::{AdvisorSection, EnvSection, RunConfig};
 use crate::{ConfigIssue, RunError};
 
 pub mod doorkey;
+pub mod external;
 pub mod minigrid;
 pub mod officeworld;
 
@@ -39,6 +40,8 @@ pub enum EnvName {
     Officeworld,
     /// MiniGrid's key/door/box/ball family ([`minigrid::MiniGridDomain`]).
     Minigrid,
+    /// The user's own environment, given at run time ([`external::ExternalDomain`]).
+    External,
 }
 
 /// Receives the domain a configuration names, as a type.
@@ -55,6 +58,7 @@ pub fn with_domain<V: DomainVisitor>(name: EnvName, visitor: V) -> V::Output {
         EnvName::Doorkey => visitor.visit::<doorkey::DoorKeyDomain>(),
         EnvName::Officeworld => visitor.visit::<officeworld::OfficeDomain>(),
         EnvName::Minigrid => visitor.visit::<minigrid::MiniGridDomain>(),
+        EnvName::External => visitor.visit::<external::ExternalDomain>(),
     }
 }
 
@@ -108,6 +112,13 @@ pub trait Domain: 'static {
     }
     /// The environment of a configuration.
     fn env(config: &Self::Config) -> Result<Self::Env, ConfigIssue>;
+    /// Checks a configuration: by default, that its environment builds. (A domain whose
+    /// environment is given at run time checks what it can without it.)
+    fn check(config: &Self::Config) -> Result<(), ConfigIssue> {
+        Self::env(config).map(drop)
+    }
+    /// Whether an optimal agent can search its states ([`Domain::layout_ceiling`]).
+    const SEARCHABLE: bool = true;
     /// The feature map for an environment (fixed maps are read once here).
     fn features(env: &Self::Env) -> Self::Features;
     /// The rule sources of `[advisor]`: its files, or the shipped ones for the environment.
@@ -280,7 +291,7 @@ pub fn check(section: &EnvSection) -> Result<(), ConfigIssue> {
     impl DomainVisitor for Check<'_> {
         type Output = Result<(), ConfigIssue>;
         fn visit<D: Domain>(self) -> Self::Output {
-            D::env(&D::read_config(self.0)?).map(|_| ())
+            D::check(&D::read_config(self.0)?)
         }
     }
     with_domain(section.name, Check(section))

@@ -38,6 +38,12 @@ def train(
     strict: bool = False,
     total_timesteps: Optional[int] = None,
     episodes: Optional[int] = None,
+    env: Any = None,
+    rules: Any = None,
+    feature_map: Any = None,
+    action_map: Any = None,
+    action_names: Optional[Sequence[str]] = None,
+    eval_env: Any = None,
 ) -> Path:
     """Trains one run with the Rust trainer into the run folder ``out``; returns the folder.
 
@@ -61,6 +67,19 @@ def train(
             so the result is the run of that configuration trained in one go; it continues
             from the run's checkpoint at an episode boundary (``keep_final = "full"``) or
             trains from the start.
+        env: the user's own Gymnasium environment (a ``Discrete`` action space; observations
+            as :mod:`srdqn.external` reads them): the run's ``[env]`` becomes
+            ``name = "external"`` with the environment's id, and the Rust learner steps it.
+            Pass it again to resume the run. Evaluations run on ``eval_env`` when given,
+            else on a ``copy.deepcopy`` of ``env``.
+        rules: with ``env``, the partial policy: a rule file or a list of them (the run's
+            ``[advisor] policy``; SR-DQN, ``mode = "both"`` unless the config says otherwise);
+            ``action_map``: a rule file turning high-level actions into ``do(A)``.
+        feature_map: with ``rules``, ``feature_map(obs, info) -> facts`` of a state: atoms as
+            ``"key(key_red)"`` or ``("key", "key_red")``; a ``reset()`` method, if it has one,
+            is called at every episode start. ``srdqn.minigrid.facts`` is MiniGrid's.
+        action_names: with ``env``, the name of each action id in ``do(A)``; default the
+            environment's ``unwrapped.actions`` enum (MiniGrid's), else ``a0``, ``a1``, ….
         strict: refuse rules that cannot act as written (a body atom nothing defines,
             ``do(c)`` for no action ``c``, no ``do/1`` at all) with a ``RunError`` before
             anything is written, instead of training with a note in ``run.log`` (such a run
@@ -93,8 +112,8 @@ def train(
     if episodes is not None:
         kwargs["episodes"] = int(episodes)
     if config is None:
-        if not resume:
-            raise TypeError("train() needs a config (a path, TOML text or a dict)")
+        if not resume and env is None:
+            raise TypeError("train() needs a config (a path, TOML text or a dict) or an env")
     elif isinstance(config, Mapping):
         kwargs.update(config_text=native.json_to_toml(json.dumps(config)), name="<config dict>")
     elif isinstance(config, os.PathLike):
@@ -108,7 +127,30 @@ def train(
         raise TypeError(
             f"config: expected a path, TOML text or a dict, not {type(config).__name__}"
         )
-    return Path(native.train(out_arg, **kwargs))
+    if env is None:
+        for name, value in (("rules", rules), ("feature_map", feature_map),
+                            ("action_map", action_map), ("action_names", action_names),
+                            ("eval_env", eval_env)):
+            if value is not None:
+                raise TypeError(f"train(): {name} goes with env=, the user's own environment")
+        return Path(native.train(out_arg, **kwargs))
+    from srdqn.external import World
+
+    if rules is not None and feature_map is None:
+        raise TypeError("train(env=..., rules=...) needs feature_map, (obs, info) -> facts")
+    world = World(env, feature_map, action_names=action_names, eval_env=eval_env)
+    if not resume:
+        if config is None:
+            kwargs.update(config_text="", name="<env>")
+        all_sets.append('env.name="external"')
+        all_sets.append(f"env.id={json.dumps(world.name)}")
+        if rules is not None:
+            paths = [rules] if isinstance(rules, (str, os.PathLike)) else list(rules)
+            policy = [os.path.abspath(os.fspath(p)) for p in paths]
+            all_sets.append(f"advisor.policy={json.dumps(policy)}")
+        if action_map is not None:
+            all_sets.append(f"advisor.action_map={json.dumps(os.path.abspath(os.fspath(action_map)))}")
+    return Path(native.train(out_arg, world=world, **kwargs))
 
 
 class Policy:
