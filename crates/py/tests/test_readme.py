@@ -29,7 +29,22 @@ SNIPPETS = snippets()
 
 
 def test_the_readme_has_the_snippets_run_here():
-    assert set(SNIPPETS) == {"Environments", "Vector environments", "Reasoner", "Training"}
+    assert set(SNIPPETS) == {
+        "Environments",
+        "Vector environments",
+        "Reasoner",
+        "Training",
+        "SR-DQN on your environment",
+    }
+
+
+def test_own_environment_snippet_runs_and_its_rules_steer(capsys):
+    scope = {}
+    exec(SNIPPETS["SR-DQN on your environment"], scope)
+    returns = scope["returns"]
+    # Advised from the first step, most episodes reach the end; the run ends solving.
+    assert sum(r > 0 for r in returns) > 0.5 * len(returns)
+    assert "solved in the last 20: 20" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("heading", ["Environments", "Vector environments", "Reasoner"])
