@@ -38,6 +38,7 @@ use pyo3::prelude::*;
 mod built;
 mod env;
 mod external;
+mod minigrid;
 mod reasoner;
 mod train;
 
@@ -50,6 +51,7 @@ fn _srdqn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<env::MiniGridFamily>()?;
     m.add_class::<env::VecEnv>()?;
     m.add_class::<reasoner::Reasoner>()?;
+    m.add_class::<minigrid::MiniGridFacts>()?;
     m.add("AspError", m.py().get_type::<reasoner::AspError>())?;
     m.add_class::<train::Policy>()?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;
