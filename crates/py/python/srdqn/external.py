@@ -10,7 +10,7 @@ facts, checked against the predicates the rules read.
 - ``Discrete(n)`` with n ≤ 256 (start 0): one byte; ``MultiDiscrete`` with every n ≤ 256: one
   byte each;
 - a ``Dict``: its subspaces in the Dict's order (Gymnasium's: sorted by key), each as above;
-  ``Text`` subspaces (MiniGrid's ``mission``) are left out — a feature map still sees them;
+  ``Text`` subspaces and other spaces of ``str`` (MiniGrid's ``mission``) are left out — a feature map still sees them;
 - anything else (a float ``Box``, ``Tuple``, ``Graph``) is refused with a ``ValueError``
   naming the subspace.
 
@@ -54,7 +54,9 @@ def _parts(space: spaces.Space, path: Tuple[str, ...] = ()) -> List[Tuple[tuple,
         return out
     key = path
     where = "observation_space" + "".join(f"[{k!r}]" for k in path)
-    if isinstance(space, spaces.Text):
+    # Text (MiniGrid's MissionSpace is a Space of str too): a feature map reads it, the
+    # network does not.
+    if isinstance(space, spaces.Text) or getattr(space, "dtype", None) is str:
         return [(key, "skip", None)]
     if isinstance(space, spaces.Box):
         if not np.issubdtype(space.dtype, np.integer):
