@@ -24,8 +24,9 @@ p.add_argument("--steps", type=int, default=30_000)
 args = p.parse_args()
 
 
-class KeepMission(gym.ObservationWrapper):
-    """The image for the network, the whole observation for the feature map (in ``info``)."""
+class ImageOnly(gym.ObservationWrapper):
+    """MiniGrid's image alone, for the network and the feature map (DoorKey's rules read the
+    view only)."""
 
     def __init__(self, env):
         super().__init__(env)
@@ -42,11 +43,11 @@ def facts(image, info):
 
 
 settings = dict(learning_starts=1000, gamma=0.95, target_update_interval=1000, seed=0, verbose=0)
-env = KeepMission(gym.make("MiniGrid-DoorKey-5x5-v0"))
+env = ImageOnly(gym.make("MiniGrid-DoorKey-5x5-v0"))
 sr = SRDQN("MlpPolicy", env, rules=[ROOT / "rules/doorkey/policy.lp"],
            action_map=ROOT / "rules/doorkey/action_map.lp", feature_map=facts, **settings)
 sr.learn(total_timesteps=args.steps)
-plain = DQN("MlpPolicy", KeepMission(gym.make("MiniGrid-DoorKey-5x5-v0")),
+plain = DQN("MlpPolicy", ImageOnly(gym.make("MiniGrid-DoorKey-5x5-v0")),
             exploration_fraction=0.3, exploration_final_eps=0.3, **settings)
 plain.learn(total_timesteps=args.steps)
 for name, model in (("SR-DQN (SB3)", sr), ("DQN (SB3)", plain)):
