@@ -35,6 +35,7 @@
 
 use pyo3::prelude::*;
 
+mod advisor;
 mod built;
 mod env;
 mod external;
@@ -52,6 +53,7 @@ fn _srdqn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<env::VecEnv>()?;
     m.add_class::<reasoner::Reasoner>()?;
     m.add_class::<minigrid::MiniGridFacts>()?;
+    m.add_class::<advisor::Advisor>()?;
     m.add("AspError", m.py().get_type::<reasoner::AspError>())?;
     m.add_class::<train::Policy>()?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;

@@ -44,21 +44,21 @@ pub(crate) fn asp_error(py: Python<'_>, e: &srdqn_asp::Error) -> PyErr {
 }
 
 /// One argument of a fact given as a tuple.
-enum Arg {
+pub(crate) enum Arg {
     Int(i32),
     /// Term text, as clingo would read it (`key_blue`, `f(1)`, `"quoted"`).
     Text(String),
 }
 
 /// One fact from Python.
-enum Fact {
+pub(crate) enum Fact {
     Tuple(String, Vec<Arg>),
     /// Atom text such as `samecolor(key_blue,door_blue)` (a trailing `.` optional).
     Text(String),
 }
 
 /// `_*[a-z][A-Za-z0-9_']*`, not `not`: a plain constant clingo reads as itself.
-fn is_constant(s: &str) -> bool {
+pub(crate) fn is_constant(s: &str) -> bool {
     let rest = s.trim_start_matches('_');
     let mut chars = rest.chars();
     matches!(chars.next(), Some(c) if c.is_ascii_lowercase())
@@ -112,6 +112,16 @@ fn extract_fact(item: &Bound<'_, PyAny>) -> PyResult<Fact> {
         }
     }
     Ok(Fact::Tuple(name, args))
+}
+
+/// Facts given as an iterable of atoms (each a str or a tuple), not as one str of ASP text.
+pub(crate) fn extract_facts_list(facts: &Bound<'_, PyAny>) -> PyResult<Vec<Fact>> {
+    match extract_facts(facts)? {
+        Ok(facts) => Ok(facts),
+        Err(_) => Err(PyTypeError::new_err(
+            "facts: an iterable of atoms (\"key(key_red)\" or (\"key\", \"key_red\")), not one str",
+        )),
+    }
 }
 
 fn extract_facts(facts: &Bound<'_, PyAny>) -> PyResult<Result<Vec<Fact>, String>> {

@@ -170,7 +170,8 @@ pub struct ExternalFeatures {
 }
 
 impl ExternalFeatures {
-    fn new(slot: SharedFacts, inputs: &'static [(&'static str, usize)]) -> ExternalFeatures {
+    /// The map of the facts put in `slot`, which name `inputs` by index.
+    pub fn new(slot: SharedFacts, inputs: &'static [(&'static str, usize)]) -> ExternalFeatures {
         ExternalFeatures {
             slot,
             inputs,
