@@ -9,7 +9,8 @@ It is SB3's ``DQN`` with three changes, the paper's (Veronese, Farinelli, Meli, 
 - **ε per episode** (``per_episode_epsilon=True``, the paper's Algorithm 1): SB3's linear
   schedule, read only when an episode ends, so ε is constant within an episode.
 
-Everything else is SB3's: the replay buffer, the target network, callbacks, logging,
+A_π, the weights and the rescaling are the Rust learner's own (:class:`srdqn.Advisor`, memoised
+by the state's facts). Everything else is SB3's: the replay buffer, the target network, callbacks, logging,
 ``save``/``load`` and vector environments. ``predict(obs, deterministic=True)`` is the network
 alone (greedy), as SB3's; the rules act only while learning.
 
@@ -26,7 +27,6 @@ from __future__ import annotations
 
 import copy
 import os
-import re
 from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -40,13 +40,10 @@ except ImportError as e:  # pragma: no cover - exercised only without SB3
         "srdqn.sb3 needs stable-baselines3 and torch: pip install stable-baselines3"
     ) from e
 
-from srdqn._srdqn import Reasoner
+from srdqn._srdqn import Advisor
 
 Fact = Union[str, Tuple[Union[str, int], ...]]
 FeatureMap = Callable[[Any, Dict[str, Any]], Iterable[Fact]]
-
-_DO = re.compile(r"^do\(([^()]+)\)$")
-
 
 def _read_rules(rules: Union[str, "os.PathLike[str]", Sequence[Union[str, "os.PathLike[str]"]]]):
     """(name, text) of each rule file."""
@@ -56,71 +53,6 @@ def _read_rules(rules: Union[str, "os.PathLike[str]", Sequence[Union[str, "os.Pa
         with open(p, encoding="utf-8") as f:
             out.append((os.fspath(p), f.read()))
     return out
-
-
-def _atom_key(fact: Fact) -> Tuple[str, int]:
-    """(predicate, arity) of a fact."""
-    if isinstance(fact, tuple):
-        return (str(fact[0]), len(fact) - 1)
-    text = fact.strip().rstrip(".")
-    name, _, rest = text.partition("(")
-    if not rest:
-        return (name, 0)
-    depth, arity = 0, 1
-    for c in rest[:-1]:
-        if c == "(":
-            depth += 1
-        elif c == ")":
-            depth -= 1
-        elif c == "," and depth == 0:
-            arity += 1
-    return (name, arity)
-
-
-class RuleAdvisor:
-    """A_π of a state: the actions the rules entail (``do(A)``), by this package's reasoner.
-
-    ``action_names`` names the action ids (``do(left)`` suggests the action called ``left``).
-    The answers are memoised by the state's facts. The program is compiled once with the
-    predicates the feature map writes as inputs (the fast path); a predicate first seen later
-    recompiles it once.
-    """
-
-    def __init__(self, program: str, filename: str, action_names: Sequence[str]) -> None:
-        self.program = program
-        self.filename = filename
-        self.action_names = list(action_names)
-        self._ids = {name: i for i, name in enumerate(self.action_names)}
-        self._inputs: set = set()
-        self._reasoner = Reasoner(self.program, [], self.filename)
-        self._memo: Dict[frozenset, int] = {}
-
-    def mask(self, facts: Iterable[Fact]) -> int:
-        """The suggested action ids of a state with ``facts``, as a bit set."""
-        facts = list(facts)
-        key = frozenset(facts)
-        hit = self._memo.get(key)
-        if hit is not None:
-            return hit
-        wanted = {_atom_key(f) for f in facts}
-        if not wanted <= self._inputs:
-            self._inputs |= wanted
-            self._reasoner = Reasoner(self.program, sorted(self._inputs), self.filename)
-        answer = self._reasoner.solve(facts) or []
-        mask = 0
-        for atom in answer:
-            m = _DO.match(atom)
-            if m and m.group(1) in self._ids:
-                mask |= 1 << self._ids[m.group(1)]
-        self._memo[key] = mask
-        return mask
-
-
-def weights(mask: int, n_actions: int, rho: float) -> np.ndarray:
-    """w_a of Eq. 3: ρ for the suggested actions, 1 − ρ for the others."""
-    return np.array(
-        [rho if mask >> a & 1 else 1.0 - rho for a in range(n_actions)], dtype=np.float64
-    )
 
 
 class SRDQN(DQN):
@@ -185,9 +117,8 @@ class SRDQN(DQN):
         # to ``load`` again.
         if rules is not None:
             sources = _read_rules(rules) + (_read_rules(action_map) if action_map else [])
-            #: The rules' text and their files' names (saved with the model).
-            self.rules_text = "\n".join(text for _, text in sources)
-            self.rules_name = " + ".join(name for name, _ in sources)
+            #: The rule files' (name, text), saved with the model.
+            self.rules_sources = sources
             n_actions = int(self.action_space.n)
             names = list(action_names) if action_names else self._action_names(n_actions)
             if len(names) != n_actions:
@@ -199,7 +130,7 @@ class SRDQN(DQN):
         """The advisor from the saved rules, and one copy of ``feature_map`` per environment."""
         if feature_map is None:
             raise TypeError("SRDQN needs feature_map, the callable (obs, info) -> facts")
-        self.advisor = RuleAdvisor(self.rules_text, self.rules_name, self.action_names)
+        self.advisor = Advisor(self.rules_sources, self.action_names, self.rho, self.mode)
         self._feature_maps = [copy.deepcopy(feature_map) for _ in range(self.n_envs)]
         self._infos = [{} for _ in range(self.n_envs)]
 
@@ -251,6 +182,8 @@ class SRDQN(DQN):
     def _start_episode(self, i: int, info: Dict[str, Any]) -> None:
         if i >= len(self._feature_maps):
             return  # loaded without a feature map: predict says so
+        if self.advisor is not None:
+            self.advisor.reset()
         fm = self._feature_maps[i]
         if hasattr(fm, "reset"):
             fm.reset()
@@ -265,16 +198,15 @@ class SRDQN(DQN):
             elif i < len(self._infos):
                 self._infos[i] = infos[i]
 
-    def _masks(self, observation: Any) -> List[int]:
-        """A_π of each environment's current state (its facts through its feature map)."""
+    def _facts(self, observation: Any) -> List[List[Fact]]:
+        """The facts of each environment's current state, through its feature map."""
         n = self.n_envs
         obs = self._last_original_obs if self._vec_normalize_env is not None else observation
-        masks = []
+        out = []
         for i in range(n):
             one = {k: v[i] for k, v in obs.items()} if isinstance(obs, dict) else obs[i]
-            facts = self._feature_maps[i](one, self._infos[i])
-            masks.append(self.advisor.mask(facts))
-        return masks
+            out.append(list(self._feature_maps[i](one, self._infos[i])))
+        return out
 
     # --- acting -----------------------------------------------------------------------------
     def predict(self, observation, state=None, episode_start=None, deterministic=False):
@@ -283,26 +215,27 @@ class SRDQN(DQN):
             return super().predict(observation, state, episode_start, deterministic)
         if self.advisor is None:
             raise RuntimeError("SRDQN.load(..., feature_map=...) is needed to train further")
-        masks = self._masks(observation)
+        states = self._facts(observation)
         n_actions = int(self.action_space.n)
         eps = float(self.exploration_rate)
-        explores = self.mode in ("both", "exploration")
-        exploits = self.mode in ("both", "exploitation")
         with th.no_grad():
             obs_tensor, _ = self.policy.obs_to_tensor(observation)
-            q = self.q_net(obs_tensor).cpu().numpy().astype(np.float64)
-        actions = np.empty(len(masks), dtype=np.int64)
-        for i, mask in enumerate(masks):
-            self.advised_steps += mask != 0
-            w = weights(mask, n_actions, self.rho)
+            q = self.q_net(obs_tensor).cpu().numpy().astype(np.float32)
+        actions = np.empty(len(states), dtype=np.int64)
+        for i, facts in enumerate(states):
             if np.random.rand() < eps:
-                if explores and mask:
-                    actions[i] = np.random.choice(n_actions, p=w / w.sum())
-                else:
+                # SR-Exploration: weight ρ on A_π, 1 − ρ elsewhere (uniform when A_π is empty).
+                w = self.advisor.exploration_weights(facts)
+                if w is None:
                     actions[i] = np.random.randint(n_actions)
+                else:
+                    w = np.asarray(w, dtype=np.float64)
+                    actions[i] = np.random.choice(n_actions, p=w / w.sum())
             else:
-                qi = q[i] * (1.0 + eps * w) if (exploits and mask) else q[i]
-                actions[i] = int(np.argmax(qi))
+                # SR-Exploitation: argmax of Q·(1 + ε·w_a).
+                rescaled = self.advisor.rescaled_q(facts, q[i].tolist(), eps)
+                actions[i] = int(np.argmax(rescaled))
+            self.advised_steps += bool(self.advisor.suggested(facts))
         return actions, state
 
     def _excluded_save_params(self) -> List[str]:
