@@ -9,8 +9,12 @@
 - :class:`OfficeWorldEnv`: OfficeWorld with every task of the paper.
 - :class:`DoorKeyVectorEnv`, :class:`OfficeWorldVectorEnv`: N environments stepped in one call
   into NumPy arrays (Gymnasium's ``VectorEnv``, next-step autoreset).
-- :class:`Reasoner`: clingo-compatible answers for stratified normal programs.
-- :func:`train`: the Rust trainer (DQN, SR-DQN, RM-DQN) into a run folder, Ctrl-C safe;
+- :class:`Reasoner`: clingo-compatible answers for stratified normal programs;
+  :class:`Advisor`: the learner's advisor over rule files (A_π, SR-Exploration's weights,
+  SR-Exploitation's rescaled Q-values) for learners written in Python.
+- :func:`train`: the Rust trainer (DQN, SR-DQN, RM-DQN) into a run folder, Ctrl-C safe, on
+  the built-in environments or on your own Gymnasium environment (``env=``, with rules and a
+  feature map in Python: :mod:`srdqn.external`; MiniGrid's map: :mod:`srdqn.minigrid`);
   :func:`load`: a run's trained network as a :class:`Policy` (``act``, ``q_values``;
   ``weights`` and ``export``: its tensors for PyTorch or SB3, as NumPy arrays or safetensors).
 
@@ -22,7 +26,7 @@ gives MiniGrid's layout; only the multi-key DoorKey, which MiniGrid does not hav
 ``DoorKeyEnv(layouts="srdqn")``), draws from the package's own generator.
 """
 
-from srdqn._srdqn import AspError, ConfigError, Reasoner, RunError, __version__
+from srdqn._srdqn import Advisor, AspError, ConfigError, Reasoner, RunError, __version__
 from srdqn import _srdqn as native
 from srdqn.envs import (
     FAMILY_IDS,
@@ -35,10 +39,12 @@ from srdqn.envs import (
 from srdqn.vector import DoorKeyVectorEnv, OfficeWorldVectorEnv
 from srdqn.registration import ENV_IDS, register_envs
 from srdqn.training import Policy, eval_seed, load, train
+from srdqn import external, minigrid
 
 register_envs()
 
 __all__ = [
+    "Advisor",
     "AspError",
     "ConfigError",
     "DoorKeyEnv",
@@ -55,7 +61,9 @@ __all__ = [
     "RunError",
     "__version__",
     "eval_seed",
+    "external",
     "load",
+    "minigrid",
     "native",
     "register_envs",
     "train",
