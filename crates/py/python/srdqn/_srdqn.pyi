@@ -197,8 +197,43 @@ def train(
     sets: Sequence[str] = ...,
     force: bool = False,
     resume: bool = False,
+    strict: bool = False,
+    total_timesteps: Optional[int] = None,
+    episodes: Optional[int] = None,
+    world: Optional[object] = None,
 ) -> str:
-    """Trains one run into ``out`` (``srdqn.train`` is the public entry); returns the folder."""
+    """Trains one run into ``out`` (``srdqn.train`` is the public entry); returns the folder.
+    ``world``: a ``srdqn.external.World``, the user's own environment."""
+
+def read_predicates(
+    sources: Sequence[Tuple[str, str]],
+) -> List[Tuple[str, int, str, int, int]]:
+    """The predicates rule files ``(name, text)`` read and no rule defines: ``(name, arity,
+    file, line, column)`` of the first read."""
+
+class Advisor:
+    """The learner's advisor over rule files, for a state given by its facts."""
+
+    def __init__(
+        self,
+        sources: Sequence[Tuple[str, str]],
+        action_names: Sequence[str],
+        rho: float = 0.8,
+        mode: str = "both",
+    ) -> None: ...
+    def suggested(self, facts: Iterable[Fact]) -> List[int]: ...
+    def exploration_weights(self, facts: Iterable[Fact]) -> Optional[List[float]]: ...
+    def rescaled_q(
+        self, facts: Iterable[Fact], q: Sequence[float], epsilon: float
+    ) -> List[float]: ...
+    def reset(self) -> None: ...
+
+class MiniGridFacts:
+    """MiniGrid's feature map for ``minigrid`` observations (``image``, ``mission``)."""
+
+    def __init__(self) -> None: ...
+    def reset(self) -> None: ...
+    def __call__(self, obs: dict, info: Optional[dict] = None) -> List[str]: ...
 
 def eval_seed(seed: int, k: int) -> int:
     """The reset seed of evaluation episode ``k`` of a run with seed ``seed``."""
