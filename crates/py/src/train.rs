@@ -21,7 +21,7 @@ use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyRuntimeError, PyValueEr
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use srdqn_nn::QNetwork;
-use srdqn_run::domain::external::{Provider, with_provider};
+use srdqn_run::domain::external::{ExternalWorld, Provider, with_provider};
 use srdqn_run::{RunConfig, Silent, Start, TrainOptions, TrainedPolicy};
 
 use crate::external::{PyWorld, Shared};
@@ -256,7 +256,7 @@ pub fn train(
                     (Some(world), Some(shared)) => {
                         let (world, shared) =
                             (Python::attach(|py| world.clone_ref(py)), shared.clone());
-                        let provider: Provider = Rc::new(move || {
+                        let provider: Provider = Rc::new(move || -> Box<dyn ExternalWorld> {
                             let world = Python::attach(|py| world.clone_ref(py));
                             Box::new(PyWorld::new(world, shared.clone()))
                         });
