@@ -109,11 +109,11 @@ class SRDQN(DQN):
         self.per_episode_epsilon = bool(per_episode_epsilon)
         self._episode_epsilon = self.exploration_initial_eps
         self.advised_steps = 0
-        self.advisor: Optional[RuleAdvisor] = None
+        self.advisor: Optional[Advisor] = None
         self._feature_maps: List[Any] = []
         self._infos: List[Dict[str, Any]] = []
         # SB3's load makes the object without an environment and fills it from the file:
-        # the rules come back from the saved text (``rules_text``), the feature map is given
+        # the rules come back from the saved sources (``rules_sources``), the feature map is given
         # to ``load`` again.
         if rules is not None:
             sources = _read_rules(rules) + (_read_rules(action_map) if action_map else [])
