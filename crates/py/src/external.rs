@@ -64,7 +64,10 @@ impl Shared {
 
     /// The first failure, taken.
     pub fn take_failure(&self) -> Option<PyErr> {
-        self.failure.lock().unwrap_or_else(|e| e.into_inner()).take()
+        self.failure
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take()
     }
 }
 
@@ -113,7 +116,12 @@ impl PyWorld {
 
     /// The observation `bytes` into `obs` (and kept), and `facts` (a list of `(index, args)`)
     /// into the slot.
-    fn take(&mut self, bytes: &Bound<'_, PyAny>, facts: &Bound<'_, PyAny>, obs: &mut [u8]) -> PyResult<()> {
+    fn take(
+        &mut self,
+        bytes: &Bound<'_, PyAny>,
+        facts: &Bound<'_, PyAny>,
+        obs: &mut [u8],
+    ) -> PyResult<()> {
         let bytes = bytes.cast::<PyBytes>()?.as_bytes();
         if bytes.len() != obs.len() {
             return Err(pyo3::exceptions::PyValueError::new_err(format!(
@@ -239,13 +247,16 @@ impl ExternalWorld for PyWorld {
     }
 }
 
+/// A predicate the rules read: `(name, arity, file, line, column)` of its first read.
+pub type ReadPredicateRow = (String, usize, String, u32, u32);
+
 /// The predicates that rule files read and no rule defines, `(name, arity, file, line,
 /// column)` of the first read, in that order: what a feature map must write for them.
 #[pyfunction]
 pub fn read_predicates(
     py: Python<'_>,
     sources: Vec<(String, String)>,
-) -> PyResult<Vec<(String, usize, String, u32, u32)>> {
+) -> PyResult<Vec<ReadPredicateRow>> {
     let refs: Vec<(&str, &str)> = sources
         .iter()
         .map(|(n, t)| (n.as_str(), t.as_str()))
@@ -263,7 +274,7 @@ pub fn read_predicates(
 pub fn rule_inputs(
     py: Python<'_>,
     config: &srdqn_run::RunConfig,
-) -> PyResult<Vec<(String, usize, String, u32, u32)>> {
+) -> PyResult<Vec<ReadPredicateRow>> {
     let Some(advisor) = config.advisor.as_ref().filter(|_| config.guided()) else {
         return Ok(Vec::new());
     };
@@ -272,7 +283,10 @@ pub fn rule_inputs(
     let mut sources = Vec::with_capacity(paths.len());
     for p in paths {
         let text = std::fs::read_to_string(&p).map_err(|e| {
-            pyo3::exceptions::PyOSError::new_err(format!("[advisor] cannot read {}: {e}", p.display()))
+            pyo3::exceptions::PyOSError::new_err(format!(
+                "[advisor] cannot read {}: {e}",
+                p.display()
+            ))
         })?;
         sources.push((p.display().to_string(), text));
     }

@@ -62,8 +62,8 @@ impl MiniGridFacts {
     fn new() -> PyResult<Self> {
         let mut with_mission = MiniGridFeatures::with_mission();
         let mut view_only = MiniGridFeatures::new();
-        let program = Program::parse_str("<facts>", "")
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let program =
+            Program::parse_str("<facts>", "").map_err(|e| PyValueError::new_err(e.to_string()))?;
         let mut reasoner = Reasoner::new(&program, with_mission.inputs())
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
         with_mission.bind(&mut reasoner).map_err(advisor_error)?;
@@ -161,8 +161,10 @@ impl MiniGridFacts {
                 if args.is_empty() {
                     name.to_string()
                 } else {
-                    let args: Vec<String> =
-                        args.iter().map(|&s| r.symbols().display(s).to_string()).collect();
+                    let args: Vec<String> = args
+                        .iter()
+                        .map(|&s| r.symbols().display(s).to_string())
+                        .collect();
                     format!("{name}({})", args.join(","))
                 }
             })

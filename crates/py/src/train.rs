@@ -304,10 +304,8 @@ pub fn train(
             // `add_note` is Python 3.11's; before it the exception goes as it came.
             let _ = err.value(py).call_method1(
                 "add_note",
-                (format!("srdqn: the run {}", resume_hint(step)).replace(
-                    "resume=True)",
-                    "env=..., resume=True)",
-                ),),
+                (format!("srdqn: the run {}", resume_hint(step))
+                    .replace("resume=True)", "env=..., resume=True)"),),
             );
         }
         return Err(err);

@@ -140,8 +140,16 @@ def train(
         raise TypeError("train(env=..., rules=...) needs feature_map, (obs, info) -> facts")
     world = World(env, feature_map, action_names=action_names, eval_env=eval_env)
     if not resume:
+        external = {"name": "external", "id": world.name}
         if config is None:
-            kwargs.update(config_text="", name="<env>")
+            kwargs.update(config_text=native.json_to_toml(json.dumps({"env": external})),
+                          name="<env>")
+        elif isinstance(config, Mapping):
+            table = dict(config)
+            table["env"] = {**external, **dict(table.get("env", {}))}
+            kwargs.update(config_text=native.json_to_toml(json.dumps(table)), name="<config dict>")
+        elif "config_text" in kwargs and "[env]" not in kwargs["config_text"]:
+            kwargs["config_text"] += "\n[env]\nname = \"external\"\n"
         all_sets.append('env.name="external"')
         all_sets.append(f"env.id={json.dumps(world.name)}")
         if rules is not None:

@@ -346,7 +346,11 @@ impl Domain for ExternalDomain {
 
     /// Never called: `SEARCHABLE` is false (an opaque world cannot be searched), and the
     /// ceiling refuses such a domain before it gets here.
-    fn layout_ceiling(_start: &ExternalEnv, _settings: &Settings, _rng: &mut Pcg64Mcg) -> LayoutCeiling {
+    fn layout_ceiling(
+        _start: &ExternalEnv,
+        _settings: &Settings,
+        _rng: &mut Pcg64Mcg,
+    ) -> LayoutCeiling {
         LayoutCeiling::unsolvable()
     }
 }
