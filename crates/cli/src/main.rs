@@ -38,6 +38,8 @@ enum Command {
     Export(cmd::export::ExportArgs),
     /// The symbolic overhead of a config's advisor, measured inside one training run.
     Overhead(cmd::overhead::OverheadArgs),
+    /// Learn a partial policy's rules from traces (a mode bias, greedy covering).
+    Induce(cmd::induce::InduceArgs),
     /// Answer set of rule files in clingo's syntax (stratified normal programs).
     Reason(cmd::reason::ReasonArgs),
     /// Plot learning curves of run folders (PNG or SVG).
@@ -62,6 +64,7 @@ fn main() -> ExitCode {
         Command::Explain(a) => cmd::explain::run(a),
         Command::Export(a) => cmd::export::run(a),
         Command::Overhead(a) => cmd::overhead::run(a),
+        Command::Induce(a) => cmd::induce::run(a),
         Command::Reason(a) => cmd::reason::run(a),
         Command::Plot(a) => cmd::plot::run(a),
         Command::Sweep(a) => cmd::sweep::run(a),

@@ -3,6 +3,7 @@
 pub mod env;
 pub mod eval;
 pub mod explain;
+pub mod induce;
 pub mod export;
 pub mod overhead;
 pub mod plot;
