@@ -89,7 +89,7 @@ pub fn run(args: InduceArgs) -> anyhow::Result<ExitCode> {
         args.bias.display(),
     );
     let text = learned.text(&header);
-    srdqn_run::write_atomic(&args.out, text.as_bytes())?;
+    srdqn_run::folder::write_atomic(&args.out, text.as_bytes())?;
     println!(
         "{} rules from {} steps ({} states) in {seconds:.1} s, {} candidates scored -> {}",
         learned.rules.len(),
