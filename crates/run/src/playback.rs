@@ -33,6 +33,9 @@ pub struct PlayOptions {
     /// Act as SR-DQN's exploitation does, with this ε in Q·(1 + ε·w) (the run's `[advisor]`,
     /// or the domain's default rules); `None`: the network alone.
     pub guided: Option<f64>,
+    /// Give each [`Frame`] the facts of its state (through the domain's feature map, the
+    /// advisor reasoning at every step): for traces.
+    pub facts: bool,
 }
 
 /// One state of an episode, as a [`Watcher`] sees it.
@@ -53,6 +56,8 @@ pub struct Frame<'a> {
     pub reward: f64,
     /// The episode's return so far (the environment's reward alone).
     pub ret: f64,
+    /// With [`PlayOptions::facts`], the facts of the state, as ASP atoms (`key(key_red)`).
+    pub facts: Option<&'a [String]>,
 }
 
 /// Sees the episodes as they are played; every method does nothing by default.
@@ -145,6 +150,12 @@ pub fn play(
     // Unguided, the advisor only looks on (mode observe): the network acts alone, and the
     // loops are told apart by whether the rules had advice where they closed. RM-DQN runs
     // have no advisor.
+    if options.facts && policy.config.reward_machine.is_some() {
+        return Err(RunError::config(
+            "the facts of an RM-DQN run's states: it has no advisor (its feature map reads the \
+             observation without the machine state); trace a DQN or SR-DQN run",
+        ));
+    }
     let advisor = if options.guided.is_some() {
         AdvisorUse::Always(None)
     } else if policy.config.reward_machine.is_none() {
@@ -176,6 +187,12 @@ impl WithRun for Play<'_> {
         let Built {
             env, mut advisor, ..
         } = built;
+        if self.options.facts
+            && let Some(a) = &mut advisor
+        {
+            // Every state reasoned afresh, so that the advisor holds its facts.
+            a.set_memo(false);
+        }
         episodes(env, self.policy, self.options, &mut advisor, self.watcher)
     }
 }
@@ -210,6 +227,7 @@ fn episodes<E: RunEnv, F: FeatureMap>(
     let nan = |e: srdqn_nn::NnError| RunError::Train(srdqn_dqn::TrainError::from(e));
     let seed = options.seed.unwrap_or(config.seed);
     let mut played = Vec::with_capacity((options.layouts.end - options.layouts.start) as usize);
+    let mut facts: Vec<String> = Vec::new();
     for k in options.layouts.clone() {
         env.reset(Some(eval_seed(seed, k)), &mut obs);
         guidance.on_reset(&obs);
@@ -244,6 +262,12 @@ fn episodes<E: RunEnv, F: FeatureMap>(
                     guidance.rescale_q(epsilon, &mut q);
                 }
             }
+            if options.facts {
+                facts.clear();
+                if let Some(a) = guidance.as_ref() {
+                    facts.extend(fact_texts(a));
+                }
+            }
             if closes_loop {
                 if let Some(n) = &mut loops.where_advised {
                     *n += (guidance.advised_mask() != 0) as u64;
@@ -264,6 +288,7 @@ fn episodes<E: RunEnv, F: FeatureMap>(
                 advice: advice(guidance),
                 reward,
                 ret,
+                facts: options.facts.then_some(facts.as_slice()),
             })?;
             last = Some(action);
             let step = env.step(action, &mut obs);
@@ -282,6 +307,7 @@ fn episodes<E: RunEnv, F: FeatureMap>(
                     advice: advice(guidance).map(|_| Vec::new()),
                     reward,
                     ret,
+                    facts: None,
                 })?;
                 break;
             }
@@ -305,5 +331,19 @@ fn episodes<E: RunEnv, F: FeatureMap>(
         guided,
         looped: detect_loops.then_some(loops),
         mean_q_spread: spread_sum / spread_n.max(1) as f64,
+    })
+}
+
+/// The facts the advisor reasoned over last, as ASP atoms.
+fn fact_texts<F: FeatureMap>(advisor: &Advisor<F>) -> impl Iterator<Item = String> + '_ {
+    let r = advisor.reasoner();
+    advisor.facts().iter().map(move |(pred, args)| {
+        let (name, _) = r.signature(pred);
+        if args.is_empty() {
+            name.to_string()
+        } else {
+            let args: Vec<String> = args.iter().map(|&s| r.symbols().display(s).to_string()).collect();
+            format!("{name}({})", args.join(","))
+        }
     })
 }

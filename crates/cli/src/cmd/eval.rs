@@ -58,6 +58,11 @@ pub struct EvalArgs {
     /// Default: the run's `[eval] epsilon` (0 unless set).
     #[arg(long, value_parser = probability)]
     eval_epsilon: Option<f64>,
+    /// Write a trace of every step as JSON Lines (what `srdqn induce` learns from): the
+    /// state's facts through the domain's feature map, the action taken, its reward and the
+    /// episode's return.
+    #[arg(long, value_name = "FILE")]
+    trace: Option<PathBuf>,
     /// Print no line per episode, only the summary.
     #[arg(long)]
     quiet: bool,
@@ -120,6 +125,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
         guided: args
             .guided
             .then(|| args.epsilon.unwrap_or(config.agent.exploration_final_eps)),
+        facts: args.trace.is_some(),
     };
     let stdout = std::io::stdout();
     let mut console = Console {
@@ -131,6 +137,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
             path: path.clone(),
             delay: args.gif_delay,
         }),
+        trace: args.trace.as_ref().map(|_| Trace::default()),
     };
     let report = play(&policy, &options, &mut console)?;
     let mut out = console.out;
@@ -143,6 +150,10 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
         let frames = file.finish()?;
         writeln!(out, "wrote {} ({frames} frames)", path.display())?;
     }
+    if let (Some(trace), Some(path)) = (console.trace, &args.trace) {
+        srdqn_run::folder::write_atomic(path, trace.text.as_bytes())?;
+        writeln!(out, "wrote {} ({} steps)", path.display(), trace.steps)?;
+    }
     summarise(&mut out, &report, &args, config.guided())?;
     Ok(ExitCode::SUCCESS)
 }
@@ -154,6 +165,17 @@ struct Console<'a, W: Write> {
     args: &'a EvalArgs,
     names: Vec<&'static str>,
     gif: Option<GifWriter>,
+    trace: Option<Trace>,
+}
+
+/// The trace of `--trace`: the lines of the episode being played (its return is known at its
+/// end), then the text of those before.
+#[derive(Default)]
+struct Trace {
+    /// (step, facts, action) of the episode so far, and the reward of each step once known.
+    pending: Vec<(u64, Vec<String>, &'static str, f64)>,
+    text: String,
+    steps: u64,
 }
 
 /// Turns an I/O error of the console into the library's error type.
@@ -176,6 +198,17 @@ impl<W: Write> Watcher for Console<'_, W> {
     }
 
     fn frame(&mut self, frame: &Frame) -> Result<(), RunError> {
+        if let Some(trace) = &mut self.trace {
+            // This frame's reward is the previous step's.
+            if let Some(last) = trace.pending.last_mut()
+                && frame.step > 0
+            {
+                last.3 = frame.reward;
+            }
+            if let (Some(a), Some(facts)) = (frame.action, frame.facts) {
+                trace.pending.push((frame.step, facts.to_vec(), self.names[a], 0.0));
+            }
+        }
         if self.args.render && frame.step > 0 {
             writeln!(
                 self.out,
@@ -201,6 +234,21 @@ impl<W: Write> Watcher for Console<'_, W> {
     }
 
     fn end(&mut self, k: u64, episode: &PlayedEpisode) -> Result<(), RunError> {
+        if let Some(trace) = &mut self.trace {
+            for (step, facts, action, reward) in trace.pending.drain(..) {
+                let line = serde_json::json!({
+                    "episode": k,
+                    "step": step,
+                    "facts": facts,
+                    "action": action,
+                    "reward": reward,
+                    "return": episode.ret,
+                });
+                trace.text.push_str(&line.to_string());
+                trace.text.push('\n');
+                trace.steps += 1;
+            }
+        }
         if !self.args.quiet {
             let note = if episode.in_loop { " (in a loop)" } else { "" };
             writeln!(
