@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Train small, induce rules, guide large: SR-DQN on DoorKey-5x5 with one key (100k steps),
+# a trace of its greedy network on 200 layouts, rules induced from it with DoorKey's bias,
+# then experiments/induced_doorkey.toml (SR-DQN with those rules against SR-DQN with the
+# paper's rules and DQN on 8x8 with 2 and 4 keys and 16x16 with 1 key, 5 seeds).
+# Usage: tools/induce_doorkey.sh [OUT]   (default runs/induce_doorkey)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${1:-runs/induce_doorkey}
+bin=${SRDQN:-target/release/srdqn}
+[ -x "$bin" ] || cargo build --release -p srdqn
+mkdir -p "$out"
+"$bin" train --config configs/doorkey5_dqn.toml --out "$out/teacher" \
+  --set budget.total_timesteps=100000 --set eval.eval_freq=20000 \
+  --set advisor.mode=both --set advisor.rho=0.8 --force
+"$bin" eval --checkpoint "$out/teacher" --episodes 200 --seed 1000 --quiet --trace "$out/doorkey5.jsonl"
+"$bin" induce "$out/doorkey5.jsonl" --bias rules/doorkey/bias.toml --out "$out/induced.lp"
+"$bin" sweep experiments/induced_doorkey.toml --out "$out/transfer"
+"$bin" summary "$out/transfer"
