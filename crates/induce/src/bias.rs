@@ -235,7 +235,7 @@ impl Bias {
                 return Err(key_error(key, format!("{v} is not in [0, 1]")));
             }
         }
-        if !(s.penalty >= 0.0) {
+        if s.penalty.is_nan() || s.penalty < 0.0 {
             return Err(key_error("search.penalty", format!("{} is not ≥ 0", s.penalty)));
         }
         Ok(Bias {
