@@ -208,7 +208,10 @@ impl Bias {
         let heads = modes("heads", &file.heads)?;
         let body = modes("body", &file.body)?;
         if heads.is_empty() {
-            return Err(key_error("heads", "name at least one head predicate".into()));
+            return Err(key_error(
+                "heads",
+                "name at least one head predicate".into(),
+            ));
         }
         if body.is_empty() {
             return Err(key_error("body", "name at least one body predicate".into()));
@@ -236,7 +239,10 @@ impl Bias {
             }
         }
         if s.penalty.is_nan() || s.penalty < 0.0 {
-            return Err(key_error("search.penalty", format!("{} is not ≥ 0", s.penalty)));
+            return Err(key_error(
+                "search.penalty",
+                format!("{} is not ≥ 0", s.penalty),
+            ));
         }
         Ok(Bias {
             heads,

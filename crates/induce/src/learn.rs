@@ -124,7 +124,10 @@ impl<'a> Scorer<'a> {
         }
         let mut renamed: HashSet<String> = HashSet::from(["do".to_string()]);
         renamed.extend(bias.heads.iter().map(|h| h.pred.clone()));
-        renamed.extend(map.iter().filter_map(|r| r.head.as_ref().map(|h| h.name.clone())));
+        renamed.extend(
+            map.iter()
+                .filter_map(|r| r.head.as_ref().map(|h| h.name.clone())),
+        );
         let mut inputs: Vec<(String, usize)> = bias
             .body
             .iter()
@@ -181,14 +184,19 @@ impl<'a> Scorer<'a> {
 
     /// For each rule, the actions (a bit set) it makes the program derive in each of
     /// `states` (indices into the examples), in that order.
-    pub fn predictions(&mut self, rules: &[&Rule], states: &[usize]) -> Result<Vec<Vec<u64>>, LearnError> {
+    pub fn predictions(
+        &mut self,
+        rules: &[&Rule],
+        states: &[usize],
+    ) -> Result<Vec<Vec<u64>>, LearnError> {
         self.candidates += rules.len() as u64;
         let mut out = vec![vec![0u64; states.len()]; rules.len()];
         if rules.is_empty() {
             return Ok(out);
         }
         let program = Program::parse_str("<candidates>", &self.program(rules))?;
-        let inputs: Vec<(&str, usize)> = self.inputs.iter().map(|(n, a)| (n.as_str(), *a)).collect();
+        let inputs: Vec<(&str, usize)> =
+            self.inputs.iter().map(|(n, a)| (n.as_str(), *a)).collect();
         let mut r = Reasoner::new(&program, &inputs)?;
         let preds: HashMap<(String, usize), Option<PredId>> = self
             .inputs
@@ -277,7 +285,11 @@ impl Figures {
 
     fn precision(&self) -> f64 {
         let all = self.right + self.wrong;
-        if all == 0 { 0.0 } else { self.right as f64 / all as f64 }
+        if all == 0 {
+            0.0
+        } else {
+            self.right as f64 / all as f64
+        }
     }
 
     /// Laplace-corrected precision, for FOIL gain.
@@ -297,9 +309,14 @@ pub fn learn(
     let total = examples.positives().max(1);
     let all: Vec<usize> = (0..examples.states.len()).collect();
     let mut covered = vec![0u64; examples.states.len()];
-    let heads: Vec<Rule> = bias.heads.iter().flat_map(|m| Rule::heads(m, bias)).collect();
+    let heads: Vec<Rule> = bias
+        .heads
+        .iter()
+        .flat_map(|m| Rule::heads(m, bias))
+        .collect();
     let value = |f: &Figures, r: &Rule| {
-        f.precision() * (f.new_right as f64 / total as f64) - bias.search.penalty * r.body.len() as f64
+        f.precision() * (f.new_right as f64 / total as f64)
+            - bias.search.penalty * r.body.len() as f64
     };
     let accepts = |f: &Figures| {
         f.precision() >= bias.search.min_precision
@@ -314,7 +331,15 @@ pub fn learn(
             let (mut states, mut parent) = if current.is_safe() {
                 let p = scorer.predictions(&[&current], &all)?.remove(0);
                 let f = Figures::of(examples, &all, &p, &covered);
-                (all.iter().copied().zip(p).filter(|(_, b)| *b != 0).map(|(s, _)| s).collect::<Vec<_>>(), f.laplace())
+                (
+                    all.iter()
+                        .copied()
+                        .zip(p)
+                        .filter(|(_, b)| *b != 0)
+                        .map(|(s, _)| s)
+                        .collect::<Vec<_>>(),
+                    f.laplace(),
+                )
             } else {
                 (all.clone(), 1.0 / examples.actions.len() as f64)
             };

@@ -111,7 +111,10 @@ pub fn suggestions(sources: &[(&str, &str)], examples: &Examples) -> Result<Vec<
 }
 
 /// Precision and recall per action of the program of `sources` on `examples`.
-pub fn evaluate(sources: &[(&str, &str)], examples: &Examples) -> Result<Vec<ActionScore>, LearnError> {
+pub fn evaluate(
+    sources: &[(&str, &str)],
+    examples: &Examples,
+) -> Result<Vec<ActionScore>, LearnError> {
     let predicted = suggestions(sources, examples)?;
     let mut scores: Vec<ActionScore> = examples
         .actions

@@ -210,7 +210,10 @@ impl Rule {
                         pred: mode.pred.clone(),
                         args: args.clone(),
                     };
-                    let clash = self.body.iter().any(|l| l.pred == literal.pred && l.args == literal.args);
+                    let clash = self
+                        .body
+                        .iter()
+                        .any(|l| l.pred == literal.pred && l.args == literal.args);
                     if clash {
                         continue;
                     }

@@ -78,7 +78,11 @@ fn steps_of_the_paper_policy(n: usize, seed: u64) -> Vec<Step> {
             true,
         )
         .unwrap();
-        let bits = suggestions(&[("policy.lp", POLICY), ("action_map.lp", ACTION_MAP)], &one).unwrap()[0];
+        let bits = suggestions(
+            &[("policy.lp", POLICY), ("action_map.lp", ACTION_MAP)],
+            &one,
+        )
+        .unwrap()[0];
         if bits == 0 {
             continue;
         }
@@ -111,11 +115,15 @@ action = ["left", "right", "forward", "pickup", "toggle"]
     )
     .unwrap();
     let mut steps = Vec::new();
-    for (i, (place, action)) in [("front", "pickup"), ("on_left", "left"), ("on_right", "right")]
-        .iter()
-        .cycle()
-        .take(60)
-        .enumerate()
+    for (i, (place, action)) in [
+        ("front", "pickup"),
+        ("on_left", "left"),
+        ("on_right", "right"),
+    ]
+    .iter()
+    .cycle()
+    .take(60)
+    .enumerate()
     {
         let k = format!("key_{}", ["red", "blue", "grey"][i % 3]);
         steps.push(Step {
@@ -157,9 +165,22 @@ body = ["key(obj)", "door(obj)", "goal(obj)", "locked(obj)", "samecolor(obj,obj)
     let learned = learn(&ex, &bias, Some(("action_map.lp", ACTION_MAP))).unwrap();
     let text = learned.text("test");
     let test = examples(&held_out, &names(), true).unwrap();
-    let ours = suggestions(&[("learned.lp", &text), ("action_map.lp", ACTION_MAP)], &test).unwrap();
-    let paper = suggestions(&[("policy.lp", POLICY), ("action_map.lp", ACTION_MAP)], &test).unwrap();
+    let ours = suggestions(
+        &[("learned.lp", &text), ("action_map.lp", ACTION_MAP)],
+        &test,
+    )
+    .unwrap();
+    let paper = suggestions(
+        &[("policy.lp", POLICY), ("action_map.lp", ACTION_MAP)],
+        &test,
+    )
+    .unwrap();
     let same = ours.iter().zip(&paper).filter(|(a, b)| a == b).count();
+    // Shown with --nocapture: what was learned, beside the paper's rules.
+    eprintln!(
+        "{same} of {} held-out states advised alike; learned:\n{text}",
+        test.states.len()
+    );
     assert!(
         same as f64 >= 0.95 * test.states.len() as f64,
         "{same} of {} held-out states advised alike:\n{text}",

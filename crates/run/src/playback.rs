@@ -342,7 +342,10 @@ fn fact_texts<F: FeatureMap>(advisor: &Advisor<F>) -> impl Iterator<Item = Strin
         if args.is_empty() {
             name.to_string()
         } else {
-            let args: Vec<String> = args.iter().map(|&s| r.symbols().display(s).to_string()).collect();
+            let args: Vec<String> = args
+                .iter()
+                .map(|&s| r.symbols().display(s).to_string())
+                .collect();
             format!("{name}({})", args.join(","))
         }
     })

@@ -206,7 +206,9 @@ impl<W: Write> Watcher for Console<'_, W> {
                 last.3 = frame.reward;
             }
             if let (Some(a), Some(facts)) = (frame.action, frame.facts) {
-                trace.pending.push((frame.step, facts.to_vec(), self.names[a], 0.0));
+                trace
+                    .pending
+                    .push((frame.step, facts.to_vec(), self.names[a], 0.0));
             }
         }
         if self.args.render && frame.step > 0 {

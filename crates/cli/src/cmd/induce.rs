@@ -80,7 +80,11 @@ pub fn run(args: InduceArgs) -> anyhow::Result<ExitCode> {
          predictions over all steps.",
         learned.steps,
         learned.states,
-        if args.all { "" } else { ", the episodes at or above the mean return" },
+        if args.all {
+            ""
+        } else {
+            ", the episodes at or above the mean return"
+        },
         args.traces
             .iter()
             .map(|p| p.display().to_string())
@@ -102,7 +106,7 @@ pub fn run(args: InduceArgs) -> anyhow::Result<ExitCode> {
     if let Some(m) = map {
         sources.push(m);
     }
-    let mut report = |name: &str, steps: &[trace::Step]| -> anyhow::Result<()> {
+    let report = |name: &str, steps: &[trace::Step]| -> anyhow::Result<()> {
         if steps.is_empty() {
             return Ok(());
         }

@@ -3,8 +3,8 @@
 pub mod env;
 pub mod eval;
 pub mod explain;
-pub mod induce;
 pub mod export;
+pub mod induce;
 pub mod overhead;
 pub mod plot;
 pub mod reason;
