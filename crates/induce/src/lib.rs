@@ -12,7 +12,7 @@
 //! - [`bias`]: the mode bias (TOML): head and body predicates with argument types, constants,
 //!   `not`, the bounds on body literals and variables, the acceptance thresholds.
 //! - [`rule`]: candidate rules and their ASP text.
-//! - [`learn`]: greedy covering (FOIL-style): rule by rule, the body grown one literal at a
+//! - [`learn`](mod@learn): greedy covering (FOIL-style): rule by rule, the body grown one literal at a
 //!   time by FOIL gain; each candidate is scored by the reasoner on the examples (a round of
 //!   candidates compiled into one program, each with its own copy of the action map); a rule is
 //!   accepted at a minimum precision and coverage, with a description-length penalty.
