@@ -1,7 +1,7 @@
 //! What a feature map writes: the [`Facts`] of a state, and optionally its short [`Signature`].
 //! Both are flat word lists hashed as they grow; either one is the answer memo's key.
 
-use srdqn_asp::{PredId, Sym};
+use srdqn_asp::{PredId, Reasoner, Sym};
 
 /// A feature map's short key of a state (see [`FeatureMap::signature`](crate::FeatureMap::signature)).
 #[derive(Clone, Debug, Default)]
@@ -62,6 +62,23 @@ impl Facts {
     pub fn clear(&mut self) {
         self.words.clear();
         self.hash = 0;
+    }
+
+    /// The facts as ASP atoms (`key(key_red)`), named by the symbols of `reasoner` (the one
+    /// the feature map was bound to). Allocates: for traces and Python, not the step path.
+    pub fn texts<'a>(&'a self, reasoner: &'a Reasoner) -> impl Iterator<Item = String> + 'a {
+        self.iter().map(move |(pred, args)| {
+            let (name, _) = reasoner.signature(pred);
+            if args.is_empty() {
+                name.to_string()
+            } else {
+                let args: Vec<String> = args
+                    .iter()
+                    .map(|&s| reasoner.symbols().display(s).to_string())
+                    .collect();
+                format!("{name}({})", args.join(","))
+            }
+        })
     }
 
     /// The number of facts.

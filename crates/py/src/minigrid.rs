@@ -152,23 +152,7 @@ impl MiniGridFacts {
                 .view_only
                 .write_interning(&self.obs[..view], &mut self.facts, symbols),
         }
-        let r = &self.reasoner;
-        let mut out: Vec<String> = self
-            .facts
-            .iter()
-            .map(|(pred, args)| {
-                let (name, _) = r.signature(pred);
-                if args.is_empty() {
-                    name.to_string()
-                } else {
-                    let args: Vec<String> = args
-                        .iter()
-                        .map(|&s| r.symbols().display(s).to_string())
-                        .collect();
-                    format!("{name}({})", args.join(","))
-                }
-            })
-            .collect();
+        let mut out: Vec<String> = self.facts.texts(&self.reasoner).collect();
         out.extend(self.statics.iter().cloned());
         Ok(out)
     }

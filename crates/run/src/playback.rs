@@ -265,7 +265,7 @@ fn episodes<E: RunEnv, F: FeatureMap>(
             if options.facts {
                 facts.clear();
                 if let Some(a) = guidance.as_ref() {
-                    facts.extend(fact_texts(a));
+                    facts.extend(a.facts().texts(a.reasoner()));
                 }
             }
             if closes_loop {
@@ -331,22 +331,5 @@ fn episodes<E: RunEnv, F: FeatureMap>(
         guided,
         looped: detect_loops.then_some(loops),
         mean_q_spread: spread_sum / spread_n.max(1) as f64,
-    })
-}
-
-/// The facts the advisor reasoned over last, as ASP atoms.
-fn fact_texts<F: FeatureMap>(advisor: &Advisor<F>) -> impl Iterator<Item = String> + '_ {
-    let r = advisor.reasoner();
-    advisor.facts().iter().map(move |(pred, args)| {
-        let (name, _) = r.signature(pred);
-        if args.is_empty() {
-            name.to_string()
-        } else {
-            let args: Vec<String> = args
-                .iter()
-                .map(|&s| r.symbols().display(s).to_string())
-                .collect();
-            format!("{name}({})", args.join(","))
-        }
     })
 }
